@@ -1,0 +1,33 @@
+# liggfoam: set up, build and test.
+#   make deps    Debian packages, OpenFOAM headers + wmake, Python venv (root, idempotent)
+#   make build   build/bin/liggghts-pcdd and build/bin/pcddFoam
+#   make test    everything above, then every test
+SHELL := /bin/bash
+VENV  := .venv
+BIN   := build/bin
+
+PLUGIN_SOURCES := $(wildcard liggghts_plugin/CMakeLists.txt liggghts_plugin/src/*)
+SOLVER_SOURCES := $(wildcard openfoam_solver/pcddFoam/*.[CH] openfoam_solver/pcddFoam/Make/*)
+
+.PHONY: all deps build test clean
+
+all: build
+
+deps:
+	bash tools/install_deps.sh
+
+build: deps $(BIN)/liggghts-pcdd $(BIN)/pcddFoam
+
+$(BIN)/liggghts-pcdd: $(PLUGIN_SOURCES)
+	cmake -S liggghts_plugin -B build/liggghts_plugin -DCMAKE_BUILD_TYPE=Release
+	cmake --build build/liggghts_plugin -j 2
+
+# wmake needs the OpenFOAM development environment of tools/openfoam_env.sh.
+$(BIN)/pcddFoam: $(SOLVER_SOURCES)
+	. tools/openfoam_env.sh build && cd openfoam_solver/pcddFoam && WM_NCOMPPROCS=2 wmake
+
+test: build
+	$(VENV)/bin/python -m pytest -ra
+
+clean:
+	rm -rf build/liggghts_plugin $(BIN) openfoam_solver/pcddFoam/Make/linux64*

@@ -1,0 +1,28 @@
+# liggghts-pcdd: Debian's LIGGGHTS (libliggghts) plus the toolkit's styles.
+cmake_minimum_required(VERSION 3.18)
+project(liggfoam_liggghts_plugin LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+find_package(MPI REQUIRED COMPONENTS CXX)
+find_path(LIGGGHTS_INCLUDE_DIR lammps.h PATH_SUFFIXES liggghts REQUIRED
+          DOC "LIGGGHTS headers (Debian: libliggghts-dev)")
+find_library(LIGGGHTS_LIBRARY NAMES liggghts REQUIRED
+             DOC "LIGGGHTS library (Debian: libliggghts-dev)")
+
+set(LIGGFOAM_BIN_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../build/bin"
+    CACHE PATH "where liggghts-pcdd is written")
+
+add_executable(liggghts-pcdd
+  src/main.cpp
+  src/style_registry.cpp
+  src/pair_vdw_hamaker.cpp
+)
+target_include_directories(liggghts-pcdd SYSTEM PRIVATE ${LIGGGHTS_INCLUDE_DIR})
+target_compile_options(liggghts-pcdd PRIVATE -Wall -Wextra -Wno-unused-parameter)
+target_link_libraries(liggghts-pcdd PRIVATE ${LIGGGHTS_LIBRARY} MPI::MPI_CXX)
+set_target_properties(liggghts-pcdd PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${LIGGFOAM_BIN_DIR}")

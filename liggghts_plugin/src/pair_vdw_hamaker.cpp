@@ -1,0 +1,168 @@
+#include "pair_vdw_hamaker.h"
+
+#include <mpi.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <string>
+
+#include "atom.h"
+#include "error.h"
+#include "force.h"
+#include "memory.h"
+#include "modify.h"
+#include "fix.h"
+#include "neigh_list.h"
+#include "neighbor.h"
+
+using namespace LAMMPS_NS;
+
+namespace liggfoam {
+
+PairVdwHamaker::PairVdwHamaker(LAMMPS *lmp) : Pair(lmp) {
+  single_enable = 0;
+  restartinfo = 0;
+}
+
+PairVdwHamaker::~PairVdwHamaker() {
+  if (allocated) {
+    memory->destroy(setflag);
+    memory->destroy(cutsq);
+  }
+}
+
+void PairVdwHamaker::allocate() {
+  allocated = 1;
+  const int n = atom->ntypes;
+  memory->create(setflag, n + 1, n + 1, "pair:setflag");
+  memory->create(cutsq, n + 1, n + 1, "pair:cutsq");
+  for (int i = 1; i <= n; ++i)
+    for (int j = i; j <= n; ++j) setflag[i][j] = 0;
+}
+
+void PairVdwHamaker::settings(int narg, char **arg) {
+  if (narg < 1)
+    error->all(FLERR, "Illegal pair_style vdw/hamaker command: expected the Hamaker constant [J]");
+  hamaker_ = force->numeric(FLERR, arg[0]);
+  if (!(hamaker_ > 0.0)) error->all(FLERR, "pair_style vdw/hamaker: Hamaker constant must be > 0");
+  for (int iarg = 1; iarg < narg; iarg += 2) {
+    const std::string key = arg[iarg];
+    if (iarg + 1 >= narg)
+      error->all(FLERR, ("pair_style vdw/hamaker: keyword '" + key + "' needs a value").c_str());
+    const double value = force->numeric(FLERR, arg[iarg + 1]);
+    if (key == "h0") {
+      if (!(value > 0.0)) error->all(FLERR, "pair_style vdw/hamaker: h0 must be > 0");
+      h0_ = value;
+    } else if (key == "cutgap") {
+      if (!(value > 0.0)) error->all(FLERR, "pair_style vdw/hamaker: cutgap must be > 0");
+      cut_gap_ = value;
+      cut_gap_given_ = true;
+    } else {
+      error->all(FLERR, ("pair_style vdw/hamaker: unknown keyword '" + key +
+                         "' (known: h0, cutgap)").c_str());
+    }
+  }
+}
+
+void PairVdwHamaker::coeff(int narg, char **arg) {
+  if (narg != 2)
+    error->all(FLERR, "pair_coeff for vdw/hamaker takes the two type ranges only (the "
+                      "constants are pair_style arguments)");
+  if (!allocated) allocate();
+  int ilo, ihi, jlo, jhi;
+  force->bounds(arg[0], atom->ntypes, ilo, ihi);
+  force->bounds(arg[1], atom->ntypes, jlo, jhi);
+  int count = 0;
+  for (int i = ilo; i <= ihi; ++i)
+    for (int j = std::max(jlo, i); j <= jhi; ++j) {
+      setflag[i][j] = 1;
+      ++count;
+    }
+  if (count == 0) error->all(FLERR, "Incorrect args for pair coefficients (vdw/hamaker)");
+}
+
+double PairVdwHamaker::largest_radius() const {
+  // Particles present now, and those that insertion fixes will add later
+  // (as pair gran sizes its own cut-off).
+  double local = 0.0;
+  for (int i = 0; i < atom->nlocal; ++i) local = std::max(local, atom->radius[i]);
+  for (int f = 0; f < modify->nfix; ++f) {
+    if (!modify->fix[f]->use_rad_for_cut_neigh_and_ghost()) continue;
+    for (int t = 1; t <= atom->ntypes; ++t) local = std::max(local, modify->fix[f]->max_rad(t));
+  }
+  double global = 0.0;
+  MPI_Allreduce(&local, &global, 1, MPI_DOUBLE, MPI_MAX, world);
+  return global;
+}
+
+void PairVdwHamaker::init_style() {
+  if (!atom->radius_flag)
+    error->all(FLERR, "pair vdw/hamaker needs per-particle radius (atom_style granular or sphere)");
+  max_radius_ = largest_radius();
+  if (!(max_radius_ > 0.0))
+    error->all(FLERR, "pair vdw/hamaker: no particles and no insertion fix, cannot size the cut-off");
+  if (!cut_gap_given_) cut_gap_ = max_radius_;
+  if (cut_gap_ <= h0_)
+    error->all(FLERR, "pair vdw/hamaker: cutgap must be larger than h0");
+  neighbor->request(this);
+}
+
+double PairVdwHamaker::init_one(int i, int j) {
+  // The neighbour list must hold every pair whose gap is below cutgap:
+  // centre distance up to two of the largest radii plus that gap.
+  return 2.0 * max_radius_ + cut_gap_;
+}
+
+void PairVdwHamaker::compute(int eflag, int vflag) {
+  if (eflag || vflag) ev_setup(eflag, vflag);
+  else evflag = vflag_fdotr = eflag_global = eflag_atom = 0;
+
+  double **x = atom->x;
+  double **f = atom->f;
+  const double *radius = atom->radius;
+  const int nlocal = atom->nlocal;
+  const int newton_pair = force->newton_pair;
+
+  // Potential of the capped force, continuous at s = H0, zero at infinity.
+  const double cap_force_per_reff = hamaker_ / (6.0 * h0_ * h0_);
+
+  for (int ii = 0; ii < list->inum; ++ii) {
+    const int i = list->ilist[ii];
+    const int *jlist = list->firstneigh[i];
+    for (int jj = 0; jj < list->numneigh[i]; ++jj) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const double dx = x[i][0] - x[j][0];
+      const double dy = x[i][1] - x[j][1];
+      const double dz = x[i][2] - x[j][2];
+      const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+      const double gap = r - radius[i] - radius[j];
+      if (gap >= cut_gap_ || r == 0.0) continue;
+
+      const double reff = radius[i] * radius[j] / (radius[i] + radius[j]);
+      const double s = std::max(gap, h0_);
+      const double magnitude = hamaker_ * reff / (6.0 * s * s);
+      const double fpair = -magnitude / r;  // negative: attraction
+
+      f[i][0] += dx * fpair;
+      f[i][1] += dy * fpair;
+      f[i][2] += dz * fpair;
+      if (newton_pair || j < nlocal) {
+        f[j][0] -= dx * fpair;
+        f[j][1] -= dy * fpair;
+        f[j][2] -= dz * fpair;
+      }
+
+      double energy = 0.0;
+      if (eflag) {
+        energy = gap >= h0_ ? -hamaker_ * reff / (6.0 * gap)
+                            : -hamaker_ * reff / (6.0 * h0_) - cap_force_per_reff * reff * (h0_ - gap);
+      }
+      if (evflag) ev_tally(i, j, nlocal, newton_pair, energy, 0.0, fpair, dx, dy, dz);
+    }
+  }
+
+  if (vflag_fdotr) virial_fdotr_compute();
+}
+
+}  // namespace liggfoam

@@ -1,0 +1,111 @@
+Info<< "Reading gas properties from constant/transportProperties\n" << endl;
+
+IOdictionary transportProperties
+(
+    IOobject
+    (
+        "transportProperties",
+        runTime.constant(),
+        mesh,
+        IOobject::MUST_READ,
+        IOobject::NO_WRITE
+    )
+);
+
+// Density and dynamic viscosity of the gas, as SPEC.md gives them.
+const dimensionedScalar rhoGas("rho", dimDensity, transportProperties);
+const dimensionedScalar muGas("mu", dimDynamicViscosity, transportProperties);
+
+if (rhoGas.value() <= 0 || muGas.value() <= 0)
+{
+    FatalIOErrorInFunction(transportProperties)
+        << "rho and mu must be positive, got rho = " << rhoGas.value()
+        << ", mu = " << muGas.value() << exit(FatalIOError);
+}
+
+const dimensionedScalar nu("nu", muGas/rhoGas);
+
+Info<< "Reading field p (kinematic pressure)\n" << endl;
+volScalarField p
+(
+    IOobject
+    (
+        "p",
+        runTime.timeName(),
+        mesh,
+        IOobject::MUST_READ,
+        IOobject::AUTO_WRITE
+    ),
+    mesh
+);
+
+Info<< "Reading field U\n" << endl;
+volVectorField U
+(
+    IOobject
+    (
+        "U",
+        runTime.timeName(),
+        mesh,
+        IOobject::MUST_READ,
+        IOobject::AUTO_WRITE
+    ),
+    mesh
+);
+
+Info<< "Reading field eps (gas volume fraction)\n" << endl;
+volScalarField eps
+(
+    IOobject
+    (
+        "eps",
+        runTime.timeName(),
+        mesh,
+        IOobject::MUST_READ,
+        IOobject::AUTO_WRITE
+    ),
+    mesh
+);
+
+if (min(eps).value() <= 0 || max(eps).value() > 1)
+{
+    FatalErrorInFunction
+        << "eps must lie in (0, 1], got min " << min(eps).value()
+        << ", max " << max(eps).value() << " in " << eps.objectPath()
+        << exit(FatalError);
+}
+
+surfaceScalarField epsf("epsf", fvc::interpolate(eps));
+
+// phi: face flux of the interstitial velocity; epsPhi = epsf*phi is the
+// gas volume flux that enters the continuity equation.
+#include "createPhi.H"
+
+surfaceScalarField epsPhi
+(
+    IOobject
+    (
+        "epsPhi",
+        runTime.timeName(),
+        mesh,
+        IOobject::NO_READ,
+        IOobject::AUTO_WRITE
+    ),
+    epsf*phi
+);
+
+label pRefCell = 0;
+scalar pRefValue = 0.0;
+setRefCell(p, pimple.dict(), pRefCell, pRefValue);
+mesh.setFluxRequired(p.name());
+
+// Patches whose volume flux the mass balance reports.
+const label inletPatch = mesh.boundaryMesh().findPatchID("inlet");
+const label outletPatch = mesh.boundaryMesh().findPatchID("outlet");
+
+if (inletPatch < 0 || outletPatch < 0)
+{
+    FatalErrorInFunction
+        << "the mesh needs patches named inlet and outlet, it has "
+        << mesh.boundaryMesh().names() << exit(FatalError);
+}

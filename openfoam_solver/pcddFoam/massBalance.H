@@ -1,0 +1,22 @@
+// Gas volume balance of the step: what came in through the inlet, what
+// left through the outlet, and how much the gas volume in the domain
+// (sum of eps V) changed. For a converged step the imbalance is the
+// pressure solver's residual; the sum of cell continuity errors is its
+// local counterpart.
+{
+    const scalar inflow = -gSum(epsPhi.boundaryField()[inletPatch]);
+    const scalar outflow = gSum(epsPhi.boundaryField()[outletPatch]);
+    const scalar gasVolumeRate =
+        gSum((eps.primitiveField() - eps.oldTime().primitiveField())*mesh.V())
+       /runTime.deltaTValue();
+
+    const scalar continuityError =
+        gSum(mag(fvc::ddt(eps) + fvc::div(epsPhi))().primitiveField()*mesh.V());
+
+    Info<< "massBalance: inlet = " << inflow
+        << " outlet = " << outflow
+        << " dVgas/dt = " << gasVolumeRate
+        << " imbalance = " << inflow - outflow - gasVolumeRate
+        << " sumLocalError = " << continuityError
+        << " [m3/s]" << endl;
+}

@@ -1,0 +1,156 @@
+"""OpenFOAM case generation: the gas side of a run, rendered from the one template.
+
+The template in ``cases/template/openfoam`` reads every number from
+``system/caseParameters``; this module writes that dictionary from a typed,
+validated :class:`GasCase` and copies the template beside it. Defaults are
+the riser and gas of SPEC.md 1.
+"""
+
+from __future__ import annotations
+
+import math
+import shutil
+import subprocess
+from dataclasses import dataclass, fields
+from pathlib import Path
+
+from . import paths
+
+
+class CaseError(ValueError):
+    """A case parameter set that cannot run; the message lists every problem."""
+
+
+@dataclass(frozen=True)
+class GasCase:
+    """Gas-side inputs of a pseudo-2D riser run (SPEC.md 1 and 3.3), SI units."""
+
+    width: float = 2.5e-3          # riser width D [m]
+    height: float = 40e-3          # riser height L [m]
+    thickness: float = 54e-6       # slab thickness = particle diameter [m]
+    nx: int = 10                   # cells across
+    ny: int = 160                  # cells up
+    inlet_velocity: float = 1.7    # u0 [m/s]
+    rho_gas: float = 1.28          # [kg/m3]
+    mu_gas: float = 1.7e-5         # [Pa s]
+    gravity: float = 9.81          # magnitude, acting in -y [m/s2]
+    delta_t: float = 2.0e-6        # CFD step [s]
+    end_time: float = 0.625        # [s]
+    write_interval: int = 500      # CFD steps between writes
+    p_tolerance: float = 1e-12     # absolute tolerance of the pressure solver
+    n_correctors: int = 2          # PISO pressure corrections per step
+
+    def problems(self) -> list[str]:
+        """Every reason this case cannot run, as 'key: reason' lines."""
+        out = []
+        for name in ("width", "height", "thickness", "rho_gas", "mu_gas",
+                     "delta_t", "end_time", "p_tolerance"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                out.append(f"{name}: must be a positive finite number, got {value!r}")
+        for name in ("nx", "ny", "write_interval", "n_correctors"):
+            value = getattr(self, name)
+            if not (isinstance(value, int) and value >= 1):
+                out.append(f"{name}: must be a whole number >= 1, got {value!r}")
+        for name in ("inlet_velocity", "gravity"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value)):
+                out.append(f"{name}: must be a finite number, got {value!r}")
+        if not out and self.delta_t > self.end_time:
+            out.append(f"delta_t: {self.delta_t} is longer than end_time {self.end_time}")
+        return out
+
+    def validate(self) -> None:
+        issues = self.problems()
+        if issues:
+            raise CaseError("invalid gas case:\n  " + "\n  ".join(issues))
+
+    @property
+    def steps(self) -> int:
+        """Number of CFD steps to end_time."""
+        return int(round(self.end_time / self.delta_t))
+
+    def dictionary(self) -> str:
+        """The body of ``system/caseParameters`` (OpenFOAM dictionary syntax)."""
+        entries = {
+            "width": self.width,
+            "height": self.height,
+            "thickness": self.thickness,
+            "nx": self.nx,
+            "ny": self.ny,
+            "inletVelocity": self.inlet_velocity,
+            "rhoGas": self.rho_gas,
+            "muGas": self.mu_gas,
+            "gravityY": -self.gravity,
+            "deltaT": self.delta_t,
+            "endTime": self.end_time,
+            "writeInterval": self.write_interval,
+            "pTolerance": self.p_tolerance,
+            "nCorrectors": self.n_correctors,
+        }
+        lines = [f"{key:<16}{value!r};" for key, value in entries.items()]
+        return "\n".join(lines) + "\n"
+
+
+_HEADER = """\
+/*--------------------------------*- C++ -*----------------------------------*\\
+  Written by liggfoam from the case parameters: every number the case
+  template uses. Regenerate the case rather than edit this file.
+\\*---------------------------------------------------------------------------*/
+FoamFile
+{
+    version     2.0;
+    format      ascii;
+    class       dictionary;
+    location    "system";
+    object      caseParameters;
+}
+
+"""
+
+
+def write_case(case_dir: Path, case: GasCase, *, force: bool = False) -> Path:
+    """Render the OpenFOAM template into ``case_dir`` (refuses a non-empty folder
+    unless ``force``) and return the folder."""
+    case.validate()
+    case_dir = Path(case_dir)
+    if case_dir.exists() and any(case_dir.iterdir()):
+        if not force:
+            raise FileExistsError(f"{case_dir} is not empty; pass force=True to replace it")
+        shutil.rmtree(case_dir)
+    shutil.copytree(paths.TEMPLATE_OPENFOAM, case_dir)
+    (case_dir / "system" / "caseParameters").write_text(_HEADER + case.dictionary())
+    return case_dir
+
+
+def run_tool(case_dir: Path, command: list[str], log_name: str) -> Path:
+    """Run an OpenFOAM program in ``case_dir`` with its output to ``log.<name>``;
+    raise with the log's tail if it fails."""
+    log = Path(case_dir) / f"log.{log_name}"
+    with open(log, "w") as out:
+        result = subprocess.run(command + ["-case", str(case_dir)], stdout=out,
+                                stderr=subprocess.STDOUT, env=paths.openfoam_env())
+    if result.returncode != 0:
+        tail = "\n".join(log.read_text().splitlines()[-25:])
+        raise RuntimeError(f"{command[0]} failed (exit {result.returncode}), see {log}:\n{tail}")
+    return log
+
+
+def mesh_case(case_dir: Path) -> Path:
+    """blockMesh the riser mesh."""
+    return run_tool(case_dir, ["blockMesh"], "blockMesh")
+
+
+def run_gas_solver(case_dir: Path) -> Path:
+    """Run pcddFoam on a meshed case; returns its log."""
+    return run_tool(case_dir, [str(paths.executable("pcddFoam"))], "pcddFoam")
+
+
+def case_from_mapping(values: dict) -> GasCase:
+    """A GasCase from a mapping (e.g. a TOML table), rejecting unknown keys."""
+    known = {f.name for f in fields(GasCase)}
+    unknown = sorted(set(values) - known)
+    if unknown:
+        raise CaseError("unknown gas case keys: " + ", ".join(unknown)
+                        + "; known: " + ", ".join(sorted(known)))
+    return GasCase(**values)

@@ -1,0 +1,75 @@
+"""Reading OpenFOAM's ASCII output: fields of a time folder and solver logs."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+
+_NUMBER = r"[-+0-9.eE]+"
+
+
+def _field_block(text: str, start: int) -> tuple[np.ndarray, int]:
+    """Parse 'uniform v' or 'nonuniform List<T> n ( ... )' from ``text[start:]``."""
+    uniform = re.compile(rf"\s*uniform\s+(\(([^)]*)\)|{_NUMBER})\s*;").match(text, start)
+    if uniform:
+        body = uniform.group(2) if uniform.group(2) is not None else uniform.group(1)
+        return np.array(body.split(), dtype=float), uniform.end()
+    head = re.compile(r"\s*nonuniform\s+List<(\w+)>\s*(\d+)\s*\(").match(text, start)
+    if not head:
+        raise ValueError(f"cannot parse field values at: {text[start:start + 60]!r}")
+    kind, count = head.group(1), int(head.group(2))
+    close = text.index(";", head.end())
+    body = text[head.end():close].rsplit(")", 1)[0]
+    values = np.array(body.replace("(", " ").replace(")", " ").split(), dtype=float)
+    width = {"scalar": 1, "vector": 3, "symmTensor": 6, "tensor": 9}[kind]
+    if values.size != count * width:
+        raise ValueError(f"expected {count} {kind} values, found {values.size // width}")
+    return values.reshape(count, width) if width > 1 else values, close + 1
+
+
+def read_internal_field(path: Path) -> np.ndarray:
+    """Cell values of an OpenFOAM volume field file: shape (ncells,) or (ncells, 3)."""
+    text = Path(path).read_text()
+    match = re.search(r"^internalField", text, re.MULTILINE)
+    if not match:
+        raise ValueError(f"{path}: no internalField")
+    values, _ = _field_block(text, match.end())
+    return values
+
+
+def read_patch_field(path: Path, patch: str) -> np.ndarray:
+    """The 'value' entry of one patch of a field file (face values of the patch)."""
+    text = Path(path).read_text()
+    match = re.search(rf"^\s*{re.escape(patch)}\s*\{{", text, re.MULTILINE)
+    if not match:
+        raise ValueError(f"{path}: no patch {patch!r}")
+    value = re.compile(r"\bvalue\b").search(text, match.end())
+    end = text.index("}", match.end())
+    if not value or value.start() > end:
+        raise ValueError(f"{path}: patch {patch!r} has no value entry")
+    values, _ = _field_block(text, value.end())
+    return values
+
+
+def time_folders(case_dir: Path) -> list[Path]:
+    """The case's time folders, in time order (0 included)."""
+    out = []
+    for child in Path(case_dir).iterdir():
+        if child.is_dir():
+            try:
+                out.append((float(child.name), child))
+            except ValueError:
+                pass
+    return [p for _, p in sorted(out)]
+
+
+def read_log_records(log: Path, key: str) -> list[dict[str, float]]:
+    """Every 'key: a = 1 b = 2 ...' line of a solver log as a dict of floats."""
+    records = []
+    pattern = re.compile(rf"(\w[\w/]*)\s*=\s*({_NUMBER})")
+    for line in Path(log).read_text().splitlines():
+        if line.startswith(key + ":"):
+            records.append({k: float(v) for k, v in pattern.findall(line[len(key) + 1:])})
+    return records
