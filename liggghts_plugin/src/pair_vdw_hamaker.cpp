@@ -124,9 +124,6 @@ void PairVdwHamaker::compute(int eflag, int vflag) {
   const int nlocal = atom->nlocal;
   const int newton_pair = force->newton_pair;
 
-  // Potential of the capped force, continuous at s = H0, zero at infinity.
-  const double cap_force_per_reff = hamaker_ / (6.0 * h0_ * h0_);
-
   for (int ii = 0; ii < list->inum; ++ii) {
     const int i = list->ilist[ii];
     const int *jlist = list->firstneigh[i];
@@ -153,12 +150,8 @@ void PairVdwHamaker::compute(int eflag, int vflag) {
         f[j][2] -= dz * fpair;
       }
 
-      double energy = 0.0;
-      if (eflag) {
-        energy = gap >= h0_ ? -hamaker_ * reff / (6.0 * gap)
-                            : -hamaker_ * reff / (6.0 * h0_) - cap_force_per_reff * reff * (h0_ - gap);
-      }
-      if (evflag) ev_tally(i, j, nlocal, newton_pair, energy, 0.0, fpair, dx, dy, dz);
+      // Virial only: LIGGGHTS has no thermo keyword for the pair energy.
+      if (evflag) ev_tally(i, j, nlocal, newton_pair, 0.0, 0.0, fpair, dx, dy, dz);
     }
   }
 

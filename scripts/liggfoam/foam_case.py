@@ -116,7 +116,7 @@ def write_case(case_dir: Path, case: GasCase, *, force: bool = False) -> Path:
     case_dir = Path(case_dir)
     if case_dir.exists() and any(case_dir.iterdir()):
         if not force:
-            raise FileExistsError(f"{case_dir} is not empty; pass force=True to replace it")
+            raise FileExistsError(f"{case_dir} is not empty and is kept (--force, or force=True, replaces it)")
         shutil.rmtree(case_dir)
     shutil.copytree(paths.TEMPLATE_OPENFOAM, case_dir)
     (case_dir / "system" / "caseParameters").write_text(_HEADER + case.dictionary())

@@ -1,0 +1,83 @@
+"""The ``liggfoam`` command: thin wrappers that parse, call and print."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from dataclasses import fields
+from pathlib import Path
+
+from . import __version__, foam_case, paths
+
+
+def _parse_assignments(pairs: list[str]) -> dict:
+    """'key=value' strings to a mapping typed like GasCase's fields."""
+    types = {f.name: f.type for f in fields(foam_case.GasCase)}
+    out, errors = {}, []
+    for pair in pairs:
+        key, sep, value = pair.partition("=")
+        if not sep:
+            errors.append(f"{pair!r}: expected key=value")
+            continue
+        kind = types.get(key)
+        try:
+            out[key] = int(value) if kind in (int, "int") else float(value)
+        except ValueError:
+            errors.append(f"{key}: {value!r} is not a number")
+    if errors:
+        raise foam_case.CaseError("invalid --set values:\n  " + "\n  ".join(errors))
+    return out
+
+
+def _gas_case(args: argparse.Namespace) -> int:
+    case = foam_case.case_from_mapping(_parse_assignments(args.set))
+    case_dir = foam_case.write_case(Path(args.case_dir), case, force=args.force)
+    print(f"case written: {case_dir}")
+    foam_case.mesh_case(case_dir)
+    print(f"mesh: {case.nx} x {case.ny} x 1 cells ({case_dir / 'log.blockMesh'})")
+    if args.run:
+        log = foam_case.run_gas_solver(case_dir)
+        print(f"pcddFoam finished: {case.steps} steps, log {log}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="liggfoam",
+        description="LIGGGHTS + OpenFOAM CFD-DEM toolkit (PAF voidage, PCDD drag, vdW cohesion).")
+    parser.add_argument("--version", action="version", version=f"liggfoam {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    gas = sub.add_parser(
+        "gas-case", help="generate (and optionally run) a gas-only pcddFoam case from the template",
+        description="Render cases/template/openfoam into CASE_DIR with the given parameters "
+                    "(defaults: SPEC.md's riser and gas), run blockMesh, and with --run pcddFoam. "
+                    "Parameters: " + ", ".join(f.name for f in fields(foam_case.GasCase)))
+    gas.add_argument("case_dir")
+    gas.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                     help="a case parameter, e.g. --set inlet_velocity=0.05 (repeatable)")
+    gas.add_argument("--run", action="store_true", help="run pcddFoam after meshing")
+    gas.add_argument("--force", action="store_true", help="replace CASE_DIR if it is not empty")
+    gas.set_defaults(handler=_gas_case)
+
+    where = sub.add_parser("paths", help="print where the toolkit's executables and templates are")
+    where.set_defaults(handler=lambda _args: print(
+        f"root            {paths.ROOT}\n"
+        f"liggghts-pcdd   {paths.BUILD_BIN / 'liggghts-pcdd'}\n"
+        f"pcddFoam        {paths.BUILD_BIN / 'pcddFoam'}\n"
+        f"case template   {paths.TEMPLATE_OPENFOAM}\n"
+        f"WM_PROJECT_DIR  {paths.OPENFOAM_PROJECT_DIR}") or 0)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.handler(args)
+    except (foam_case.CaseError, FileExistsError, FileNotFoundError, RuntimeError) as error:
+        print(f"liggfoam: error: {error}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())
