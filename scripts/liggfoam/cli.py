@@ -7,7 +7,7 @@ import sys
 from dataclasses import fields
 from pathlib import Path
 
-from . import __version__, foam_case, paths
+from . import __version__, foam_case, paths, vectors
 
 
 def _parse_assignments(pairs: list[str]) -> dict:
@@ -41,6 +41,18 @@ def _gas_case(args: argparse.Namespace) -> int:
     return 0
 
 
+def _vectors(args: argparse.Namespace) -> int:
+    if args.check:
+        stale = vectors.stale_vectors(Path(args.out))
+        for name in stale:
+            print(f"{Path(args.out) / (name + '.json')}: differs from the kernels' output")
+        print("vectors up to date" if not stale else f"{len(stale)} vector file(s) stale")
+        return 1 if stale else 0
+    for path in vectors.write_vectors(Path(args.out)):
+        print(f"wrote {path}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="liggfoam",
@@ -59,6 +71,15 @@ def build_parser() -> argparse.ArgumentParser:
     gas.add_argument("--run", action="store_true", help="run pcddFoam after meshing")
     gas.add_argument("--force", action="store_true", help="replace CASE_DIR if it is not empty")
     gas.set_defaults(handler=_gas_case)
+
+    vec = sub.add_parser(
+        "vectors", help="write (or --check) the shared test vectors in coupling/vectors",
+        description="Reference inputs and outputs of every SPEC.md kernel, from liggfoam.kernels, "
+                    "for C++ tests and in-house kernels. Reproducible bit for bit.")
+    vec.add_argument("--out", default=str(vectors.VECTORS_DIR), help="folder to write to")
+    vec.add_argument("--check", action="store_true",
+                     help="write nothing; exit 1 if a committed file differs from a fresh render")
+    vec.set_defaults(handler=_vectors)
 
     where = sub.add_parser("paths", help="print where the toolkit's executables and templates are")
     where.set_defaults(handler=lambda _args: print(

@@ -1,0 +1,277 @@
+"""Reference kernels: every formula of SPEC.md, in numpy, readable and exact.
+
+The toolkit's C++ kernels (LIGGGHTS styles, pcddFoam) and a user's in-house
+kernels are checked against these; post-processing uses them to evaluate
+PAF on any grid. Arrays in, arrays out, SI units, no Python loops over
+particles.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+#: 2 / sqrt(pi sqrt(3)) of the 2D-to-3D porosity conversion (SPEC.md 3.1).
+EPS_2D_TO_3D = 2.0 / np.sqrt(np.pi * np.sqrt(3.0))
+#: Minimum porosity eps_mf (SPEC.md 1).
+EPS_MIN = 0.45
+#: vdW cut-off distance H0 (SPEC.md 1).
+H0 = 0.4e-9
+
+DRAG_MODELS = ("pcdd", "pcdd-wenyu", "wenyu-cell")
+
+
+# --- PAF: exact disc-rectangle intersection (SPEC.md 3.1) -------------------
+
+def _chord_primitive(x, radius):
+    """S(x) = integral of sqrt(R^2 - t^2) dt from 0 to x, for |x| <= R."""
+    ratio = np.clip(x / radius, -1.0, 1.0)
+    return 0.5 * (x * np.sqrt(np.maximum(radius * radius - x * x, 0.0))
+                  + radius * radius * np.arcsin(ratio))
+
+
+def disc_quadrant_area(u, v, radius):
+    """Area of the disc of ``radius`` centred at the origin with x <= u and y <= v.
+
+    Closed form: the area is the integral over x of the disc's vertical chord
+    cut at y = v. The line y = v meets the circle at x = +-w, w = sqrt(R^2 - v^2);
+    for |x| < w the chord runs from -sqrt(R^2 - x^2) to v, for |x| > w it is the
+    whole chord when v >= 0 and empty when v < 0. Every case (disc left of,
+    right of, below, above, across the corner) is this one expression.
+    """
+    u, v, radius = np.broadcast_arrays(np.asarray(u, float), np.asarray(v, float),
+                                       np.asarray(radius, float))
+    uc = np.clip(u, -radius, radius)
+    w = np.sqrt(np.maximum(radius * radius - v * v, 0.0))
+    w = np.where(np.abs(v) >= radius, 0.0, w)
+    vc = np.clip(v, -radius, radius)
+    full_outside = (v >= 0.0).astype(float)  # |x| > w: whole chord if v >= 0
+
+    left = np.clip(uc, -radius, -w)
+    middle = np.clip(uc, -w, w)
+    right = np.clip(uc, w, radius)
+    s = _chord_primitive
+    area = (full_outside * 2.0 * (s(left, radius) - s(-radius, radius))
+            + vc * (middle + w) + s(middle, radius) - s(-w, radius)
+            + full_outside * 2.0 * (s(right, radius) - s(w, radius)))
+    # v >= R: the quadrant holds the whole part of the disc left of u.
+    return np.where(v >= radius, 2.0 * (s(uc, radius) - s(-radius, radius)), area)
+
+
+def disc_rectangle_area(cx, cy, radius, x0, x1, y0, y1):
+    """Exact area of disc (cx, cy, radius) intersected with [x0, x1] x [y0, y1]
+    (broadcasting), by inclusion-exclusion of four quadrant areas."""
+    def q(x, y):
+        return disc_quadrant_area(x - cx, y - cy, radius)
+    return q(x1, y1) - q(x0, y1) - q(x1, y0) + q(x0, y0)
+
+
+def paf_solid_fraction(x, y, radius, x_edges, y_edges):
+    """Solid area fraction of every cell of a rectilinear grid, shape (nx, ny).
+
+    SPEC.md 3.1: the sum over particles of the exact area of each disc inside
+    the cell, divided by the cell area. Discs crossing the domain boundary
+    count only their part inside it. ``radius`` is a scalar or per particle.
+    """
+    x = np.asarray(x, float).ravel()
+    y = np.asarray(y, float).ravel()
+    radius = np.broadcast_to(np.asarray(radius, float), x.shape)
+    xe = np.asarray(x_edges, float)
+    ye = np.asarray(y_edges, float)
+    nx, ny = xe.size - 1, ye.size - 1
+    solid = np.zeros((nx, ny))
+    if x.size == 0:
+        return solid
+
+    # Cells each disc can touch: index ranges of its bounding box, clipped to
+    # the grid; a fixed window (the widest span) keeps everything vectorised.
+    ix0 = np.clip(np.searchsorted(xe, x - radius, side="right") - 1, 0, nx - 1)
+    ix1 = np.clip(np.searchsorted(xe, x + radius, side="left") - 1, 0, nx - 1)
+    iy0 = np.clip(np.searchsorted(ye, y - radius, side="right") - 1, 0, ny - 1)
+    iy1 = np.clip(np.searchsorted(ye, y + radius, side="left") - 1, 0, ny - 1)
+    span_x = int((ix1 - ix0).max()) + 1
+    span_y = int((iy1 - iy0).max()) + 1
+
+    # Window cells past a particle's own range (or past the grid) get edges
+    # clipped to the grid end: zero width, zero area, and masked out anyway.
+    ix = ix0[:, None] + np.arange(span_x)[None, :]          # (n, span_x)
+    iy = iy0[:, None] + np.arange(span_y)[None, :]          # (n, span_y)
+    mask = (ix <= ix1[:, None])[:, :, None] & (iy <= iy1[:, None])[:, None, :]
+    ex = xe[np.minimum(ix0[:, None] + np.arange(span_x + 1)[None, :], nx)]
+    ey = ye[np.minimum(iy0[:, None] + np.arange(span_y + 1)[None, :], ny)]
+
+    # Quadrant areas at the window's edges, then differences: (n, span_x, span_y).
+    quad = disc_quadrant_area(ex[:, :, None] - x[:, None, None],
+                              ey[:, None, :] - y[:, None, None],
+                              radius[:, None, None])
+    area = quad[:, 1:, 1:] - quad[:, :-1, 1:] - quad[:, 1:, :-1] + quad[:, :-1, :-1]
+
+    flat = (np.minimum(ix, nx - 1)[:, :, None] * ny + np.minimum(iy, ny - 1)[:, None, :])[mask]
+    solid_area = np.bincount(flat, weights=area[mask], minlength=nx * ny).reshape(nx, ny)
+    cell_area = np.diff(xe)[:, None] * np.diff(ye)[None, :]
+    return solid_area / cell_area
+
+
+def eps3d_from_eps2d(eps2d, eps_min=EPS_MIN):
+    """SPEC.md 3.1: eps_3D = 1 - 2/sqrt(pi sqrt 3) (1 - eps_2D)^1.5, bounded below by eps_min."""
+    solid2d = np.clip(1.0 - np.asarray(eps2d, float), 0.0, None)
+    return np.maximum(1.0 - EPS_2D_TO_3D * solid2d**1.5, eps_min)
+
+
+# --- PCDD: SPH kernel, local porosity (SPEC.md 3.2) ---------------------------
+
+def morris_quintic_2d(r, h, derivative=0):
+    """Quintic spline kernel of Morris (1996), 2D normalisation, support 3h.
+
+    ``derivative`` = 0, 1 or 2 returns W, dW/dr or d2W/dr2.
+    """
+    if derivative not in (0, 1, 2):
+        raise ValueError("derivative must be 0, 1 or 2")
+    q = np.abs(np.asarray(r, float)) / h
+    # d^k/dq^k of (a - q)^5 is (-1)^k 5!/(5-k)! (a - q)^(5-k).
+    coeff = {0: 1.0, 1: -5.0, 2: 20.0}[derivative]
+    power = 5 - derivative
+    total = np.zeros_like(q)
+    for a, weight in ((3.0, 1.0), (2.0, -6.0), (1.0, 15.0)):
+        total += weight * np.where(q < a, (a - q) ** power, 0.0)
+    return 7.0 / (478.0 * np.pi * h * h) * coeff * total / h**derivative
+
+
+def _kernel_sums(x, y, h):
+    """sum_j W(|r_i - r_j|, h) for every particle i, the self term included."""
+    points = np.column_stack([np.asarray(x, float), np.asarray(y, float)])
+    n = len(points)
+    sums = np.full(n, float(morris_quintic_2d(0.0, h)))
+    if n > 1:
+        pairs = cKDTree(points).query_pairs(3.0 * h, output_type="ndarray")
+        if len(pairs):
+            r = np.linalg.norm(points[pairs[:, 0]] - points[pairs[:, 1]], axis=1)
+            w = morris_quintic_2d(r, h)
+            sums += np.bincount(pairs[:, 0], weights=w, minlength=n)
+            sums += np.bincount(pairs[:, 1], weights=w, minlength=n)
+    return sums
+
+
+def total_solid_fraction(n, d_p, domain_width, domain_height):
+    """eps_ts = N (pi d_p^3 / 6) / (D L d_p) of SPEC.md 3.2."""
+    return n * (np.pi * d_p**3 / 6.0) / (domain_width * domain_height * d_p)
+
+
+def pcdd_lambda(x, y, d_p, h, domain_width, domain_height):
+    """Calibration of SPEC.md 3.2: lambda such that the mean over the N particles
+    of lambda sum_j W pi d_p^2 / 6 is the bed's total solid fraction eps_ts."""
+    n = np.asarray(x).size
+    eps_ts = total_solid_fraction(n, d_p, domain_width, domain_height)
+    return 6.0 * n * eps_ts / (np.pi * d_p * d_p * _kernel_sums(x, y, h).sum())
+
+
+def pcdd_porosity(x, y, d_p, h, lam, eps_min=EPS_MIN):
+    """eps_i = 1 - lambda sum_j W(r_ij, h) pi d_p^2 / 6, bounded to [eps_min, 1]."""
+    solid = lam * _kernel_sums(x, y, h) * np.pi * d_p * d_p / 6.0
+    return np.clip(1.0 - solid, eps_min, 1.0)
+
+
+# --- Drag (SPEC.md 3.2) -------------------------------------------------------
+
+def _schiller_naumann(re):
+    re = np.asarray(re, float)
+    safe = np.where(re > 0, re, 1.0)
+    return np.where(re < 1000.0, 24.0 / safe * (1.0 + 0.15 * safe**0.687), 0.44)
+
+
+def drag_force(u, v, eps, d_p, rho_g, mu_g, model="pcdd"):
+    """Drag on each particle, shape like ``u`` ((n, dim) or (dim,)).
+
+    ``pcdd`` (default, the source's law):
+        F = pi/8 d_p^2 C rho |u-v| (u-v) eps^2,
+        C = 24 mu eps^-3.7 / (rho |u-v| d_p) + 3.6 mu^0.313 eps^-4.387 / (rho |u-v| d_p)^0.313
+    ``pcdd-wenyu``: the same eps_i, Wen & Yu: Schiller-Naumann C_d of
+        Re = eps rho |u-v| d_p / mu, F = pi/8 d_p^2 C_d rho |u-v| (u-v) eps^2 eps^-4.7
+    ``wenyu-cell``: as ``pcdd-wenyu`` with eps the PAF porosity of the particle's cell.
+    Zero slip gives zero force (the limit of both laws).
+    """
+    if model not in DRAG_MODELS:
+        raise ValueError(f"unknown drag model {model!r}; known: {', '.join(DRAG_MODELS)}")
+    slip = np.asarray(u, float) - np.asarray(v, float)
+    eps = np.asarray(eps, float)
+    speed = np.linalg.norm(slip, axis=-1)
+    moving = speed > 0.0
+    safe_speed = np.where(moving, speed, 1.0)
+    if model == "pcdd":
+        re_p = rho_g * safe_speed * d_p / mu_g
+        coefficient = (24.0 * eps**-3.7 / re_p + 3.6 * eps**-4.387 / re_p**0.313)
+        factor = eps**2
+    else:
+        coefficient = _schiller_naumann(eps * rho_g * safe_speed * d_p / mu_g)
+        factor = eps**2 * eps**-4.7
+    magnitude_per_slip = np.pi / 8.0 * d_p**2 * coefficient * rho_g * safe_speed * factor
+    return np.where(moving, magnitude_per_slip, 0.0)[..., None] * slip
+
+
+# --- van der Waals (SPEC.md 3.4) ----------------------------------------------
+
+def vdw_force(gap, hamaker, d_p, h0=H0, wall=False, cutoff=None):
+    """Magnitude of the van der Waals attraction H_a d_p / (24 max(s, H0)^2);
+    twice that against a wall; zero where the gap is at or beyond ``cutoff``."""
+    gap = np.asarray(gap, float)
+    force = hamaker * d_p / (24.0 * np.maximum(gap, h0) ** 2)
+    if wall:
+        force = 2.0 * force
+    if cutoff is not None:
+        force = np.where(gap < cutoff, force, 0.0)
+    return force
+
+
+# --- Correlations (SPEC.md 4) ---------------------------------------------------
+
+def saturated_flux(u0, d_p, rho_p, rho_g, mu_g, g=9.81):
+    """Saturated carrying capacity G_s* [kg/(m2 s)]:
+    G_s* d_p / mu_g = 0.125 Fr^1.85 Ar^0.63 ((rho_p - rho_g)/rho_g)^-0.44."""
+    froude = np.asarray(u0, float) / np.sqrt(g * d_p)
+    archimedes = rho_g * (rho_p - rho_g) * g * d_p**3 / mu_g**2
+    return (0.125 * froude**1.85 * archimedes**0.63
+            * ((rho_p - rho_g) / rho_g) ** -0.44 * mu_g / d_p)
+
+
+def radial_porosity(r, eps_bar):
+    """eps(r) from (eps_bar^0.4 - eps) / (eps_bar^0.4 - eps_bar) = 4 r^6,
+    r = (x - D/2) / (D/2) in [-1, 1]."""
+    top = eps_bar**0.4
+    return top - 4.0 * np.asarray(r, float) ** 6 * (top - eps_bar)
+
+
+# --- Initial state ---------------------------------------------------------------
+
+def random_packing(n, width, height, d_p, seed, margin=0.0, batch=None):
+    """Reproducible random non-overlapping disc centres in [0, width] x [0, height].
+
+    Random sequential addition in batches: candidates uniform in the region
+    where the disc (plus ``margin``) lies inside the riser; a candidate is kept
+    if it is at least d_p from every kept centre and from every earlier
+    candidate of its batch. Returns (x, y), each of length n; raises if the
+    riser cannot take n discs within a bounded number of batches.
+    """
+    rng = np.random.default_rng(seed)
+    lo = 0.5 * d_p + margin
+    if width <= 2 * lo or height <= 2 * lo:
+        raise ValueError("the riser is narrower than one disc plus margins")
+    kept = np.empty((0, 2))
+    batch = batch or max(64, n // 4)
+    for _ in range(10_000):
+        need = n - len(kept)
+        if need <= 0:
+            break
+        cand = np.column_stack([rng.uniform(lo, width - lo, batch),
+                                rng.uniform(lo, height - lo, batch)])
+        ok = np.ones(batch, bool)
+        if len(kept):
+            dist, _ = cKDTree(kept).query(cand, k=1)
+            ok &= dist >= d_p
+        clash = cKDTree(cand).query_pairs(d_p, output_type="ndarray")
+        if len(clash):
+            ok[clash.max(axis=1)] = False  # the later of two clashing candidates goes
+        kept = np.vstack([kept, cand[ok][:need]])
+    if len(kept) < n:
+        raise ValueError(f"could place only {len(kept)} of {n} discs of {d_p} m "
+                         f"in {width} x {height} m")
+    return kept[:, 0].copy(), kept[:, 1].copy()

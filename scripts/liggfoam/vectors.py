@@ -1,0 +1,157 @@
+"""Shared test vectors: inputs and reference outputs of the kernels of SPEC.md,
+written to ``coupling/vectors/*.json`` for the C++ tests (LIGGGHTS styles,
+pcddFoam) and for users' in-house kernels.
+
+Every number is derived here from fixed seeds and fixed lists, so running
+:func:`write_vectors` again reproduces the committed files bit for bit
+(``liggfoam vectors --check`` verifies that). Floats are written with
+Python's shortest round-trip repr, so a reader that parses them as IEEE
+doubles gets the reference values exactly.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from . import kernels as k
+from .paths import ROOT
+
+VECTORS_DIR = ROOT / "coupling" / "vectors"
+FORMAT_VERSION = 1
+
+# SPEC.md 1: the riser, grid and materials every vector set uses.
+D, L, NX, NY = 2.5e-3, 40e-3, 10, 160
+D_P, RHO_G, MU_G, HAMAKER = 54e-6, 1.28, 1.7e-5, 1.0e-20
+H = 2.5 * D_P
+
+
+def _floats(a) -> list:
+    return np.asarray(a, float).tolist()
+
+
+def _paf_particles() -> tuple[np.ndarray, np.ndarray]:
+    """Centres on cell edges, on cell corners, on and across the domain walls,
+    and random ones: every position class of SPEC.md 3.1."""
+    xe, ye = np.linspace(0, D, NX + 1), np.linspace(0, L, NY + 1)
+    r = D_P / 2
+    special = [
+        (0.5 * (xe[2] + xe[3]), 0.5 * (ye[5] + ye[6])),    # inside a cell
+        (xe[4], 0.5 * (ye[10] + ye[11])),                  # on a vertical edge
+        (0.5 * (xe[6] + xe[7]), ye[20]),                   # on a horizontal edge
+        (xe[5], ye[40]),                                   # on a corner
+        (xe[3] + 0.3 * r, ye[60] - 0.4 * r),               # across a corner, off-centre
+        (xe[7] - 0.9 * r, ye[80] + 0.2 * r),               # across an edge
+        (0.0, 0.5 * (ye[90] + ye[91])),                    # centred on the left wall
+        (D - 0.5 * r, ye[100]),                            # across the right wall at an edge
+        (0.3 * r, 0.2 * r),                                # bottom-left domain corner
+        (D, L),                                            # on the top-right domain corner
+        (0.5 * (xe[1] + xe[2]), L - 0.7 * r),              # across the outlet
+    ]
+    rng = np.random.default_rng(1)
+    random = np.column_stack([rng.uniform(0, D, 40), rng.uniform(0, L, 40)])
+    points = np.vstack([np.array(special), random])
+    return points[:, 0], points[:, 1]
+
+
+def paf_vectors() -> dict:
+    x, y = _paf_particles()
+    radius = np.full(x.size, D_P / 2)
+    grids = {
+        "riser": (np.linspace(0, D, NX + 1), np.linspace(0, L, NY + 1)),
+        # Cells smaller than the disc (a post-processing grid), non-uniform in y.
+        "fine": (np.linspace(0, 2.0e-4, 11), np.array([0, 1e-5, 3e-5, 6e-5, 1e-4, 1.5e-4, 2.0e-4])),
+    }
+    out = {"description": "PAF solid area fraction (SPEC.md 3.1) per cell, shape (nx, ny), "
+                          "x index slowest; eps3d with eps_min = 0.45",
+           "x": _floats(x), "y": _floats(y), "radius": _floats(radius), "grids": {}}
+    for name, (xe, ye) in grids.items():
+        if name == "fine":  # particles near the fine grid's domain
+            rng = np.random.default_rng(2)
+            gx, gy = rng.uniform(-2e-5, 2.2e-4, 25), rng.uniform(-2e-5, 2.2e-4, 25)
+            gx[:3], gy[:3] = [1e-4, 0.0, 2e-4], [1e-4, 3e-5, 2e-4]
+            rad = np.full(gx.size, D_P / 2)
+        else:
+            gx, gy, rad = x, y, radius
+        solid = k.paf_solid_fraction(gx, gy, rad, xe, ye)
+        out["grids"][name] = {"x_edges": _floats(xe), "y_edges": _floats(ye),
+                              "x": _floats(gx), "y": _floats(gy), "radius": _floats(rad),
+                              "solid_fraction": _floats(solid),
+                              "eps3d": _floats(k.eps3d_from_eps2d(1.0 - solid))}
+    return out
+
+
+def porosity_vectors() -> dict:
+    width, height = 1.0e-3, 2.0e-3
+    x, y = k.random_packing(300, width, height, D_P, seed=11)
+    lam = k.pcdd_lambda(x, y, D_P, H, width, height)
+    return {"description": "PCDD (SPEC.md 3.2): lambda calibrated on this state, eps_i "
+                           "bounded to [0.45, 1], quintic kernel with h = 2.5 d_p",
+            "d_p": D_P, "h": H, "domain_width": width, "domain_height": height,
+            "x": _floats(x), "y": _floats(y), "lambda": float(lam),
+            "eps": _floats(k.pcdd_porosity(x, y, D_P, H, lam))}
+
+
+def kernel_vectors() -> dict:
+    q = np.concatenate([np.linspace(0, 3.2, 33), [0.999999, 1.000001, 1.999999, 2.000001, 2.999999]])
+    return {"description": "Morris quintic 2D kernel (SPEC.md 3.2): W, dW/dr, d2W/dr2 at r = q h",
+            "h": H, "q": _floats(q),
+            "W": _floats(k.morris_quintic_2d(q * H, H)),
+            "dW": _floats(k.morris_quintic_2d(q * H, H, 1)),
+            "d2W": _floats(k.morris_quintic_2d(q * H, H, 2))}
+
+
+def drag_vectors() -> dict:
+    rng = np.random.default_rng(5)
+    n = 24
+    u = rng.normal(0.0, 1.5, (n, 2)) + np.array([0.0, 1.7])
+    v = rng.normal(0.0, 0.3, (n, 2))
+    eps = np.concatenate([[1.0, 0.45, 0.45, 1.0], rng.uniform(0.45, 1.0, n - 4)])
+    u[0] = v[0]  # zero slip
+    u[1] = v[1] + np.array([0.0, 1e-6])  # near-Stokes
+    u[2] = v[2] + np.array([30.0, 40.0])  # Re above 1000 for the Wen-Yu branch
+    out = {"description": "Drag force per particle (SPEC.md 3.2), N, for each model",
+           "d_p": D_P, "rho_g": RHO_G, "mu_g": MU_G,
+           "u": _floats(u), "v": _floats(v), "eps": _floats(eps), "force": {}}
+    for model in k.DRAG_MODELS:
+        out["force"][model] = _floats(k.drag_force(u, v, eps, D_P, RHO_G, MU_G, model=model))
+    return out
+
+
+def vdw_vectors() -> dict:
+    gaps = np.array([0.0, 0.1e-9, k.H0, 1e-9, 4e-9, 1e-8, 1e-7, 1e-6, 1e-5, 2.6e-5, D_P / 2, 3e-5])
+    cut = D_P / 2
+    return {"description": "van der Waals force magnitude (SPEC.md 3.4), N; cut-off gap d_p/2",
+            "hamaker": HAMAKER, "d_p": D_P, "h0": k.H0, "cutoff_gap": cut, "gap": _floats(gaps),
+            "pair": _floats(k.vdw_force(gaps, HAMAKER, D_P, cutoff=cut)),
+            "wall": _floats(k.vdw_force(gaps, HAMAKER, D_P, wall=True, cutoff=cut))}
+
+
+VECTOR_SETS = {"paf": paf_vectors, "porosity": porosity_vectors, "kernel": kernel_vectors,
+               "drag": drag_vectors, "vdw": vdw_vectors}
+
+
+def render(name: str) -> str:
+    body = {"format_version": FORMAT_VERSION, "generator": "liggfoam.vectors", **VECTOR_SETS[name]()}
+    return json.dumps(body, indent=1) + "\n"
+
+
+def write_vectors(out_dir: Path = VECTORS_DIR) -> list[Path]:
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written = []
+    for name in VECTOR_SETS:
+        path = out_dir / f"{name}.json"
+        path.write_text(render(name))
+        written.append(path)
+    return written
+
+
+def stale_vectors(out_dir: Path = VECTORS_DIR) -> list[str]:
+    """Names of the vector files that differ from what the kernels give now."""
+    out_dir = Path(out_dir)
+    return [name for name in VECTOR_SETS
+            if not (out_dir / f"{name}.json").is_file()
+            or (out_dir / f"{name}.json").read_text() != render(name)]
