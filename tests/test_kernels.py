@@ -165,7 +165,7 @@ def test_lambda_calibrates_mean_solid_fraction(capsys):
         assert np.mean(1 - eps) == pytest.approx(eps_ts, rel=1e-12)
         lambdas.append(lam)
     with capsys.disabled():
-        print(f"\n  PCDD lambda on random_packing(8230), seeds 0-2: {lambdas}")
+        print("\n  PCDD lambda on random_packing(8230), seeds 0-2: " + ", ".join(f"{v:.6f}" for v in lambdas))
     assert np.ptp(lambdas) < 0.05 * np.mean(lambdas)
 
 
