@@ -21,6 +21,10 @@ add_executable(liggghts-pcdd
   src/main.cpp
   src/style_registry.cpp
   src/pair_vdw_hamaker.cpp
+  src/fix_wall_vdw.cpp
+  src/fix_pcdd_drag.cpp
+  src/drag_models.cpp
+  src/gas_field.cpp
 )
 target_include_directories(liggghts-pcdd SYSTEM PRIVATE ${LIGGGHTS_INCLUDE_DIR})
 target_compile_options(liggghts-pcdd PRIVATE -Wall -Wextra -Wno-unused-parameter)

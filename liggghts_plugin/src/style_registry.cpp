@@ -5,6 +5,8 @@
 #include "modify.h"
 #include "pair.h"
 
+#include "fix_pcdd_drag.h"
+#include "fix_wall_vdw.h"
 #include "pair_vdw_hamaker.h"
 #include "private_access.h"
 
@@ -28,8 +30,8 @@ const PairRegistration pair_styles[] = {
   {"vdw/hamaker", &make_pair<PairVdwHamaker>},
 };
 const FixRegistration fix_styles[] = {
-  // fix styles join here as they are written (pcdd/drag, wall/vdw, ...)
-  {nullptr, nullptr},
+  {"pcdd/drag", &make_fix<FixPcddDrag>},
+  {"wall/vdw", &make_fix<FixWallVdw>},
 };
 
 }  // namespace
@@ -38,8 +40,7 @@ const std::vector<StyleEntry> &toolkit_styles() {
   static const std::vector<StyleEntry> list = [] {
     std::vector<StyleEntry> out;
     for (const auto &p : pair_styles) out.push_back({"pair", p.name});
-    for (const auto &f : fix_styles)
-      if (f.name) out.push_back({"fix", f.name});
+    for (const auto &f : fix_styles) out.push_back({"fix", f.name});
     return out;
   }();
   return list;
@@ -48,8 +49,7 @@ const std::vector<StyleEntry> &toolkit_styles() {
 void register_styles(LAMMPS_NS::LAMMPS &lmp) {
   for (const auto &p : pair_styles) (*lmp.force->pair_map)[p.name] = p.create;
   auto &fixes = private_access::fix_map(*lmp.modify);
-  for (const auto &f : fix_styles)
-    if (f.name) fixes[f.name] = f.create;
+  for (const auto &f : fix_styles) fixes[f.name] = f.create;
 }
 
 void print_toolkit_styles(std::FILE *out) {

@@ -1,0 +1,371 @@
+#include "fix_pcdd_drag.h"
+
+#include <mpi.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+
+#include "atom.h"
+#include "comm.h"
+#include "domain.h"
+#include "error.h"
+#include "force.h"
+#include "memory.h"
+#include "modify.h"
+#include "neighbor.h"
+#include "update.h"
+
+#include "sph_kernel.h"
+
+using namespace LAMMPS_NS;
+using namespace LAMMPS_NS::FixConst;
+
+namespace liggfoam {
+
+namespace {
+
+std::string join(const std::vector<std::string> &names) {
+  std::string out;
+  for (const auto &n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+}  // namespace
+
+FixPcddDrag::FixPcddDrag(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg) {
+  const std::string style = "fix pcdd/drag";
+  auto need = [&](int iarg, int n, const std::string &key) {
+    if (iarg + n >= narg)
+      error->all(FLERR, (style + ": keyword '" + key + "' needs " + std::to_string(n) + " value(s)").c_str());
+  };
+  auto positive = [&](double v, const std::string &key) {
+    if (!(v > 0.0)) error->all(FLERR, (style + ": " + key + " must be > 0").c_str());
+    return v;
+  };
+  double velocity[3] = {0, 0, 0}, gradp[3] = {0, 0, 0}, cell_eps = 1.0;
+  std::string field_file;
+
+  for (int iarg = 3; iarg < narg;) {
+    const std::string key = arg[iarg];
+    if (key == "model") {
+      need(iarg, 1, key);
+      model_name_ = arg[iarg + 1];
+      iarg += 2;
+    } else if (key == "rho_g" || key == "mu_g" || key == "h" || key == "eps_min") {
+      need(iarg, 1, key);
+      const double v = positive(force->numeric(FLERR, arg[iarg + 1]), key);
+      if (key == "rho_g") gas_.density = v;
+      else if (key == "mu_g") gas_.viscosity = v;
+      else if (key == "h") smoothing_length_ = v;
+      else eps_min_ = v;
+      iarg += 2;
+    } else if (key == "lambda") {
+      need(iarg, 1, key);
+      if (std::strcmp(arg[iarg + 1], "calibrate") == 0) {
+        calibrate_ = true;
+      } else {
+        lambda_ = positive(force->numeric(FLERR, arg[iarg + 1]), key);
+        calibrate_ = false;
+      }
+      iarg += 2;
+    } else if (key == "every") {
+      need(iarg, 1, key);
+      every_ = force->inumeric(FLERR, arg[iarg + 1]);
+      if (every_ < 1) error->all(FLERR, "fix pcdd/drag: every must be >= 1");
+      iarg += 2;
+    } else if (key == "domain") {
+      need(iarg, 2, key);
+      domain_width_ = positive(force->numeric(FLERR, arg[iarg + 1]), "domain width");
+      domain_height_ = positive(force->numeric(FLERR, arg[iarg + 2]), "domain height");
+      iarg += 3;
+    } else if (key == "gas") {
+      need(iarg, 1, key);
+      const std::string kind = arg[iarg + 1];
+      if (kind == "uniform") {
+        need(iarg, 5, "gas uniform");
+        velocity[0] = force->numeric(FLERR, arg[iarg + 2]);
+        velocity[1] = force->numeric(FLERR, arg[iarg + 3]);
+        gradp[0] = force->numeric(FLERR, arg[iarg + 4]);
+        gradp[1] = force->numeric(FLERR, arg[iarg + 5]);
+        iarg += 6;
+        if (iarg < narg && std::strcmp(arg[iarg], "eps") == 0) {
+          need(iarg, 1, "eps");
+          cell_eps = force->numeric(FLERR, arg[iarg + 1]);
+          if (!(cell_eps > 0.0 && cell_eps <= 1.0)) error->all(FLERR, "fix pcdd/drag: gas eps must lie in (0, 1]");
+          iarg += 2;
+        }
+        field_file.clear();
+      } else if (kind == "file") {
+        need(iarg, 2, "gas file");
+        field_file = arg[iarg + 2];
+        iarg += 3;
+      } else {
+        error->all(FLERR, (style + ": gas must be 'uniform ux uy dpdx dpdy [eps e]' or 'file PATH', got '" +
+                           kind + "'").c_str());
+      }
+    } else {
+      error->all(FLERR, (style + ": unknown keyword '" + key +
+                         "' (known: model, rho_g, mu_g, h, lambda, eps_min, every, domain, gas)").c_str());
+    }
+  }
+
+  drag_law_ = find_drag_law(model_name_);
+  if (!drag_law_)
+    error->all(FLERR, (style + ": unknown model '" + model_name_ + "' (known: " + join(drag_law_names()) + ")").c_str());
+  uses_cell_porosity_ = drag_law_uses_cell_porosity(model_name_);
+
+  if (field_file.empty()) {
+    field_ = std::make_unique<GasField>(velocity, gradp, cell_eps);
+  } else {
+    try {
+      field_ = std::make_unique<GasField>(GasField::from_file(field_file));
+    } catch (const std::exception &e) {
+      error->all(FLERR, (style + ": " + e.what()).c_str());
+    }
+  }
+
+  scalar_flag = 1;
+  vector_flag = 1;
+  size_vector = 3;
+  global_freq = 1;
+  extscalar = 0;
+  extvector = 1;
+  peratom_flag = 1;
+  size_peratom_cols = N_COLUMNS;
+  peratom_freq = 1;
+  create_attribute = 1;
+
+  grow_arrays(atom->nmax);
+  atom->add_callback(0);
+  for (int i = 0; i < atom->nlocal; ++i) set_arrays(i);
+}
+
+FixPcddDrag::~FixPcddDrag() {
+  atom->delete_callback(id, 0);
+  memory->destroy(per_atom_);
+}
+
+int FixPcddDrag::setmask() { return POST_FORCE; }
+
+double FixPcddDrag::largest_radius() const {
+  double local = 0.0;
+  for (int i = 0; i < atom->nlocal; ++i) local = std::max(local, atom->radius[i]);
+  for (int f = 0; f < modify->nfix; ++f)
+    for (int t = 1; t <= atom->ntypes; ++t) local = std::max(local, modify->fix[f]->max_rad(t));
+  double global = 0.0;
+  MPI_Allreduce(&local, &global, 1, MPI_DOUBLE, MPI_MAX, world);
+  return global;
+}
+
+void FixPcddDrag::init() {
+  if (!atom->radius_flag) error->all(FLERR, "fix pcdd/drag needs per-particle radius (atom_style granular)");
+  if (smoothing_length_ < 0.0) {
+    const double rmax = largest_radius();
+    if (!(rmax > 0.0))
+      error->all(FLERR, "fix pcdd/drag: no particles and no insertion fix: give the smoothing length with 'h'");
+    smoothing_length_ = 2.5 * 2.0 * rmax;  // SPEC.md 1: h = 2.5 d_p
+  }
+  if (domain_width_ < 0.0) {
+    domain_width_ = domain->boxhi[0] - domain->boxlo[0];
+    domain_height_ = domain->boxhi[1] - domain->boxlo[1];
+  }
+  // The kernel sum reaches 3h: the ghost atoms of a rank must cover that.
+  // For granular atoms LIGGGHTS sends only atoms within half the ghost
+  // cut-off plus half the skin of a sub-domain face (comm's "gran opt", it
+  // expects contacts only), so the cut-off needed is about twice the reach.
+  const double reach = 3.0 * smoothing_length_;
+  const double ghost_cut = std::max(neighbor->cutneighmax, comm->cutghostuser);
+  const bool granular_halving = domain->triclinic == 0 && atom->radius;
+  const double ghost_reach = granular_halving ? 0.5 * (ghost_cut + neighbor->skin) : ghost_cut;
+  if (comm->nprocs > 1 && ghost_reach < reach) {
+    char msg[400];
+    std::snprintf(msg, sizeof msg,
+                  "fix pcdd/drag: the kernel reaches 3h = %g m but ghost atoms only %g m; add "
+                  "'communicate single vel yes cutoff %g' (twice the reach: LIGGGHTS sends "
+                  "granular ghosts within half the cut-off) before the first run",
+                  reach, ghost_reach, 2.0 * reach);
+    error->all(FLERR, msg);
+  }
+  last_update_ = -1;
+}
+
+void FixPcddDrag::setup(int vflag) {
+  if (calibrate_ && lambda_ < 0.0) calibrate(kernel_sums());
+  post_force(vflag);
+}
+
+std::vector<double> FixPcddDrag::kernel_sums() {
+  // Own binning of local + ghost atoms in x-y with bins of the kernel's
+  // reach, so that pair gran's contact list stays tight (DESIGN.md).
+  double **x = atom->x;
+  const double *radius = atom->radius;
+  const int *mask = atom->mask;
+  const int nlocal = atom->nlocal, nall = atom->nlocal + atom->nghost;
+  const double h = smoothing_length_, reach = 3.0 * h, reach2 = reach * reach;
+
+  double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+  for (int i = 0; i < nall; ++i)
+    for (int k = 0; k < 2; ++k) {
+      lo[k] = std::min(lo[k], x[i][k]);
+      hi[k] = std::max(hi[k], x[i][k]);
+    }
+  std::vector<double> sums(nlocal, 0.0);
+  if (nall == 0) return sums;
+  const int nbx = std::max(1, static_cast<int>((hi[0] - lo[0]) / reach) + 1);
+  const int nby = std::max(1, static_cast<int>((hi[1] - lo[1]) / reach) + 1);
+  std::vector<int> head(static_cast<size_t>(nbx) * nby, -1), next(nall, -1), bin_of(nall, 0);
+  for (int i = nall - 1; i >= 0; --i) {
+    if (!(mask[i] & groupbit)) continue;
+    const int bx = std::min(nbx - 1, static_cast<int>((x[i][0] - lo[0]) / reach));
+    const int by = std::min(nby - 1, static_cast<int>((x[i][1] - lo[1]) / reach));
+    bin_of[i] = bx + nbx * by;
+    next[i] = head[bin_of[i]];
+    head[bin_of[i]] = i;
+  }
+  for (int i = 0; i < nlocal; ++i) {
+    if (!(mask[i] & groupbit)) continue;
+    const int bx = bin_of[i] % nbx, by = bin_of[i] / nbx;
+    double sum = 0.0;
+    for (int jy = std::max(0, by - 1); jy <= std::min(nby - 1, by + 1); ++jy)
+      for (int jx = std::max(0, bx - 1); jx <= std::min(nbx - 1, bx + 1); ++jx)
+        for (int j = head[jx + nbx * jy]; j >= 0; j = next[j]) {
+          const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1];
+          const double r2 = dx * dx + dy * dy;
+          if (r2 >= reach2) continue;  // the self term (r = 0) is included here
+          const double dj = 2.0 * radius[j];
+          sum += morris_quintic_2d(std::sqrt(r2), h) * M_PI * dj * dj / 6.0;
+        }
+    sums[i] = sum;
+  }
+  return sums;
+}
+
+void FixPcddDrag::calibrate(const std::vector<double> &sums) {
+  // SPEC.md 3.2: mean over the N particles of lambda * sum_j W pi d_j^2 / 6
+  // equals eps_ts = (sum_j pi d_j^2 / 6) / (D L), the bed's solid fraction.
+  const int *mask = atom->mask;
+  double local[3] = {0, 0, 0};  // sum of sums, count, solid area / d_p
+  for (int i = 0; i < atom->nlocal; ++i) {
+    if (!(mask[i] & groupbit)) continue;
+    const double d = 2.0 * atom->radius[i];
+    local[0] += sums[i];
+    local[1] += 1.0;
+    local[2] += M_PI * d * d / 6.0;
+  }
+  double global[3];
+  MPI_Allreduce(local, global, 3, MPI_DOUBLE, MPI_SUM, world);
+  if (global[1] == 0.0 || global[0] == 0.0)
+    error->all(FLERR, "fix pcdd/drag: cannot calibrate lambda with no particles in the group; give 'lambda VALUE'");
+  const double eps_ts = global[2] / (domain_width_ * domain_height_);
+  lambda_ = eps_ts * global[1] / global[0];
+  if (comm->me == 0) {
+    char msg[256];
+    std::snprintf(msg, sizeof msg,
+                  "fix pcdd/drag: lambda = %.15g (calibrated on %.0f particles, eps_ts = %.15g, h = %g m)\n",
+                  lambda_, global[1], eps_ts, smoothing_length_);
+    if (screen) std::fputs(msg, screen);
+    if (logfile) std::fputs(msg, logfile);
+  }
+}
+
+void FixPcddDrag::update_neighbourhood(bool only_new) {
+  const std::vector<double> sums = kernel_sums();
+  double **x = atom->x;
+  const int *mask = atom->mask;
+  for (int i = 0; i < atom->nlocal; ++i) {
+    if (!(mask[i] & groupbit)) continue;
+    double *row = per_atom_[i];
+    if (only_new && row[EPS] >= 0.0) continue;
+    row[EPS] = std::clamp(1.0 - lambda_ * sums[i], eps_min_, 1.0);
+    const GasSample gas = field_->at(x[i][0], x[i][1]);
+    for (int k = 0; k < 3; ++k) {
+      row[GAS_UX + k] = gas.velocity[k];
+      row[GRADP_X + k] = gas.pressure_gradient[k];
+    }
+    row[CELL_EPS] = std::max(gas.porosity, eps_min_);
+  }
+  if (!only_new) last_update_ = update->ntimestep;
+}
+
+void FixPcddDrag::post_force(int vflag) {
+  // The whole neighbourhood every `every` steps; in between only particles
+  // inserted since (so that results do not depend on the rank count).
+  if (last_update_ < 0 || update->ntimestep - last_update_ >= every_) {
+    update_neighbourhood(false);
+  } else {
+    bool inserted = false;
+    for (int i = 0; i < atom->nlocal && !inserted; ++i)
+      inserted = (atom->mask[i] & groupbit) && per_atom_[i][EPS] < 0.0;
+    if (inserted) update_neighbourhood(true);
+  }
+
+  double **v = atom->v, **f = atom->f;
+  const double *radius = atom->radius;
+  const int *mask = atom->mask;
+  for (int i = 0; i < atom->nlocal; ++i) {
+    if (!(mask[i] & groupbit)) continue;
+    double *row = per_atom_[i];
+    const double slip[3] = {row[GAS_UX] - v[i][0], row[GAS_UY] - v[i][1], row[GAS_UZ] - v[i][2]};
+    const double eps = uses_cell_porosity_ ? row[CELL_EPS] : row[EPS];
+    double drag[3];
+    drag_law_(slip, eps, 2.0 * radius[i], gas_, drag);
+    const double volume = 4.0 / 3.0 * M_PI * radius[i] * radius[i] * radius[i];
+    for (int k = 0; k < 3; ++k) {
+      row[DRAG_X + k] = drag[k];
+      f[i][k] += drag[k] - volume * row[GRADP_X + k];
+    }
+  }
+  total_current_ = false;
+}
+
+double FixPcddDrag::compute_scalar() { return lambda_; }
+
+double FixPcddDrag::compute_vector(int n) {
+  if (!total_current_) {
+    double local[3] = {0, 0, 0};
+    for (int i = 0; i < atom->nlocal; ++i)
+      if (atom->mask[i] & groupbit)
+        for (int k = 0; k < 3; ++k) local[k] += per_atom_[i][DRAG_X + k];
+    MPI_Allreduce(local, total_drag_, 3, MPI_DOUBLE, MPI_SUM, world);
+    total_current_ = true;
+  }
+  return total_drag_[n];
+}
+
+void FixPcddDrag::set_gas_field(std::unique_ptr<GasField> field) {
+  field_ = std::move(field);
+  last_update_ = -1;  // re-sample at the next force evaluation
+}
+
+void FixPcddDrag::grow_arrays(int nmax) {
+  memory->grow(per_atom_, nmax, N_COLUMNS, "pcdd/drag:per_atom");
+  array_atom = per_atom_;
+}
+
+void FixPcddDrag::copy_arrays(int i, int j, int /*delflag*/) {
+  std::memcpy(per_atom_[j], per_atom_[i], sizeof(double) * N_COLUMNS);
+}
+
+void FixPcddDrag::set_arrays(int i) {
+  // A new particle: no neighbourhood yet (eps < 0 asks for an update).
+  for (int k = 0; k < N_COLUMNS; ++k) per_atom_[i][k] = 0.0;
+  per_atom_[i][EPS] = -1.0;
+  per_atom_[i][CELL_EPS] = 1.0;
+}
+
+int FixPcddDrag::pack_exchange(int i, double *buf) {
+  std::memcpy(buf, per_atom_[i], sizeof(double) * N_COLUMNS);
+  return N_COLUMNS;
+}
+
+int FixPcddDrag::unpack_exchange(int nlocal, double *buf) {
+  std::memcpy(per_atom_[nlocal], buf, sizeof(double) * N_COLUMNS);
+  return N_COLUMNS;
+}
+
+double FixPcddDrag::memory_usage() { return static_cast<double>(atom->nmax) * N_COLUMNS * sizeof(double); }
+
+}  // namespace liggfoam

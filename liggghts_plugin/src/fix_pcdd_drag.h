@@ -1,0 +1,75 @@
+// fix pcdd/drag: the gas-particle forces of SPEC.md 3.2 and 3.4 on every
+// particle of the group: the local porosity eps_i from the SPH kernel sum
+// over the particle's neighbourhood (PCDD), the drag of the chosen law, and
+// the pressure-gradient force -V_p grad(p). The gas (velocity, pressure
+// gradient, cell porosity) comes from a GasField: uniform or a cell file
+// here, the socket in coupled runs. Syntax and keywords: liggghts_plugin/README.md.
+#ifndef LIGGFOAM_FIX_PCDD_DRAG_H
+#define LIGGFOAM_FIX_PCDD_DRAG_H
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "fix.h"
+
+#include "drag_models.h"
+#include "gas_field.h"
+
+namespace liggfoam {
+
+class FixPcddDrag : public LAMMPS_NS::Fix {
+ public:
+  FixPcddDrag(LAMMPS_NS::LAMMPS *lmp, int narg, char **arg);
+  ~FixPcddDrag() override;
+
+  int setmask() override;
+  void init() override;
+  void setup(int vflag) override;
+  void post_force(int vflag) override;
+
+  double compute_scalar() override;     // lambda
+  double compute_vector(int i) override; // total drag on the group, x y z [N]
+
+  void grow_arrays(int nmax) override;
+  void copy_arrays(int i, int j, int delflag) override;
+  void set_arrays(int i) override;
+  int pack_exchange(int i, double *buf) override;
+  int unpack_exchange(int nlocal, double *buf) override;
+  double memory_usage() override;
+
+  // Replace the gas seen by the particles (the coupling calls this).
+  void set_gas_field(std::unique_ptr<GasField> field);
+
+ private:
+  // Per-atom columns of array_atom (dump custom: f_ID[1] .. f_ID[11]); all
+  // per-atom state lives here so that it moves and sorts with the atoms.
+  enum Column { EPS = 0, DRAG_X, DRAG_Y, DRAG_Z, GAS_UX, GAS_UY, GAS_UZ,
+                CELL_EPS, GRADP_X, GRADP_Y, GRADP_Z, N_COLUMNS };
+
+  std::string model_name_ = "pcdd";
+  DragLaw drag_law_ = nullptr;
+  bool uses_cell_porosity_ = false;
+  GasProperties gas_{1.28, 1.7e-5};
+  double smoothing_length_ = -1.0;  // h [m]; < 0: 2.5 d_p at init
+  double eps_min_ = 0.45;
+  double lambda_ = -1.0;            // < 0 until calibrated
+  bool calibrate_ = true;
+  double domain_width_ = -1.0, domain_height_ = -1.0;  // < 0: box extent
+  int every_ = 8;
+  LAMMPS_NS::bigint last_update_ = -1;
+
+  std::unique_ptr<GasField> field_;
+  double **per_atom_ = nullptr;
+  double total_drag_[3] = {0, 0, 0};
+  bool total_current_ = false;
+
+  std::vector<double> kernel_sums();  // lambda-free solid fraction per local atom
+  void calibrate(const std::vector<double> &sums);
+  void update_neighbourhood(bool only_new);  // eps_i and gas at the local atoms
+  double largest_radius() const;
+};
+
+}  // namespace liggfoam
+
+#endif

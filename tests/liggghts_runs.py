@@ -1,0 +1,44 @@
+"""Running liggghts-pcdd on a generated input in a test's folder and reading
+what it printed or dumped."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+
+from liggfoam import paths
+from liggfoam.mpi import run_mpi
+
+
+def run_liggghts(folder: Path, script: str, ranks: int = 1, name: str = "in", timeout: float = 300,
+                 expect_failure: bool = False) -> str:
+    """Write ``script`` to folder/name.liggghts, run it, return the screen output."""
+    path = folder / f"{name}.liggghts"
+    path.write_text(script)
+    log = folder / f"{name}.log"
+    code = run_mpi(ranks, [str(paths.executable("liggghts-pcdd")), "-in", path.name, "-log", "none"],
+                   cwd=folder, log=log, timeout=timeout)
+    text = log.read_text()
+    if expect_failure:
+        assert code != 0, f"expected {path.name} to fail, it ran:\n{text[-1500:]}"
+    else:
+        assert code == 0, f"{path.name} failed (exit {code}):\n{text[-3000:]}"
+    return text
+
+
+def dump_per_atom(ranks_folder: Path, dump_name: str) -> np.ndarray:
+    """The last snapshot of a 'dump custom' file as an array, rows sorted by atom id."""
+    text = (ranks_folder / dump_name).read_text()
+    last = text.rsplit("ITEM: TIMESTEP", 1)[-1]
+    body = last.split("ITEM: ATOMS", 1)[1].split("\n", 1)[1]
+    rows = np.array([line.split() for line in body.strip().splitlines()], dtype=float)
+    return rows[np.argsort(rows[:, 0])]
+
+
+def printed(text: str, key: str) -> list[float]:
+    """Numbers of the last 'KEY v1 v2 ...' line printed by an input's print command."""
+    lines = re.findall(rf"^{re.escape(key)} (.*)$", text, re.MULTILINE)
+    assert lines, f"no line starting with {key!r} in the output"
+    return [float(v) for v in lines[-1].split()]

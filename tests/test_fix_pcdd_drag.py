@@ -1,0 +1,132 @@
+"""fix pcdd/drag against the reference kernels (liggfoam.kernels) and the
+shared vectors: eps_i and lambda on the vector particle set (1e-10), the
+per-atom drag of each model, and the terminal velocity of a single particle
+in a uniform upward gas against the integrated reference equation (0.5 %)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
+
+from liggfoam import kernels as k
+from liggfoam.liggghts_input import Material, create_particles, header, pseudo_2d
+from liggfoam.vectors import VECTORS_DIR
+
+from liggghts_runs import dump_per_atom, printed, run_liggghts
+
+MAT = Material()
+
+
+def _porosity_input(state: dict, extra: str, ranks: int) -> str:
+    h = state["h"]
+    return (header(state["domain_width"], state["domain_height"], MAT,
+                   ghost_reach=3 * h if ranks > 1 else None)
+            + "pair_style      gran model hooke/stiffness tangential history\npair_coeff      * *\n"
+            + "timestep        2.5e-7\n"
+            + create_particles(state["x"], state["y"], MAT)
+            + f"fix             drag all pcdd/drag gas uniform 0.0 1.0 0.0 0.0 {extra}\n"
+            + "dump            d all custom 1 eps.dump id f_drag[1]\n"
+            + 'dump_modify     d sort id format "%d %.17g"\n'
+            + "thermo_style    custom step atoms f_drag\nthermo_modify   format float %.17g\n"
+            + "run             0\n"
+            + "variable        lam equal f_drag\n"
+            + 'print           "LAMBDA ${lam}"\n')
+
+
+@pytest.mark.parametrize("ranks", [1, 2])
+def test_porosity_and_lambda_match_reference_vectors(tmp_path, ranks):
+    state = json.loads((VECTORS_DIR / "porosity.json").read_text())
+    text = run_liggghts(tmp_path, _porosity_input(state, "", ranks), ranks=ranks)
+    assert printed(text, "LAMBDA")[0] == pytest.approx(state["lambda"], rel=1e-10)
+    assert "fix pcdd/drag: lambda = " in text
+    eps = dump_per_atom(tmp_path, "eps.dump")[:, 1]
+    np.testing.assert_allclose(eps, state["eps"], rtol=1e-10, atol=0)
+    # The set has particles at the walls and eps_i spread over a range.
+    assert np.ptp(state["eps"]) > 0.02
+
+
+def test_given_lambda_is_used(tmp_path):
+    state = json.loads((VECTORS_DIR / "porosity.json").read_text())
+    run_liggghts(tmp_path, _porosity_input(state, "lambda 0.8", 1))
+    eps = dump_per_atom(tmp_path, "eps.dump")[:, 1]
+    want = k.pcdd_porosity(state["x"], state["y"], MAT.diameter, state["h"], 0.8)
+    np.testing.assert_allclose(eps, want, rtol=1e-10)
+
+
+def test_unknown_model_is_named(tmp_path):
+    state = json.loads((VECTORS_DIR / "porosity.json").read_text())
+    text = run_liggghts(tmp_path, _porosity_input(state, "model ergun", 1), expect_failure=True)
+    assert "unknown model 'ergun' (known: pcdd, pcdd-wenyu, wenyu-cell)" in text
+
+
+def test_ghost_cutoff_too_short_is_refused(tmp_path):
+    state = json.loads((VECTORS_DIR / "porosity.json").read_text())
+    script = _porosity_input(state, "", 1)  # no 'communicate ... cutoff'
+    text = run_liggghts(tmp_path, script, ranks=2, expect_failure=True)
+    assert "add 'communicate single vel yes cutoff" in text
+
+
+@pytest.mark.parametrize("model", k.DRAG_MODELS)
+def test_drag_of_each_model_matches_reference(tmp_path, model):
+    """Particles far apart (eps_i of an isolated particle) moving with set
+    velocities through a uniform gas with cell porosity 0.6."""
+    n, gas_u, cell_eps, lam = 12, np.array([0.3, 1.7]), 0.6, 1.0
+    rng = np.random.default_rng(3)
+    x = 0.6e-3 + 1.0e-3 * np.arange(n)
+    y = np.full(n, 2.0e-3)
+    v = rng.normal(0.0, 0.8, (n, 2))
+    script = (header(13e-3, 4e-3, MAT)
+              + "pair_style      gran model hooke/stiffness tangential history\npair_coeff      * *\n"
+              + "timestep        2.5e-7\n" + create_particles(x, y, MAT)
+              + "".join(f"set             atom {i + 1} vx {float(v[i, 0])!r} vy {float(v[i, 1])!r}\n" for i in range(n))
+              + f"fix             drag all pcdd/drag model {model} lambda {lam} "
+                f"gas uniform {float(gas_u[0])!r} {float(gas_u[1])!r} 0.0 0.0 eps {cell_eps}\n"
+              + "dump            d all custom 1 drag.dump id f_drag[2] f_drag[3] f_drag[4] vx vy\n"
+              + 'dump_modify     d sort id format "%d %.17g %.17g %.17g %.17g %.17g"\n'
+              + "run             0\n")
+    run_liggghts(tmp_path, script)
+    rows = dump_per_atom(tmp_path, "drag.dump")
+    eps_i = k.pcdd_porosity(x, y, MAT.diameter, 2.5 * MAT.diameter, lam)
+    eps = np.full(n, cell_eps) if model == "wenyu-cell" else eps_i
+    want = k.drag_force(np.tile(gas_u, (n, 1)), rows[:, 4:6], eps, MAT.diameter, 1.28, 1.7e-5, model=model)
+    np.testing.assert_allclose(rows[:, 2:3].ravel(), want[:, 1], rtol=1e-10)
+    np.testing.assert_allclose(rows[:, 1], want[:, 0], rtol=1e-10)
+    assert np.all(rows[:, 1] == rows[:, 1])  # no NaN
+
+
+def test_terminal_velocity_in_uniform_upward_gas(tmp_path):
+    """One particle released at rest in gas rising at 0.5 m/s: its velocity
+    over 40 ms against the reference ODE m dv/dt = -m g + F_d(u - v), and its
+    final value against the terminal velocity F_d(u - v_t) = m g."""
+    u_gas, lam, dt, t_end = 0.5, 1.0, 1e-6, 0.04
+    eps_i = float(k.pcdd_porosity([0.0], [0.0], MAT.diameter, 2.5 * MAT.diameter, lam)[0])
+    m = MAT.mass
+
+    def drag_up(slip):
+        return float(k.drag_force(np.array([0.0, slip]), np.zeros(2), eps_i, MAT.diameter,
+                                  1.28, 1.7e-5)[1])
+
+    v_terminal = u_gas - brentq(lambda s: drag_up(s) - m * 9.81, 1e-9, 10.0)
+    ode = solve_ivp(lambda t, v: [-9.81 + drag_up(u_gas - v[0]) / m], (0, t_end), [0.0],
+                    t_eval=[0.005, 0.01, 0.02, t_end], rtol=1e-10, atol=1e-12)
+
+    script = (header(2e-3, 0.1, MAT)
+              + "pair_style      gran model hooke/stiffness tangential history\npair_coeff      * *\n"
+              + f"timestep        {dt!r}\n" + create_particles([1e-3], [1e-3], MAT)
+              + f"fix             drag all pcdd/drag lambda {lam} gas uniform 0.0 {u_gas!r} 0.0 0.0\n"
+              + "fix             gravity all gravity 9.81 vector 0.0 -1.0 0.0\n"
+              + "fix             integrate all nve/sphere\n" + pseudo_2d()
+              + "variable        vy equal vy[1]\n"
+              + "".join(f"run             {n}\nprint           \"VY {float(t)!r} ${{vy}}\"\n"
+                        for t, n in zip(ode.t, np.diff(np.round(np.concatenate([[0], ode.t]) / dt)).astype(int))))
+    text = run_liggghts(tmp_path, script)
+    import re
+    got = {float(t): float(vy) for t, vy in re.findall(r"^VY (\S+) (\S+)$", text, re.MULTILINE)}
+    for t, want in zip(ode.t, ode.y[0]):
+        assert got[float(t)] == pytest.approx(want, rel=5e-3), f"t = {t}"
+    assert got[t_end] == pytest.approx(v_terminal, rel=5e-3)
+    assert v_terminal < u_gas  # settles relative to the gas
