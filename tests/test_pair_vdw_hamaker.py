@@ -3,8 +3,9 @@ against the closed form F = H_a d_p / (24 max(s, H0)^2) for equal diameters,
 zero beyond the cut-off gap; attractive, equal and opposite. Checked with
 newton on and off and with the two particles on one rank and on two.
 
-Tolerance: the gap is the difference of two positions of about 5e-4 m, so
-it carries a round-off of about 1e-16 * 5e-4 / s relative; 1e-9 covers it."""
+Reference: liggfoam.kernels.vdw_force, 1e-10 relative (the gap is the
+difference of two positions of about 1e-4 m, a round-off of 1e-20 m, which
+is 3e-11 of H0)."""
 
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ import re
 
 import pytest
 
+from liggfoam import kernels
 from liggfoam.mpi import run_mpi
 
 from conftest import INPUTS
@@ -20,9 +22,7 @@ D_P, H0, HAMAKER, CUT_GAP = 54e-6, 0.4e-9, 1e-20, 2.7e-5
 
 
 def expected_force(gap: float) -> float:
-    if gap >= CUT_GAP:
-        return 0.0
-    return HAMAKER * D_P / (24.0 * max(gap, H0) ** 2)
+    return float(kernels.vdw_force(gap, HAMAKER, D_P, h0=H0, cutoff=CUT_GAP))
 
 
 def pair_force(tmp_path, exe, ranks, newton, gap):
@@ -41,14 +41,15 @@ def pair_force(tmp_path, exe, ranks, newton, gap):
 
 @pytest.mark.parametrize("ranks", [1, 2])
 @pytest.mark.parametrize("newton", ["on", "off"])
-@pytest.mark.parametrize("gap", [1e-8, 1e-10, 2e-5, 3e-5],
-                         ids=["10nm", "below-H0", "20um-inside-cutoff", "30um-beyond-cutoff"])
+@pytest.mark.parametrize("gap", [1e-10, H0, 10 * H0, 1e-8, 2e-5, 3e-5],
+                         ids=["below-H0", "H0", "10H0", "10nm", "20um-inside-cutoff",
+                              "30um-beyond-cutoff"])
 def test_force_matches_closed_form(tmp_path, liggghts_pcdd, ranks, newton, gap):
     fx1, fy1, fx2 = pair_force(tmp_path, liggghts_pcdd, ranks, newton, gap)
     want = expected_force(gap)
     # Particle 1 is on the left: attraction pulls it to +x, particle 2 to -x.
-    assert fx1 == pytest.approx(want, rel=1e-9, abs=0.0)
-    assert fx2 == pytest.approx(-want, rel=1e-9, abs=0.0)
+    assert fx1 == pytest.approx(want, rel=1e-10, abs=0.0)
+    assert fx2 == -fx1
     assert fy1 == 0.0
 
 
