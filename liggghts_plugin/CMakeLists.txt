@@ -23,6 +23,7 @@ add_executable(liggghts-pcdd
   src/pair_vdw_hamaker.cpp
   src/fix_wall_vdw.cpp
   src/fix_pcdd_drag.cpp
+  src/fix_riser_feed.cpp
   src/drag_models.cpp
   src/gas_field.cpp
 )

@@ -20,7 +20,7 @@ def run_liggghts(folder: Path, script: str, ranks: int = 1, name: str = "in", ti
     log = folder / f"{name}.log"
     code = run_mpi(ranks, [str(paths.executable("liggghts-pcdd")), "-in", path.name, "-log", "none"],
                    cwd=folder, log=log, timeout=timeout)
-    text = log.read_text()
+    text = log.read_text(errors="replace")
     if expect_failure:
         assert code != 0, f"expected {path.name} to fail, it ran:\n{text[-1500:]}"
     else:

@@ -6,6 +6,7 @@
 #include "pair.h"
 
 #include "fix_pcdd_drag.h"
+#include "fix_riser_feed.h"
 #include "fix_wall_vdw.h"
 #include "pair_vdw_hamaker.h"
 #include "private_access.h"
@@ -31,6 +32,7 @@ const PairRegistration pair_styles[] = {
 };
 const FixRegistration fix_styles[] = {
   {"pcdd/drag", &make_fix<FixPcddDrag>},
+  {"riser/feed", &make_fix<FixRiserFeed>},
   {"wall/vdw", &make_fix<FixWallVdw>},
 };
 

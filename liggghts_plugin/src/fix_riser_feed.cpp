@@ -1,0 +1,364 @@
+#include "fix_riser_feed.h"
+
+#include <mpi.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <sys/stat.h>
+
+#include "atom.h"
+#include "atom_vec.h"
+#include "comm.h"
+#include "domain.h"
+#include "error.h"
+#include "force.h"
+#include "modify.h"
+#include "update.h"
+
+using namespace LAMMPS_NS;
+using namespace LAMMPS_NS::FixConst;
+
+namespace liggfoam {
+
+FixRiserFeed::FixRiserFeed(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg) {
+  auto fail = [&](const std::string &msg) { error->all(FLERR, ("fix riser/feed: " + msg).c_str()); };
+  auto need = [&](int iarg, int n, const std::string &key) {
+    if (iarg + n >= narg) fail("keyword '" + key + "' needs " + std::to_string(n) + " value(s)");
+  };
+  for (int iarg = 3; iarg < narg;) {
+    const std::string key = arg[iarg];
+    if (key == "outlet") {
+      need(iarg, 1, key);
+      outlet_ = force->numeric(FLERR, arg[iarg + 1]);
+      iarg += 2;
+    } else if (key == "zone") {
+      need(iarg, 2, key);
+      zone_lo_ = force->numeric(FLERR, arg[iarg + 1]);
+      zone_hi_ = force->numeric(FLERR, arg[iarg + 2]);
+      if (!(zone_hi_ > zone_lo_)) fail("zone needs ylo < yhi");
+      iarg += 3;
+    } else if (key == "mode") {
+      need(iarg, 1, key);
+      const std::string mode = arg[iarg + 1];
+      if (mode == "refill") {
+        rate_mode_ = false;
+        iarg += 2;
+      } else if (mode == "rate") {
+        need(iarg, 4, "mode rate");
+        rate_count_ = force->inumeric(FLERR, arg[iarg + 2]);
+        rate_every_ = force->inumeric(FLERR, arg[iarg + 3]);
+        target_ = static_cast<bigint>(force->numeric(FLERR, arg[iarg + 4]));
+        if (rate_count_ < 1 || rate_every_ < 1 || target_ < 1)
+          fail("mode rate needs N >= 1 particles every M >= 1 steps up to a TARGET >= 1");
+        rate_mode_ = true;
+        iarg += 5;
+      } else {
+        fail("mode must be 'refill' or 'rate N M TARGET', got '" + mode + "'");
+      }
+    } else if (key == "seed") {
+      need(iarg, 1, key);
+      const int s = force->inumeric(FLERR, arg[iarg + 1]);
+      if (s < 1) fail("seed must be a positive integer");
+      seed_ = static_cast<unsigned long>(s);
+      iarg += 2;
+    } else if (key == "diameter" || key == "density" || key == "window") {
+      need(iarg, 1, key);
+      const double v = force->numeric(FLERR, arg[iarg + 1]);
+      if (!(v > 0.0)) fail(key + " must be > 0");
+      (key == "diameter" ? diameter_ : key == "density" ? density_ : window_) = v;
+      iarg += 2;
+    } else if (key == "type" || key == "tries") {
+      need(iarg, 1, key);
+      const int v = force->inumeric(FLERR, arg[iarg + 1]);
+      if (v < 1) fail(key + " must be >= 1");
+      (key == "type" ? type_ : tries_) = v;
+      iarg += 2;
+    } else if (key == "velocity") {
+      need(iarg, 2, key);
+      feed_velocity_[0] = force->numeric(FLERR, arg[iarg + 1]);
+      feed_velocity_[1] = force->numeric(FLERR, arg[iarg + 2]);
+      iarg += 3;
+    } else if (key == "flux" || key == "removals") {
+      need(iarg, 1, key);
+      (key == "flux" ? flux_path_ : removal_path_) = arg[iarg + 1];
+      iarg += 2;
+    } else if (key == "overwrite") {
+      need(iarg, 1, key);
+      const std::string v = arg[iarg + 1];
+      if (v != "yes" && v != "no") fail("overwrite must be yes or no");
+      overwrite_ = v == "yes";
+      iarg += 2;
+    } else {
+      fail("unknown keyword '" + key + "' (known: outlet, zone, mode, seed, diameter, density, type, "
+           "velocity, window, flux, removals, overwrite, tries)");
+    }
+  }
+  if (type_ > atom->ntypes) fail("type " + std::to_string(type_) + " does not exist");
+
+  rng_.seed(seed_);
+  force_reneighbor = 1;
+  next_reneighbor = -1;
+  nevery = 1;
+  vector_flag = 1;
+  size_vector = 5;
+  global_freq = 1;
+  extvector = 0;
+
+  if (comm->me == 0) {
+    flux_file_ = open_output(flux_path_, "window_start,window_end,mass_removed,particles_removed,G_s");
+    removal_file_ = open_output(removal_path_, "step,time,id,mass,x,y,vx,vy");
+  }
+}
+
+FixRiserFeed::~FixRiserFeed() {
+  if (flux_file_) std::fclose(flux_file_);
+  if (removal_file_) std::fclose(removal_file_);
+}
+
+std::FILE *FixRiserFeed::open_output(const std::string &path, const char *header) {
+  struct stat info;
+  if (!overwrite_ && stat(path.c_str(), &info) == 0)
+    error->one(FLERR, ("fix riser/feed: " + path + " exists and would be overwritten; "
+                       "move it away or give 'overwrite yes'").c_str());
+  std::FILE *file = std::fopen(path.c_str(), "w");
+  if (!file) error->one(FLERR, ("fix riser/feed: cannot write " + path).c_str());
+  std::fprintf(file, "%s\n", header);
+  std::fflush(file);
+  return file;
+}
+
+int FixRiserFeed::setmask() { return PRE_EXCHANGE | END_OF_STEP; }
+
+void FixRiserFeed::init() {
+  if (!atom->radius_flag || !atom->rmass_flag)
+    error->all(FLERR, "fix riser/feed needs per-particle radius and mass (atom_style granular)");
+  if (atom->map_style == 0)
+    error->all(FLERR, "fix riser/feed needs an atom map ('atom_modify map array')");
+  if (outlet_ < 0.0) outlet_ = domain->boxhi[1];
+  if (zone_lo_ < 0.0) {
+    zone_lo_ = domain->boxlo[1];
+    zone_hi_ = domain->boxlo[1] + (domain->boxhi[1] - domain->boxlo[1]) / 160.0;
+  }
+  // Size of fed particles: the group's largest, unless given.
+  double local[2] = {0.0, 0.0};
+  for (int i = 0; i < atom->nlocal; ++i)
+    if (atom->mask[i] & groupbit) {
+      local[0] = std::max(local[0], 2.0 * atom->radius[i]);
+      local[1] = std::max(local[1], atom->density[i]);
+    }
+  double global[2];
+  MPI_Allreduce(local, global, 2, MPI_DOUBLE, MPI_MAX, world);
+  if (diameter_ < 0.0) diameter_ = global[0];
+  if (density_ < 0.0) density_ = global[1];
+  if (!(diameter_ > 0.0 && density_ > 0.0))
+    error->all(FLERR, "fix riser/feed: no particles to take the feed size from: give 'diameter' and 'density'");
+  if (zone_hi_ - zone_lo_ < diameter_)
+    error->all(FLERR, "fix riser/feed: the feed zone is lower than one particle diameter; give 'zone ylo yhi'");
+  if (!windows_started_) {
+    window_index_ = static_cast<long>(std::floor(now() / window_));
+    windows_started_ = true;
+  }
+}
+
+double FixRiserFeed::now() const {
+  return update->atime + (update->ntimestep - update->atimestep) * update->dt;
+}
+
+bool FixRiserFeed::insertion_due() const {
+  return rate_mode_ && !target_reached_ && update->ntimestep % rate_every_ == 0;
+}
+
+void FixRiserFeed::setup_pre_exchange() {
+  next_reneighbor = update->ntimestep + 1;  // check the first step
+}
+
+void FixRiserFeed::end_of_step() {
+  // Ask for a reneighbouring step (where atoms may be removed and added) at
+  // the next step if a particle has crossed, an insertion is due, or
+  // particles are still waiting for room. Every rank must agree.
+  int local = 0;
+  for (int i = 0; i < atom->nlocal && !local; ++i)
+    if ((atom->mask[i] & groupbit) && atom->x[i][1] > outlet_) local = 1;
+  int any = 0;
+  MPI_Allreduce(&local, &any, 1, MPI_INT, MPI_MAX, world);
+  const bool due = rate_mode_ && !target_reached_ && (update->ntimestep + 1) % rate_every_ == 0;
+  if (any || due || pending_ > 0) next_reneighbor = update->ntimestep + 1;
+  close_windows_until(now());
+}
+
+void FixRiserFeed::close_windows_until(double time) {
+  // Write every window that ended at or before `time`.
+  while ((window_index_ + 1) * window_ <= time + 1e-12 * window_) {
+    const double start = window_index_ * window_, end = start + window_;
+    const double width = domain->boxhi[0] - domain->boxlo[0];
+    const double thickness = domain->boxhi[2] - domain->boxlo[2];
+    last_flux_ = window_mass_ / (window_ * width * thickness);
+    if (flux_file_) {
+      std::fprintf(flux_file_, "%.17g,%.17g,%.17g,%d,%.17g\n", start, end, window_mass_, window_count_, last_flux_);
+      std::fflush(flux_file_);
+    }
+    ++window_index_;
+    window_mass_ = 0.0;
+    window_count_ = 0;
+  }
+}
+
+int FixRiserFeed::remove_crossed() {
+  // Local removals, from the end so that the copy-down keeps indices valid.
+  std::vector<double> records;  // step-free: time, id, mass, x, y, vx, vy
+  double **x = atom->x, **v = atom->v;
+  for (int i = atom->nlocal - 1; i >= 0; --i) {
+    if (!(atom->mask[i] & groupbit) || x[i][1] <= outlet_) continue;
+    records.insert(records.end(), {static_cast<double>(atom->tag[i]), atom->rmass[i], x[i][0], x[i][1],
+                                   v[i][0], v[i][1]});
+    atom->avec->copy(atom->nlocal - 1, i, 1);
+    atom->nlocal--;
+  }
+  // Gather on rank 0 to write them in id order (the same file for any rank count).
+  int nlocal_values = static_cast<int>(records.size());
+  std::vector<int> counts(comm->nprocs), displs(comm->nprocs, 0);
+  MPI_Gather(&nlocal_values, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, world);
+  std::vector<double> all;
+  if (comm->me == 0) {
+    for (int p = 1; p < comm->nprocs; ++p) displs[p] = displs[p - 1] + counts[p - 1];
+    all.resize(displs.back() + counts.back());
+  }
+  MPI_Gatherv(records.data(), nlocal_values, MPI_DOUBLE, all.data(), counts.data(), displs.data(),
+              MPI_DOUBLE, 0, world);
+  int nremoved = 0;
+  double mass = 0.0;
+  if (comm->me == 0) {
+    const int n = static_cast<int>(all.size() / 6);
+    std::vector<int> order(n);
+    for (int k = 0; k < n; ++k) order[k] = k;
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return all[6 * a] < all[6 * b]; });
+    const double t = now();
+    for (int k : order) {
+      const double *r = &all[6 * k];
+      mass += r[1];
+      if (removal_file_)
+        std::fprintf(removal_file_, BIGINT_FORMAT ",%.17g,%.0f,%.17g,%.17g,%.17g,%.17g,%.17g\n",
+                     update->ntimestep, t, r[0], r[1], r[2], r[3], r[4], r[5]);
+    }
+    if (removal_file_ && n) std::fflush(removal_file_);
+    nremoved = n;
+  }
+  MPI_Bcast(&nremoved, 1, MPI_INT, 0, world);
+  MPI_Bcast(&mass, 1, MPI_DOUBLE, 0, world);
+  removed_ += nremoved;
+  removed_mass_ += mass;
+  window_mass_ += mass;
+  window_count_ += nremoved;
+  return nremoved;
+}
+
+void FixRiserFeed::feed(bigint count) {
+  const double radius = 0.5 * diameter_;
+  const double xlo = domain->boxlo[0] + radius, xhi = domain->boxhi[0] - radius;
+  const double ylo = zone_lo_ + radius, yhi = zone_hi_ - radius;
+  const double zmid = 0.5 * (domain->boxlo[2] + domain->boxhi[2]);
+
+  // Every particle near the zone, from all ranks (the zone is one cell row).
+  std::vector<double> near;
+  double **x = atom->x;
+  for (int i = 0; i < atom->nlocal; ++i)
+    if (x[i][1] > zone_lo_ - 2.0 * radius - atom->radius[i] && x[i][1] < zone_hi_ + 2.0 * radius + atom->radius[i])
+      near.insert(near.end(), {x[i][0], x[i][1], atom->radius[i]});
+  int nvals = static_cast<int>(near.size());
+  std::vector<int> counts(comm->nprocs), displs(comm->nprocs, 0);
+  MPI_Allgather(&nvals, 1, MPI_INT, counts.data(), 1, MPI_INT, world);
+  for (int p = 1; p < comm->nprocs; ++p) displs[p] = displs[p - 1] + counts[p - 1];
+  std::vector<double> occupied(displs.back() + counts.back());
+  MPI_Allgatherv(near.data(), nvals, MPI_DOUBLE, occupied.data(), counts.data(), displs.data(), MPI_DOUBLE, world);
+
+  // Rank 0 draws the positions, so the result does not depend on the ranks.
+  std::vector<double> placed;
+  if (comm->me == 0) {
+    std::uniform_real_distribution<double> ux(xlo, xhi), uy(ylo, yhi);
+    auto is_free = [&](double px, double py) {
+      for (size_t k = 0; k < occupied.size(); k += 3) {
+        const double dx = px - occupied[k], dy = py - occupied[k + 1], reach = radius + occupied[k + 2];
+        if (dx * dx + dy * dy < reach * reach) return false;
+      }
+      return true;
+    };
+    for (bigint n = 0; n < count; ++n) {
+      for (int t = 0; t < tries_; ++t) {
+        const double px = ux(rng_), py = uy(rng_);
+        if (!is_free(px, py)) continue;
+        placed.insert(placed.end(), {px, py});
+        occupied.insert(occupied.end(), {px, py, radius});
+        break;
+      }
+    }
+  }
+  int nplaced = static_cast<int>(placed.size() / 2);
+  MPI_Bcast(&nplaced, 1, MPI_INT, 0, world);
+  placed.resize(2 * nplaced);
+  MPI_Bcast(placed.data(), 2 * nplaced, MPI_DOUBLE, 0, world);
+
+  for (int f = 0; f < modify->nfix; ++f) modify->fix[f]->pre_set_arrays();
+  for (int n = 0; n < nplaced; ++n) {
+    double pos[3] = {placed[2 * n], placed[2 * n + 1], zmid};
+    if (pos[0] < domain->sublo[0] || pos[0] >= domain->subhi[0] || pos[1] < domain->sublo[1] ||
+        pos[1] >= domain->subhi[1] || pos[2] < domain->sublo[2] || pos[2] >= domain->subhi[2])
+      continue;  // another rank owns this position
+    atom->avec->create_atom(type_, pos);
+    const int m = atom->nlocal - 1;
+    atom->mask[m] = 1 | groupbit;
+    atom->v[m][0] = feed_velocity_[0];
+    atom->v[m][1] = feed_velocity_[1];
+    atom->v[m][2] = 0.0;
+    atom->omega[m][0] = atom->omega[m][1] = atom->omega[m][2] = 0.0;
+    atom->radius[m] = radius;
+    atom->density[m] = density_;
+    atom->rmass[m] = 4.0 / 3.0 * M_PI * radius * radius * radius * density_;
+    for (int f = 0; f < modify->nfix; ++f)
+      if (modify->fix[f]->create_attribute) modify->fix[f]->set_arrays(m);
+  }
+  fed_ += nplaced;
+  pending_ = count - nplaced;
+  if (pending_ > 0 && comm->me == 0)
+    error->warning(FLERR, ("fix riser/feed: feed zone full, placed " + std::to_string(nplaced) + " of " +
+                           std::to_string(count) + " particles; the rest wait for the next step").c_str());
+  if (nplaced > 0) {
+    atom->natoms += nplaced;
+    atom->tag_extend();
+  }
+}
+
+void FixRiserFeed::pre_exchange() {
+  // Runs at every reneighbouring step (all ranks): a particle above the
+  // outlet must go now, before the exchange would drop it as lost.
+  if (next_reneighbor == update->ntimestep) next_reneighbor = -1;
+  const int nremoved = remove_crossed();
+  if (nremoved > 0) atom->natoms -= nremoved;
+
+  bigint count = pending_;
+  if (rate_mode_ && !target_reached_) {
+    if (update->ntimestep % rate_every_ == 0 && atom->natoms < target_)
+      count = std::min<bigint>(rate_count_, target_ - atom->natoms);
+    if (atom->natoms + count >= target_) target_reached_ = true;
+  } else {
+    count += nremoved;  // one for one
+  }
+  if (count > 0) feed(count);
+  if (nremoved > 0 || count > 0) {
+    atom->nghost = 0;
+    atom->map_init();
+    atom->map_set();
+  }
+}
+
+double FixRiserFeed::compute_vector(int i) {
+  switch (i) {
+    case 0: return static_cast<double>(removed_);
+    case 1: return static_cast<double>(fed_);
+    case 2: return removed_mass_;
+    case 3: return static_cast<double>(pending_);
+    default: return last_flux_;
+  }
+}
+
+}  // namespace liggfoam

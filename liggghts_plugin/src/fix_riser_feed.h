@@ -1,0 +1,71 @@
+// fix riser/feed: the outlet and the feed of the riser (SPEC.md 2).
+// Particles whose centre crosses the outlet plane are removed, each removal
+// recorded (step, time, id, mass) and the outlet solid flux G_s written per
+// time window; particles are fed at random free positions in the feed zone,
+// one for each removed ("refill") or at a rate until a target count and then
+// one for one ("rate"). Deterministic for a given seed whatever the rank
+// count: rank 0 draws every position against all particles in the zone.
+// Syntax and keywords: liggghts_plugin/README.md.
+#ifndef LIGGFOAM_FIX_RISER_FEED_H
+#define LIGGFOAM_FIX_RISER_FEED_H
+
+#include <cstdio>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "fix.h"
+
+namespace liggfoam {
+
+class FixRiserFeed : public LAMMPS_NS::Fix {
+ public:
+  FixRiserFeed(LAMMPS_NS::LAMMPS *lmp, int narg, char **arg);
+  ~FixRiserFeed() override;
+
+  int setmask() override;
+  void init() override;
+  void setup_pre_exchange() override;
+  void pre_exchange() override;
+  void end_of_step() override;
+  double compute_vector(int i) override;
+
+ private:
+  // Settings.
+  double outlet_ = -1.0;                 // removal plane y [m]; < 0: box top
+  double zone_lo_ = -1.0, zone_hi_ = -1.0;  // feed zone in y; < 0: bottom 1/160 of the box
+  bool rate_mode_ = false;
+  int rate_count_ = 0, rate_every_ = 1;
+  LAMMPS_NS::bigint target_ = 0;
+  unsigned long seed_ = 1;
+  double diameter_ = -1.0, density_ = -1.0;  // of fed particles; < 0: from the group
+  int type_ = 1;
+  double feed_velocity_[2] = {0.0, 0.0};
+  double window_ = 0.01;                 // G_s window [s]
+  std::string flux_path_ = "outlet_flux.csv", removal_path_ = "outlet_removed.csv";
+  bool overwrite_ = false;
+  int tries_ = 1000;
+
+  // State.
+  std::mt19937_64 rng_;
+  bool target_reached_ = false;
+  LAMMPS_NS::bigint removed_ = 0, fed_ = 0, pending_ = 0;
+  double removed_mass_ = 0.0;
+  bool windows_started_ = false;
+  long window_index_ = 0;                // the window being filled
+  double window_mass_ = 0.0;
+  int window_count_ = 0;
+  double last_flux_ = 0.0;
+  std::FILE *flux_file_ = nullptr, *removal_file_ = nullptr;
+
+  double now() const;
+  int remove_crossed();                  // returns the global number removed
+  void feed(LAMMPS_NS::bigint count);
+  bool insertion_due() const;
+  void close_windows_until(double time);
+  std::FILE *open_output(const std::string &path, const char *header);
+};
+
+}  // namespace liggfoam
+
+#endif

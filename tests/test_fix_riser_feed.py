@@ -1,0 +1,87 @@
+"""fix riser/feed: particles carried up by a uniform gas leave through the
+outlet and are fed back at the bottom. Conservation law checked at every
+thermo step: particles in the riser + removed - fed = initial count; the
+removed mass in the G_s file equals the mass of the removed particles (to
+round-off); refill keeps the count constant, rate reaches its target and
+holds it. "Constant" counts the particles waiting for room when a burst of
+removals fills the feed zone (f_feed[4], announced by a warning)."""
+
+from __future__ import annotations
+
+import csv
+
+import numpy as np
+import pytest
+
+from liggfoam import kernels as k
+from liggfoam.liggghts_input import Material, create_particles, header, pseudo_2d, walls
+
+from conftest import thermo_rows
+from liggghts_runs import run_liggghts
+
+MAT = Material()
+D, L, N0, DT, STEPS, WINDOW = 1.0e-3, 3.0e-3, 120, 2.5e-7, 40000, 1.0e-3
+
+
+def _riser(feed_args: str, ranks: int) -> str:
+    x, y = k.random_packing(N0, D, L, MAT.diameter, seed=8)
+    h = 2.5 * MAT.diameter
+    return (header(D, L, MAT, ghost_reach=3 * h if ranks > 1 else None)
+            + "pair_style      gran model hooke/stiffness tangential history\npair_coeff      * *\n"
+            + walls(D, L, MAT, top=False) + f"timestep        {DT!r}\n"
+            + create_particles(x, y, MAT)
+            + "fix             drag all pcdd/drag gas uniform 0.0 1.5 0.0 0.0\n"
+            + "fix             gravity all gravity 9.81 vector 0.0 -1.0 0.0\n"
+            + f"fix             feed all riser/feed seed 7 window {WINDOW!r} zone 0.0 2.5e-4 {feed_args}\n"
+            + "fix             integrate all nve/sphere\n" + pseudo_2d()
+            + "thermo_style    custom step atoms f_feed[1] f_feed[2] f_feed[3] f_feed[4]\n"
+            + "thermo_modify   format float %.17g\nthermo          500\n"
+            + f"run             {STEPS}\n")
+
+
+def _check_run(folder, text):
+    rows = [[float(v) for v in r] for r in thermo_rows(text)]
+    assert len(rows) == STEPS // 500 + 1
+    for step, atoms, removed, fed, _mass, pending in rows:
+        assert atoms + removed - fed == N0, f"step {step:.0f}: {atoms} + {removed} - {fed} != {N0}"
+    final = rows[-1]
+    assert final[2] > 20, "the gas should have carried a good part of the bed out"
+
+    removals = list(csv.DictReader(open(folder / "outlet_removed.csv")))
+    assert len(removals) == final[2]
+    masses = np.array([float(r["mass"]) for r in removals])
+    assert np.all(np.array([float(r["y"]) for r in removals]) > L)
+    np.testing.assert_allclose(masses, MAT.mass, rtol=1e-12)
+
+    flux = list(csv.DictReader(open(folder / "outlet_flux.csv")))
+    assert len(flux) == round(STEPS * DT / WINDOW)
+    window_mass = sum(float(r["mass_removed"]) for r in flux)
+    assert window_mass == pytest.approx(masses.sum(), rel=1e-12)
+    assert final[4] == pytest.approx(masses.sum(), rel=1e-12)
+    for r in flux:  # G_s = mass / (window D d_p)
+        assert float(r["G_s"]) == pytest.approx(float(r["mass_removed"]) / (WINDOW * D * MAT.diameter), rel=1e-12)
+    return rows
+
+
+@pytest.mark.parametrize("ranks", [1, 2])
+def test_refill_keeps_the_count(tmp_path, ranks):
+    text = run_liggghts(tmp_path, _riser("", ranks), ranks=ranks)
+    rows = _check_run(tmp_path, text)
+    assert all(r[1] + r[5] == N0 for r in rows), "one-for-one feeding keeps the count constant"
+
+
+def test_rate_reaches_target_and_holds(tmp_path):
+    target = N0 + 30
+    text = run_liggghts(tmp_path, _riser(f"mode rate 1 8 {target}", 1))
+    rows = _check_run(tmp_path, text)
+    counts = [r[1] + r[5] for r in rows]  # in the riser + waiting for room
+    reached = counts.index(target)
+    assert all(c == target for c in counts[reached:]), "after the target the count holds"
+    assert reached * 500 >= 30 * 8, "one particle per 8 steps cannot reach the target sooner"
+
+
+def test_existing_output_is_not_overwritten(tmp_path):
+    (tmp_path / "outlet_flux.csv").write_text("an earlier run\n")
+    text = run_liggghts(tmp_path, _riser("", 1), expect_failure=True)
+    assert "outlet_flux.csv exists and would be overwritten" in text
+    assert (tmp_path / "outlet_flux.csv").read_text() == "an earlier run\n"
