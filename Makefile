@@ -6,7 +6,7 @@ SHELL := /bin/bash
 VENV  := .venv
 BIN   := build/bin
 
-PLUGIN_SOURCES := $(wildcard liggghts_plugin/CMakeLists.txt liggghts_plugin/src/*)
+PLUGIN_SOURCES := $(wildcard liggghts_plugin/CMakeLists.txt liggghts_plugin/src/* liggghts_plugin/tests/*)
 SOLVER_SOURCES := $(wildcard openfoam_solver/pcddFoam/*.[CH] openfoam_solver/pcddFoam/Make/*)
 
 .PHONY: all deps build test clean

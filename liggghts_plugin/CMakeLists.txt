@@ -31,3 +31,8 @@ target_include_directories(liggghts-pcdd SYSTEM PRIVATE ${LIGGGHTS_INCLUDE_DIR})
 target_compile_options(liggghts-pcdd PRIVATE -Wall -Wextra -Wno-unused-parameter)
 target_link_libraries(liggghts-pcdd PRIVATE ${LIGGGHTS_LIBRARY} MPI::MPI_CXX)
 set_target_properties(liggghts-pcdd PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${LIGGFOAM_BIN_DIR}")
+
+# Test harness: the drag laws alone, checked against coupling/vectors by pytest.
+add_executable(drag_law_check tests/drag_law_check.cpp src/drag_models.cpp)
+target_include_directories(drag_law_check PRIVATE src)
+set_target_properties(drag_law_check PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/../build/tests")
