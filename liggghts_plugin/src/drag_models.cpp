@@ -8,57 +8,56 @@ namespace {
 
 double norm(const double a[3]) { return std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]); }
 
-// F = pi/8 d_p^2 C rho |u-v| (u-v) * porosity_factor, for a drag coefficient C.
-void apply(const double slip[3], double speed, double coefficient, double factor, double d_p,
-           const GasProperties &gas, double force[3]) {
-  const double scale = M_PI / 8.0 * d_p * d_p * coefficient * gas.density * speed * factor;
-  for (int k = 0; k < 3; ++k) force[k] = scale * slip[k];
-}
+// The source's law: F = pi/8 d_p^2 C rho |u-v| (u-v) eps^2 with
+//   C = 24 mu eps^-3.7 / (rho |u-v| d_p) + 3.6 mu^0.313 eps^-4.387 / (rho |u-v| d_p)^0.313.
+// Factors: a = 24 eps^-1.7, b = 3.6 eps^-2.387 (eps^2 folded in). The first
+// term is linear in the slip (Stokes-like), the second goes as Re^0.687.
+DragFactors pcdd_prepare(double eps) { return {24.0 * std::pow(eps, -1.7), 3.6 * std::pow(eps, -2.387)}; }
 
-// The source's law: C = 24 mu eps^-3.7 / (rho |u-v| d_p)
-//                     + 3.6 mu^0.313 eps^-4.387 / (rho |u-v| d_p)^0.313, times eps^2.
-void pcdd(const double slip[3], double eps, double d_p, const GasProperties &gas, double force[3]) {
+void pcdd_force(const double slip[3], const DragFactors &k, double d_p, const GasProperties &gas,
+                double out[3]) {
   const double speed = norm(slip);
-  if (speed == 0.0) { force[0] = force[1] = force[2] = 0.0; return; }
   const double re = gas.density * speed * d_p / gas.viscosity;
-  const double c = 24.0 * std::pow(eps, -3.7) / re + 3.6 * std::pow(eps, -4.387) / std::pow(re, 0.313);
-  apply(slip, speed, c, eps * eps, d_p, gas, force);
+  // pi/8 d^2 rho |u-v| C eps^2 = pi/8 d mu a + pi/8 d^2 rho |u-v| b Re^-0.313
+  double scale = M_PI / 8.0 * d_p * gas.viscosity * k.a;
+  if (re > 0.0) scale += M_PI / 8.0 * d_p * d_p * gas.density * speed * k.b * std::pow(re, -0.313);
+  for (int c = 0; c < 3; ++c) out[c] = scale * slip[c];
 }
 
 // Wen & Yu: Schiller-Naumann C_d of Re = eps rho |u-v| d_p / mu, times eps^2 eps^-4.7.
-void wen_yu(const double slip[3], double eps, double d_p, const GasProperties &gas, double force[3]) {
+// Factors: a = eps^-2.7, b = eps.
+DragFactors wen_yu_prepare(double eps) { return {std::pow(eps, -2.7), eps}; }
+
+void wen_yu_force(const double slip[3], const DragFactors &k, double d_p, const GasProperties &gas,
+                  double out[3]) {
   const double speed = norm(slip);
-  if (speed == 0.0) { force[0] = force[1] = force[2] = 0.0; return; }
-  const double re = eps * gas.density * speed * d_p / gas.viscosity;
-  const double cd = re < 1000.0 ? 24.0 / re * (1.0 + 0.15 * std::pow(re, 0.687)) : 0.44;
-  apply(slip, speed, cd, eps * eps * std::pow(eps, -4.7), d_p, gas, force);
+  const double re = k.b * gas.density * speed * d_p / gas.viscosity;
+  // C_d |u-v|: 24 mu / (eps rho d) (1 + 0.15 Re^0.687) below Re = 1000, 0.44 |u-v| above.
+  const double cd_speed = re < 1000.0
+      ? 24.0 * gas.viscosity / (k.b * gas.density * d_p) * (1.0 + 0.15 * std::pow(re, 0.687))
+      : 0.44 * speed;
+  const double scale = M_PI / 8.0 * d_p * d_p * gas.density * cd_speed * k.a;
+  for (int c = 0; c < 3; ++c) out[c] = scale * slip[c];
 }
 
-struct Entry { const char *name; DragLaw law; bool cell_porosity; };
-const Entry laws[] = {
-  {"pcdd", &pcdd, false},
-  {"pcdd-wenyu", &wen_yu, false},
-  {"wenyu-cell", &wen_yu, true},
+const DragLaw laws[] = {
+  {"pcdd", false, &pcdd_prepare, &pcdd_force},
+  {"pcdd-wenyu", false, &wen_yu_prepare, &wen_yu_force},
+  {"wenyu-cell", true, &wen_yu_prepare, &wen_yu_force},
 };
 
 }  // namespace
 
-DragLaw find_drag_law(const std::string &name) {
-  for (const auto &e : laws)
-    if (name == e.name) return e.law;
+const DragLaw *find_drag_law(const std::string &name) {
+  for (const auto &law : laws)
+    if (name == law.name) return &law;
   return nullptr;
-}
-
-bool drag_law_uses_cell_porosity(const std::string &name) {
-  for (const auto &e : laws)
-    if (name == e.name) return e.cell_porosity;
-  return false;
 }
 
 const std::vector<std::string> &drag_law_names() {
   static const std::vector<std::string> names = [] {
     std::vector<std::string> out;
-    for (const auto &e : laws) out.push_back(e.name);
+    for (const auto &law : laws) out.push_back(law.name);
     return out;
   }();
   return names;

@@ -115,7 +115,6 @@ FixPcddDrag::FixPcddDrag(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg
   drag_law_ = find_drag_law(model_name_);
   if (!drag_law_)
     error->all(FLERR, (style + ": unknown model '" + model_name_ + "' (known: " + join(drag_law_names()) + ")").c_str());
-  uses_cell_porosity_ = drag_law_uses_cell_porosity(model_name_);
 
   if (field_file.empty()) {
     field_ = std::make_unique<GasField>(velocity, gradp, cell_eps);
@@ -199,47 +198,81 @@ void FixPcddDrag::setup(int vflag) {
 
 std::vector<double> FixPcddDrag::kernel_sums() {
   // Own binning of local + ghost atoms in x-y with bins of the kernel's
-  // reach, so that pair gran's contact list stays tight (DESIGN.md).
+  // reach, so that pair gran's contact list stays tight (DESIGN.md). The
+  // particles are sorted into contiguous bin order (cache-friendly), and
+  // each pair within reach is evaluated once and added to both sides.
   double **x = atom->x;
   const double *radius = atom->radius;
   const int *mask = atom->mask;
   const int nlocal = atom->nlocal, nall = atom->nlocal + atom->nghost;
   const double h = smoothing_length_, reach = 3.0 * h, reach2 = reach * reach;
 
+  std::vector<double> sums(nlocal, 0.0);
   double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
-  for (int i = 0; i < nall; ++i)
+  int members = 0;
+  for (int i = 0; i < nall; ++i) {
+    if (!(mask[i] & groupbit)) continue;
+    ++members;
     for (int k = 0; k < 2; ++k) {
       lo[k] = std::min(lo[k], x[i][k]);
       hi[k] = std::max(hi[k], x[i][k]);
     }
-  std::vector<double> sums(nlocal, 0.0);
-  if (nall == 0) return sums;
+  }
+  if (members == 0) return sums;
   const int nbx = std::max(1, static_cast<int>((hi[0] - lo[0]) / reach) + 1);
   const int nby = std::max(1, static_cast<int>((hi[1] - lo[1]) / reach) + 1);
-  std::vector<int> head(static_cast<size_t>(nbx) * nby, -1), next(nall, -1), bin_of(nall, 0);
-  for (int i = nall - 1; i >= 0; --i) {
+  const int nbins = nbx * nby;
+
+  // Counting sort by bin.
+  std::vector<int> bin_of(nall, -1), start(nbins + 1, 0);
+  for (int i = 0; i < nall; ++i) {
     if (!(mask[i] & groupbit)) continue;
     const int bx = std::min(nbx - 1, static_cast<int>((x[i][0] - lo[0]) / reach));
     const int by = std::min(nby - 1, static_cast<int>((x[i][1] - lo[1]) / reach));
     bin_of[i] = bx + nbx * by;
-    next[i] = head[bin_of[i]];
-    head[bin_of[i]] = i;
+    ++start[bin_of[i] + 1];
   }
-  for (int i = 0; i < nlocal; ++i) {
-    if (!(mask[i] & groupbit)) continue;
-    const int bx = bin_of[i] % nbx, by = bin_of[i] / nbx;
-    double sum = 0.0;
-    for (int jy = std::max(0, by - 1); jy <= std::min(nby - 1, by + 1); ++jy)
-      for (int jx = std::max(0, bx - 1); jx <= std::min(nbx - 1, bx + 1); ++jx)
-        for (int j = head[jx + nbx * jy]; j >= 0; j = next[j]) {
-          const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1];
-          const double r2 = dx * dx + dy * dy;
-          if (r2 >= reach2) continue;  // the self term (r = 0) is included here
-          const double dj = 2.0 * radius[j];
-          sum += morris_quintic_2d(std::sqrt(r2), h) * M_PI * dj * dj / 6.0;
-        }
-    sums[i] = sum;
+  for (int b = 0; b < nbins; ++b) start[b + 1] += start[b];
+  std::vector<int> fill(start.begin(), start.end() - 1), owner(members);
+  std::vector<double> px(members), py(members), area(members), sum(members, 0.0);
+  for (int i = 0; i < nall; ++i) {
+    if (bin_of[i] < 0) continue;
+    const int s = fill[bin_of[i]]++;
+    owner[s] = i;
+    px[s] = x[i][0];
+    py[s] = x[i][1];
+    const double d = 2.0 * radius[i];
+    area[s] = M_PI * d * d / 6.0;  // solid area of the particle per unit slab thickness
   }
+
+  const double w0 = morris_quintic_2d(0.0, h);
+  auto pair_range = [&](int a_begin, int a_end, int b_begin, int b_end, bool same_bin) {
+    for (int a = a_begin; a < a_end; ++a) {
+      for (int b = same_bin ? a + 1 : b_begin; b < b_end; ++b) {
+        const double dx = px[a] - px[b], dy = py[a] - py[b];
+        const double r2 = dx * dx + dy * dy;
+        if (r2 >= reach2) continue;
+        const double w = morris_quintic_2d(std::sqrt(r2), h);
+        sum[a] += w * area[b];
+        sum[b] += w * area[a];
+      }
+    }
+  };
+  // Forward half of the 3x3 stencil: this bin, right, and the row above.
+  const int stencil[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
+  for (int by = 0; by < nby; ++by)
+    for (int bx = 0; bx < nbx; ++bx) {
+      const int b = bx + nbx * by;
+      pair_range(start[b], start[b + 1], start[b], start[b + 1], true);
+      for (const auto &o : stencil) {
+        const int cx = bx + o[0], cy = by + o[1];
+        if (cx < 0 || cx >= nbx || cy >= nby) continue;
+        const int c = cx + nbx * cy;
+        pair_range(start[b], start[b + 1], start[c], start[c + 1], false);
+      }
+    }
+  for (int s = 0; s < members; ++s)
+    if (owner[s] < nlocal) sums[owner[s]] = sum[s] + w0 * area[s];  // self term
   return sums;
 }
 
@@ -286,6 +319,9 @@ void FixPcddDrag::update_neighbourhood(bool only_new) {
       row[GRADP_X + k] = gas.pressure_gradient[k];
     }
     row[CELL_EPS] = std::max(gas.porosity, eps_min_);
+    const DragFactors factors = drag_law_->prepare(drag_law_->uses_cell_porosity ? row[CELL_EPS] : row[EPS]);
+    row[FACTOR_A] = factors.a;
+    row[FACTOR_B] = factors.b;
   }
   if (!only_new) last_update_ = update->ntimestep;
 }
@@ -309,9 +345,8 @@ void FixPcddDrag::post_force(int vflag) {
     if (!(mask[i] & groupbit)) continue;
     double *row = per_atom_[i];
     const double slip[3] = {row[GAS_UX] - v[i][0], row[GAS_UY] - v[i][1], row[GAS_UZ] - v[i][2]};
-    const double eps = uses_cell_porosity_ ? row[CELL_EPS] : row[EPS];
     double drag[3];
-    drag_law_(slip, eps, 2.0 * radius[i], gas_, drag);
+    drag_law_->force(slip, DragFactors{row[FACTOR_A], row[FACTOR_B]}, 2.0 * radius[i], gas_, drag);
     const double volume = 4.0 / 3.0 * M_PI * radius[i] * radius[i] * radius[i];
     for (int k = 0; k < 3; ++k) {
       row[DRAG_X + k] = drag[k];

@@ -42,14 +42,13 @@ class FixPcddDrag : public LAMMPS_NS::Fix {
   void set_gas_field(std::unique_ptr<GasField> field);
 
  private:
-  // Per-atom columns of array_atom (dump custom: f_ID[1] .. f_ID[11]); all
+  // Per-atom columns of array_atom (dump custom: f_ID[1] .. f_ID[13]); all
   // per-atom state lives here so that it moves and sorts with the atoms.
   enum Column { EPS = 0, DRAG_X, DRAG_Y, DRAG_Z, GAS_UX, GAS_UY, GAS_UZ,
-                CELL_EPS, GRADP_X, GRADP_Y, GRADP_Z, N_COLUMNS };
+                CELL_EPS, GRADP_X, GRADP_Y, GRADP_Z, FACTOR_A, FACTOR_B, N_COLUMNS };
 
   std::string model_name_ = "pcdd";
-  DragLaw drag_law_ = nullptr;
-  bool uses_cell_porosity_ = false;
+  const DragLaw *drag_law_ = nullptr;
   GasProperties gas_{1.28, 1.7e-5};
   double smoothing_length_ = -1.0;  // h [m]; < 0: 2.5 d_p at init
   double eps_min_ = 0.45;

@@ -22,14 +22,14 @@ int main() {
       std::fprintf(stderr, "line %d: expected 'model d_p rho_g mu_g ux uy uz vx vy vz eps'\n", lineno);
       return 2;
     }
-    const liggfoam::DragLaw law = liggfoam::find_drag_law(model);
+    const liggfoam::DragLaw *law = liggfoam::find_drag_law(model);
     if (!law) {
       std::fprintf(stderr, "line %d: unknown drag model '%s'\n", lineno, model.c_str());
       return 2;
     }
     const double slip[3] = {u[0] - v[0], u[1] - v[1], u[2] - v[2]};
     double force[3];
-    law(slip, eps, d_p, liggfoam::GasProperties{rho, mu}, force);
+    law->evaluate(slip, eps, d_p, liggfoam::GasProperties{rho, mu}, force);
     std::printf("%.17g %.17g %.17g\n", force[0], force[1], force[2]);
   }
   return 0;
