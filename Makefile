@@ -2,6 +2,7 @@
 #   make deps    Debian packages, OpenFOAM headers + wmake, Python venv (root, idempotent)
 #   make build   build/bin/liggghts-pcdd and build/bin/pcddFoam
 #   make test    everything above, then every test
+#   make bench   DEM cost per step on case 1's initial state, against stock LIGGGHTS
 SHELL := /bin/bash
 VENV  := .venv
 BIN   := build/bin
@@ -9,7 +10,7 @@ BIN   := build/bin
 PLUGIN_SOURCES := $(wildcard liggghts_plugin/CMakeLists.txt liggghts_plugin/src/* liggghts_plugin/tests/*)
 SOLVER_SOURCES := $(wildcard openfoam_solver/pcddFoam/*.[CH] openfoam_solver/pcddFoam/Make/*)
 
-.PHONY: all deps build test clean
+.PHONY: all deps build test bench clean
 
 all: build
 
@@ -29,5 +30,9 @@ $(BIN)/pcddFoam: $(SOLVER_SOURCES)
 test: build
 	$(VENV)/bin/python -m pytest -ra
 
+# Timings as ratios on this machine (not a test: the numbers go in reports).
+bench: build
+	$(VENV)/bin/liggfoam bench
+
 clean:
-	rm -rf build/liggghts_plugin $(BIN) openfoam_solver/pcddFoam/Make/linux64*
+	rm -rf build/liggghts_plugin $(BIN) build/tests openfoam_solver/pcddFoam/Make/linux64*

@@ -7,7 +7,7 @@ import sys
 from dataclasses import fields
 from pathlib import Path
 
-from . import __version__, foam_case, paths, vectors
+from . import __version__, bench, foam_case, paths, vectors
 
 
 def _parse_assignments(pairs: list[str]) -> dict:
@@ -80,6 +80,16 @@ def build_parser() -> argparse.ArgumentParser:
     vec.add_argument("--check", action="store_true",
                      help="write nothing; exit 1 if a committed file differs from a fresh render")
     vec.set_defaults(handler=_vectors)
+
+    ben = sub.add_parser(
+        "bench", help="time the DEM side on case 1's initial state (ms per step, median of repeats)",
+        description="Runs, interleaved on this machine: stock liggghts with contacts only, "
+                    "liggghts-pcdd with the same input, + van der Waals, + PCDD drag in a frozen "
+                    "uniform gas; 8230 particles, one rank. Prints ms/step and the ratio to stock.")
+    ben.add_argument("--steps", type=int, default=2000)
+    ben.add_argument("--repeats", type=int, default=3)
+    ben.set_defaults(handler=lambda a: print(bench.format_timings(
+        bench.dem_step_costs(steps=a.steps, repeats=a.repeats))) or 0)
 
     where = sub.add_parser("paths", help="print where the toolkit's executables and templates are")
     where.set_defaults(handler=lambda _args: print(
