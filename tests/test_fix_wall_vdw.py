@@ -19,20 +19,25 @@ R = MAT.diameter / 2
 D, L, HAMAKER = 2.5e-3, 4e-3, 1e-20
 
 
+def _wall_forces(folder, x, y, fix_args: str) -> np.ndarray:
+    """Forces (id, fx, fy) on particles at (x, y) under fix wall/vdw with fix_args."""
+    script = (header(D, L, MAT)
+              + "pair_style      gran model hooke/stiffness tangential history\npair_coeff      * *\n"
+              + "timestep        2.5e-7\n" + create_particles(x, y, MAT)
+              + f"fix             vdw all wall/vdw {fix_args}\n"
+              + "dump            d all custom 1 f.dump id fx fy\n"
+              + 'dump_modify     d sort id format "%d %.17g %.17g"\n'
+              + "run             0\n")
+    run_liggghts(folder, script)
+    return dump_per_atom(folder, "f.dump")
+
+
 @pytest.mark.parametrize("gap", [0.5 * k.H0, k.H0, 10 * k.H0, 1e-7, 0.9 * R, 1.1 * R])
 def test_wall_force_is_twice_the_pair_value(tmp_path, gap):
     # Near x = 0, near x = D, near y = 0, near y = L (top: not a vdW wall by default).
     x = np.array([R + gap, D - R - gap, 1.25e-3, 0.6e-3])
     y = np.array([1.0e-3, 2.0e-3, R + gap, L - R - gap])
-    script = (header(D, L, MAT)
-              + "pair_style      gran model hooke/stiffness tangential history\npair_coeff      * *\n"
-              + "timestep        2.5e-7\n" + create_particles(x, y, MAT)
-              + f"fix             vdw all wall/vdw {HAMAKER!r}\n"
-              + "dump            d all custom 1 f.dump id fx fy\n"
-              + 'dump_modify     d sort id format "%d %.17g %.17g"\n'
-              + "run             0\n")
-    run_liggghts(tmp_path, script)
-    f = dump_per_atom(tmp_path, "f.dump")
+    f = _wall_forces(tmp_path, x, y, repr(HAMAKER))
     want = float(k.vdw_force(gap, HAMAKER, MAT.diameter, wall=True, cutoff=R))
     far_wall_tol = 1e-10 + 4 * 2.2e-16 * D / max(gap, k.H0)
     assert f[0, 1] == pytest.approx(-want, rel=1e-10, abs=0)   # pulled to x = 0
@@ -46,13 +51,5 @@ def test_wall_force_is_twice_the_pair_value(tmp_path, gap):
 def test_named_walls_only(tmp_path):
     gap = 10 * k.H0
     x, y = np.array([1.25e-3]), np.array([L - R - gap])
-    script = (header(D, L, MAT)
-              + "pair_style      gran model hooke/stiffness tangential history\npair_coeff      * *\n"
-              + "timestep        2.5e-7\n" + create_particles(x, y, MAT)
-              + f"fix             vdw all wall/vdw {HAMAKER!r} walls yhi\n"
-              + "dump            d all custom 1 f.dump id fx fy\n"
-              + 'dump_modify     d sort id format "%d %.17g %.17g"\n'
-              + "run             0\n")
-    run_liggghts(tmp_path, script)
-    f = dump_per_atom(tmp_path, "f.dump")
+    f = _wall_forces(tmp_path, x, y, f"{HAMAKER!r} walls yhi")
     assert f[0, 2] == pytest.approx(float(k.vdw_force(gap, HAMAKER, MAT.diameter, wall=True)), rel=1e-10)
