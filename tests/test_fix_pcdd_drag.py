@@ -45,8 +45,9 @@ def test_porosity_and_lambda_match_reference_vectors(tmp_path, ranks):
     assert "fix pcdd/drag: lambda = " in text
     eps = dump_per_atom(tmp_path, "eps.dump")[:, 1]
     np.testing.assert_allclose(eps, state["eps"], rtol=1e-10, atol=0)
-    # The set has particles at the walls and eps_i spread over a range.
-    assert np.ptp(state["eps"]) > 0.02
+    # The set has particles at the walls and a close-packed cluster: eps_i
+    # from about 0.52 in the cluster to 0.91.
+    assert min(state["eps"]) < 0.6 and np.ptp(state["eps"]) > 0.3
 
 
 def test_given_lambda_is_used(tmp_path):

@@ -34,7 +34,8 @@ def _riser(feed_args: str, ranks: int) -> str:
             + "fix             gravity all gravity 9.81 vector 0.0 -1.0 0.0\n"
             + f"fix             feed all riser/feed seed 7 window {WINDOW!r} zone 0.0 2.5e-4 {feed_args}\n"
             + "fix             integrate all nve/sphere\n" + pseudo_2d()
-            + "thermo_style    custom step atoms f_feed[1] f_feed[2] f_feed[3] f_feed[4]\n"
+            + "variable        zlo equal bound(all,zmin)\nvariable        zhi equal bound(all,zmax)\n"
+            + "thermo_style    custom step atoms f_feed[1] f_feed[2] f_feed[3] f_feed[4] v_zlo v_zhi\n"
             + "thermo_modify   format float %.17g\nthermo          500\n"
             + f"run             {STEPS}\n")
 
@@ -42,8 +43,10 @@ def _riser(feed_args: str, ranks: int) -> str:
 def _check_run(folder, text):
     rows = [[float(v) for v in r] for r in thermo_rows(text)]
     assert len(rows) == STEPS // 500 + 1
-    for step, atoms, removed, fed, _mass, pending in rows:
+    for step, atoms, removed, fed, _mass, pending, zlo, zhi in rows:
         assert atoms + removed - fed == N0, f"step {step:.0f}: {atoms} + {removed} - {fed} != {N0}"
+        # pseudo-2D: every centre, fed ones included, stays in the slab's mid-plane
+        assert zlo == pytest.approx(MAT.diameter / 2, rel=1e-14) and zhi == pytest.approx(MAT.diameter / 2, rel=1e-14)
     final = rows[-1]
     assert final[2] > 20, "the gas should have carried a good part of the bed out"
 

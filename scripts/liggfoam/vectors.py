@@ -83,12 +83,30 @@ def paf_vectors() -> dict:
     return out
 
 
+def _hexagonal_cluster(cx: float, cy: float, radius: float, spacing: float) -> np.ndarray:
+    """Centres of a close-packed patch (discs touching) within `radius` of (cx, cy)."""
+    n = int(radius / spacing) + 2
+    i, j = np.meshgrid(np.arange(-n, n + 1), np.arange(-n, n + 1), indexing="ij")
+    px = cx + spacing * (i + 0.5 * j)
+    py = cy + spacing * np.sqrt(3.0) / 2.0 * j
+    keep = np.hypot(px - cx, py - cy) <= radius
+    return np.column_stack([px[keep], py[keep]])
+
+
 def porosity_vectors() -> dict:
+    """Random discs with a close-packed cluster in the middle (eps_i at the
+    lower bound there) and discs touching the walls."""
     width, height = 1.0e-3, 2.0e-3
     x, y = k.random_packing(300, width, height, D_P, seed=11)
+    cx, cy, cluster_radius = 0.5 * width, 0.5 * height, 0.15e-3
+    outside = np.hypot(x - cx, y - cy) > cluster_radius + D_P
+    cluster = _hexagonal_cluster(cx, cy, cluster_radius, D_P * (1 + 1e-9))
+    x = np.concatenate([x[outside], cluster[:, 0]])
+    y = np.concatenate([y[outside], cluster[:, 1]])
     lam = k.pcdd_lambda(x, y, D_P, H, width, height)
-    return {"description": "PCDD (SPEC.md 3.2): lambda calibrated on this state, eps_i "
-                           "bounded to [0.45, 1], quintic kernel with h = 2.5 d_p",
+    return {"description": "PCDD (SPEC.md 3.2): random discs with a close-packed cluster; lambda "
+                           "calibrated on this state, eps_i bounded to [0.45, 1], quintic kernel "
+                           "with h = 2.5 d_p",
             "d_p": D_P, "h": H, "domain_width": width, "domain_height": height,
             "x": _floats(x), "y": _floats(y), "lambda": float(lam),
             "eps": _floats(k.pcdd_porosity(x, y, D_P, H, lam))}
