@@ -7,8 +7,9 @@ SHELL := /bin/bash
 VENV  := .venv
 BIN   := build/bin
 
-PLUGIN_SOURCES := $(wildcard liggghts_plugin/CMakeLists.txt liggghts_plugin/src/* liggghts_plugin/tests/*)
-SOLVER_SOURCES := $(wildcard openfoam_solver/pcddFoam/*.[CH] openfoam_solver/pcddFoam/Make/*)
+COUPLING_HEADERS := $(wildcard coupling/include/liggfoam/*.h)
+PLUGIN_SOURCES := $(wildcard liggghts_plugin/CMakeLists.txt liggghts_plugin/src/* liggghts_plugin/tests/*) $(COUPLING_HEADERS)
+SOLVER_SOURCES := $(wildcard openfoam_solver/pcddFoam/*.[CH] openfoam_solver/pcddFoam/Make/*) $(COUPLING_HEADERS)
 
 .PHONY: all deps build test bench clean
 

@@ -28,6 +28,8 @@ add_executable(liggghts-pcdd
   src/gas_field.cpp
 )
 target_include_directories(liggghts-pcdd SYSTEM PRIVATE ${LIGGGHTS_INCLUDE_DIR})
+# The parts shared with pcddFoam (grid geometry, interpolation, protocol).
+target_include_directories(liggghts-pcdd PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../coupling/include)
 target_compile_options(liggghts-pcdd PRIVATE -Wall -Wextra -Wno-unused-parameter)
 target_link_libraries(liggghts-pcdd PRIVATE ${LIGGGHTS_LIBRARY} MPI::MPI_CXX)
 set_target_properties(liggghts-pcdd PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${LIGGFOAM_BIN_DIR}")

@@ -131,3 +131,41 @@ def test_terminal_velocity_in_uniform_upward_gas(tmp_path):
         assert got[float(t)] == pytest.approx(want, rel=5e-3), f"t = {t}"
     assert got[t_end] == pytest.approx(v_terminal, rel=5e-3)
     assert v_terminal < u_gas  # settles relative to the gas
+
+
+def test_gas_from_a_cell_file(tmp_path):
+    """A cell file with a linear velocity field: at particles inside the hull
+    of the cell centres the bilinear value is the field's, exactly (1e-12);
+    the cell porosity is that of the cell holding the particle."""
+    nx, ny, width, height = 4, 6, 1e-3, 3e-3
+    dx, dy = width / nx, height / ny
+    xc, yc = (np.arange(nx) + 0.5) * dx, (np.arange(ny) + 0.5) * dy
+
+    def ux(x, y):
+        return 0.1 + 30.0 * x - 5.0 * y
+
+    def uy(x, y):
+        return 1.2 - 20.0 * x + 40.0 * y
+
+    eps_cells = 0.5 + 0.4 * np.arange(nx * ny) / (nx * ny)
+    rows = [f"{float(ux(xc[i], yc[j]))!r} {float(uy(xc[i], yc[j]))!r} 0.0 -12.5 {float(eps_cells[i + nx * j])!r}"
+            for j in range(ny) for i in range(nx)]
+    (tmp_path / "gas.txt").write_text(f"# linear test field\ngrid {nx} {ny} 0 {width!r} 0 {height!r}\n"
+                                      + "\n".join(rows) + "\n")
+    rng = np.random.default_rng(9)
+    x = rng.uniform(xc[0], xc[-1], 15)
+    y = rng.uniform(yc[0], yc[-1], 15)
+    script = (header(width, height, MAT)
+              + "pair_style      gran model hooke/stiffness tangential history\npair_coeff      * *\n"
+              + "timestep        2.5e-7\n" + create_particles(x, y, MAT)
+              + "fix             drag all pcdd/drag lambda 1.0 gas file gas.txt\n"
+              + "dump            d all custom 1 gas.dump id f_drag[5] f_drag[6] f_drag[8] f_drag[10]\n"
+              + 'dump_modify     d sort id format "%d %.17g %.17g %.17g %.17g"\n'
+              + "run             0\n")
+    run_liggghts(tmp_path, script)
+    got = dump_per_atom(tmp_path, "gas.dump")
+    np.testing.assert_allclose(got[:, 1], ux(x, y), rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(got[:, 2], uy(x, y), rtol=1e-12, atol=1e-14)
+    cells = np.clip((x // dx).astype(int), 0, nx - 1) + nx * np.clip((y // dy).astype(int), 0, ny - 1)
+    np.testing.assert_array_equal(got[:, 3], eps_cells[cells])
+    np.testing.assert_allclose(got[:, 4], -12.5, rtol=1e-14)  # bilinear weights sum to 1

@@ -1,5 +1,7 @@
 #include "gas_field.h"
 
+#include "liggfoam/tensor_grid.h"
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -9,13 +11,10 @@
 namespace liggfoam {
 
 GasField::GasField(const double velocity[3], const double pressure_gradient[3], double porosity) {
-  GasSample s{};
-  for (int k = 0; k < 3; ++k) {
-    s.velocity[k] = velocity[k];
-    s.pressure_gradient[k] = pressure_gradient[k];
-  }
-  s.porosity = porosity;
-  cells_.assign(1, s);
+  centres_x_ = {0.5};
+  centres_y_ = {0.5};
+  nodal_ = {velocity[0], velocity[1], pressure_gradient[0], pressure_gradient[1]};
+  porosity_ = {porosity};
 }
 
 GasField GasField::from_file(const std::string &path) {
@@ -37,51 +36,39 @@ GasField GasField::from_file(const std::string &path) {
     if (!(words >> first)) continue;
     if (!have_grid) {
       if (first != "grid") fail("expected 'grid nx ny x0 x1 y0 y1' first");
-      if (!(words >> field.nx_ >> field.ny_ >> field.x0_ >> field.x1_ >> field.y0_ >> field.y1_))
-        fail("grid needs nx ny x0 x1 y0 y1");
-      if (field.nx_ < 1 || field.ny_ < 1 || !(field.x1_ > field.x0_) || !(field.y1_ > field.y0_))
+      UniformGrid &g = field.grid_;
+      if (!(words >> g.nx >> g.ny >> g.x0 >> g.x1 >> g.y0 >> g.y1)) fail("grid needs nx ny x0 x1 y0 y1");
+      if (g.nx < 1 || g.ny < 1 || !(g.x1 > g.x0) || !(g.y1 > g.y0))
         fail("grid sizes must be >= 1 and the extents increasing");
-      field.cells_.reserve(static_cast<size_t>(field.nx_) * field.ny_);
+      for (int i = 0; i < g.nx; ++i) field.centres_x_.push_back(g.x0 + (i + 0.5) * g.dx());
+      for (int j = 0; j < g.ny; ++j) field.centres_y_.push_back(g.y0 + (j + 0.5) * g.dy());
       have_grid = true;
       continue;
     }
-    GasSample s{};
+    double ux, uy, gx, gy, eps;
     std::istringstream row(line);
-    if (!(row >> s.velocity[0] >> s.velocity[1] >> s.pressure_gradient[0] >>
-          s.pressure_gradient[1] >> s.porosity))
-      fail("expected 'ux uy dpdx dpdy eps'");
-    if (!(s.porosity > 0.0 && s.porosity <= 1.0)) fail("porosity must lie in (0, 1]");
-    field.cells_.push_back(s);
+    if (!(row >> ux >> uy >> gx >> gy >> eps)) fail("expected 'ux uy dpdx dpdy eps'");
+    if (!(eps > 0.0 && eps <= 1.0)) fail("porosity must lie in (0, 1]");
+    field.nodal_.insert(field.nodal_.end(), {ux, uy, gx, gy});
+    field.porosity_.push_back(eps);
   }
   if (!have_grid) fail("no grid line");
-  const size_t want = static_cast<size_t>(field.nx_) * field.ny_;
-  if (field.cells_.size() != want)
-    throw std::runtime_error(path + ": " + std::to_string(field.cells_.size()) + " cell rows, grid needs " +
+  const size_t want = static_cast<size_t>(field.grid_.nx) * field.grid_.ny;
+  if (field.porosity_.size() != want)
+    throw std::runtime_error(path + ": " + std::to_string(field.porosity_.size()) + " cell rows, grid needs " +
                              std::to_string(want));
   return field;
 }
 
 GasSample GasField::at(double x, double y) const {
-  if (cells_.size() == 1) return cells_[0];
-  // Position in cell-centre index space, clamped to the outer centres.
-  const double fx = std::clamp((x - x0_) / (x1_ - x0_) * nx_ - 0.5, 0.0, nx_ - 1.0);
-  const double fy = std::clamp((y - y0_) / (y1_ - y0_) * ny_ - 0.5, 0.0, ny_ - 1.0);
-  const int i0 = std::min(static_cast<int>(fx), std::max(nx_ - 2, 0));
-  const int j0 = std::min(static_cast<int>(fy), std::max(ny_ - 2, 0));
-  const int i1 = std::min(i0 + 1, nx_ - 1), j1 = std::min(j0 + 1, ny_ - 1);
-  const double tx = fx - i0, ty = fy - j0;
-  const double w00 = (1 - tx) * (1 - ty), w10 = tx * (1 - ty), w01 = (1 - tx) * ty, w11 = tx * ty;
-  const GasSample &a = cells_[i0 + nx_ * j0], &b = cells_[i1 + nx_ * j0];
-  const GasSample &c = cells_[i0 + nx_ * j1], &d = cells_[i1 + nx_ * j1];
+  double v[4];
+  interpolate(centres_x_, centres_y_, nodal_, 4, x, y, v);
   GasSample s{};
-  for (int k = 0; k < 3; ++k) {
-    s.velocity[k] = w00 * a.velocity[k] + w10 * b.velocity[k] + w01 * c.velocity[k] + w11 * d.velocity[k];
-    s.pressure_gradient[k] = w00 * a.pressure_gradient[k] + w10 * b.pressure_gradient[k] +
-                             w01 * c.pressure_gradient[k] + w11 * d.pressure_gradient[k];
-  }
-  const int ci = std::clamp(static_cast<int>(std::floor((x - x0_) / (x1_ - x0_) * nx_)), 0, nx_ - 1);
-  const int cj = std::clamp(static_cast<int>(std::floor((y - y0_) / (y1_ - y0_) * ny_)), 0, ny_ - 1);
-  s.porosity = cells_[ci + nx_ * cj].porosity;
+  s.velocity[0] = v[0];
+  s.velocity[1] = v[1];
+  s.pressure_gradient[0] = v[2];
+  s.pressure_gradient[1] = v[3];
+  s.porosity = porosity_.size() == 1 ? porosity_[0] : porosity_[grid_.cell_of(x, y)];
   return s;
 }
 

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "liggfoam/disc_area.h"
+
 namespace liggfoam {
 
 struct GasSample {
@@ -33,14 +35,15 @@ class GasField {
   // constant beyond the outer centres; porosity of the cell holding (x, y).
   GasSample at(double x, double y) const;
 
-  int nx() const { return nx_; }
-  int ny() const { return ny_; }
+  int nx() const { return grid_.nx; }
+  int ny() const { return grid_.ny; }
 
  private:
   GasField() = default;
-  int nx_ = 1, ny_ = 1;
-  double x0_ = 0, x1_ = 1, y0_ = 0, y1_ = 1;
-  std::vector<GasSample> cells_;  // index i + nx * j
+  UniformGrid grid_{1, 1, 0.0, 1.0, 0.0, 1.0};
+  std::vector<double> centres_x_, centres_y_;  // interpolation nodes
+  std::vector<double> nodal_;                  // ux uy dpdx dpdy per cell, index i + nx j
+  std::vector<double> porosity_;               // per cell
 };
 
 }  // namespace liggfoam

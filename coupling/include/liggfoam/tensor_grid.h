@@ -1,0 +1,55 @@
+// Bilinear interpolation on a tensor grid of nodes (increasing xs, ys) with
+// values stored x fastest; constant beyond the outermost nodes. The gas side
+// builds its nodes from cell centres plus boundary faces (so that a wall's
+// no-slip value is met at the wall); the DEM side's cell files use centres.
+#ifndef LIGGFOAM_TENSOR_GRID_H
+#define LIGGFOAM_TENSOR_GRID_H
+
+#include <algorithm>
+#include <vector>
+
+namespace liggfoam {
+
+struct BilinearWeights {
+  int i0, i1, j0, j1;
+  double w00, w10, w01, w11;
+};
+
+inline int bracket(const std::vector<double> &nodes, double x) {
+  // Index k with nodes[k] <= x < nodes[k + 1], clamped to [0, n - 2].
+  const auto it = std::upper_bound(nodes.begin(), nodes.end(), x);
+  const int k = static_cast<int>(it - nodes.begin()) - 1;
+  return std::clamp(k, 0, std::max(static_cast<int>(nodes.size()) - 2, 0));
+}
+
+inline BilinearWeights bilinear_weights(const std::vector<double> &xs, const std::vector<double> &ys,
+                                        double x, double y) {
+  BilinearWeights w{};
+  const int nx = static_cast<int>(xs.size()), ny = static_cast<int>(ys.size());
+  w.i0 = bracket(xs, x);
+  w.j0 = bracket(ys, y);
+  w.i1 = std::min(w.i0 + 1, nx - 1);
+  w.j1 = std::min(w.j0 + 1, ny - 1);
+  const double tx = w.i1 == w.i0 ? 0.0 : std::clamp((x - xs[w.i0]) / (xs[w.i1] - xs[w.i0]), 0.0, 1.0);
+  const double ty = w.j1 == w.j0 ? 0.0 : std::clamp((y - ys[w.j0]) / (ys[w.j1] - ys[w.j0]), 0.0, 1.0);
+  w.w00 = (1 - tx) * (1 - ty);
+  w.w10 = tx * (1 - ty);
+  w.w01 = (1 - tx) * ty;
+  w.w11 = tx * ty;
+  return w;
+}
+
+// Interpolate `ncomp` interleaved components: values[(i + nx j) * ncomp + c].
+inline void interpolate(const std::vector<double> &xs, const std::vector<double> &ys,
+                        const std::vector<double> &values, int ncomp, double x, double y, double *out) {
+  const BilinearWeights w = bilinear_weights(xs, ys, x, y);
+  const int nx = static_cast<int>(xs.size());
+  for (int c = 0; c < ncomp; ++c) {
+    out[c] = w.w00 * values[(w.i0 + nx * w.j0) * ncomp + c] + w.w10 * values[(w.i1 + nx * w.j0) * ncomp + c] +
+             w.w01 * values[(w.i0 + nx * w.j1) * ncomp + c] + w.w11 * values[(w.i1 + nx * w.j1) * ncomp + c];
+  }
+}
+
+}  // namespace liggfoam
+
+#endif
