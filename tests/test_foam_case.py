@@ -30,7 +30,7 @@ def test_existing_case_is_not_overwritten(tmp_path):
         write_case(case_dir, GasCase())
     assert marker.read_text() == "user data"
     write_case(case_dir, GasCase(nx=20), force=True)
-    assert "nx              20;" in (case_dir / "system" / "caseParameters").read_text()
+    assert "nx                20;" in (case_dir / "system" / "caseParameters").read_text()
 
 
 def test_solver_refuses_porosity_out_of_range(tmp_path, pcdd_foam):

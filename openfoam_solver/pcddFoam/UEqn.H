@@ -16,9 +16,13 @@ UEqn.relax();
 volScalarField rAU(1.0/UEqn.A());
 surfaceScalarField rAUf("Dp", fvc::interpolate(rAU));
 
-// Body forces as face fluxes (gravity on the gas, eps g), so that they
-// balance the pressure gradient face by face.
-surfaceScalarField phiForces(rAUf*epsf*(g & mesh.Sf()));
+// Body forces as face fluxes, so that they balance the pressure gradient
+// face by face: gravity on the gas (eps g) and the reaction of the particle
+// forces (-Fp/rho_gas, explicit).
+surfaceScalarField phiForces
+(
+    rAUf*epsf*(g & mesh.Sf()) - fvc::flux(rAU*Fp/rhoGas)
+);
 
 if (pimple.momentumPredictor())
 {

@@ -75,7 +75,84 @@ if (min(eps).value() <= 0 || max(eps).value() > 1)
         << exit(FatalError);
 }
 
+// Remember eps of the previous step from now on (d(eps)/dt).
+eps.oldTime();
+
+Info<< "Reading constant/couplingProperties\n" << endl;
+IOdictionary couplingProperties
+(
+    IOobject
+    (
+        "couplingProperties",
+        runTime.constant(),
+        mesh,
+        IOobject::MUST_READ,
+        IOobject::NO_WRITE
+    )
+);
+
+// The CFD step must hold a whole number of DEM steps (one exchange each).
+{
+    const scalar demDeltaT = couplingProperties.get<scalar>("demTimeStep");
+    const scalar ratio = runTime.deltaTValue()/demDeltaT;
+    if (demDeltaT <= 0 || ratio < 1 - 1e-9 || mag(ratio - std::round(ratio)) > 1e-9*ratio)
+    {
+        FatalIOErrorInFunction(couplingProperties)
+            << "the CFD step deltaT = " << runTime.deltaTValue()
+            << " s is not a whole multiple of demTimeStep = " << demDeltaT
+            << " s (ratio " << ratio << ")" << exit(FatalIOError);
+    }
+    Info<< "DEM steps per CFD step: " << label(std::round(ratio)) << nl << endl;
+}
+
+couplingCloud cloud(mesh, couplingProperties);
+
+volScalarField eps2D
+(
+    IOobject
+    (
+        "eps2D",
+        runTime.timeName(),
+        mesh,
+        IOobject::NO_READ,
+        IOobject::AUTO_WRITE
+    ),
+    mesh,
+    dimensionedScalar("one", dimless, 1.0),
+    zeroGradientFvPatchScalarField::typeName
+);
+
+// Force of the gas on the particles per unit volume [N/m3]; the gas feels -Fp.
+volVectorField Fp
+(
+    IOobject
+    (
+        "Fp",
+        runTime.timeName(),
+        mesh,
+        IOobject::NO_READ,
+        IOobject::AUTO_WRITE
+    ),
+    mesh,
+    dimensionedVector("zero", dimForce/dimVolume, Zero),
+    zeroGradientFvPatchVectorField::typeName
+);
+
+const bool particleVoidage = cloud.mode() != couplingCloud::sourceMode::none;
+if (particleVoidage)
+{
+    cloud.setVoidage(eps2D, eps);
+    cloud.setSource(Fp);
+}
+
 surfaceScalarField epsf("epsf", fvc::interpolate(eps));
+
+// The inlet value of 0/U is the superficial velocity u0 (the gas volume
+// flux per area); U itself is interstitial, so its inlet face value is
+// u0/eps of the face, reset whenever eps changes (setInletVelocity.H).
+const label inletPatchU = mesh.boundaryMesh().findPatchID("inlet");
+const vectorField inletSuperficial(U.boundaryField()[inletPatchU]);
+#include "setInletVelocity.H"
 
 // phi: face flux of the interstitial velocity; epsPhi = epsf*phi is the
 // gas volume flux that enters the continuity equation.

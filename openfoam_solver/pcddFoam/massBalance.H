@@ -19,4 +19,14 @@
         << " imbalance = " << inflow - outflow - gasVolumeRate
         << " sumLocalError = " << continuityError
         << " [m3/s]" << endl;
+
+    if (cloud.size())
+    {
+        // Momentum exchanged: the force on the particles and, from the
+        // source field, what the gas receives (equal and opposite).
+        const vector onGas = -gSum(Fp.primitiveField()*mesh.V());
+        Info<< "momentumExchange: particles = " << cloud.size()
+            << " onParticles = " << cloud.totalForce()
+            << " onGas = " << onGas << " [N]" << endl;
+    }
 }

@@ -10,11 +10,13 @@ Description
 
         d(eps)/dt + div(eps U) = 0
         d(eps U)/dt + div(eps U U)
-            = - eps grad(p) + div(eps nu (grad U + grad U^T)) + eps g
+            = - eps grad(p) + div(eps nu (grad U + grad U^T)) + eps g - Fp/rho
 
-    with p the kinematic pressure [m2/s2] (p/rho_gas) and eps the gas volume
-    fraction (porosity) of each cell, read from 0/eps. PIMPLE
-    pressure-velocity coupling (the source study uses SIMPLER).
+    with p the kinematic pressure [m2/s2] (p/rho_gas), eps the gas volume
+    fraction of each cell from the particles' exact area fraction (PAF,
+    SPEC.md 3.1) or, without particles, from 0/eps, and Fp the particle
+    forces per unit volume. PIMPLE pressure-velocity coupling (the source
+    study uses SIMPLER). Particles: constant/couplingProperties.
 
     Each time step logs one "massBalance" line: inlet and outlet gas volume
     flux, the rate of change of gas volume in the domain, and the imbalance.
@@ -23,6 +25,7 @@ Description
 
 #include "fvCFD.H"
 #include "pimpleControl.H"
+#include "couplingCloud.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
@@ -34,12 +37,28 @@ int main(int argc, char *argv[])
         " (liggfoam: PAF voidage, PCDD drag)."
     );
 
+    argList::addBoolOption
+    (
+        "particleGasOnly",
+        "write <startTime>/particleGas (the gas at the particles from the fields"
+        " of the start time) and stop, without solving"
+    );
+
     #include "setRootCaseLists.H"
     #include "createTime.H"
     #include "createMesh.H"
     #include "createControl.H"
     #include "readGravitationalAcceleration.H"
     #include "createFields.H"
+
+    if (args.found("particleGasOnly"))
+    {
+        const volVectorField gradP("gradP", rhoGas*fvc::grad(p));
+        cloud.writeParticleGas(runTime.timePath()/"particleGas", U, gradP, eps);
+        Info<< "Wrote " << runTime.timePath()/"particleGas" << " for "
+            << cloud.size() << " particles\nEnd\n" << endl;
+        return 0;
+    }
 
     Info<< "\nStarting time loop\n" << endl;
 
@@ -51,9 +70,15 @@ int main(int argc, char *argv[])
 
         Info<< "Time = " << runTime.timeName() << nl << endl;
 
-        // eps is constant in time until particles set it (they are added
-        // by the coupling); storing the old time keeps d(eps)/dt exact.
-        eps.oldTime();
+        // Particles of this step: PAF voidage and momentum source.
+        if (particleVoidage)
+        {
+            cloud.update(runTime.value());
+            cloud.setVoidage(eps2D, eps);
+            cloud.setSource(Fp);
+            epsf = fvc::interpolate(eps);
+            #include "setInletVelocity.H"
+        }
 
         while (pimple.loop())
         {
@@ -68,6 +93,13 @@ int main(int argc, char *argv[])
         #include "massBalance.H"
 
         runTime.write();
+
+        if (runTime.writeTime() && cloud.size())
+        {
+            // What the DEM side receives: gas at the particles.
+            const volVectorField gradP("gradP", rhoGas*fvc::grad(p));
+            cloud.writeParticleGas(runTime.timePath()/"particleGas", U, gradP, eps);
+        }
 
         runTime.printExecutionTime(Info);
     }

@@ -39,12 +39,17 @@ class GasCase:
     write_interval: int = 500      # CFD steps between writes
     p_tolerance: float = 1e-12     # absolute tolerance of the pressure solver
     n_correctors: int = 2          # PISO pressure corrections per step
+    dem_delta_t: float = 2.5e-7    # DEM step [s]: delta_t must be a whole multiple
+    eps_min: float = 0.45          # lower bound of the porosity
+    particle_source: str = "none"  # none | file | series (standalone particles)
+    particle_file: str = "constant/particles"
+    particle_directory: str = "constant/particleSeries"
 
     def problems(self) -> list[str]:
         """Every reason this case cannot run, as 'key: reason' lines."""
         out = []
         for name in ("width", "height", "thickness", "rho_gas", "mu_gas",
-                     "delta_t", "end_time", "p_tolerance"):
+                     "delta_t", "end_time", "p_tolerance", "dem_delta_t", "eps_min"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 out.append(f"{name}: must be a positive finite number, got {value!r}")
@@ -56,8 +61,17 @@ class GasCase:
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value)):
                 out.append(f"{name}: must be a finite number, got {value!r}")
-        if not out and self.delta_t > self.end_time:
-            out.append(f"delta_t: {self.delta_t} is longer than end_time {self.end_time}")
+        if self.particle_source not in ("none", "file", "series"):
+            out.append(f"particle_source: must be none, file or series, got {self.particle_source!r}")
+        if not out:
+            if self.delta_t > self.end_time:
+                out.append(f"delta_t: {self.delta_t} is longer than end_time {self.end_time}")
+            ratio = self.delta_t / self.dem_delta_t
+            if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-9 * ratio:
+                out.append(f"delta_t: {self.delta_t} s is not a whole multiple of dem_delta_t "
+                           f"{self.dem_delta_t} s")
+            if not 0 < self.eps_min < 1:
+                out.append(f"eps_min: must lie in (0, 1), got {self.eps_min}")
         return out
 
     def validate(self) -> None:
@@ -87,8 +101,14 @@ class GasCase:
             "writeInterval": self.write_interval,
             "pTolerance": self.p_tolerance,
             "nCorrectors": self.n_correctors,
+            "demTimeStep": self.dem_delta_t,
+            "epsMin": self.eps_min,
+            "particleSource": self.particle_source,
+            "particleFile": f'"{self.particle_file}"',
+            "particleDirectory": f'"{self.particle_directory}"',
         }
-        lines = [f"{key:<16}{value!r};" for key, value in entries.items()]
+        lines = [f"{key:<18}{value if isinstance(value, str) else repr(value)};"
+                 for key, value in entries.items()]
         return "\n".join(lines) + "\n"
 
 

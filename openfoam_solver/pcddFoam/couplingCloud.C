@@ -1,0 +1,360 @@
+#include "couplingCloud.H"
+
+#include "emptyFvPatch.H"
+#include "wallFvPatch.H"
+
+#include "liggfoam/tensor_grid.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+// * * * * * * * * * * * * * * * * Constructors  * * * * * * * * * * * * * * //
+
+Foam::couplingCloud::couplingCloud(const fvMesh& mesh, const dictionary& dict)
+:
+    mesh_(mesh),
+    grid_{0, 0, 0, 0, 0, 0},
+    thickness_(dict.get<scalar>("thickness")),
+    epsMin_(dict.get<scalar>("epsMin")),
+    mode_(sourceMode::none),
+    loaded_(-1)
+{
+    const dictionary& g = dict.subDict("grid");
+    grid_ = liggfoam::UniformGrid
+    {
+        g.get<label>("nx"), g.get<label>("ny"),
+        g.get<scalar>("x0"), g.get<scalar>("x1"),
+        g.get<scalar>("y0"), g.get<scalar>("y1")
+    };
+    if (grid_.nx < 1 || grid_.ny < 1 || grid_.x1 <= grid_.x0 || grid_.y1 <= grid_.y0)
+    {
+        FatalIOErrorInFunction(g)
+            << "grid needs nx, ny >= 1 and x1 > x0, y1 > y0" << exit(FatalIOError);
+    }
+    if (thickness_ <= 0 || epsMin_ <= 0 || epsMin_ >= 1)
+    {
+        FatalIOErrorInFunction(dict)
+            << "thickness must be > 0 and epsMin in (0, 1), got thickness "
+            << thickness_ << ", epsMin " << epsMin_ << exit(FatalIOError);
+    }
+    checkMesh();
+
+    const dictionary& p = dict.subDict("particles");
+    const word source = p.get<word>("source");
+    if (source == "none")
+    {
+        mode_ = sourceMode::none;
+    }
+    else if (source == "file")
+    {
+        mode_ = sourceMode::file;
+        file_ = p.get<fileName>("file");
+        file_.expand();
+        if (!file_.isAbsolute()) file_ = mesh.time().path()/file_;
+        readParticles(file_);
+    }
+    else if (source == "series")
+    {
+        mode_ = sourceMode::series;
+        fileName dir = p.get<fileName>("directory");
+        dir.expand();
+        if (!dir.isAbsolute()) dir = mesh.time().path()/dir;
+        const fileNameList names = readDir(dir, fileName::FILE);
+        DynamicList<Tuple2<scalar, fileName>> entries;
+        for (const fileName& n : names)
+        {
+            scalar t;
+            if (readScalar(n, t)) entries.append({t, dir/n});  // the whole name: "1.5e-05" has a dot
+        }
+        if (entries.empty())
+        {
+            FatalIOErrorInFunction(p)
+                << "no particle files named by their time in " << dir
+                << exit(FatalIOError);
+        }
+        Foam::sort(entries, [](const Tuple2<scalar, fileName>& a, const Tuple2<scalar, fileName>& b)
+        { return a.first() < b.first(); });
+        seriesTimes_.setSize(entries.size());
+        seriesFiles_.setSize(entries.size());
+        forAll(entries, k)
+        {
+            seriesTimes_[k] = entries[k].first();
+            seriesFiles_[k] = entries[k].second();
+        }
+    }
+    else
+    {
+        FatalIOErrorInFunction(p)
+            << "particles.source must be none, file or series, got " << source
+            << exit(FatalIOError);
+    }
+
+    Info<< "couplingCloud: grid " << grid_.nx << " x " << grid_.ny
+        << ", thickness " << thickness_ << ", epsMin " << epsMin_
+        << ", particles from " << source << nl << endl;
+}
+
+
+// * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
+
+void Foam::couplingCloud::checkMesh() const
+{
+    // The PAF and the interpolation work on the uniform grid; the mesh must
+    // be that grid with cells numbered i + nx j (blockMesh's order).
+    const label n = grid_.nx*grid_.ny;
+    if (mesh_.nCells() != n)
+    {
+        FatalErrorInFunction
+            << "mesh has " << mesh_.nCells() << " cells, the grid of "
+            << "constant/couplingProperties " << n << exit(FatalError);
+    }
+    const scalar tol = 1e-6*std::min(grid_.dx(), grid_.dy());
+    forAll(mesh_.C(), celli)
+    {
+        const label i = celli % grid_.nx, j = celli / grid_.nx;
+        const point& c = mesh_.C()[celli];
+        if
+        (
+            mag(c.x() - (grid_.x0 + (i + 0.5)*grid_.dx())) > tol
+         || mag(c.y() - (grid_.y0 + (j + 0.5)*grid_.dy())) > tol
+        )
+        {
+            FatalErrorInFunction
+                << "cell " << celli << " at " << c << " is not cell (" << i << ", "
+                << j << ") of the uniform grid: the mesh must be the riser's "
+                << "blockMesh" << exit(FatalError);
+        }
+    }
+}
+
+
+void Foam::couplingCloud::readParticles(const fileName& path)
+{
+    std::ifstream in(path);
+    if (!in)
+    {
+        FatalErrorInFunction << "cannot read particle file " << path << exit(FatalError);
+    }
+    x_.clear(); y_.clear(); radius_.clear(); force_.clear();
+    std::string line;
+    label lineNo = 0;
+    while (std::getline(in, line))
+    {
+        ++lineNo;
+        const auto hash = line.find('#');
+        if (hash != std::string::npos) line.erase(hash);
+        std::istringstream row(line);
+        double v[6];
+        int n = 0;
+        while (n < 6 && row >> v[n]) ++n;
+        if (n == 0) continue;
+        if ((n != 3 && n != 6) || !(v[2] > 0))
+        {
+            FatalErrorInFunction
+                << path << ":" << lineNo << ": expected 'x y radius [fx fy fz]' with radius > 0"
+                << exit(FatalError);
+        }
+        x_.push_back(v[0]);
+        y_.push_back(v[1]);
+        radius_.push_back(v[2]);
+        for (int c = 0; c < 3; ++c) force_.push_back(n == 6 ? v[3 + c] : 0.0);
+    }
+}
+
+
+bool Foam::couplingCloud::update(scalar time)
+{
+    if (mode_ != sourceMode::series) return false;
+    // The latest file whose time is not after `time` (with round-off room).
+    const scalar slack = 1e-9*mesh_.time().deltaTValue();
+    label pick = -1;
+    forAll(seriesTimes_, k)
+    {
+        if (seriesTimes_[k] <= time + slack) pick = k;
+    }
+    if (pick < 0)
+    {
+        FatalErrorInFunction
+            << "no particle file at or before t = " << time << "; the first is "
+            << seriesFiles_[0] << exit(FatalError);
+    }
+    if (pick == loaded_) return false;
+    readParticles(seriesFiles_[pick]);
+    loaded_ = pick;
+    return true;
+}
+
+
+void Foam::couplingCloud::setVoidage(volScalarField& eps2D, volScalarField& eps) const
+{
+    std::vector<double> solid(grid_.nx*grid_.ny, 0.0);
+    for (size_t p = 0; p < x_.size(); ++p)
+    {
+        liggfoam::add_disc(grid_, x_[p], y_[p], radius_[p], solid);
+    }
+    scalarField& e2 = eps2D.primitiveFieldRef();
+    scalarField& e3 = eps.primitiveFieldRef();
+    forAll(e2, celli)
+    {
+        e2[celli] = 1.0 - solid[celli];
+        e3[celli] = liggfoam::eps3d_from_eps2d(e2[celli], epsMin_);
+    }
+    eps2D.correctBoundaryConditions();
+    eps.correctBoundaryConditions();
+}
+
+
+void Foam::couplingCloud::setSource(volVectorField& Fp) const
+{
+    vectorField& f = Fp.primitiveFieldRef();
+    f = Zero;
+    const scalar perVolume = 1.0/cellVolume();
+    for (size_t p = 0; p < x_.size(); ++p)
+    {
+        const label celli = grid_.cell_of(x_[p], y_[p]);
+        f[celli] += perVolume*vector(force_[3*p], force_[3*p + 1], force_[3*p + 2]);
+    }
+    Fp.correctBoundaryConditions();
+}
+
+
+Foam::vector Foam::couplingCloud::totalForce() const
+{
+    vector sum(Zero);
+    for (size_t p = 0; p < x_.size(); ++p)
+    {
+        sum += vector(force_[3*p], force_[3*p + 1], force_[3*p + 2]);
+    }
+    return sum;
+}
+
+
+namespace
+{
+
+// Node values of a vector field on the grid of cell centres plus boundary
+// faces: (nx + 2) x (ny + 2) nodes, x fastest. With useBoundary the edge
+// nodes take the patch face values (walls win at the corners), otherwise
+// the adjacent cell's value.
+void nodeValues
+(
+    const Foam::volVectorField& field,
+    const liggfoam::UniformGrid& g,
+    bool useBoundary,
+    std::vector<double>& values
+)
+{
+    using namespace Foam;
+    const label nxn = g.nx + 2, nyn = g.ny + 2;
+    values.assign(3*nxn*nyn, 0.0);
+    auto set = [&](label i, label j, const vector& v)
+    {
+        for (direction c = 0; c < 3; ++c) values[3*(i + nxn*j) + c] = v[c];
+    };
+    // Interior, then every edge node from its nearest cell.
+    for (label j = 0; j < nyn; ++j)
+    {
+        for (label i = 0; i < nxn; ++i)
+        {
+            const label ci = std::clamp<label>(i - 1, 0, g.nx - 1);
+            const label cj = std::clamp<label>(j - 1, 0, g.ny - 1);
+            set(i, j, field[ci + g.nx*cj]);
+        }
+    }
+    if (!useBoundary) return;
+    const fvMesh& mesh = field.mesh();
+    // Inlet/outlet first, walls after: at the corners the wall value stands.
+    for (const word& kind : {word("patch"), word("wall")})
+    {
+        forAll(mesh.boundary(), patchi)
+        {
+            const fvPatch& patch = mesh.boundary()[patchi];
+            if (patch.size() == 0 || isA<emptyFvPatch>(patch)) continue;
+            const bool isWall = isA<wallFvPatch>(patch);
+            if (isWall != (kind == "wall")) continue;
+            const fvPatchVectorField& pf = field.boundaryField()[patchi];
+            const vectorField normals(patch.nf());
+            forAll(patch, facei)
+            {
+                const label cell = patch.faceCells()[facei];
+                const label ci = cell % g.nx, cj = cell / g.nx;
+                const vector& n = normals[facei];
+                label i = ci + 1, j = cj + 1;
+                if (mag(n.x()) > 0.5) i = n.x() < 0 ? 0 : g.nx + 1;
+                else j = n.y() < 0 ? 0 : g.ny + 1;
+                set(i, j, pf[facei]);
+                if (isWall)
+                {
+                    // The wall value also at the corner nodes beside it.
+                    if (cj == 0) set(i, 0, pf[facei]);
+                    if (cj == g.ny - 1) set(i, g.ny + 1, pf[facei]);
+                }
+            }
+        }
+    }
+}
+
+}
+
+
+void Foam::couplingCloud::interpolate
+(
+    const volVectorField& U,
+    const volVectorField& gradP,
+    const volScalarField& eps,
+    std::vector<double>& Up,
+    std::vector<double>& gradPp,
+    std::vector<double>& epsCell
+) const
+{
+    std::vector<double> xs(grid_.nx + 2), ys(grid_.ny + 2);
+    xs.front() = grid_.x0;
+    xs.back() = grid_.x1;
+    ys.front() = grid_.y0;
+    ys.back() = grid_.y1;
+    for (label i = 0; i < grid_.nx; ++i) xs[i + 1] = grid_.x0 + (i + 0.5)*grid_.dx();
+    for (label j = 0; j < grid_.ny; ++j) ys[j + 1] = grid_.y0 + (j + 0.5)*grid_.dy();
+
+    std::vector<double> uNodes, gNodes;
+    nodeValues(U, grid_, true, uNodes);
+    nodeValues(gradP, grid_, false, gNodes);
+
+    const size_t n = x_.size();
+    Up.resize(3*n);
+    gradPp.resize(3*n);
+    epsCell.resize(n);
+    for (size_t p = 0; p < n; ++p)
+    {
+        liggfoam::interpolate(xs, ys, uNodes, 3, x_[p], y_[p], &Up[3*p]);
+        liggfoam::interpolate(xs, ys, gNodes, 3, x_[p], y_[p], &gradPp[3*p]);
+        epsCell[p] = eps[grid_.cell_of(x_[p], y_[p])];
+    }
+}
+
+
+void Foam::couplingCloud::writeParticleGas
+(
+    const fileName& path,
+    const volVectorField& U,
+    const volVectorField& gradP,
+    const volScalarField& eps
+) const
+{
+    std::vector<double> Up, gradPp, epsCell;
+    interpolate(U, gradP, eps, Up, gradPp, epsCell);
+    std::ofstream out(path);
+    out.precision(17);
+    out << "# gas at the particles: x y Ux Uy Uz dpdx dpdy dpdz [Pa/m] epsCell\n";
+    for (size_t p = 0; p < x_.size(); ++p)
+    {
+        out << x_[p] << ' ' << y_[p];
+        for (int c = 0; c < 3; ++c) out << ' ' << Up[3*p + c];
+        for (int c = 0; c < 3; ++c) out << ' ' << gradPp[3*p + c];
+        out << ' ' << epsCell[p] << '\n';
+    }
+}
+
+
+// ************************************************************************* //
