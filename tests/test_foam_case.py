@@ -42,3 +42,17 @@ def test_solver_refuses_porosity_out_of_range(tmp_path, pcdd_foam):
     eps.write_text(eps.read_text().replace("internalField   uniform 1;", "internalField   uniform 1.5;"))
     with pytest.raises(RuntimeError, match=r"eps must lie in \(0, 1\]"):
         run_gas_solver(case_dir)
+
+
+def test_cfd_step_must_hold_whole_dem_steps(tmp_path, pcdd_foam):
+    from liggfoam.foam_case import mesh_case, run_gas_solver
+
+    assert any(p.startswith("delta_t:") and "whole multiple" in p
+               for p in GasCase(delta_t=3e-6, dem_delta_t=4e-7).problems())
+    # The solver refuses it too, naming both steps (the dictionary edited by hand).
+    case_dir = write_case(tmp_path / "c", GasCase(end_time=4e-6))
+    mesh_case(case_dir)
+    params = case_dir / "system" / "caseParameters"
+    params.write_text(params.read_text().replace("demTimeStep       2.5e-07;", "demTimeStep       3e-07;"))
+    with pytest.raises(RuntimeError, match="not a whole multiple of demTimeStep"):
+        run_gas_solver(case_dir)
