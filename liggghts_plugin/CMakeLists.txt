@@ -24,6 +24,7 @@ add_executable(liggghts-pcdd
   src/fix_wall_vdw.cpp
   src/fix_pcdd_drag.cpp
   src/fix_riser_feed.cpp
+  src/fix_couple_socket.cpp
   src/drag_models.cpp
   src/gas_field.cpp
 )

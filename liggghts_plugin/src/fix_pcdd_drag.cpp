@@ -313,12 +313,14 @@ void FixPcddDrag::update_neighbourhood(bool only_new) {
     double *row = per_atom_[i];
     if (only_new && row[EPS] >= 0.0) continue;
     row[EPS] = std::clamp(1.0 - lambda_ * sums[i], eps_min_, 1.0);
-    const GasSample gas = field_->at(x[i][0], x[i][1]);
-    for (int k = 0; k < 3; ++k) {
-      row[GAS_UX + k] = gas.velocity[k];
-      row[GRADP_X + k] = gas.pressure_gradient[k];
+    if (!gas_from_coupling_) {
+      const GasSample gas = field_->at(x[i][0], x[i][1]);
+      for (int k = 0; k < 3; ++k) {
+        row[GAS_UX + k] = gas.velocity[k];
+        row[GRADP_X + k] = gas.pressure_gradient[k];
+      }
+      row[CELL_EPS] = std::max(gas.porosity, eps_min_);
     }
-    row[CELL_EPS] = std::max(gas.porosity, eps_min_);
     const DragFactors factors = drag_law_->prepare(drag_law_->uses_cell_porosity ? row[CELL_EPS] : row[EPS]);
     row[FACTOR_A] = factors.a;
     row[FACTOR_B] = factors.b;
@@ -350,10 +352,39 @@ void FixPcddDrag::post_force(int vflag) {
     const double volume = 4.0 / 3.0 * M_PI * radius[i] * radius[i] * radius[i];
     for (int k = 0; k < 3; ++k) {
       row[DRAG_X + k] = drag[k];
+      row[DRAG_SUM_X + k] += drag[k];
       f[i][k] += drag[k] - volume * row[GRADP_X + k];
     }
   }
+  ++drag_sum_steps_;
   total_current_ = false;
+}
+
+void FixPcddDrag::set_particle_gas(int i, const double velocity[3], const double pressure_gradient[3],
+                                   double cell_eps) {
+  gas_from_coupling_ = true;
+  double *row = per_atom_[i];
+  for (int k = 0; k < 3; ++k) {
+    row[GAS_UX + k] = velocity[k];
+    row[GRADP_X + k] = pressure_gradient[k];
+  }
+  row[CELL_EPS] = std::max(cell_eps, eps_min_);
+}
+
+void FixPcddDrag::mark_gas_updated() {
+  gas_from_coupling_ = true;
+  last_update_ = -1;  // eps_i and the drag factors at the next force evaluation
+}
+
+void FixPcddDrag::mean_drag(int i, double out[3]) const {
+  for (int k = 0; k < 3; ++k)
+    out[k] = drag_sum_steps_ > 0 ? per_atom_[i][DRAG_SUM_X + k] / drag_sum_steps_ : 0.0;
+}
+
+void FixPcddDrag::reset_drag_sums() {
+  for (int i = 0; i < atom->nlocal; ++i)
+    for (int k = 0; k < 3; ++k) per_atom_[i][DRAG_SUM_X + k] = 0.0;
+  drag_sum_steps_ = 0;
 }
 
 double FixPcddDrag::compute_scalar() { return lambda_; }

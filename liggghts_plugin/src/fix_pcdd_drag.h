@@ -38,14 +38,26 @@ class FixPcddDrag : public LAMMPS_NS::Fix {
   int unpack_exchange(int nlocal, double *buf) override;
   double memory_usage() override;
 
-  // Replace the gas seen by the particles (the coupling calls this).
+  // Replace the gas seen by the particles (a field to sample).
   void set_gas_field(std::unique_ptr<GasField> field);
 
+  // The coupling: the gas at local atom i as the CFD side computed it; the
+  // fix then no longer samples its own field. Call mark_gas_updated() after
+  // a batch, so that eps_i and the drag factors are renewed at the next step.
+  void set_particle_gas(int i, const double velocity[3], const double pressure_gradient[3], double cell_eps);
+  void mark_gas_updated();
+
+  // Mean drag on local atom i over the steps since the last reset (the
+  // impulse the gas gave it, per unit time), and the reset.
+  void mean_drag(int i, double out[3]) const;
+  void reset_drag_sums();
+
  private:
-  // Per-atom columns of array_atom (dump custom: f_ID[1] .. f_ID[13]); all
+  // Per-atom columns of array_atom (dump custom: f_ID[1] .. f_ID[16]); all
   // per-atom state lives here so that it moves and sorts with the atoms.
   enum Column { EPS = 0, DRAG_X, DRAG_Y, DRAG_Z, GAS_UX, GAS_UY, GAS_UZ,
-                CELL_EPS, GRADP_X, GRADP_Y, GRADP_Z, FACTOR_A, FACTOR_B, N_COLUMNS };
+                CELL_EPS, GRADP_X, GRADP_Y, GRADP_Z, FACTOR_A, FACTOR_B,
+                DRAG_SUM_X, DRAG_SUM_Y, DRAG_SUM_Z, N_COLUMNS };
 
   std::string model_name_ = "pcdd";
   const DragLaw *drag_law_ = nullptr;
@@ -59,6 +71,8 @@ class FixPcddDrag : public LAMMPS_NS::Fix {
   LAMMPS_NS::bigint last_update_ = -1;
 
   std::unique_ptr<GasField> field_;
+  bool gas_from_coupling_ = false;
+  int drag_sum_steps_ = 0;
   double **per_atom_ = nullptr;
   double total_drag_[3] = {0, 0, 0};
   bool total_current_ = false;

@@ -5,6 +5,7 @@
 #include "modify.h"
 #include "pair.h"
 
+#include "fix_couple_socket.h"
 #include "fix_pcdd_drag.h"
 #include "fix_riser_feed.h"
 #include "fix_wall_vdw.h"
@@ -31,6 +32,7 @@ const PairRegistration pair_styles[] = {
   {"vdw/hamaker", &make_pair<PairVdwHamaker>},
 };
 const FixRegistration fix_styles[] = {
+  {"couple/socket", &make_fix<FixCoupleSocket>},
   {"pcdd/drag", &make_fix<FixPcddDrag>},
   {"riser/feed", &make_fix<FixRiserFeed>},
   {"wall/vdw", &make_fix<FixWallVdw>},

@@ -187,6 +187,21 @@ bool Foam::couplingCloud::update(scalar time)
 }
 
 
+void Foam::couplingCloud::setParticles
+(
+    std::vector<double> x,
+    std::vector<double> y,
+    std::vector<double> radius,
+    std::vector<double> force
+)
+{
+    x_ = std::move(x);
+    y_ = std::move(y);
+    radius_ = std::move(radius);
+    force_ = std::move(force);
+}
+
+
 void Foam::couplingCloud::setVoidage(volScalarField& eps2D, volScalarField& eps) const
 {
     std::vector<double> solid(grid_.nx*grid_.ny, 0.0);

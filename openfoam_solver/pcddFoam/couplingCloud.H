@@ -68,10 +68,20 @@ public:
     //- Load the particles for this time (standalone); true if they changed
     bool update(scalar time);
 
+    //- Set the particles (coupled: from the DEM side's frame)
+    void setParticles
+    (
+        std::vector<double> x,
+        std::vector<double> y,
+        std::vector<double> radius,
+        std::vector<double> force
+    );
+
     label size() const { return label(x_.size()); }
     sourceMode mode() const { return mode_; }
     const liggfoam::UniformGrid& grid() const { return grid_; }
     scalar cellVolume() const { return grid_.dx()*grid_.dy()*thickness_; }
+    scalar thickness() const { return thickness_; }
 
     //- PAF voidage: eps2D and the bounded eps3D of every cell
     void setVoidage(volScalarField& eps2D, volScalarField& eps) const;

@@ -26,6 +26,7 @@ Description
 #include "fvCFD.H"
 #include "pimpleControl.H"
 #include "couplingCloud.H"
+#include "demLink.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
@@ -44,6 +45,19 @@ int main(int argc, char *argv[])
         " of the start time) and stop, without solving"
     );
 
+    argList::addOption
+    (
+        "couple",
+        "address",
+        "run coupled with the DEM side connecting to unix:PATH or tcp:HOST:PORT"
+    );
+    argList::addOption
+    (
+        "couplingTimeout",
+        "seconds",
+        "longest wait for the DEM side (default 120)"
+    );
+
     #include "setRootCaseLists.H"
     #include "createTime.H"
     #include "createMesh.H"
@@ -60,9 +74,28 @@ int main(int argc, char *argv[])
         return 0;
     }
 
+    // Coupled: the DEM side drives the steps (one exchange each) and ends
+    // the run; standalone: the time loop of controlDict.
+    std::unique_ptr<demLink> link;
+    if (args.found("couple"))
+    {
+        link.reset
+        (
+            new demLink
+            (
+                std::string(args.get<string>("couple")),
+                args.getOrDefault<scalar>("couplingTimeout", 120),
+                cloud,
+                runTime,
+                couplingProperties.get<scalar>("demTimeStep"),
+                couplingProperties.getOrDefault<label>("capacity", 10000000)
+            )
+        );
+    }
+
     Info<< "\nStarting time loop\n" << endl;
 
-    while (runTime.run())
+    while (link ? link->receive(cloud, runTime) : runTime.run())
     {
         #include "CourantNo.H"
 
@@ -71,9 +104,9 @@ int main(int argc, char *argv[])
         Info<< "Time = " << runTime.timeName() << nl << endl;
 
         // Particles of this step: PAF voidage and momentum source.
-        if (particleVoidage)
+        if (particleVoidage || link)
         {
-            cloud.update(runTime.value());
+            if (!link) cloud.update(runTime.value());
             cloud.setVoidage(eps2D, eps);
             cloud.setSource(Fp);
             epsf = fvc::interpolate(eps);
@@ -94,14 +127,25 @@ int main(int argc, char *argv[])
 
         runTime.write();
 
-        if (runTime.writeTime() && cloud.size())
+        if (link)
         {
-            // What the DEM side receives: gas at the particles.
+            const volVectorField gradP("gradP", rhoGas*fvc::grad(p));
+            link->send(cloud, U, gradP, eps);
+        }
+        else if (runTime.writeTime() && cloud.size())
+        {
+            // What the DEM side would receive: gas at the particles.
             const volVectorField gradP("gradP", rhoGas*fvc::grad(p));
             cloud.writeParticleGas(runTime.timePath()/"particleGas", U, gradP, eps);
         }
 
         runTime.printExecutionTime(Info);
+    }
+
+    if (link)
+    {
+        runTime.writeNow();
+        link->finish();
     }
 
     Info<< "End\n" << endl;

@@ -1,0 +1,55 @@
+// fix couple/socket: the DEM end of the coupling (coupling/PROTOCOL.md).
+// Every `interval` DEM steps the root rank gathers id, position, velocity,
+// radius and mean drag of the group's particles, sends them to the CFD
+// side, receives the gas at each particle and the cell porosity field, and
+// hands the gas to fix pcdd/drag on every rank (matched by particle id).
+//
+// Syntax: fix ID group couple/socket ADDRESS drag PCDD_FIX_ID grid NX NY
+//             [interval N] [timeout T] [capacity C]
+#ifndef LIGGFOAM_FIX_COUPLE_SOCKET_H
+#define LIGGFOAM_FIX_COUPLE_SOCKET_H
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "fix.h"
+
+#include "liggfoam/protocol.h"
+
+namespace liggfoam {
+
+class FixPcddDrag;
+
+class FixCoupleSocket : public LAMMPS_NS::Fix {
+ public:
+  FixCoupleSocket(LAMMPS_NS::LAMMPS *lmp, int narg, char **arg);
+  ~FixCoupleSocket() override;
+
+  int setmask() override;
+  void init() override;
+  void setup(int vflag) override;
+  void end_of_step() override;
+  double compute_vector(int i) override;  // exchanges, s waiting for the CFD, s packing
+
+ private:
+  std::string address_, drag_id_;
+  int interval_ = 8;
+  double timeout_ = 120.0;
+  long capacity_ = 1000000;
+  int grid_[2] = {0, 0};
+  FixPcddDrag *drag_ = nullptr;
+  std::unique_ptr<protocol::Channel> channel_;  // root rank only
+  LAMMPS_NS::bigint last_exchange_step_ = -1;
+  long exchanges_ = 0;
+  double wait_seconds_ = 0.0, pack_seconds_ = 0.0;
+  std::vector<double> eps_field_;  // the latest cell porosity field
+
+  void handshake();
+  void exchange();
+  [[noreturn]] void fail(const std::string &message);
+};
+
+}  // namespace liggfoam
+
+#endif
