@@ -39,3 +39,8 @@ set_target_properties(liggghts-pcdd PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${LIGGF
 add_executable(drag_law_check tests/drag_law_check.cpp src/drag_models.cpp)
 target_include_directories(drag_law_check PRIVATE src)
 set_target_properties(drag_law_check PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/../build/tests")
+
+# Test harness: the C++ protocol code, checked against the Python one by pytest.
+add_executable(frame_check tests/frame_check.cpp)
+target_include_directories(frame_check PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../coupling/include)
+set_target_properties(frame_check PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/../build/tests")

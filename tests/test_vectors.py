@@ -19,7 +19,7 @@ def test_committed_vectors_reproduce_bit_for_bit():
 
 def test_regeneration_into_a_new_folder_is_identical(tmp_path):
     for path in vectors.write_vectors(tmp_path):
-        committed = vectors.VECTORS_DIR / path.name
+        committed = vectors.VECTORS_DIR / path.relative_to(tmp_path)
         assert path.read_bytes() == committed.read_bytes(), path.name
 
 

@@ -45,7 +45,7 @@ def _vectors(args: argparse.Namespace) -> int:
     if args.check:
         stale = vectors.stale_vectors(Path(args.out))
         for name in stale:
-            print(f"{Path(args.out) / (name + '.json')}: differs from the kernels' output")
+            print(f"{Path(args.out) / name}: differs from a fresh render")
         print("vectors up to date" if not stale else f"{len(stale)} vector file(s) stale")
         return 1 if stale else 0
     for path in vectors.write_vectors(Path(args.out)):

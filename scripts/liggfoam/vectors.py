@@ -147,6 +147,32 @@ def vdw_vectors() -> dict:
             "wall": _floats(k.vdw_force(gaps, HAMAKER, D_P, wall=True, cutoff=cut))}
 
 
+def frame_vectors() -> dict[str, bytes]:
+    """One frame of every kind, with fixed content, as bytes (coupling/PROTOCOL.md)."""
+    from . import protocol as p
+
+    rng = np.random.default_rng(21)
+    n = 5
+    ids = np.array([3, 7, 8, 12, 40])
+    hello = dict(dem_dt=2.5e-7, cfd_dt=2e-6, interval=8, domain=[0.0, D, 0.0, L, 0.0, D_P],
+                 grid=[NX, NY], capacity=10000)
+    frames = {
+        "hello_dem": p.Hello(side="dem", sends=p.DEM_SENDS, **hello).frame(),
+        "hello_cfd": p.Hello(side="cfd", sends=p.CFD_SENDS, **hello).frame(),
+        "dem_to_cfd": p.Frame(p.DEM_TO_CFD, step=4, time=6e-6, count=n, fields=[
+            p.Field.ints("id", ids), p.Field.reals("x", rng.uniform(0, D, (n, 3)), 3),
+            p.Field.reals("v", rng.normal(0, 1, (n, 3)), 3), p.Field.reals("radius", np.full(n, D_P / 2)),
+            p.Field.reals("force", rng.normal(0, 1e-8, (n, 3)), 3)]),
+        "cfd_to_dem": p.Frame(p.CFD_TO_DEM, step=4, time=6e-6, count=n, fields=[
+            p.Field.ints("id", ids), p.Field.reals("u", rng.normal(1.7, 0.1, (n, 3)), 3),
+            p.Field.reals("gradp", rng.normal(0, 50, (n, 3)), 3), p.Field.reals("eps_cell", rng.uniform(0.45, 1, n)),
+            p.Field.reals("eps_field", rng.uniform(0.45, 1, NX * NY))]),
+        "end": p.Frame(p.END, step=9),
+        "error": p.Frame(p.ERROR, step=9, fields=[p.Field.text("message", "the DEM side stopped: überlauf")]),
+    }
+    return {name: p.encode(frame) for name, frame in frames.items()}
+
+
 VECTOR_SETS = {"paf": paf_vectors, "porosity": porosity_vectors, "kernel": kernel_vectors,
                "drag": drag_vectors, "vdw": vdw_vectors}
 
@@ -164,12 +190,22 @@ def write_vectors(out_dir: Path = VECTORS_DIR) -> list[Path]:
         path = out_dir / f"{name}.json"
         path.write_text(render(name))
         written.append(path)
+    (out_dir / "frames").mkdir(exist_ok=True)
+    for name, data in frame_vectors().items():
+        path = out_dir / "frames" / f"{name}.bin"
+        path.write_bytes(data)
+        written.append(path)
     return written
 
 
 def stale_vectors(out_dir: Path = VECTORS_DIR) -> list[str]:
     """Names of the vector files that differ from what the kernels give now."""
     out_dir = Path(out_dir)
-    return [name for name in VECTOR_SETS
-            if not (out_dir / f"{name}.json").is_file()
-            or (out_dir / f"{name}.json").read_text() != render(name)]
+    stale = [name for name in VECTOR_SETS
+             if not (out_dir / f"{name}.json").is_file()
+             or (out_dir / f"{name}.json").read_text() != render(name)]
+    for name, data in frame_vectors().items():
+        path = out_dir / "frames" / f"{name}.bin"
+        if not path.is_file() or path.read_bytes() != data:
+            stale.append(f"frames/{name}")
+    return stale

@@ -1,0 +1,42 @@
+// Protocol conformance harness for tests/test_protocol.py:
+//   frame_check recode FILE          decode FILE with the C++ code, encode it again to stdout
+//   frame_check hello MINE THEIRS    print mismatch(MINE, THEIRS) of two HELLO frames ("" if they agree)
+// Errors (malformed frames) go to stderr with exit status 1.
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+#include "liggfoam/protocol.h"
+
+namespace {
+std::vector<uint8_t> slurp(const char *path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::vector<uint8_t>(std::istreambuf_iterator<char>(in), {});
+}
+}  // namespace
+
+int main(int argc, char **argv) {
+  namespace p = liggfoam::protocol;
+  try {
+    const std::string cmd = argc > 1 ? argv[1] : "";
+    if (cmd == "recode" && argc == 3) {
+      const std::vector<uint8_t> out = p::encode(p::decode(slurp(argv[2])));
+      std::fwrite(out.data(), 1, out.size(), stdout);
+      return 0;
+    }
+    if (cmd == "hello" && argc == 4) {
+      const p::Hello mine = p::Hello::from(p::decode(slurp(argv[2])));
+      const p::Hello theirs = p::Hello::from(p::decode(slurp(argv[3])));
+      std::printf("%s\n", p::mismatch(mine, theirs).c_str());
+      return 0;
+    }
+    std::fprintf(stderr, "usage: frame_check recode FILE | hello MINE THEIRS\n");
+    return 2;
+  } catch (const p::ProtocolError &e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 1;
+  }
+}
