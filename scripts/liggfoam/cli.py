@@ -8,6 +8,7 @@ from dataclasses import fields
 from pathlib import Path
 
 from . import __version__, bench, foam_case, paths, vectors
+from .case import load_case
 
 
 def _parse_assignments(pairs: list[str]) -> dict:
@@ -53,6 +54,21 @@ def _vectors(args: argparse.Namespace) -> int:
     return 0
 
 
+def _run(args: argparse.Namespace) -> int:
+    overrides = {}
+    if args.dem_ranks:
+        overrides["dem_ranks"] = args.dem_ranks
+    if args.cfd_ranks:
+        overrides["cfd_ranks"] = args.cfd_ranks
+    if args.end_time:
+        overrides["end_time"] = args.end_time
+    case = load_case(Path(args.case_dir), overrides)
+    from .launch import run
+    out = Path(args.out) if args.out else paths.ROOT / "runs" / case.name
+    summary = run(case, out, force=args.force)
+    return 0 if summary["status"] == "complete" else 1
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="liggfoam",
@@ -71,6 +87,19 @@ def build_parser() -> argparse.ArgumentParser:
     gas.add_argument("--run", action="store_true", help="run pcddFoam after meshing")
     gas.add_argument("--force", action="store_true", help="replace CASE_DIR if it is not empty")
     gas.set_defaults(handler=_gas_case)
+
+    runp = sub.add_parser(
+        "run", help="run a coupled case (LIGGGHTS + pcddFoam over a socket)",
+        description="Create the run folder from CASE_DIR/case.toml (LIGGGHTS input, OpenFOAM case, "
+                    "initial random packing), start both codes, show progress, write summary.json. "
+                    "Exit status 1 if either code failed.")
+    runp.add_argument("case_dir")
+    runp.add_argument("--out", help="run folder (default runs/<case name>)")
+    runp.add_argument("--dem-ranks", type=int)
+    runp.add_argument("--cfd-ranks", type=int)
+    runp.add_argument("--end-time", type=float)
+    runp.add_argument("--force", action="store_true", help="replace a run folder that holds a run")
+    runp.set_defaults(handler=_run)
 
     vec = sub.add_parser(
         "vectors", help="write (or --check) the shared test vectors in coupling/vectors",

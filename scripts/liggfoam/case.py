@@ -1,0 +1,223 @@
+"""A run's inputs (SPEC.md 1-3): one typed parameter set, read from a case's
+``case.toml``, validated in one place (every problem reported at once), and
+turned into the LIGGGHTS input and the OpenFOAM case of a coupled run."""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import asdict, dataclass, fields
+from pathlib import Path
+
+from . import kernels
+from .foam_case import CaseError, GasCase
+from .liggghts_input import Material, create_particles, header, pseudo_2d, walls
+
+
+@dataclass(frozen=True)
+class RunCase:
+    """Every input of a coupled run. Defaults: SPEC.md's case 1."""
+
+    name: str = "case1"
+    # riser and grid (SPEC.md 1)
+    width: float = 2.5e-3
+    height: float = 40e-3
+    nx: int = 10
+    ny: int = 160
+    # particles and contacts
+    diameter: float = 54e-6
+    density: float = 930.0
+    kn: float = 10.0
+    kt: float = 10.0
+    restitution: float = 0.9
+    friction: float = 0.3
+    n_particles: int = 8230
+    packing_height: float = -1.0  # initial packing fills [0, packing_height]; < 0: the whole riser
+    seed: int = 1
+    # models
+    hamaker: float = 1.0e-20      # J; 0 switches van der Waals off
+    vdw_cutgap: float = -1.0      # m; < 0: d_p / 2
+    drag_model: str = "pcdd"
+    smoothing_factor: float = 2.5  # h = factor * d_p
+    eps_min: float = 0.45
+    # gas
+    inlet_velocity: float = 1.7
+    rho_gas: float = 1.28
+    mu_gas: float = 1.7e-5
+    gravity: float = 9.81
+    # time
+    dem_dt: float = 2.5e-7
+    cfd_dt: float = 2.0e-6
+    end_time: float = 0.625
+    # outlet and feed (SPEC.md 2)
+    feed_mode: str = "refill"      # refill | rate
+    feed_rate: int = 1             # particles per CFD step (rate mode)
+    feed_target: int = 9600        # rate mode: particles to reach
+    feed_zone_height: float = -1.0  # m; < 0: the lowest CFD cell row
+    flux_window: float = 0.01      # s, G_s window
+    # output and running
+    thermo_every: int = 800        # DEM steps between progress lines
+    dump_every: int = 8000         # DEM steps between particle dumps; 0: none
+    cfd_write_every: int = 1000    # CFD steps between OpenFOAM writes
+    dem_ranks: int = 1
+    cfd_ranks: int = 1
+    timeout: float = 120.0         # s, longest wait for the other code
+
+    # --- derived ---
+    @property
+    def interval(self) -> int:
+        return int(round(self.cfd_dt / self.dem_dt))
+
+    @property
+    def dem_steps(self) -> int:
+        return int(round(self.end_time / self.dem_dt))
+
+    @property
+    def material(self) -> Material:
+        return Material(self.diameter, self.density, self.kn, self.kt, self.restitution, self.friction)
+
+    def problems(self) -> list[str]:
+        out = []
+        positive = ("width", "height", "diameter", "density", "kn", "kt", "rho_gas", "mu_gas",
+                    "dem_dt", "cfd_dt", "end_time", "smoothing_factor", "flux_window", "timeout")
+        for name in positive:
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                out.append(f"{name}: must be a positive number, got {v!r}")
+        for name in ("nx", "ny", "n_particles", "seed", "thermo_every", "cfd_write_every", "dem_ranks",
+                     "cfd_ranks", "feed_rate", "feed_target"):
+            v = getattr(self, name)
+            if not (isinstance(v, int) and v >= 1):
+                out.append(f"{name}: must be a whole number >= 1, got {v!r}")
+        if not (isinstance(self.dump_every, int) and self.dump_every >= 0):
+            out.append(f"dump_every: must be a whole number >= 0, got {self.dump_every!r}")
+        for name in ("inlet_velocity", "gravity", "hamaker"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v)):
+                out.append(f"{name}: must be a finite number, got {v!r}")
+        if isinstance(self.hamaker, (int, float)) and self.hamaker < 0:
+            out.append(f"hamaker: must be >= 0 (0 switches vdW off), got {self.hamaker}")
+        if not 0 < self.restitution <= 1:
+            out.append(f"restitution: must lie in (0, 1], got {self.restitution}")
+        if not 0 <= self.friction:
+            out.append(f"friction: must be >= 0, got {self.friction}")
+        if not 0 < self.eps_min < 1:
+            out.append(f"eps_min: must lie in (0, 1), got {self.eps_min}")
+        if self.drag_model not in kernels.DRAG_MODELS:
+            out.append(f"drag_model: must be one of {', '.join(kernels.DRAG_MODELS)}, got {self.drag_model!r}")
+        if self.feed_mode not in ("refill", "rate"):
+            out.append(f"feed_mode: must be refill or rate, got {self.feed_mode!r}")
+        if out:
+            return out
+        ratio = self.cfd_dt / self.dem_dt
+        if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-9 * ratio:
+            out.append(f"cfd_dt: {self.cfd_dt} s is not a whole multiple of dem_dt {self.dem_dt} s")
+        if abs(self.end_time / self.cfd_dt - round(self.end_time / self.cfd_dt)) > 1e-6:
+            out.append(f"end_time: {self.end_time} s is not a whole number of CFD steps of {self.cfd_dt} s")
+        if self.thermo_every % self.interval or (self.dump_every and self.dump_every % self.interval):
+            out.append("thermo_every, dump_every: must be multiples of the exchange interval "
+                       f"({self.interval} DEM steps)")
+        # Contact time against the DEM step (at least 10 steps per contact).
+        t_c = math.pi / math.sqrt(self.kn / (self.material.mass / 2))
+        if t_c < 10 * self.dem_dt:
+            out.append(f"dem_dt: {self.dem_dt} s gives {t_c / self.dem_dt:.1f} steps per contact "
+                       f"(contact time {t_c:.3g} s); at least 10 are needed")
+        fill = self.packing_height if self.packing_height > 0 else self.height
+        solid = self.n_particles * math.pi * self.diameter**2 / 4 / (self.width * fill)
+        if solid > 0.5:
+            out.append(f"n_particles: {self.n_particles} discs cover {solid:.0%} of the packing region; "
+                       "random packing cannot place more than about 50 %")
+        if self.packing_height > self.height:
+            out.append(f"packing_height: {self.packing_height} m is above the riser height {self.height} m")
+        if self.feed_zone_height > 0 and self.feed_zone_height < self.diameter:
+            out.append(f"feed_zone_height: {self.feed_zone_height} m is lower than a particle")
+        if self.feed_mode == "rate" and self.feed_target < self.n_particles:
+            out.append(f"feed_target: {self.feed_target} is below the initial {self.n_particles} particles")
+        return out
+
+    def validate(self) -> None:
+        issues = self.problems()
+        if issues:
+            raise CaseError(f"invalid case {self.name!r}:\n  " + "\n  ".join(issues))
+
+    # --- what the codes get ---
+    def gas_case(self) -> GasCase:
+        steps = int(round(self.end_time / self.cfd_dt))
+        return GasCase(width=self.width, height=self.height, thickness=self.diameter, nx=self.nx, ny=self.ny,
+                       inlet_velocity=self.inlet_velocity, rho_gas=self.rho_gas, mu_gas=self.mu_gas,
+                       gravity=self.gravity, delta_t=self.cfd_dt, end_time=steps * self.cfd_dt,
+                       write_interval=self.cfd_write_every, dem_delta_t=self.dem_dt, eps_min=self.eps_min,
+                       p_tolerance=1e-10)
+
+    def initial_packing(self):
+        fill = self.packing_height if self.packing_height > 0 else self.height
+        return kernels.random_packing(self.n_particles, self.width, fill, self.diameter, self.seed)
+
+    def liggghts_input(self, address: str) -> str:
+        mat = self.material
+        h = self.smoothing_factor * self.diameter
+        cut = self.vdw_cutgap if self.vdw_cutgap > 0 else self.diameter / 2
+        zone = self.feed_zone_height if self.feed_zone_height > 0 else self.height / self.ny
+        x, y = self.initial_packing()
+        if self.hamaker > 0:
+            pair = ("pair_style      hybrid/overlay gran model hooke/stiffness tangential history "
+                    f"vdw/hamaker {self.hamaker!r} cutgap {cut!r}\n"
+                    "pair_coeff      * * gran\npair_coeff      * * vdw/hamaker\n")
+            wall_vdw = f"fix             wallvdw all wall/vdw {self.hamaker!r} cutgap {cut!r}\n"
+        else:
+            pair = "pair_style      gran model hooke/stiffness tangential history\npair_coeff      * *\n"
+            wall_vdw = ""
+        feed = (f"mode rate {self.feed_rate} {self.interval} {self.feed_target}"
+                if self.feed_mode == "rate" else "mode refill")
+        # No 'dump_modify sort id': LIGGGHTS 3.8 sizes its sort buffer by the
+        # ids of the first dump and writes past it once fed particles get
+        # larger ids (seen under valgrind). Readers sort by id themselves.
+        dump = (f"dump            particles all custom {self.dump_every} dump.particles id x y vx vy f_drag[1]\n"
+                'dump_modify     particles format "%d %.10g %.10g %.10g %.10g %.10g"\n'
+                if self.dump_every else "")
+        return (f"# liggfoam run of case {self.name}: generated, do not edit (edit case.toml)\n"
+                + header(self.width, self.height, mat, ghost_reach=3 * h if self.dem_ranks > 1 else None)
+                + pair + walls(self.width, self.height, mat, top=False) + wall_vdw
+                + f"timestep        {self.dem_dt!r}\n"
+                + create_particles(x, y, mat)
+                + f"fix             drag all pcdd/drag model {self.drag_model} rho_g {self.rho_gas!r} "
+                  f"mu_g {self.mu_gas!r} h {h!r} eps_min {self.eps_min!r} every {self.interval}\n"
+                + f"fix             gravity all gravity {self.gravity!r} vector 0.0 -1.0 0.0\n"
+                + f"fix             feed all riser/feed zone 0.0 {zone!r} {feed} seed {self.seed} "
+                  f"window {self.flux_window!r} flux outlet_flux.csv removals outlet_removed.csv\n"
+                + f"fix             couple all couple/socket {address} drag drag grid {self.nx} {self.ny} "
+                  f"interval {self.interval} timeout {self.timeout!r} capacity {max(self.n_particles, self.feed_target) * 2}\n"
+                + "fix             integrate all nve/sphere\n" + pseudo_2d()
+                + "variable        vym equal vcm(all,y)\n"
+                + "thermo_style    custom step time atoms f_feed[1] f_feed[2] f_feed[5] v_vym f_drag "
+                  "f_couple[1] f_couple[2] f_couple[3] cpu\n"
+                + f"thermo_modify   format float %.10g\nthermo          {self.thermo_every}\n"
+                + dump
+                + f"run             {self.dem_steps}\n")
+
+
+def load_case(path: Path, overrides: dict | None = None) -> RunCase:
+    """A RunCase from CASE_DIR/case.toml (or a .toml file), rejecting unknown keys."""
+    path = Path(path)
+    toml = path / "case.toml" if path.is_dir() else path
+    if not toml.is_file():
+        raise CaseError(f"{toml}: no such case file")
+    with open(toml, "rb") as f:
+        values = tomllib.load(f)
+    values.update(overrides or {})
+    known = {f.name: f for f in fields(RunCase)}
+    unknown = sorted(set(values) - set(known))
+    problems = [f"{k}: unknown key (known: {', '.join(sorted(known))})" for k in unknown]
+    for key, value in values.items():
+        if key in known and known[key].type in ("float",) and isinstance(value, int):
+            values[key] = float(value)
+    if problems:
+        raise CaseError(f"invalid case file {toml}:\n  " + "\n  ".join(problems))
+    values.setdefault("name", toml.parent.name)
+    case = RunCase(**values)
+    case.validate()
+    return case
+
+
+def case_inputs(case: RunCase) -> dict:
+    return asdict(case)

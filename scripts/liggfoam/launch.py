@@ -1,0 +1,203 @@
+"""Running a coupled case: the run folder, both codes under mpirun, the
+progress line, the failure rules, and summary.json.
+
+Run folder: case.toml (the inputs as run), dem/ (in.liggghts, log.liggghts,
+outlet_flux.csv, outlet_removed.csv, dump.particles), cfd/ (the OpenFOAM
+case and log.pcddFoam), summary.json. The CFD side listens on a Unix socket
+and the DEM side connects. If either code exits non-zero, the other gets
+timeout + 5 s to notice (it does, through the socket) before it is killed;
+summary.json says "status": "failed" and both exit codes.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import asdict
+from pathlib import Path
+
+from . import paths
+from .case import RunCase
+from .foam_case import mesh_case, write_case
+from .mpi import mpi_env, mpirun_command
+
+
+def prepare_run(case: RunCase, run_dir: Path, *, force: bool = False) -> Path:
+    """Create the run folder: inputs, OpenFOAM case (meshed), LIGGGHTS input."""
+    case.validate()
+    run_dir = Path(run_dir).resolve()
+    if run_dir.exists() and any(run_dir.iterdir()):
+        if not force:
+            raise FileExistsError(f"{run_dir} already holds a run and is kept (--force replaces it)")
+        shutil.rmtree(run_dir)
+    (run_dir / "dem").mkdir(parents=True)
+    (run_dir / "inputs.json").write_text(json.dumps(asdict(case), indent=1) + "\n")
+    write_case(run_dir / "cfd", case.gas_case())
+    mesh_case(run_dir / "cfd")
+    return run_dir
+
+
+def _socket_address(run_dir: Path) -> str:
+    # Unix socket paths are limited to 107 bytes: fall back to a short one.
+    path = run_dir / "coupling.sock"
+    if len(str(path)) > 100:
+        path = Path(tempfile.mkdtemp(prefix="lf-")) / "s"
+    return f"unix:{path}"
+
+
+def _kill_group(proc: subprocess.Popen) -> None:
+    for sig in (signal.SIGTERM, signal.SIGKILL):
+        try:
+            os.killpg(proc.pid, sig)
+        except ProcessLookupError:
+            return
+        try:
+            proc.wait(3)
+            return
+        except subprocess.TimeoutExpired:
+            continue
+
+
+_THERMO = re.compile(r"^\s*(\d+)\s+(\S+)\s+(\d+)\s+(\S+)\s+(\S+)\s+(\S+)\s+(\S+)\s+(\S+)\s+(\S+)\s+(\S+)\s+(\S+)\s+(\S+)\s*$")
+
+
+def parse_dem_log(text: str) -> dict:
+    """The last thermo row of a run's LIGGGHTS log and lambda."""
+    out = {}
+    rows = [m.groups() for m in map(_THERMO.match, text.splitlines()) if m]
+    if rows:
+        step, t, atoms, removed, fed, gs, vym, lam, nex, wait, pack, cpu = rows[-1]
+        out.update(step=int(step), time=float(t), particles=int(atoms), removed=int(float(removed)),
+                   fed=int(float(fed)), last_G_s=float(gs), mean_vy=float(vym), exchanges=int(float(nex)),
+                   exchange_wait_s=float(wait), exchange_pack_s=float(pack), dem_cpu_s=float(cpu))
+    lam = re.search(r"fix pcdd/drag: lambda = (\S+)", text)
+    if lam:
+        out["lambda"] = float(lam.group(1))
+    loop = re.search(r"Loop time of (\S+) on \d+ procs for (\d+) steps", text)
+    if loop:
+        out["dem_loop_s"] = float(loop.group(1))
+    return out
+
+
+def _progress(case: RunCase, dem_log: Path, started: float) -> str:
+    try:
+        info = parse_dem_log(dem_log.read_text(errors="replace"))
+    except FileNotFoundError:
+        return "starting"
+    if "time" not in info:
+        return "starting (handshake, set-up)"
+    elapsed = time.monotonic() - started
+    frac = info["time"] / case.end_time
+    rate = info["step"] / elapsed if elapsed > 0 else 0.0
+    eta = (case.dem_steps - info["step"]) / rate if rate > 0 else float("inf")
+    bar = "#" * int(30 * frac) + "-" * (30 - int(30 * frac))
+    return (f"[{bar}] t = {info['time']:.4g}/{case.end_time:.4g} s, {rate:.0f} DEM steps/s, "
+            f"ETA {eta:.0f} s, {info['particles']} particles, last G_s {info['last_G_s']:.3g} kg/m2s")
+
+
+def run(case: RunCase, run_dir: Path, *, force: bool = False, echo=print) -> dict:
+    """Prepare and run a coupled case; returns the summary (also in summary.json)."""
+    run_dir = prepare_run(case, run_dir, force=force)
+    address = _socket_address(run_dir)
+    (run_dir / "dem" / "in.liggghts").write_text(case.liggghts_input(address))
+    env = paths.openfoam_env(mpi_env())
+    cfd_log = run_dir / "cfd" / "log.pcddFoam"
+    dem_log = run_dir / "dem" / "log.liggghts"
+    echo(f"run folder {run_dir}; {case.dem_ranks} DEM rank(s), {case.cfd_ranks} CFD rank(s), "
+         f"each mpirun with --bind-to none (own cores)")
+    started = time.monotonic()
+    cfd_cmd = mpirun_command(case.cfd_ranks, [str(paths.executable("pcddFoam")), "-case", str(run_dir / "cfd"),
+                                              "-couple", address, "-couplingTimeout", repr(case.timeout)])
+    dem_cmd = mpirun_command(case.dem_ranks, [str(paths.executable("liggghts-pcdd")), "-in", "in.liggghts",
+                                              "-log", "log.liggghts", "-screen", "none"])
+    with open(cfd_log, "w") as cfd_out, open(run_dir / "dem" / "screen.txt", "w") as dem_out:
+        cfd = subprocess.Popen(cfd_cmd, stdin=subprocess.DEVNULL, stdout=cfd_out, stderr=subprocess.STDOUT,
+                               env=env, start_new_session=True)
+        dem = subprocess.Popen(dem_cmd, cwd=run_dir / "dem", stdin=subprocess.DEVNULL, stdout=dem_out,
+                               stderr=subprocess.STDOUT, env=env,
+                               start_new_session=True)
+        procs = {"dem": dem, "cfd": cfd}
+        codes: dict[str, int | None] = {"dem": None, "cfd": None}
+        first_failure = None
+        last_echo = 0.0
+        tty = sys.stdout.isatty()
+        try:
+            while any(c is None for c in codes.values()):
+                for side, proc in procs.items():
+                    if codes[side] is None and proc.poll() is not None:
+                        codes[side] = proc.returncode
+                        if proc.returncode != 0 and first_failure is None:
+                            first_failure = time.monotonic()
+                            echo(f"\n{side} exited with status {proc.returncode}; waiting up to "
+                                 f"{case.timeout + 5:.0f} s for the other side to stop")
+                if first_failure is not None and time.monotonic() - first_failure > case.timeout + 5:
+                    for side, proc in procs.items():
+                        if codes[side] is None:
+                            echo(f"{side} did not stop: killed")
+                            _kill_group(proc)
+                            codes[side] = proc.returncode if proc.returncode is not None else -9
+                now = time.monotonic()
+                if now - last_echo > (1.0 if tty else 10.0):
+                    line = _progress(case, dem_log, started)
+                    echo(("\r" + line) if tty else line, **({"end": "", "flush": True} if tty else {}))
+                    last_echo = now
+                time.sleep(0.2)
+        except KeyboardInterrupt:
+            for proc in procs.values():
+                _kill_group(proc)
+            codes = {side: proc.returncode for side, proc in procs.items()}
+            echo("\ninterrupted: both codes stopped")
+        finally:
+            for proc in procs.values():
+                if proc.poll() is None:
+                    _kill_group(proc)
+    if address.startswith("unix:") and Path(address[5:]).exists():
+        Path(address[5:]).unlink()
+    wall = time.monotonic() - started
+    dem_info = parse_dem_log(dem_log.read_text(errors="replace")) if dem_log.exists() else {}
+    cfd_text = cfd_log.read_text(errors="replace")
+    cfd_exec = re.findall(r"ExecutionTime = (\S+) s", cfd_text)
+    exchange_cfd = re.search(r"demLink: (\d+) exchanges, (\S+) s receiving and sending", cfd_text)
+    ok = codes["dem"] == 0 and codes["cfd"] == 0
+    summary = {
+        "status": "complete" if ok else "failed",
+        "case": case.name,
+        "exit_status": codes,
+        "inputs": asdict(case),
+        "lambda": dem_info.get("lambda"),
+        "final": {k: dem_info.get(k) for k in ("step", "time", "particles", "removed", "fed", "mean_vy",
+                                               "last_G_s", "exchanges")},
+        "timings_s": {
+            "wall": wall,
+            "dem_loop": dem_info.get("dem_loop_s"),
+            "dem_waiting_for_cfd": dem_info.get("exchange_wait_s"),
+            "dem_packing": dem_info.get("exchange_pack_s"),
+            "cfd_execution": float(cfd_exec[-1]) if cfd_exec else None,
+            "cfd_exchange_io": float(exchange_cfd.group(2)) if exchange_cfd else None,
+        },
+        "logs": {"dem": str(dem_log), "cfd": str(cfd_log)},
+    }
+    if not ok:
+        summary["messages"] = _error_lines(dem_log, run_dir / "dem" / "screen.txt", cfd_log)
+    tmp = run_dir / "summary.json.tmp"
+    tmp.write_text(json.dumps(summary, indent=1) + "\n")
+    tmp.replace(run_dir / "summary.json")  # never a half-written summary
+    echo(f"\n{summary['status']}: DEM exit {codes['dem']}, CFD exit {codes['cfd']}; {run_dir / 'summary.json'}")
+    return summary
+
+
+def _error_lines(*logs: Path) -> list[str]:
+    lines = []
+    for log in logs:
+        if log.exists():
+            for line in log.read_text(errors="replace").splitlines():
+                if "ERROR" in line or "FOAM FATAL" in line or "couple/socket" in line or "coupling, exchange" in line:
+                    lines.append(f"{log.name}: {line.strip()}")
+    return lines[-10:]
