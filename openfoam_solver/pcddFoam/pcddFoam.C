@@ -97,6 +97,14 @@ int main(int argc, char *argv[])
 
     while (link ? link->receive(cloud, runTime) : runTime.run())
     {
+        if (link && link->exchanges() == 1)
+        {
+            // The first particles also define the porosity of the start
+            // time, so that d(eps)/dt of the first step is their motion,
+            // not their appearance.
+            cloud.setVoidage(eps2D, eps);
+        }
+
         #include "CourantNo.H"
 
         ++runTime;

@@ -1,0 +1,119 @@
+"""Python peers of the coupling: in-house kernels on one side, the
+established code on the other.
+
+- :class:`ReferenceCfd` stands in for pcddFoam: each exchange it computes
+  the PAF porosity of the particles with the reference kernels and returns
+  a prescribed gas (uniform velocity and pressure gradient). A user's own
+  gas solver plugs in the same way (override :meth:`gas_at`).
+- :func:`crosscheck` sits between the DEM side and pcddFoam: it forwards
+  every frame both ways unchanged and writes, per exchange, how far
+  pcddFoam's cell porosity is from the reference kernels' PAF for the same
+  particles (``crosscheck.csv``).
+"""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+
+from . import kernels
+from . import protocol as p
+
+
+class ReferenceCfd:
+    """The CFD side with the reference kernels and a prescribed gas."""
+
+    def __init__(self, hello: p.Hello, gas_velocity=(0.0, 0.0, 0.0), pressure_gradient=(0.0, 0.0, 0.0),
+                 eps_min: float = kernels.EPS_MIN):
+        self.hello = hello
+        self.gas_velocity = np.asarray(gas_velocity, float)
+        self.pressure_gradient = np.asarray(pressure_gradient, float)
+        self.eps_min = eps_min
+        x0, x1, y0, y1 = hello.domain[:4]
+        self.x_edges = np.linspace(x0, x1, hello.grid[0] + 1)
+        self.y_edges = np.linspace(y0, y1, hello.grid[1] + 1)
+
+    def porosity(self, frame: p.Frame) -> tuple[np.ndarray, np.ndarray]:
+        """(eps3d per cell in x-fastest order, eps of each particle's cell)."""
+        n = frame.count
+        x = frame.array("x", 3, n)
+        radius = frame.array("radius", 1, n)
+        solid = kernels.paf_solid_fraction(x[:, 0], x[:, 1], radius, self.x_edges, self.y_edges)
+        eps = kernels.eps3d_from_eps2d(1.0 - solid, self.eps_min)  # (nx, ny)
+        nx, ny = self.hello.grid
+        i = np.clip(np.searchsorted(self.x_edges, x[:, 0], side="right") - 1, 0, nx - 1)
+        j = np.clip(np.searchsorted(self.y_edges, x[:, 1], side="right") - 1, 0, ny - 1)
+        return eps.T.ravel(), eps[i, j]
+
+    def gas_at(self, frame: p.Frame) -> tuple[np.ndarray, np.ndarray]:
+        """Gas velocity and pressure gradient at the particles (prescribed)."""
+        n = frame.count
+        return np.tile(self.gas_velocity, (n, 1)), np.tile(self.pressure_gradient, (n, 1))
+
+    def answer(self, frame: p.Frame) -> p.Frame:
+        eps_field, eps_cell = self.porosity(frame)
+        u, gradp = self.gas_at(frame)
+        return p.Frame(p.CFD_TO_DEM, step=frame.step, time=frame.time, count=frame.count, fields=[
+            p.Field.ints("id", frame.require("id", p.I64, 1, frame.count).data),
+            p.Field.reals("u", u, 3), p.Field.reals("gradp", gradp, 3),
+            p.Field.reals("eps_cell", eps_cell), p.Field.reals("eps_field", eps_field)])
+
+    def serve(self, address: str, timeout: float = 120.0) -> int:
+        """Accept the DEM side, answer every exchange until END; returns the exchange count."""
+        channel = p.Channel.accept(address, "DEM side", timeout)
+        step = 0
+        try:
+            channel.send(self.hello.frame())
+            problem = p.mismatch(self.hello, p.Hello.from_frame(channel.receive("the DEM side's HELLO")))
+            if problem:
+                channel.send_error(0, "reference CFD peer: handshake refused: " + problem)
+                raise p.ProtocolError("handshake refused: " + problem)
+            while True:
+                frame = channel.receive(f"DEM_TO_CFD of step {step + 1}")
+                if frame.kind == p.END:
+                    channel.send(p.Frame(p.END, step=step))
+                    return step
+                step += 1
+                p.expect(frame, p.DEM_TO_CFD, step, "DEM side")
+                channel.send(self.answer(frame))
+        except p.ProtocolError as e:
+            channel.send_error(step, f"reference CFD peer: {e}")
+            raise
+        finally:
+            channel.close()
+
+
+def crosscheck(dem_address: str, cfd_address: str, hello: p.Hello, out_csv: Path,
+               timeout: float = 120.0) -> float:
+    """Forward frames between the DEM side (which connects to ``dem_address``)
+    and pcddFoam (listening on ``cfd_address``); write per exchange the largest
+    difference between pcddFoam's cell porosity and the reference PAF. Returns
+    the largest difference of the run."""
+    reference = ReferenceCfd(hello)
+    cfd = p.Channel.connect(cfd_address, "CFD side", timeout)
+    dem = p.Channel.accept(dem_address, "DEM side", timeout)
+    worst = 0.0
+    with open(out_csv, "w", newline="") as f:
+        out = csv.writer(f)
+        out.writerow(["step", "time", "particles", "max_abs_eps_difference", "max_abs_eps_cell_difference"])
+        try:
+            dem.send(cfd.receive("pcddFoam's HELLO"))
+            cfd.send(dem.receive("the DEM side's HELLO"))
+            while True:
+                frame = dem.receive("the DEM side's next frame")
+                cfd.send(frame)
+                reply = cfd.receive("pcddFoam's answer")
+                dem.send(reply)
+                if frame.kind == p.END:
+                    break
+                eps_ref, cell_ref = reference.porosity(frame)
+                diff = float(np.abs(reply.array("eps_field", 1) - eps_ref).max())
+                cell = float(np.abs(reply.array("eps_cell", 1, frame.count) - cell_ref).max()) if frame.count else 0.0
+                worst = max(worst, diff, cell)
+                out.writerow([frame.step, repr(frame.time), frame.count, repr(diff), repr(cell)])
+        finally:
+            dem.close()
+            cfd.close()
+    return worst

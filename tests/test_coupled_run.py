@@ -1,0 +1,255 @@
+"""Coupled runs: liggghts-pcdd and pcddFoam (or a Python peer) over a socket.
+
+Independent values: particle conservation with the feed (count law), the
+momentum exchanged (the gas gets minus the particles' drag, 1e-10), the
+physics limits (no gas: the bed settles; fast gas: it is carried out), the
+reference kernels' PAF (cross-check, 1e-12), and the failure rules."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import signal
+import subprocess
+import threading
+import time
+
+import numpy as np
+import pytest
+
+from liggfoam import paths
+from liggfoam import protocol as p
+from liggfoam.case import load_case
+from liggfoam.foam_io import read_log_records
+from liggfoam.launch import prepare_run, run
+from liggfoam.mpi import mpi_env, mpirun_command
+from liggfoam.peers import ReferenceCfd, crosscheck
+
+from conftest import thermo_rows
+
+SMOKE = paths.CASES / "smoke"
+
+
+def _quiet(*_args, **_kw):
+    pass
+
+
+def _dump_rows(path):
+    """Particle rows (id x y vx vy eps) of every snapshot of a dump, by id."""
+    snaps = {}
+    text = path.read_text()
+    for block in text.split("ITEM: TIMESTEP")[1:]:
+        lines = block.strip().splitlines()
+        step = int(lines[0])
+        start = next(i for i, l in enumerate(lines) if l.startswith("ITEM: ATOMS")) + 1
+        rows = np.array([l.split() for l in lines[start:]], dtype=float)
+        snaps[step] = rows[np.argsort(rows[:, 0])]
+    return snaps
+
+
+@pytest.fixture(scope="module")
+def smoke_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("smoke") / "run"
+    started = time.monotonic()
+    summary = run(load_case(SMOKE), out, echo=_quiet)
+    summary["_seconds"] = time.monotonic() - started
+    return out, summary
+
+
+def test_smoke_run_completes_and_conserves(smoke_run):
+    out, summary = smoke_run
+    assert summary["status"] == "complete", summary.get("messages")
+    assert summary["exit_status"] == {"dem": 0, "cfd": 0}
+    assert json.loads((out / "summary.json").read_text())["status"] == "complete"
+    assert summary["_seconds"] < 60
+    rows = thermo_rows((out / "dem" / "log.liggghts").read_text())
+    assert len(rows) == 8000 // 400 + 1
+    for r in rows:  # refill: particles in the riser stay 200 (removed = fed, none waiting)
+        assert int(r[2]) == 200 and float(r[3]) == float(r[4])
+    final = summary["final"]
+    assert final["exchanges"] == 1000
+    # Fast gas (3 m/s): carried up and out.
+    assert final["mean_vy"] > 0.3 and final["removed"] > 10
+
+
+def test_smoke_run_momentum_exchange(smoke_run):
+    out, _ = smoke_run
+    records = [line for line in (out / "cfd" / "log.pcddFoam").read_text().splitlines()
+               if line.startswith("momentumExchange:")]
+    assert len(records) == 1000
+    vec = re.compile(r"onParticles = \((\S+) (\S+) (\S+)\) onGas = \((\S+) (\S+) (\S+)\)")
+    for line in records:
+        fp = np.array(vec.search(line).groups()[:3], dtype=float)
+        fg = np.array(vec.search(line).groups()[3:], dtype=float)
+        assert np.abs(fp + fg).max() <= 1e-10 * np.abs(fp).max(), line
+    balance = read_log_records(out / "cfd" / "log.pcddFoam", "massBalance")
+    inflow = 3.0 * 1e-3 * 54e-6
+    assert max(abs(r["imbalance"]) for r in balance) < 1e-8 * inflow
+
+
+def test_no_gas_the_bed_settles(tmp_path):
+    case = load_case(SMOKE, {"inlet_velocity": 0.0, "n_particles": 120, "packing_height": 1.0e-3,
+                             "hamaker": 0.0, "end_time": 24e-3, "thermo_every": 4000, "dump_every": 0,
+                             "cfd_write_every": 4000})
+    summary = run(case, tmp_path / "run", echo=_quiet)
+    assert summary["status"] == "complete", summary.get("messages")
+    rows = thermo_rows((tmp_path / "run" / "dem" / "log.liggghts").read_text())
+    mean_vy = [float(r[6]) for r in rows]
+    # Falling (hindered: the gas has to pass up through the bed), then at rest on the bottom.
+    assert min(mean_vy) < -0.02
+    assert abs(mean_vy[-1]) < 2e-3, mean_vy
+    assert summary["final"]["removed"] == 0
+
+
+def test_two_dem_ranks_same_trajectories(tmp_path, smoke_run):
+    out1, _ = smoke_run
+    case = load_case(SMOKE, {"dem_ranks": 2, "end_time": 0.4e-3, "dump_every": 800})
+    summary = run(case, tmp_path / "run2", echo=_quiet)
+    assert summary["status"] == "complete", summary.get("messages")
+    one = _dump_rows(out1 / "dem" / "dump.particles")
+    two = _dump_rows(tmp_path / "run2" / "dem" / "dump.particles")
+    for step in (800, 1600):
+        assert np.array_equal(one[step][:, 0], two[step][:, 0])
+        diff = np.abs(one[step][:, 1:3] - two[step][:, 1:3]).max()
+        print(f"\n  step {step}: largest position difference 1 vs 2 DEM ranks {diff:.3g} m")
+        assert diff < 1e-12, f"positions differ by {diff} m at step {step}"
+
+
+def _run_dem_against(tmp_path, case, serve, address):
+    """The DEM side of `case` against a peer served by `serve(address)` in a thread."""
+    run_dir = prepare_run(case, tmp_path / "run")
+    (run_dir / "dem" / "in.liggghts").write_text(case.liggghts_input(address))
+    result = {}
+
+    def peer():
+        try:
+            result["value"] = serve()
+        except Exception as e:  # reported by the test
+            result["error"] = e
+
+    t = threading.Thread(target=peer)
+    t.start()
+    dem = subprocess.run(mpirun_command(1, [str(paths.executable("liggghts-pcdd")), "-in", "in.liggghts",
+                                            "-log", "log.liggghts"]),
+                         cwd=run_dir / "dem", env=mpi_env(), capture_output=True, text=True,
+                         errors="replace", timeout=300)
+    t.join(60)
+    return run_dir, dem, result
+
+
+def _hello(case):
+    return p.Hello(side="cfd", dem_dt=case.dem_dt, cfd_dt=case.cfd_dt, interval=case.interval,
+                   domain=[0.0, case.width, 0.0, case.height, 0.0, case.diameter], grid=[case.nx, case.ny],
+                   capacity=10**7, sends=p.CFD_SENDS)
+
+
+def test_python_peer_replaces_pcddfoam(tmp_path):
+    case = load_case(SMOKE, {"end_time": 1e-3})
+    address = f"unix:{tmp_path}/py.sock"
+    peer = ReferenceCfd(_hello(case), gas_velocity=(0.0, 3.0 / 0.9, 0.0))
+    run_dir, dem, result = _run_dem_against(tmp_path, case, lambda: peer.serve(address, timeout=30), address)
+    assert dem.returncode == 0, dem.stdout[-2000:]
+    assert "error" not in result, result.get("error")
+    assert result["value"] == 500
+    rows = thermo_rows((run_dir / "dem" / "log.liggghts").read_text())
+    assert float(rows[-1][6]) > 0.1  # carried up by the prescribed gas
+
+
+def test_crosscheck_paf_against_pcddfoam(tmp_path):
+    case = load_case(SMOKE, {"end_time": 0.5e-3})
+    dem_address, cfd_address = f"unix:{tmp_path}/d.sock", f"unix:{tmp_path}/c.sock"
+    run_dir = prepare_run(case, tmp_path / "run")
+    env = paths.openfoam_env(mpi_env())
+    cfd = subprocess.Popen(mpirun_command(1, [str(paths.executable("pcddFoam")), "-case", str(run_dir / "cfd"),
+                                              "-couple", cfd_address, "-couplingTimeout", "30"]),
+                           stdin=subprocess.DEVNULL, stdout=open(run_dir / "cfd" / "log.pcddFoam", "w"),
+                           stderr=subprocess.STDOUT, env=env)
+    csv_path = tmp_path / "crosscheck.csv"
+    (run_dir / "dem" / "in.liggghts").write_text(case.liggghts_input(dem_address))
+    result = {}
+    t = threading.Thread(target=lambda: result.setdefault(
+        "worst", crosscheck(dem_address, cfd_address, _hello(case), csv_path, timeout=30)))
+    t.start()
+    dem = subprocess.run(mpirun_command(1, [str(paths.executable("liggghts-pcdd")), "-in", "in.liggghts",
+                                            "-log", "log.liggghts"]),
+                         cwd=run_dir / "dem", env=mpi_env(), capture_output=True, text=True,
+                         errors="replace", timeout=300)
+    t.join(60)
+    assert cfd.wait(30) == 0 and dem.returncode == 0
+    rows = (csv_path.read_text().splitlines())
+    assert len(rows) == 1 + 250
+    print(f"\n  largest PAF difference pcddFoam vs reference kernels over 250 exchanges: {result['worst']:.3g}")
+    assert result["worst"] < 1e-12
+
+
+def _code_pid(exe, run_dir, timeout=60):
+    """The pid of `exe` (not its mpirun) belonging to this run, once the run
+    is under way (the DEM log has a thermo row after step 0)."""
+    deadline = time.monotonic() + timeout
+    log = run_dir / "dem" / "log.liggghts"
+    while time.monotonic() < deadline:
+        started = log.exists() and len(thermo_rows(log.read_text(errors="replace"))) >= 2
+        for pid in subprocess.run(["pgrep", "-f", f"^{exe}"], capture_output=True, text=True).stdout.split():
+            try:
+                cwd = os.readlink(f"/proc/{pid}/cwd")
+                cmd = open(f"/proc/{pid}/cmdline").read()
+            except OSError:
+                continue
+            if started and (str(run_dir) in cwd or str(run_dir) in cmd):
+                return int(pid)
+        time.sleep(0.1)
+    raise AssertionError(f"no running {exe} for {run_dir}")
+
+
+@pytest.mark.parametrize("victim", ["dem", "cfd"])
+def test_kill_of_either_code_stops_the_other(tmp_path, victim):
+    timeout = 5.0
+    case = load_case(SMOKE, {"end_time": 0.2, "timeout": timeout, "dump_every": 0})
+    run_dir = tmp_path / "run"
+    box = {}
+    t = threading.Thread(target=lambda: box.setdefault("summary", run(case, run_dir, echo=_quiet)))
+    t.start()
+    exe = paths.BUILD_BIN / ("liggghts-pcdd" if victim == "dem" else "pcddFoam")
+    pid = _code_pid(exe, run_dir)  # mid-run
+    os.kill(pid, signal.SIGKILL)
+    killed = time.monotonic()
+    t.join(timeout + 30)
+    assert not t.is_alive(), "the launcher did not return"
+    summary = box["summary"]
+    assert summary["status"] == "failed"
+    other = "cfd" if victim == "dem" else "dem"
+    assert summary["exit_status"][victim] != 0 and summary["exit_status"][other] != 0
+    assert time.monotonic() - killed < timeout + 5 + 5
+    messages = " ".join(summary.get("messages", []))
+    peer_name = "DEM side" if victim == "dem" else "CFD side"
+    assert peer_name in messages, messages
+
+
+def test_wrong_step_from_the_peer_is_detected(tmp_path):
+    case = load_case(SMOKE, {"end_time": 0.2e-3, "timeout": 10.0})
+    address = f"unix:{tmp_path}/bad.sock"
+
+    class WrongStep(ReferenceCfd):
+        def answer(self, frame):
+            reply = super().answer(frame)
+            if frame.step == 3:
+                reply.step = 4  # misbehaving peer
+            return reply
+
+    peer = WrongStep(_hello(case))
+    _, dem, result = _run_dem_against(tmp_path, case, lambda: peer.serve(address, timeout=10), address)
+    assert dem.returncode != 0
+    assert "the CFD side sent step 4, expected step 3" in dem.stdout
+    assert "error" in result  # the peer was told and stopped too
+
+
+def test_handshake_mismatch_is_refused_with_the_message(tmp_path):
+    case = load_case(SMOKE, {"end_time": 0.2e-3, "timeout": 10.0})
+    address = f"unix:{tmp_path}/hs.sock"
+    hello = _hello(case)
+    hello.grid = [case.nx, case.ny + 1]
+    _, dem, result = _run_dem_against(tmp_path, case, lambda: ReferenceCfd(hello).serve(address, timeout=10),
+                                      address)
+    assert dem.returncode != 0
+    assert "handshake refused: grid 4 x 17 vs 4 x 16" in dem.stdout
