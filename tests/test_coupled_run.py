@@ -253,3 +253,42 @@ def test_handshake_mismatch_is_refused_with_the_message(tmp_path):
                                       address)
     assert dem.returncode != 0
     assert "handshake refused: grid 4 x 17 vs 4 x 16" in dem.stdout
+
+
+def test_tcp_transport_on_loopback(tmp_path):
+    import socket
+    with socket.socket() as s:  # a free port on the loopback address
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    case = load_case(SMOKE, {"end_time": 0.1e-3, "timeout": 10.0})
+    address = f"tcp:127.0.0.1:{port}"
+    peer = ReferenceCfd(_hello(case))
+    _, dem, result = _run_dem_against(tmp_path, case, lambda: peer.serve(address, timeout=10), address)
+    assert dem.returncode == 0, dem.stdout[-1500:]
+    assert result.get("value") == 50
+
+
+def test_bad_case_values_reported_at_once(tmp_path):
+    from liggfoam.foam_case import CaseError
+    (tmp_path / "case.toml").write_text('n_particles = 0\ncfd_dt = 3e-6\ndrag_model = "ergun"\ncfd_ranks = 2\n'
+                                        'widht = 1.0\n')
+    with pytest.raises(CaseError, match="widht: unknown key"):
+        load_case(tmp_path)
+    (tmp_path / "case.toml").write_text('n_particles = 0\ndrag_model = "ergun"\nhamaker = -1.0\n')
+    with pytest.raises(CaseError) as info:
+        load_case(tmp_path)
+    text = str(info.value)
+    for key in ("n_particles:", "drag_model:", "hamaker:"):
+        assert key in text
+    (tmp_path / "case.toml").write_text('cfd_dt = 3.1e-6\ncfd_ranks = 2\n')
+    with pytest.raises(CaseError) as info:
+        load_case(tmp_path)
+    assert "cfd_dt:" in str(info.value) and "cfd_ranks:" in str(info.value)
+
+
+def test_existing_run_folder_is_kept(tmp_path, smoke_run):
+    out, _ = smoke_run
+    before = (out / "summary.json").read_text()
+    with pytest.raises(FileExistsError, match="already holds a run"):
+        run(load_case(SMOKE), out, echo=_quiet)
+    assert (out / "summary.json").read_text() == before

@@ -5,7 +5,7 @@ from __future__ import annotations
 import subprocess
 
 # Every toolkit style registered so far (liggghts_plugin/src/style_registry.cpp).
-TOOLKIT_STYLES = [("pair", "vdw/hamaker"), ("fix", "pcdd/drag"), ("fix", "riser/feed"),
+TOOLKIT_STYLES = [("pair", "vdw/hamaker"), ("fix", "couple/socket"), ("fix", "pcdd/drag"), ("fix", "riser/feed"),
                   ("fix", "wall/vdw")]
 
 

@@ -32,7 +32,7 @@ def pair_force(tmp_path, exe, ranks, newton, gap):
                            "-var", "gap", repr(gap), "-var", "newton", newton,
                            "-var", "tangential", tangential, "-var", "hamaker", repr(HAMAKER)],
                    cwd=tmp_path, log=log, timeout=120)
-    text = log.read_text()
+    text = log.read_text(errors="replace")
     assert code == 0, text[-2000:]
     match = re.search(r"^VDW_RESULT (\S+) (\S+) (\S+)$", text, re.MULTILINE)
     assert match, text[-2000:]
@@ -61,4 +61,4 @@ def test_unknown_keyword_is_rejected_by_name(tmp_path, liggghts_pcdd):
                        "-var", "gap", "1e-8", "-var", "newton", "off", "-var", "tangential",
                        "history", "-var", "hamaker", "1e-20"], cwd=tmp_path, log=log, timeout=60)
     assert code != 0
-    assert "unknown keyword 'cutgapp'" in log.read_text()
+    assert "unknown keyword 'cutgapp'" in log.read_text(errors="replace")

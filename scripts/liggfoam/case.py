@@ -131,6 +131,8 @@ class RunCase:
             out.append(f"packing_height: {self.packing_height} m is above the riser height {self.height} m")
         if self.feed_zone_height > 0 and self.feed_zone_height < self.diameter:
             out.append(f"feed_zone_height: {self.feed_zone_height} m is lower than a particle")
+        if self.cfd_ranks != 1:
+            out.append(f"cfd_ranks: the coupled pcddFoam runs on one rank in this version, got {self.cfd_ranks}")
         if self.feed_mode == "rate" and self.feed_target < self.n_particles:
             out.append(f"feed_target: {self.feed_target} is below the initial {self.n_particles} particles")
         return out
