@@ -116,6 +116,14 @@ def test_two_dem_ranks_same_trajectories(tmp_path, smoke_run):
         assert diff < 1e-12, f"positions differ by {diff} m at step {step}"
 
 
+def _run_dem(run_dir):
+    """liggghts-pcdd on the run's generated input, one rank; the completed process."""
+    return subprocess.run(mpirun_command(1, [str(paths.executable("liggghts-pcdd")), "-in", "in.liggghts",
+                                             "-log", "log.liggghts"]),
+                          cwd=run_dir / "dem", env=mpi_env(), capture_output=True, text=True,
+                          errors="replace", timeout=300)
+
+
 def _run_dem_against(tmp_path, case, serve, address):
     """The DEM side of `case` against a peer served by `serve(address)` in a thread."""
     run_dir = prepare_run(case, tmp_path / "run")
@@ -130,10 +138,7 @@ def _run_dem_against(tmp_path, case, serve, address):
 
     t = threading.Thread(target=peer)
     t.start()
-    dem = subprocess.run(mpirun_command(1, [str(paths.executable("liggghts-pcdd")), "-in", "in.liggghts",
-                                            "-log", "log.liggghts"]),
-                         cwd=run_dir / "dem", env=mpi_env(), capture_output=True, text=True,
-                         errors="replace", timeout=300)
+    dem = _run_dem(run_dir)
     t.join(60)
     return run_dir, dem, result
 
@@ -171,10 +176,7 @@ def test_crosscheck_paf_against_pcddfoam(tmp_path):
     t = threading.Thread(target=lambda: result.setdefault(
         "worst", crosscheck(dem_address, cfd_address, _hello(case), csv_path, timeout=30)))
     t.start()
-    dem = subprocess.run(mpirun_command(1, [str(paths.executable("liggghts-pcdd")), "-in", "in.liggghts",
-                                            "-log", "log.liggghts"]),
-                         cwd=run_dir / "dem", env=mpi_env(), capture_output=True, text=True,
-                         errors="replace", timeout=300)
+    dem = _run_dem(run_dir)
     t.join(60)
     assert cfd.wait(30) == 0 and dem.returncode == 0
     rows = (csv_path.read_text().splitlines())

@@ -17,6 +17,7 @@
 #include "update.h"
 
 #include "fix_pcdd_drag.h"
+#include "mpi_gather.h"
 
 using namespace LAMMPS_NS;
 using namespace LAMMPS_NS::FixConst;
@@ -176,15 +177,7 @@ void FixCoupleSocket::exchange() {
                                drag[2]});
   }
   drag_->reset_drag_sums();
-  int nvals = static_cast<int>(local.size());
-  std::vector<int> counts(comm->nprocs), displs(comm->nprocs, 0);
-  MPI_Gather(&nvals, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, world);
-  std::vector<double> all;
-  if (comm->me == 0) {
-    for (int p = 1; p < comm->nprocs; ++p) displs[p] = displs[p - 1] + counts[p - 1];
-    all.resize(displs.back() + counts.back());
-  }
-  MPI_Gatherv(local.data(), nvals, MPI_DOUBLE, all.data(), counts.data(), displs.data(), MPI_DOUBLE, 0, world);
+  const std::vector<double> all = gather_on_root(local, world);
 
   const int64_t step = exchanges_ + 1;
   const double time = update->atime + (update->ntimestep - update->atimestep) * update->dt;

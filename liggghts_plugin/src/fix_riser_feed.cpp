@@ -16,6 +16,8 @@
 #include "modify.h"
 #include "update.h"
 
+#include "mpi_gather.h"
+
 using namespace LAMMPS_NS;
 using namespace LAMMPS_NS::FixConst;
 
@@ -216,16 +218,7 @@ int FixRiserFeed::remove_crossed() {
     atom->nlocal--;
   }
   // Gather on rank 0 to write them in id order (the same file for any rank count).
-  int nlocal_values = static_cast<int>(records.size());
-  std::vector<int> counts(comm->nprocs), displs(comm->nprocs, 0);
-  MPI_Gather(&nlocal_values, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, world);
-  std::vector<double> all;
-  if (comm->me == 0) {
-    for (int p = 1; p < comm->nprocs; ++p) displs[p] = displs[p - 1] + counts[p - 1];
-    all.resize(displs.back() + counts.back());
-  }
-  MPI_Gatherv(records.data(), nlocal_values, MPI_DOUBLE, all.data(), counts.data(), displs.data(),
-              MPI_DOUBLE, 0, world);
+  const std::vector<double> all = gather_on_root(records, world);
   int nremoved = 0;
   double mass = 0.0;
   if (comm->me == 0) {
@@ -265,12 +258,7 @@ void FixRiserFeed::feed(bigint count) {
   for (int i = 0; i < atom->nlocal; ++i)
     if (x[i][1] > zone_lo_ - 2.0 * radius - atom->radius[i] && x[i][1] < zone_hi_ + 2.0 * radius + atom->radius[i])
       near.insert(near.end(), {x[i][0], x[i][1], atom->radius[i]});
-  int nvals = static_cast<int>(near.size());
-  std::vector<int> counts(comm->nprocs), displs(comm->nprocs, 0);
-  MPI_Allgather(&nvals, 1, MPI_INT, counts.data(), 1, MPI_INT, world);
-  for (int p = 1; p < comm->nprocs; ++p) displs[p] = displs[p - 1] + counts[p - 1];
-  std::vector<double> occupied(displs.back() + counts.back());
-  MPI_Allgatherv(near.data(), nvals, MPI_DOUBLE, occupied.data(), counts.data(), displs.data(), MPI_DOUBLE, world);
+  std::vector<double> occupied = gather_on_all(near, world);
 
   // Rank 0 draws the positions, so the result does not depend on the ranks.
   std::vector<double> placed;
