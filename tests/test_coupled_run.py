@@ -24,7 +24,7 @@ from liggfoam.case import load_case
 from liggfoam.foam_io import read_log_records
 from liggfoam.launch import prepare_run, run
 from liggfoam.mpi import mpi_env, mpirun_command
-from liggfoam.peers import ReferenceCfd, crosscheck
+from liggfoam.peers import FixedBedDem, ReferenceCfd, crosscheck
 
 from conftest import thermo_rows
 
@@ -294,3 +294,74 @@ def test_existing_run_folder_is_kept(tmp_path, smoke_run):
     with pytest.raises(FileExistsError, match="already holds a run"):
         run(load_case(SMOKE), out, echo=_quiet)
     assert (out / "summary.json").read_text() == before
+
+
+def _pcddfoam_listening(run_dir, address, timeout=10):
+    env = paths.openfoam_env(mpi_env())
+    log = open(run_dir / "cfd" / "log.pcddFoam", "w")
+    return subprocess.Popen(mpirun_command(1, [str(paths.executable("pcddFoam")), "-case", str(run_dir / "cfd"),
+                                               "-couple", address, "-couplingTimeout", str(timeout)]),
+                            stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT, env=env)
+
+
+def _dem_hello(case):
+    h = _hello(case)
+    return p.Hello(**{**h.__dict__, "side": "dem", "sends": p.DEM_SENDS, "capacity": 1000})
+
+
+def test_python_dem_peer_against_pcddfoam(tmp_path):
+    """A fixed bed from the Python DEM peer: pcddFoam answers every exchange,
+    with the reference kernels' porosity (1e-12) and zero gas at the walls."""
+    from liggfoam import kernels as k
+    case = load_case(SMOKE, {"end_time": 0.1e-3})
+    run_dir = prepare_run(case, tmp_path / "run")
+    address = f"unix:{tmp_path}/f.sock"
+    cfd = _pcddfoam_listening(run_dir, address)
+    x, y = k.random_packing(150, case.width, case.height, case.diameter, seed=5)
+    dem = FixedBedDem(_dem_hello(case), x, y, case.diameter / 2)
+    replies = dem.run(address, exchanges=20, timeout=10)
+    assert cfd.wait(30) == 0
+    eps_ref, cell_ref = ReferenceCfd(_hello(case)).porosity(dem.frame(1))
+    for reply in replies:
+        np.testing.assert_allclose(reply.array("eps_field", 1), eps_ref, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(reply.array("eps_cell", 1, 150), cell_ref, rtol=0, atol=1e-12)
+    assert replies[-1].array("u", 3, 150)[:, 1].mean() > 1.0  # the gas flows up through the bed
+
+
+@pytest.mark.parametrize("change, message", [
+    ({"grid": [4, 17]}, "handshake refused: grid 4 x 17 vs 4 x 16"),
+    ({"cfd_dt": 4e-6, "interval": 16}, "handshake refused: CFD step"),
+])
+def test_pcddfoam_refuses_a_bad_handshake(tmp_path, change, message):
+    case = load_case(SMOKE, {"end_time": 0.1e-3})
+    run_dir = prepare_run(case, tmp_path / "run")
+    address = f"unix:{tmp_path}/h.sock"
+    cfd = _pcddfoam_listening(run_dir, address)
+    hello = p.Hello(**{**_dem_hello(case).__dict__, **change})
+    from liggfoam import kernels as k
+    x, y = k.random_packing(10, case.width, case.height, case.diameter, seed=5)
+    # Both sides check; each refuses with the documented message.
+    with pytest.raises(p.ProtocolError, match="handshake refused"):
+        FixedBedDem(hello, x, y, case.diameter / 2).run(address, exchanges=2, timeout=10)
+    assert cfd.wait(30) != 0
+    assert message in (run_dir / "cfd" / "log.pcddFoam").read_text(errors="replace")
+
+
+def test_pcddfoam_detects_a_wrong_step(tmp_path):
+    case = load_case(SMOKE, {"end_time": 0.1e-3})
+    run_dir = prepare_run(case, tmp_path / "run")
+    address = f"unix:{tmp_path}/w.sock"
+    cfd = _pcddfoam_listening(run_dir, address)
+    from liggfoam import kernels as k
+    x, y = k.random_packing(10, case.width, case.height, case.diameter, seed=5)
+
+    class Skips(FixedBedDem):
+        def frame(self, step):
+            f = super().frame(step)
+            if step == 3:
+                f.step = 5  # skips two exchanges
+            return f
+
+    with pytest.raises(p.ProtocolError, match="the DEM side sent step 5, expected step 3"):
+        Skips(_dem_hello(case), x, y, case.diameter / 2).run(address, exchanges=5, timeout=10)
+    assert cfd.wait(30) != 0

@@ -117,3 +117,44 @@ def crosscheck(dem_address: str, cfd_address: str, hello: p.Hello, out_csv: Path
             dem.close()
             cfd.close()
     return worst
+
+
+class FixedBedDem:
+    """The DEM side with particles that do not move (a fixed bed): it sends
+    their state every exchange and collects the gas the CFD side returns.
+    Stands in for LIGGGHTS against pcddFoam (or any CFD peer)."""
+
+    def __init__(self, hello: p.Hello, x, y, radius, force=None):
+        self.hello = hello
+        n = len(x)
+        self.ids = np.arange(1, n + 1)
+        self.positions = np.column_stack([x, y, np.full(n, 0.5 * hello.domain[5])])
+        self.radius = np.broadcast_to(np.asarray(radius, float), (n,)).copy()
+        self.force = np.zeros((n, 3)) if force is None else np.asarray(force, float)
+        self.replies: list[p.Frame] = []
+
+    def frame(self, step: int) -> p.Frame:
+        n = len(self.ids)
+        return p.Frame(p.DEM_TO_CFD, step=step, time=(step - 1) * self.hello.cfd_dt, count=n, fields=[
+            p.Field.ints("id", self.ids), p.Field.reals("x", self.positions, 3),
+            p.Field.reals("v", np.zeros((n, 3)), 3), p.Field.reals("radius", self.radius),
+            p.Field.reals("force", self.force, 3)])
+
+    def run(self, address: str, exchanges: int, timeout: float = 120.0) -> list[p.Frame]:
+        channel = p.Channel.connect(address, "CFD side", timeout)
+        try:
+            channel.send(self.hello.frame())
+            problem = p.mismatch(self.hello, p.Hello.from_frame(channel.receive("the CFD side's HELLO")))
+            if problem:
+                channel.send_error(0, "fixed-bed DEM peer: handshake refused: " + problem)
+                raise p.ProtocolError("handshake refused: " + problem)
+            for step in range(1, exchanges + 1):
+                channel.send(self.frame(step))
+                reply = channel.receive(f"CFD_TO_DEM of step {step}")
+                p.expect(reply, p.CFD_TO_DEM, step, "CFD side")
+                self.replies.append(reply)
+            channel.send(p.Frame(p.END, step=exchanges))
+            channel.receive("END")
+        finally:
+            channel.close()
+        return self.replies
