@@ -24,13 +24,13 @@ class RunCase:
     height: float = 40e-3
     nx: int = 10
     ny: int = 160
-    # particles and contacts
-    diameter: float = 54e-6
-    density: float = 930.0
-    kn: float = 10.0
-    kt: float = 10.0
-    restitution: float = 0.9
-    friction: float = 0.3
+    # particles and contacts (defaults: liggghts_input.Material, SPEC.md 1)
+    diameter: float = Material.diameter
+    density: float = Material.density
+    kn: float = Material.kn
+    kt: float = Material.kt
+    restitution: float = Material.restitution
+    friction: float = Material.friction
     n_particles: int = 8230
     packing_height: float = -1.0  # initial packing fills [0, packing_height]; < 0: the whole riser
     seed: int = 1

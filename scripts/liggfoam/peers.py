@@ -22,6 +22,15 @@ from . import kernels
 from . import protocol as p
 
 
+def _handshake(channel: p.Channel, mine: p.Hello, peer_name: str, who: str) -> None:
+    """Send our HELLO, check the peer's; refuse (ERROR frame) on a mismatch."""
+    channel.send(mine.frame())
+    problem = p.mismatch(mine, p.Hello.from_frame(channel.receive(f"the {peer_name}'s HELLO")))
+    if problem:
+        channel.send_error(0, f"{who}: handshake refused: {problem}")
+        raise p.ProtocolError("handshake refused: " + problem)
+
+
 class ReferenceCfd:
     """The CFD side with the reference kernels and a prescribed gas."""
 
@@ -65,11 +74,7 @@ class ReferenceCfd:
         channel = p.Channel.accept(address, "DEM side", timeout)
         step = 0
         try:
-            channel.send(self.hello.frame())
-            problem = p.mismatch(self.hello, p.Hello.from_frame(channel.receive("the DEM side's HELLO")))
-            if problem:
-                channel.send_error(0, "reference CFD peer: handshake refused: " + problem)
-                raise p.ProtocolError("handshake refused: " + problem)
+            _handshake(channel, self.hello, "DEM side", "reference CFD peer")
             while True:
                 frame = channel.receive(f"DEM_TO_CFD of step {step + 1}")
                 if frame.kind == p.END:
@@ -143,11 +148,7 @@ class FixedBedDem:
     def run(self, address: str, exchanges: int, timeout: float = 120.0) -> list[p.Frame]:
         channel = p.Channel.connect(address, "CFD side", timeout)
         try:
-            channel.send(self.hello.frame())
-            problem = p.mismatch(self.hello, p.Hello.from_frame(channel.receive("the CFD side's HELLO")))
-            if problem:
-                channel.send_error(0, "fixed-bed DEM peer: handshake refused: " + problem)
-                raise p.ProtocolError("handshake refused: " + problem)
+            _handshake(channel, self.hello, "CFD side", "fixed-bed DEM peer")
             for step in range(1, exchanges + 1):
                 channel.send(self.frame(step))
                 reply = channel.receive(f"CFD_TO_DEM of step {step}")
