@@ -3,6 +3,7 @@
 #   make build   build/bin/liggghts-pcdd and build/bin/pcddFoam
 #   make test    everything above, then every test
 #   make bench   DEM cost per step on case 1's initial state, against stock LIGGGHTS
+#   make case CASE=cases/smoke   run a coupled case (folder runs/<case name>)
 SHELL := /bin/bash
 VENV  := .venv
 BIN   := build/bin
@@ -11,7 +12,7 @@ COUPLING_HEADERS := $(wildcard coupling/include/liggfoam/*.h)
 PLUGIN_SOURCES := $(wildcard liggghts_plugin/CMakeLists.txt liggghts_plugin/src/* liggghts_plugin/tests/*) $(COUPLING_HEADERS)
 SOLVER_SOURCES := $(wildcard openfoam_solver/pcddFoam/*.[CH] openfoam_solver/pcddFoam/Make/*) $(COUPLING_HEADERS)
 
-.PHONY: all deps build test bench clean
+.PHONY: all deps build test bench case clean
 
 all: build
 
@@ -30,6 +31,10 @@ $(BIN)/pcddFoam: $(SOLVER_SOURCES)
 
 test: build
 	$(VENV)/bin/python -m pytest -ra
+
+CASE ?= cases/smoke
+case: build
+	$(VENV)/bin/liggfoam run $(CASE)
 
 # Timings as ratios on this machine (not a test: the numbers go in reports).
 bench: build
