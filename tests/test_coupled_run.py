@@ -282,7 +282,7 @@ def test_bad_case_values_reported_at_once(tmp_path):
     text = str(info.value)
     for key in ("n_particles:", "drag_model:", "hamaker:"):
         assert key in text
-    (tmp_path / "case.toml").write_text('cfd_dt = 3.1e-6\ncfd_ranks = 2\n')
+    (tmp_path / "case.toml").write_text('cfd_dt = 3.1e-6\ncfd_ranks = 200\n')
     with pytest.raises(CaseError) as info:
         load_case(tmp_path)
     assert "cfd_dt:" in str(info.value) and "cfd_ranks:" in str(info.value)
@@ -365,3 +365,24 @@ def test_pcddfoam_detects_a_wrong_step(tmp_path):
     with pytest.raises(p.ProtocolError, match="the DEM side sent step 5, expected step 3"):
         Skips(_dem_hello(case), x, y, case.diameter / 2).run(address, exchanges=5, timeout=10)
     assert cfd.wait(30) != 0
+
+
+def test_two_cfd_ranks_same_trajectories(tmp_path, smoke_run):
+    """pcddFoam decomposed into two slabs of cell rows: the master holds the
+    socket, every rank its cells. Against one rank the particles agree to
+    the pressure solver's tolerance (1e-10) over the first 1600 DEM steps:
+    positions within 1e-9 m, velocities within 1e-5 m/s (measured 1.5e-10 m,
+    7e-7 m/s)."""
+    out1, _ = smoke_run
+    case = load_case(SMOKE, {"cfd_ranks": 2, "end_time": 0.4e-3, "dump_every": 800})
+    summary = run(case, tmp_path / "run", echo=_quiet)
+    assert summary["status"] == "complete", summary.get("messages")
+    assert "Finalising parallel run" in (tmp_path / "run" / "cfd" / "log.pcddFoam").read_text()
+    one = _dump_rows(out1 / "dem" / "dump.particles")
+    two = _dump_rows(tmp_path / "run" / "dem" / "dump.particles")
+    for step in (800, 1600):
+        assert np.array_equal(one[step][:, 0], two[step][:, 0])
+        dx = np.abs(one[step][:, 1:3] - two[step][:, 1:3]).max()
+        dv = np.abs(one[step][:, 3:5] - two[step][:, 3:5]).max()
+        print(f"\n  step {step}: 1 vs 2 CFD ranks: positions {dx:.3g} m, velocities {dv:.3g} m/s")
+        assert dx < 1e-9 and dv < 1e-5

@@ -99,22 +99,25 @@ Foam::couplingCloud::couplingCloud(const fvMesh& mesh, const dictionary& dict)
 
 // * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
 
-void Foam::couplingCloud::checkMesh() const
+void Foam::couplingCloud::checkMesh()
 {
-    // The PAF and the interpolation work on the uniform grid; the mesh must
-    // be that grid with cells numbered i + nx j (blockMesh's order).
+    // The PAF and the interpolation work on the uniform grid: every cell of
+    // the mesh (on any rank) must be one cell of it, and together they must
+    // be all of them.
     const label n = grid_.nx*grid_.ny;
-    if (mesh_.nCells() != n)
+    if (returnReduce(mesh_.nCells(), sumOp<label>()) != n)
     {
         FatalErrorInFunction
-            << "mesh has " << mesh_.nCells() << " cells, the grid of "
-            << "constant/couplingProperties " << n << exit(FatalError);
+            << "mesh has " << returnReduce(mesh_.nCells(), sumOp<label>())
+            << " cells, the grid of constant/couplingProperties " << n << exit(FatalError);
     }
     const scalar tol = 1e-6*std::min(grid_.dx(), grid_.dy());
+    globalCell_.setSize(mesh_.nCells());
     forAll(mesh_.C(), celli)
     {
-        const label i = celli % grid_.nx, j = celli / grid_.nx;
         const point& c = mesh_.C()[celli];
+        const label g = grid_.cell_of(c.x(), c.y());
+        const label i = g % grid_.nx, j = g / grid_.nx;
         if
         (
             mag(c.x() - (grid_.x0 + (i + 0.5)*grid_.dx())) > tol
@@ -122,10 +125,10 @@ void Foam::couplingCloud::checkMesh() const
         )
         {
             FatalErrorInFunction
-                << "cell " << celli << " at " << c << " is not cell (" << i << ", "
-                << j << ") of the uniform grid: the mesh must be the riser's "
-                << "blockMesh" << exit(FatalError);
+                << "cell " << celli << " at " << c << " is not a cell centre of the "
+                << "uniform grid: the mesh must be the riser's blockMesh" << exit(FatalError);
         }
+        globalCell_[celli] = g;
     }
 }
 
@@ -213,7 +216,7 @@ void Foam::couplingCloud::setVoidage(volScalarField& eps2D, volScalarField& eps)
     scalarField& e3 = eps.primitiveFieldRef();
     forAll(e2, celli)
     {
-        e2[celli] = 1.0 - solid[celli];
+        e2[celli] = 1.0 - solid[globalCell_[celli]];
         e3[celli] = liggfoam::eps3d_from_eps2d(e2[celli], epsMin_);
     }
     eps2D.correctBoundaryConditions();
@@ -223,13 +226,17 @@ void Foam::couplingCloud::setVoidage(volScalarField& eps2D, volScalarField& eps)
 
 void Foam::couplingCloud::setSource(volVectorField& Fp) const
 {
-    vectorField& f = Fp.primitiveFieldRef();
-    f = Zero;
+    vectorField global(grid_.nx*grid_.ny, Zero);
     const scalar perVolume = 1.0/cellVolume();
     for (size_t p = 0; p < x_.size(); ++p)
     {
-        const label celli = grid_.cell_of(x_[p], y_[p]);
-        f[celli] += perVolume*vector(force_[3*p], force_[3*p + 1], force_[3*p + 2]);
+        global[grid_.cell_of(x_[p], y_[p])] +=
+            perVolume*vector(force_[3*p], force_[3*p + 1], force_[3*p + 2]);
+    }
+    vectorField& f = Fp.primitiveFieldRef();
+    forAll(f, celli)
+    {
+        f[celli] = global[globalCell_[celli]];
     }
     Fp.correctBoundaryConditions();
 }
@@ -250,67 +257,103 @@ namespace
 {
 
 // Node values of a vector field on the grid of cell centres plus boundary
-// faces: (nx + 2) x (ny + 2) nodes, x fastest. With useBoundary the edge
-// nodes take the patch face values (walls win at the corners), otherwise
-// the adjacent cell's value.
+// faces: (nx + 2) x (ny + 2) nodes, x fastest, assembled from the cells and
+// faces of every rank. With useBoundary the edge nodes take the patch face
+// values (walls win at the corners), otherwise the adjacent cell's value.
 void nodeValues
 (
     const Foam::volVectorField& field,
     const liggfoam::UniformGrid& g,
+    const Foam::labelList& globalCell,
     bool useBoundary,
     std::vector<double>& values
 )
 {
     using namespace Foam;
     const label nxn = g.nx + 2, nyn = g.ny + 2;
-    values.assign(3*nxn*nyn, 0.0);
-    auto set = [&](label i, label j, const vector& v)
+    // Cell values of the whole grid.
+    vectorField cells(g.nx*g.ny, Zero);
+    forAll(field, celli)
     {
-        for (direction c = 0; c < 3; ++c) values[3*(i + nxn*j) + c] = v[c];
-    };
-    // Interior, then every edge node from its nearest cell.
-    for (label j = 0; j < nyn; ++j)
-    {
-        for (label i = 0; i < nxn; ++i)
-        {
-            const label ci = std::clamp<label>(i - 1, 0, g.nx - 1);
-            const label cj = std::clamp<label>(j - 1, 0, g.ny - 1);
-            set(i, j, field[ci + g.nx*cj]);
-        }
+        cells[globalCell[celli]] = field[celli];
     }
-    if (!useBoundary) return;
-    const fvMesh& mesh = field.mesh();
-    // Inlet/outlet first, walls after: at the corners the wall value stands.
-    for (const word& kind : {word("patch"), word("wall")})
+    Pstream::listCombineGather(cells, plusEqOp<vector>());
+    Pstream::listCombineScatter(cells);
+
+    // Face values of the boundary nodes: patches first, walls over them.
+    vectorField patchValue(nxn*nyn, Zero), wallValue(nxn*nyn, Zero);
+    scalarField patchSet(nxn*nyn, 0), wallSet(nxn*nyn, 0);
+    if (useBoundary)
     {
+        const fvMesh& mesh = field.mesh();
         forAll(mesh.boundary(), patchi)
         {
             const fvPatch& patch = mesh.boundary()[patchi];
-            if (patch.size() == 0 || isA<emptyFvPatch>(patch)) continue;
+            if (patch.size() == 0 || isA<emptyFvPatch>(patch) || patch.coupled()) continue;
             const bool isWall = isA<wallFvPatch>(patch);
-            if (isWall != (kind == "wall")) continue;
             const fvPatchVectorField& pf = field.boundaryField()[patchi];
             const vectorField normals(patch.nf());
+            vectorField& value = isWall ? wallValue : patchValue;
+            scalarField& set = isWall ? wallSet : patchSet;
             forAll(patch, facei)
             {
-                const label cell = patch.faceCells()[facei];
+                const label cell = globalCell[patch.faceCells()[facei]];
                 const label ci = cell % g.nx, cj = cell / g.nx;
                 const vector& n = normals[facei];
                 label i = ci + 1, j = cj + 1;
                 if (mag(n.x()) > 0.5) i = n.x() < 0 ? 0 : g.nx + 1;
                 else j = n.y() < 0 ? 0 : g.ny + 1;
-                set(i, j, pf[facei]);
+                value[i + nxn*j] = pf[facei];
+                set[i + nxn*j] = 1;
                 if (isWall)
                 {
                     // The wall value also at the corner nodes beside it.
-                    if (cj == 0) set(i, 0, pf[facei]);
-                    if (cj == g.ny - 1) set(i, g.ny + 1, pf[facei]);
+                    if (cj == 0) { value[i] = pf[facei]; set[i] = 1; }
+                    if (cj == g.ny - 1) { value[i + nxn*(g.ny + 1)] = pf[facei]; set[i + nxn*(g.ny + 1)] = 1; }
                 }
             }
+        }
+        for (vectorField* v : {&patchValue, &wallValue})
+        {
+            Pstream::listCombineGather(*v, plusEqOp<vector>());
+            Pstream::listCombineScatter(*v);
+        }
+        for (scalarField* v : {&patchSet, &wallSet})
+        {
+            Pstream::listCombineGather(*v, plusEqOp<scalar>());
+            Pstream::listCombineScatter(*v);
+        }
+    }
+
+    values.assign(3*nxn*nyn, 0.0);
+    for (label j = 0; j < nyn; ++j)
+    {
+        for (label i = 0; i < nxn; ++i)
+        {
+            const label node = i + nxn*j;
+            const label ci = std::clamp<label>(i - 1, 0, g.nx - 1);
+            const label cj = std::clamp<label>(j - 1, 0, g.ny - 1);
+            vector v = cells[ci + g.nx*cj];
+            if (wallSet[node] > 0) v = wallValue[node]/wallSet[node];
+            else if (patchSet[node] > 0) v = patchValue[node]/patchSet[node];
+            for (direction c = 0; c < 3; ++c) values[3*node + c] = v[c];
         }
     }
 }
 
+}
+
+
+std::vector<double> Foam::couplingCloud::globalPorosity(const volScalarField& eps) const
+{
+    scalarField global(grid_.nx*grid_.ny, 0.0);
+    forAll(eps, celli)
+    {
+        global[globalCell_[celli]] = eps[celli];
+    }
+    Pstream::listCombineGather(global, plusEqOp<scalar>());
+    Pstream::listCombineScatter(global);
+    return std::vector<double>(global.begin(), global.end());
 }
 
 
@@ -333,8 +376,9 @@ void Foam::couplingCloud::interpolate
     for (label j = 0; j < grid_.ny; ++j) ys[j + 1] = grid_.y0 + (j + 0.5)*grid_.dy();
 
     std::vector<double> uNodes, gNodes;
-    nodeValues(U, grid_, true, uNodes);
-    nodeValues(gradP, grid_, false, gNodes);
+    nodeValues(U, grid_, globalCell_, true, uNodes);
+    nodeValues(gradP, grid_, globalCell_, false, gNodes);
+    const std::vector<double> porosity = globalPorosity(eps);
 
     const size_t n = x_.size();
     Up.resize(3*n);
@@ -344,7 +388,7 @@ void Foam::couplingCloud::interpolate
     {
         liggfoam::interpolate(xs, ys, uNodes, 3, x_[p], y_[p], &Up[3*p]);
         liggfoam::interpolate(xs, ys, gNodes, 3, x_[p], y_[p], &gradPp[3*p]);
-        epsCell[p] = eps[grid_.cell_of(x_[p], y_[p])];
+        epsCell[p] = porosity[grid_.cell_of(x_[p], y_[p])];
     }
 }
 
@@ -359,6 +403,7 @@ void Foam::couplingCloud::writeParticleGas
 {
     std::vector<double> Up, gradPp, epsCell;
     interpolate(U, gradP, eps, Up, gradPp, epsCell);
+    if (!Pstream::master()) return;
     std::ofstream out(path);
     out.precision(17);
     out << "# gas at the particles: x y Ux Uy Uz dpdx dpdy dpdz [Pa/m] epsCell\n";

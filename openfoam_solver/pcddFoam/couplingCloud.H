@@ -55,10 +55,13 @@ private:
     List<fileName> seriesFiles_;
     label loaded_;              // index of the series file in use, -1 none
 
-    // Per particle: x, y, radius, force (fx fy fz)
+    // Per particle: x, y, radius, force (fx fy fz); the same on every rank
     std::vector<double> x_, y_, radius_, force_;
 
-    void checkMesh() const;
+    //- Grid index (i + nx j) of every local cell (the mesh may be decomposed)
+    labelList globalCell_;
+
+    void checkMesh();
     void readParticles(const fileName& path);
 
 public:
@@ -103,6 +106,9 @@ public:
         std::vector<double>& gradPp,
         std::vector<double>& epsCell
     ) const;
+
+    //- The porosity of every grid cell, x index fastest (all ranks' cells)
+    std::vector<double> globalPorosity(const volScalarField& eps) const;
 
     //- Write x y U gradP eps per particle (a plain table) to path
     void writeParticleGas

@@ -8,9 +8,11 @@ Description
     The CFD end of the coupling (coupling/PROTOCOL.md): accepts the DEM
     side's connection, checks the handshake, receives the particles of each
     exchange into the couplingCloud and sends back the gas at the particles
-    and the cell porosity field. Any protocol error is reported to the DEM
-    side (ERROR frame) and stops the solver with a FatalError naming the
-    peer and the step.
+    and the cell porosity field. On several ranks the master holds the
+    socket and passes every particle to all ranks (each then owns its cells
+    of the grid). Any protocol error is reported to the DEM side (ERROR
+    frame) and stops the solver with a FatalError naming the peer and the
+    step.
 
 \*---------------------------------------------------------------------------*/
 
@@ -56,12 +58,6 @@ public:
     )
     {
         namespace p = liggfoam::protocol;
-        if (Pstream::parRun())
-        {
-            FatalErrorInFunction
-                << "the coupled pcddFoam runs on one rank in this version"
-                << exit(FatalError);
-        }
         p::Hello mine;
         mine.side = "cfd";
         mine.dem_dt = demDeltaT;
@@ -76,6 +72,7 @@ public:
         mine.sends = p::kCfdSends;
         Info<< "demLink: waiting for the DEM side at " << address.c_str()
             << " (timeout " << timeout << " s)" << endl;
+        if (!Pstream::master()) return;
         try
         {
             channel_.reset(new p::Channel(p::Channel::accept(address, "DEM side", timeout)));
@@ -97,48 +94,69 @@ public:
     {
         namespace p = liggfoam::protocol;
         const auto t0 = std::chrono::steady_clock::now();
-        try
+        // The master reads the frame; every rank gets the particles.
+        label more = 1;
+        List<scalar> px, py, radius, force;
+        if (Pstream::master())
         {
-            const p::Frame f = channel_->receive("DEM_TO_CFD of step " + std::to_string(step_ + 1));
-            if (f.kind == p::Kind::end)
+            try
             {
-                return false;
+                const p::Frame f = channel_->receive("DEM_TO_CFD of step " + std::to_string(step_ + 1));
+                if (f.kind == p::Kind::end)
+                {
+                    more = 0;
+                }
+                else
+                {
+                    p::expect(f, p::Kind::dem_to_cfd, step_ + 1, "DEM side");
+                    if (mag(f.time - runTime.value()) > 1e-6*runTime.deltaTValue())
+                    {
+                        throw p::ProtocolError
+                        (
+                            "the DEM side is at t = " + p::num(f.time) + " s, the gas at t = "
+                          + p::num(runTime.value()) + " s"
+                        );
+                    }
+                    if (runTime.value() + 0.5*runTime.deltaTValue() > runTime.endTime().value())
+                    {
+                        throw p::ProtocolError("an exchange past the gas end time " + p::num(runTime.endTime().value()));
+                    }
+                    const uint64_t n = f.count;
+                    ids_ = f.require("id", p::Type::i64, 1, n).i64;
+                    const auto& x = f.require("x", p::Type::f64, 3, n).f64;
+                    f.require("v", p::Type::f64, 3, n);
+                    const auto& r = f.require("radius", p::Type::f64, 1, n).f64;
+                    const auto& fo = f.require("force", p::Type::f64, 3, n).f64;
+                    px.setSize(n); py.setSize(n); radius.setSize(n); force.setSize(3*n);
+                    for (uint64_t k = 0; k < n; ++k)
+                    {
+                        px[k] = x[3*k];
+                        py[k] = x[3*k + 1];
+                        radius[k] = r[k];
+                    }
+                    forAll(force, k) force[k] = fo[k];
+                }
             }
-            ++step_;
-            p::expect(f, p::Kind::dem_to_cfd, step_, "DEM side");
-            if (mag(f.time - runTime.value()) > 1e-6*runTime.deltaTValue())
+            catch (const p::ProtocolError& e)
             {
-                throw p::ProtocolError
-                (
-                    "the DEM side is at t = " + p::num(f.time) + " s, the gas at t = "
-                  + p::num(runTime.value()) + " s"
-                );
+                ++step_;
+                fail(e.what());
             }
-            if (runTime.value() + 0.5*runTime.deltaTValue() > runTime.endTime().value())
-            {
-                throw p::ProtocolError("an exchange past the gas end time " + p::num(runTime.endTime().value()));
-            }
-            const uint64_t n = f.count;
-            ids_ = f.require("id", p::Type::i64, 1, n).i64;
-            const auto& x = f.require("x", p::Type::f64, 3, n).f64;
-            std::vector<double> px(n), py(n);
-            for (uint64_t k = 0; k < n; ++k)
-            {
-                px[k] = x[3*k];
-                py[k] = x[3*k + 1];
-            }
-            f.require("v", p::Type::f64, 3, n);
-            cloud.setParticles
-            (
-                px, py,
-                f.require("radius", p::Type::f64, 1, n).f64,
-                f.require("force", p::Type::f64, 3, n).f64
-            );
         }
-        catch (const p::ProtocolError& e)
-        {
-            fail(e.what());
-        }
+        Pstream::scatter(more);
+        if (!more) return false;
+        ++step_;
+        Pstream::scatter(px);
+        Pstream::scatter(py);
+        Pstream::scatter(radius);
+        Pstream::scatter(force);
+        cloud.setParticles
+        (
+            std::vector<double>(px.begin(), px.end()),
+            std::vector<double>(py.begin(), py.end()),
+            std::vector<double>(radius.begin(), radius.end()),
+            std::vector<double>(force.begin(), force.end())
+        );
         exchangeSeconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         return true;
     }
@@ -155,7 +173,9 @@ public:
         namespace p = liggfoam::protocol;
         const auto t0 = std::chrono::steady_clock::now();
         std::vector<double> u, g, e;
-        cloud.interpolate(U, gradP, eps, u, g, e);
+        cloud.interpolate(U, gradP, eps, u, g, e);  // collective
+        std::vector<double> field = cloud.globalPorosity(eps);  // collective
+        if (!Pstream::master()) return;
         p::Frame f;
         f.kind = p::Kind::cfd_to_dem;
         f.step = step_;
@@ -167,7 +187,7 @@ public:
             p::Field::reals("u", u, 3),
             p::Field::reals("gradp", g, 3),
             p::Field::reals("eps_cell", e),
-            p::Field::reals("eps_field", std::vector<double>(eps.primitiveField().begin(), eps.primitiveField().end()))
+            p::Field::reals("eps_field", std::move(field))
         };
         try
         {
@@ -184,6 +204,7 @@ public:
     void finish()
     {
         namespace p = liggfoam::protocol;
+        if (!Pstream::master()) return;
         try
         {
             p::Frame end;

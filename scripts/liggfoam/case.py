@@ -131,8 +131,8 @@ class RunCase:
             out.append(f"packing_height: {self.packing_height} m is above the riser height {self.height} m")
         if self.feed_zone_height > 0 and self.feed_zone_height < self.diameter:
             out.append(f"feed_zone_height: {self.feed_zone_height} m is lower than a particle")
-        if self.cfd_ranks != 1:
-            out.append(f"cfd_ranks: the coupled pcddFoam runs on one rank in this version, got {self.cfd_ranks}")
+        if self.cfd_ranks > self.ny:
+            out.append(f"cfd_ranks: {self.cfd_ranks} ranks cannot share {self.ny} cell rows")
         if self.feed_mode == "rate" and self.feed_target < self.n_particles:
             out.append(f"feed_target: {self.feed_target} is below the initial {self.n_particles} particles")
         return out
@@ -149,7 +149,7 @@ class RunCase:
                        inlet_velocity=self.inlet_velocity, rho_gas=self.rho_gas, mu_gas=self.mu_gas,
                        gravity=self.gravity, delta_t=self.cfd_dt, end_time=steps * self.cfd_dt,
                        write_interval=self.cfd_write_every, dem_delta_t=self.dem_dt, eps_min=self.eps_min,
-                       p_tolerance=1e-10)
+                       p_tolerance=1e-10, ranks=self.cfd_ranks)
 
     def initial_packing(self):
         fill = self.packing_height if self.packing_height > 0 else self.height

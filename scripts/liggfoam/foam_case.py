@@ -44,6 +44,7 @@ class GasCase:
     particle_source: str = "none"  # none | file | series (standalone particles)
     particle_file: str = "constant/particles"
     particle_directory: str = "constant/particleSeries"
+    ranks: int = 1                 # MPI ranks (decomposePar into slabs of cell rows)
 
     def problems(self) -> list[str]:
         """Every reason this case cannot run, as 'key: reason' lines."""
@@ -53,7 +54,7 @@ class GasCase:
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 out.append(f"{name}: must be a positive finite number, got {value!r}")
-        for name in ("nx", "ny", "write_interval", "n_correctors"):
+        for name in ("nx", "ny", "write_interval", "n_correctors", "ranks"):
             value = getattr(self, name)
             if not (isinstance(value, int) and value >= 1):
                 out.append(f"{name}: must be a whole number >= 1, got {value!r}")
@@ -106,6 +107,7 @@ class GasCase:
             "particleSource": self.particle_source,
             "particleFile": f'"{self.particle_file}"',
             "particleDirectory": f'"{self.particle_directory}"',
+            "cfdRanks": self.ranks,
         }
         lines = [f"{key:<18}{value if isinstance(value, str) else repr(value)};"
                  for key, value in entries.items()]
@@ -159,6 +161,11 @@ def run_tool(case_dir: Path, command: list[str], log_name: str) -> Path:
 def mesh_case(case_dir: Path) -> Path:
     """blockMesh the riser mesh."""
     return run_tool(case_dir, ["blockMesh"], "blockMesh")
+
+
+def decompose_case(case_dir: Path) -> Path:
+    """decomposePar the meshed case for its ranks."""
+    return run_tool(case_dir, ["decomposePar", "-force"], "decomposePar")
 
 
 def run_gas_solver(case_dir: Path) -> Path:

@@ -25,7 +25,7 @@ from pathlib import Path
 
 from . import paths
 from .case import RunCase
-from .foam_case import mesh_case, write_case
+from .foam_case import decompose_case, mesh_case, write_case
 from .mpi import mpi_env, mpirun_command
 
 
@@ -41,6 +41,8 @@ def prepare_run(case: RunCase, run_dir: Path, *, force: bool = False) -> Path:
     (run_dir / "inputs.json").write_text(json.dumps(asdict(case), indent=1) + "\n")
     write_case(run_dir / "cfd", case.gas_case())
     mesh_case(run_dir / "cfd")
+    if case.cfd_ranks > 1:
+        decompose_case(run_dir / "cfd")
     return run_dir
 
 
@@ -114,7 +116,8 @@ def run(case: RunCase, run_dir: Path, *, force: bool = False, echo=print) -> dic
          f"each mpirun with --bind-to none (own cores)")
     started = time.monotonic()
     cfd_cmd = mpirun_command(case.cfd_ranks, [str(paths.executable("pcddFoam")), "-case", str(run_dir / "cfd"),
-                                              "-couple", address, "-couplingTimeout", repr(case.timeout)])
+                                              "-couple", address, "-couplingTimeout", repr(case.timeout)]
+                             + (["-parallel"] if case.cfd_ranks > 1 else []))
     dem_cmd = mpirun_command(case.dem_ranks, [str(paths.executable("liggghts-pcdd")), "-in", "in.liggghts",
                                               "-log", "log.liggghts", "-screen", "none"])
     with open(cfd_log, "w") as cfd_out, open(run_dir / "dem" / "screen.txt", "w") as dem_out:
