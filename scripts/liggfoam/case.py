@@ -95,14 +95,19 @@ class RunCase:
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v)):
                 out.append(f"{name}: must be a finite number, got {v!r}")
-        if isinstance(self.hamaker, (int, float)) and self.hamaker < 0:
+        def number(v):
+            return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+        if number(self.hamaker) and self.hamaker < 0:
             out.append(f"hamaker: must be >= 0 (0 switches vdW off), got {self.hamaker}")
-        if not 0 < self.restitution <= 1:
-            out.append(f"restitution: must lie in (0, 1], got {self.restitution}")
-        if not 0 <= self.friction:
-            out.append(f"friction: must be >= 0, got {self.friction}")
-        if not 0 < self.eps_min < 1:
-            out.append(f"eps_min: must lie in (0, 1), got {self.eps_min}")
+        if not (number(self.restitution) and 0 < self.restitution <= 1):
+            out.append(f"restitution: must lie in (0, 1], got {self.restitution!r}")
+        if not (number(self.friction) and self.friction >= 0):
+            out.append(f"friction: must be >= 0, got {self.friction!r}")
+        if not (number(self.eps_min) and 0 < self.eps_min < 1):
+            out.append(f"eps_min: must lie in (0, 1), got {self.eps_min!r}")
+        for name in ("packing_height", "vdw_cutgap", "feed_zone_height"):
+            if not number(getattr(self, name)):
+                out.append(f"{name}: must be a number (negative: the default), got {getattr(self, name)!r}")
         if self.drag_model not in kernels.DRAG_MODELS:
             out.append(f"drag_model: must be one of {', '.join(kernels.DRAG_MODELS)}, got {self.drag_model!r}")
         if self.feed_mode not in ("refill", "rate"):
@@ -114,9 +119,10 @@ class RunCase:
             out.append(f"cfd_dt: {self.cfd_dt} s is not a whole multiple of dem_dt {self.dem_dt} s")
         if abs(self.end_time / self.cfd_dt - round(self.end_time / self.cfd_dt)) > 1e-6:
             out.append(f"end_time: {self.end_time} s is not a whole number of CFD steps of {self.cfd_dt} s")
-        if self.thermo_every % self.interval or (self.dump_every and self.dump_every % self.interval):
-            out.append("thermo_every, dump_every: must be multiples of the exchange interval "
-                       f"({self.interval} DEM steps)")
+        for name in ("thermo_every", "dump_every"):
+            if getattr(self, name) % self.interval:
+                out.append(f"{name}: {getattr(self, name)} DEM steps is not a multiple of the exchange "
+                           f"interval ({self.interval} DEM steps)")
         # Contact time against the DEM step (at least 10 steps per contact).
         t_c = math.pi / math.sqrt(self.kn / (self.material.mass / 2))
         if t_c < 10 * self.dem_dt:

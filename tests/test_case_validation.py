@@ -1,0 +1,70 @@
+"""Case files (case.toml, scripts/liggfoam/case.py): every bad value is
+rejected before a run starts, with a message naming the key; several bad
+values are reported at once; the paper's case files are valid."""
+
+from __future__ import annotations
+
+import pytest
+
+from liggfoam import paths
+from liggfoam.case import load_case
+from liggfoam.foam_case import CaseError
+
+BAD = [
+    ("width = -1.0", "width"),
+    ("height = 0.0", "height"),
+    ("nx = 0", "nx"),
+    ("ny = 2.5", "ny"),
+    ("diameter = -5.4e-5", "diameter"),
+    ('density = "heavy"', "density"),
+    ("kn = -10.0", "kn"),
+    ("restitution = 1.5", "restitution"),
+    ("friction = -0.1", "friction"),
+    ("n_particles = 0", "n_particles"),
+    ("n_particles = 200000", "n_particles"),          # do not fit in the riser
+    ("hamaker = -1e-20", "hamaker"),
+    ('drag_model = "ergun"', "drag_model"),
+    ("eps_min = 1.2", "eps_min"),
+    ("inlet_velocity = nan", "inlet_velocity"),
+    ("dem_dt = 0.0", "dem_dt"),
+    ("cfd_dt = 3.1e-6", "cfd_dt"),                    # not a whole number of DEM steps
+    ("end_time = 3.1e-6", "end_time"),                # not a whole number of CFD steps
+    ('feed_mode = "drip"', "feed_mode"),
+    ('feed_mode = "rate"\nfeed_target = 100', "feed_target"),
+    ("thermo_every = 7", "thermo_every"),             # not a multiple of the interval
+    ("cfd_ranks = 500", "cfd_ranks"),                 # more ranks than cell rows
+    ("packing_height = 1.0", "packing_height"),       # above the riser
+    ("feed_zone_height = 1e-6", "feed_zone_height"),  # lower than a particle
+    ("inlet_velocty = 1.7", "inlet_velocty"),         # unknown key
+    ("dem_dt = 2e-6", "dem_dt"),                      # under 10 steps per contact
+    ("timeout = 0.0", "timeout"),
+    ("seed = 0", "seed"),
+    ("dump_every = -8", "dump_every"),
+]
+
+
+@pytest.mark.parametrize("text, key", BAD, ids=[k for _, k in BAD])
+def test_bad_value_is_rejected_naming_the_key(tmp_path, text, key):
+    (tmp_path / "case.toml").write_text(text + "\n")
+    with pytest.raises(CaseError) as info:
+        load_case(tmp_path)
+    lines = str(info.value).splitlines()[1:]
+    assert any(line.strip().startswith(key + ":") for line in lines), str(info.value)
+
+
+def test_every_problem_at_once(tmp_path):
+    (tmp_path / "case.toml").write_text('nx = 0\nrestitution = 2.0\ndrag_model = "x"\ntimeout = -1.0\n')
+    with pytest.raises(CaseError) as info:
+        load_case(tmp_path)
+    keys = {line.strip().split(":")[0] for line in str(info.value).splitlines()[1:]}
+    assert {"nx", "restitution", "drag_model", "timeout"} <= keys
+
+
+@pytest.mark.parametrize("name", ["case1", "case2", "case3", "demo", "smoke"])
+def test_shipped_cases_are_valid(name):
+    case = load_case(paths.CASES / name)
+    assert case.name == name
+    if name in ("case1", "case2", "case3"):
+        assert case.end_time == 0.625 and case.n_particles == 8230
+        assert case.inlet_velocity == {"case1": 1.7, "case2": 2.1, "case3": 3.0}[name]
+        assert case.feed_mode == ("refill" if name == "case1" else "rate")
