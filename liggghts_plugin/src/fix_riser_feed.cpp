@@ -70,11 +70,11 @@ FixRiserFeed::FixRiserFeed(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, a
       if (!(v > 0.0)) fail(key + " must be > 0");
       (key == "diameter" ? diameter_ : key == "density" ? density_ : window_) = v;
       iarg += 2;
-    } else if (key == "type" || key == "tries") {
+    } else if (key == "type" || key == "tries" || key == "retry") {
       need(iarg, 1, key);
       const int v = force->inumeric(FLERR, arg[iarg + 1]);
       if (v < 1) fail(key + " must be >= 1");
-      (key == "type" ? type_ : tries_) = v;
+      (key == "type" ? type_ : key == "tries" ? tries_ : retry_every_) = v;
       iarg += 2;
     } else if (key == "velocity") {
       need(iarg, 2, key);
@@ -93,7 +93,7 @@ FixRiserFeed::FixRiserFeed(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, a
       iarg += 2;
     } else {
       fail("unknown keyword '" + key + "' (known: outlet, zone, mode, seed, diameter, density, type, "
-           "velocity, window, flux, removals, overwrite, tries)");
+           "velocity, window, flux, removals, overwrite, tries, retry)");
     }
   }
   if (type_ > atom->ntypes) fail("type " + std::to_string(type_) + " does not exist");
@@ -185,7 +185,10 @@ void FixRiserFeed::end_of_step() {
   int any = 0;
   MPI_Allreduce(&local, &any, 1, MPI_INT, MPI_MAX, world);
   const bool due = rate_mode_ && !target_reached_ && (update->ntimestep + 1) % rate_every_ == 0;
-  if (any || due || pending_ > 0) next_reneighbor = update->ntimestep + 1;
+  // Particles waiting for room are retried every `retry` steps, not every
+  // step: each try forces a neighbour-list rebuild.
+  const bool retry = pending_ > 0 && (update->ntimestep + 1) % retry_every_ == 0;
+  if (any || due || retry) next_reneighbor = update->ntimestep + 1;
   close_windows_until(now());
 }
 

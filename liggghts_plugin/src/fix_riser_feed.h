@@ -45,6 +45,7 @@ class FixRiserFeed : public LAMMPS_NS::Fix {
   std::string flux_path_ = "outlet_flux.csv", removal_path_ = "outlet_removed.csv";
   bool overwrite_ = false;
   int tries_ = 1000;
+  int retry_every_ = 100;              // steps between tries for waiting particles
 
   // State.
   std::mt19937_64 rng_;
