@@ -401,11 +401,6 @@ double FixPcddDrag::compute_vector(int n) {
   return total_drag_[n];
 }
 
-void FixPcddDrag::set_gas_field(std::unique_ptr<GasField> field) {
-  field_ = std::move(field);
-  last_update_ = -1;  // re-sample at the next force evaluation
-}
-
 void FixPcddDrag::grow_arrays(int nmax) {
   memory->grow(per_atom_, nmax, N_COLUMNS, "pcdd/drag:per_atom");
   array_atom = per_atom_;

@@ -38,9 +38,6 @@ class FixPcddDrag : public LAMMPS_NS::Fix {
   int unpack_exchange(int nlocal, double *buf) override;
   double memory_usage() override;
 
-  // Replace the gas seen by the particles (a field to sample).
-  void set_gas_field(std::unique_ptr<GasField> field);
-
   // The coupling: the gas at local atom i as the CFD side computed it; the
   // fix then no longer samples its own field. Call mark_gas_updated() after
   // a batch, so that eps_i and the drag factors are renewed at the next step.

@@ -35,9 +35,6 @@ class GasField {
   // constant beyond the outer centres; porosity of the cell holding (x, y).
   GasSample at(double x, double y) const;
 
-  int nx() const { return grid_.nx; }
-  int ny() const { return grid_.ny; }
-
  private:
   GasField() = default;
   UniformGrid grid_{1, 1, 0.0, 1.0, 0.0, 1.0};

@@ -364,7 +364,8 @@ void Foam::couplingCloud::interpolate
     const volScalarField& eps,
     std::vector<double>& Up,
     std::vector<double>& gradPp,
-    std::vector<double>& epsCell
+    std::vector<double>& epsCell,
+    std::vector<double>* epsField
 ) const
 {
     std::vector<double> xs(grid_.nx + 2), ys(grid_.ny + 2);
@@ -378,7 +379,7 @@ void Foam::couplingCloud::interpolate
     std::vector<double> uNodes, gNodes;
     nodeValues(U, grid_, globalCell_, true, uNodes);
     nodeValues(gradP, grid_, globalCell_, false, gNodes);
-    const std::vector<double> porosity = globalPorosity(eps);
+    std::vector<double> porosity = globalPorosity(eps);
 
     const size_t n = x_.size();
     Up.resize(3*n);
@@ -390,6 +391,7 @@ void Foam::couplingCloud::interpolate
         liggfoam::interpolate(xs, ys, gNodes, 3, x_[p], y_[p], &gradPp[3*p]);
         epsCell[p] = porosity[grid_.cell_of(x_[p], y_[p])];
     }
+    if (epsField) *epsField = std::move(porosity);
 }
 
 

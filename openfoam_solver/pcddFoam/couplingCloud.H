@@ -96,7 +96,8 @@ public:
     vector totalForce() const;
 
     //- Bilinear values at the particles: velocity (boundary values at the
-    //  walls, inlet and outlet) and pressure gradient [Pa/m]
+    //  walls, inlet and outlet) and pressure gradient [Pa/m], the porosity
+    //  of each particle's cell and (if asked) of every grid cell. Collective.
     void interpolate
     (
         const volVectorField& U,
@@ -104,7 +105,8 @@ public:
         const volScalarField& eps,
         std::vector<double>& Up,
         std::vector<double>& gradPp,
-        std::vector<double>& epsCell
+        std::vector<double>& epsCell,
+        std::vector<double>* epsField = nullptr
     ) const;
 
     //- The porosity of every grid cell, x index fastest (all ranks' cells)

@@ -172,9 +172,8 @@ public:
     {
         namespace p = liggfoam::protocol;
         const auto t0 = std::chrono::steady_clock::now();
-        std::vector<double> u, g, e;
-        cloud.interpolate(U, gradP, eps, u, g, e);  // collective
-        std::vector<double> field = cloud.globalPorosity(eps);  // collective
+        std::vector<double> u, g, e, field;
+        cloud.interpolate(U, gradP, eps, u, g, e, &field);  // collective
         if (!Pstream::master()) return;
         p::Frame f;
         f.kind = p::Kind::cfd_to_dem;

@@ -6,10 +6,10 @@ from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import asdict, dataclass, fields
+from dataclasses import dataclass, fields
 from pathlib import Path
 
-from . import kernels
+from . import contact, kernels
 from .foam_case import CaseError, GasCase
 from .liggghts_input import Material, create_particles, header, pseudo_2d, walls
 
@@ -124,7 +124,7 @@ class RunCase:
                 out.append(f"{name}: {getattr(self, name)} DEM steps is not a multiple of the exchange "
                            f"interval ({self.interval} DEM steps)")
         # Contact time against the DEM step (at least 10 steps per contact).
-        t_c = math.pi / math.sqrt(self.kn / (self.material.mass / 2))
+        t_c = contact.contact_time(self.kn, self.material.mass / 2)  # undamped: the shortest
         if t_c < 10 * self.dem_dt:
             out.append(f"dem_dt: {self.dem_dt} s gives {t_c / self.dem_dt:.1f} steps per contact "
                        f"(contact time {t_c:.3g} s); at least 10 are needed")
@@ -226,6 +226,3 @@ def load_case(path: Path, overrides: dict | None = None) -> RunCase:
     case.validate()
     return case
 
-
-def case_inputs(case: RunCase) -> dict:
-    return asdict(case)
