@@ -81,6 +81,9 @@ public:
     );
 
     label size() const { return label(x_.size()); }
+    const std::vector<double>& x() const { return x_; }
+    const std::vector<double>& y() const { return y_; }
+    const std::vector<double>& radius() const { return radius_; }
     sourceMode mode() const { return mode_; }
     const liggfoam::UniformGrid& grid() const { return grid_; }
     scalar cellVolume() const { return grid_.dx()*grid_.dy()*thickness_; }

@@ -106,6 +106,7 @@ IOdictionary couplingProperties
 }
 
 couplingCloud cloud(mesh, couplingProperties);
+porosityProbes probes(runTime, couplingProperties, cloud);
 
 volScalarField eps2D
 (

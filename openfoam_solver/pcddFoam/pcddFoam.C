@@ -27,6 +27,7 @@ Description
 #include "pimpleControl.H"
 #include "couplingCloud.H"
 #include "demLink.H"
+#include "porosityProbes.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
@@ -119,6 +120,7 @@ int main(int argc, char *argv[])
             cloud.setSource(Fp);
             epsf = fvc::interpolate(eps);
             #include "setInletVelocity.H"
+            probes.sample(cloud, runTime.value());
         }
 
         while (pimple.loop())

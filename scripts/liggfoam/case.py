@@ -58,7 +58,9 @@ class RunCase:
     # output and running
     thermo_every: int = 800        # DEM steps between progress lines
     dump_every: int = 8000         # DEM steps between particle dumps; 0: none
-    cfd_write_every: int = 1000    # CFD steps between OpenFOAM writes
+    cfd_write_every: int = 1000    # CFD steps between OpenFOAM writes (and cell-field VTK files)
+    probe_height: float = 0.015125  # m, row of porosity probes (SPEC.md 4 H)
+    probe_every: int = 10          # CFD steps between probe rows; 0: none
     dem_ranks: int = 1
     cfd_ranks: int = 1
     timeout: float = 120.0         # s, longest wait for the other code
@@ -89,8 +91,10 @@ class RunCase:
             v = getattr(self, name)
             if not (isinstance(v, int) and v >= 1):
                 out.append(f"{name}: must be a whole number >= 1, got {v!r}")
-        if not (isinstance(self.dump_every, int) and self.dump_every >= 0):
-            out.append(f"dump_every: must be a whole number >= 0, got {self.dump_every!r}")
+        for name in ("dump_every", "probe_every"):
+            v = getattr(self, name)
+            if not (isinstance(v, int) and v >= 0):
+                out.append(f"{name}: must be a whole number >= 0 (0: none), got {v!r}")
         for name in ("inlet_velocity", "gravity", "hamaker"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v)):
@@ -105,7 +109,7 @@ class RunCase:
             out.append(f"friction: must be >= 0, got {self.friction!r}")
         if not (number(self.eps_min) and 0 < self.eps_min < 1):
             out.append(f"eps_min: must lie in (0, 1), got {self.eps_min!r}")
-        for name in ("packing_height", "vdw_cutgap", "feed_zone_height"):
+        for name in ("packing_height", "vdw_cutgap", "feed_zone_height", "probe_height"):
             if not number(getattr(self, name)):
                 out.append(f"{name}: must be a number (negative: the default), got {getattr(self, name)!r}")
         if self.drag_model not in kernels.DRAG_MODELS:
@@ -135,6 +139,10 @@ class RunCase:
                        "random packing cannot place more than about 50 %")
         if self.packing_height > self.height:
             out.append(f"packing_height: {self.packing_height} m is above the riser height {self.height} m")
+        half_cell = self.height / self.ny / 2
+        if not half_cell <= self.probe_height <= self.height - half_cell:
+            out.append(f"probe_height: {self.probe_height} m is not inside the riser (0, {self.height}) "
+                       "by half a cell")
         if self.feed_zone_height > 0 and self.feed_zone_height < self.diameter:
             out.append(f"feed_zone_height: {self.feed_zone_height} m is lower than a particle")
         if self.cfd_ranks > self.ny:
@@ -155,7 +163,8 @@ class RunCase:
                        inlet_velocity=self.inlet_velocity, rho_gas=self.rho_gas, mu_gas=self.mu_gas,
                        gravity=self.gravity, delta_t=self.cfd_dt, end_time=steps * self.cfd_dt,
                        write_interval=self.cfd_write_every, dem_delta_t=self.dem_dt, eps_min=self.eps_min,
-                       p_tolerance=1e-10, ranks=self.cfd_ranks)
+                       p_tolerance=1e-10, ranks=self.cfd_ranks, probe_height=self.probe_height,
+                       probe_every=self.probe_every)
 
     def initial_packing(self):
         fill = self.packing_height if self.packing_height > 0 else self.height
@@ -180,8 +189,12 @@ class RunCase:
         # No 'dump_modify sort id': LIGGGHTS 3.8 sizes its sort buffer by the
         # ids of the first dump and writes past it once fed particles get
         # larger ids (seen under valgrind). Readers sort by id themselves.
-        dump = (f"dump            particles all custom {self.dump_every} dump.particles id x y vx vy f_drag[1]\n"
-                'dump_modify     particles format "%d %.10g %.10g %.10g %.10g %.10g"\n'
+        # One file per snapshot (dump/particles_STEP.txt), so that each is
+        # complete once the next one appears: the launcher turns them into
+        # VTK while the run goes. f_drag[1] is eps_i, [2..3] the drag.
+        dump = (f"dump            particles all custom {self.dump_every} dump/particles_*.txt "
+                "id x y vx vy radius f_drag[1] f_drag[2] f_drag[3]\n"
+                'dump_modify     particles format "%d %.10g %.10g %.10g %.10g %.6g %.8g %.6g %.6g"\n'
                 if self.dump_every else "")
         return (f"# liggfoam run of case {self.name}: generated, do not edit (edit case.toml)\n"
                 + header(self.width, self.height, mat, ghost_reach=3 * h if self.dem_ranks > 1 else None)

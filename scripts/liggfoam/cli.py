@@ -11,9 +11,10 @@ from . import __version__, bench, foam_case, paths, vectors
 from .case import load_case
 
 
-def _parse_assignments(pairs: list[str]) -> dict:
-    """'key=value' strings to a mapping typed like GasCase's fields."""
-    types = {f.name: f.type for f in fields(foam_case.GasCase)}
+def _parse_assignments(pairs: list[str], schema=foam_case.GasCase) -> dict:
+    """'key=value' strings to a mapping typed like the fields of ``schema``
+    (unknown keys are passed on as numbers for the case's own check)."""
+    types = {f.name: f.type for f in fields(schema)}
     out, errors = {}, []
     for pair in pairs:
         key, sep, value = pair.partition("=")
@@ -21,6 +22,9 @@ def _parse_assignments(pairs: list[str]) -> dict:
             errors.append(f"{pair!r}: expected key=value")
             continue
         kind = types.get(key)
+        if kind in (str, "str"):
+            out[key] = value
+            continue
         try:
             out[key] = int(value) if kind in (int, "int") else float(value)
         except ValueError:
@@ -62,6 +66,8 @@ def _run(args: argparse.Namespace) -> int:
         overrides["cfd_ranks"] = args.cfd_ranks
     if args.end_time:
         overrides["end_time"] = args.end_time
+    from .case import RunCase
+    overrides.update(_parse_assignments(args.set, RunCase))
     case = load_case(Path(args.case_dir), overrides)
     from .launch import run
     out = Path(args.out) if args.out else paths.ROOT / "runs" / case.name
@@ -98,6 +104,8 @@ def build_parser() -> argparse.ArgumentParser:
     runp.add_argument("--dem-ranks", type=int)
     runp.add_argument("--cfd-ranks", type=int)
     runp.add_argument("--end-time", type=float)
+    runp.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                      help="override a case.toml value, e.g. --set hamaker=0 (repeatable)")
     runp.add_argument("--force", action="store_true", help="replace a run folder that holds a run")
     runp.set_defaults(handler=_run)
 

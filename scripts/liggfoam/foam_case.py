@@ -45,6 +45,9 @@ class GasCase:
     particle_file: str = "constant/particles"
     particle_directory: str = "constant/particleSeries"
     ranks: int = 1                 # MPI ranks (decomposePar into slabs of cell rows)
+    probe_height: float = 0.015125  # porosity probe row (SPEC.md 4 H) [m]
+    probe_bins: int = 20           # bins across: centres at r = -0.95 ... 0.95
+    probe_every: int = 0           # CFD steps between probe rows; 0: off
 
     def problems(self) -> list[str]:
         """Every reason this case cannot run, as 'key: reason' lines."""
@@ -62,6 +65,13 @@ class GasCase:
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value)):
                 out.append(f"{name}: must be a finite number, got {value!r}")
+        if not (isinstance(self.probe_every, int) and self.probe_every >= 0):
+            out.append(f"probe_every: must be a whole number >= 0 (0: off), got {self.probe_every!r}")
+        if not (isinstance(self.probe_bins, int) and self.probe_bins >= 1):
+            out.append(f"probe_bins: must be a whole number >= 1, got {self.probe_bins!r}")
+        half = self.height / self.ny / 2 if isinstance(self.ny, int) and self.ny > 0 else 0
+        if isinstance(self.probe_height, (int, float)) and not (half <= self.probe_height <= self.height - half):
+            out.append(f"probe_height: {self.probe_height} m must lie in the riser, one half cell from its ends")
         if self.particle_source not in ("none", "file", "series"):
             out.append(f"particle_source: must be none, file or series, got {self.particle_source!r}")
         if not out:
@@ -108,6 +118,9 @@ class GasCase:
             "particleFile": f'"{self.particle_file}"',
             "particleDirectory": f'"{self.particle_directory}"',
             "cfdRanks": self.ranks,
+            "probeHeight": self.probe_height,
+            "probeBins": self.probe_bins,
+            "probeEvery": self.probe_every,
         }
         lines = [f"{key:<18}{value if isinstance(value, str) else repr(value)};"
                  for key, value in entries.items()]

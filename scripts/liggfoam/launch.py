@@ -37,7 +37,7 @@ def prepare_run(case: RunCase, run_dir: Path, *, force: bool = False) -> Path:
         if not force:
             raise FileExistsError(f"{run_dir} already holds a run and is kept (--force replaces it)")
         shutil.rmtree(run_dir)
-    (run_dir / "dem").mkdir(parents=True)
+    (run_dir / "dem" / "dump").mkdir(parents=True)
     (run_dir / "inputs.json").write_text(json.dumps(asdict(case), indent=1) + "\n")
     write_case(run_dir / "cfd", case.gas_case())
     mesh_case(run_dir / "cfd")
