@@ -69,10 +69,66 @@ def _run(args: argparse.Namespace) -> int:
     from .case import RunCase
     overrides.update(_parse_assignments(args.set, RunCase))
     case = load_case(Path(args.case_dir), overrides)
-    from .launch import run
+    from .launch import run, run_if_needed
     out = Path(args.out) if args.out else paths.ROOT / "runs" / case.name
-    summary = run(case, out, force=args.force)
+    if args.if_needed:
+        summary = run_if_needed(case, out, echo=_echo)
+        if summary is None:
+            return 0
+    else:
+        summary = run(case, out, force=args.force, echo=_echo)
     return 0 if summary["status"] == "complete" else 1
+
+
+def _echo(*args, **kwargs):
+    print(*args, **kwargs)
+    sys.stdout.flush()
+
+
+def _post(args: argparse.Namespace) -> int:
+    from . import post, vtk_output
+    vtk_output.convert_new(Path(args.run_dir))
+    summary = post.post_run(Path(args.run_dir))
+    print(_format_post(summary))
+    print(f"written: {Path(args.run_dir) / 'post'}")
+    return 0
+
+
+def _format_post(s: dict) -> str:
+    def f(v, spec=".4g"):
+        return "n/a" if v is None else format(v, spec)
+    g, por, back, clu = s["G_s"], s["porosity_at_H"], s["backmixing"], s["clusters"]
+    return "\n".join([
+        f"case {s['case']}: {s['run_status']}, simulated time {f(s['simulated_time_reached'])} s",
+        f"averaging: {s['averaging']['rule']}",
+        f"G_s mean {f(g['mean'])} kg/(m2 s); correlation G_s* {f(g['correlation_G_s_star'])}",
+        f"eps_bar at H = {por['height']} m: {f(por['eps_bar'])} ({por['samples']} probe rows)",
+        f"below y = {back['below_y']} m: {f(back['fraction_down'], '.1%')} moving down, "
+        f"downward solids flux {f(back['downward_flux'])} kg/(m2 s)",
+        f"clusters per output {f(clu['mean_clusters'])}, slugs {f(clu['mean_slugs'])}, "
+        f"lower/upper count correlation {f(clu['synchronisation_lower_upper'], '.3f')}",
+    ])
+
+
+def _report(args: argparse.Namespace) -> int:
+    from . import report
+    path = report.make_report(Path(args.run_dir))
+    print(f"report: {path}")
+    return 0
+
+
+def _batch(args: argparse.Namespace) -> int:
+    from . import batch
+    sweep = batch.load_sweep(Path(args.sweep_file))
+    if args.parallel:
+        sweep = sweep.with_parallel(args.parallel)
+    if args.list:
+        for item in sweep.runs():
+            print(f"{item.name}\t{batch.state_of(item)}")
+        return 0
+    table = batch.run_batch(sweep, echo=_echo)
+    print(f"batch summary: {table}")
+    return 0 if batch.all_complete(sweep) else 1
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -107,7 +163,38 @@ def build_parser() -> argparse.ArgumentParser:
     runp.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                       help="override a case.toml value, e.g. --set hamaker=0 (repeatable)")
     runp.add_argument("--force", action="store_true", help="replace a run folder that holds a run")
+    runp.add_argument("--if-needed", action="store_true",
+                      help="skip if the folder holds a complete run of the same inputs; set an unfinished "
+                           "one aside (NAME.incomplete-K) and run again")
     runp.set_defaults(handler=_run)
+
+    postp = sub.add_parser(
+        "post", help="post-process a run: every SPEC.md 4 quantity to RUN_DIR/post",
+        description="G_s(t) and its mean beside the G_s* correlation, the radial porosity profile at H "
+                    "with eps_bar and the 4 r^6 correlation, porosity probes, backmixing below y = 0.01 m, "
+                    "clusters and slugs. Writes post/summary.json and CSV files; works on a run still "
+                    "going or cut short. Exit 0 on success, 2 if RUN_DIR is not a run.")
+    postp.add_argument("run_dir")
+    postp.set_defaults(handler=_post)
+
+    rep = sub.add_parser(
+        "report", help="post-process a run and write RUN_DIR/report.html with its pictures",
+        description="Runs 'post', draws the PNG plots and the particle/porosity snapshots (off-screen, "
+                    "no display needed) into RUN_DIR/post and ties them together with the inputs and "
+                    "numbers in RUN_DIR/report.html; prints its path.")
+    rep.add_argument("run_dir")
+    rep.set_defaults(handler=_report)
+
+    bat = sub.add_parser(
+        "batch", help="run a sweep of cases (skips complete runs, resumes unfinished ones)",
+        description="SWEEP_FILE (TOML) names a base case, the values to vary and where the runs go; see "
+                    "scripts/examples/sweep_u0_hamaker.toml. Each run is post-processed and reported; the "
+                    "batch table is OUT/batch_summary.csv with plots. Exit 0 when every run is complete, "
+                    "1 if any failed.")
+    bat.add_argument("sweep_file")
+    bat.add_argument("--parallel", type=int, help="runs at a time (overrides the sweep file)")
+    bat.add_argument("--list", action="store_true", help="print each run and its state; run nothing")
+    bat.set_defaults(handler=_batch)
 
     vec = sub.add_parser(
         "vectors", help="write (or --check) the shared test vectors in coupling/vectors",

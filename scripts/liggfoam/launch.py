@@ -1,9 +1,10 @@
 """Running a coupled case: the run folder, both codes under mpirun, the
 progress line, the failure rules, and summary.json.
 
-Run folder: case.toml (the inputs as run), dem/ (in.liggghts, log.liggghts,
-outlet_flux.csv, outlet_removed.csv, dump.particles), cfd/ (the OpenFOAM
-case and log.pcddFoam), summary.json. The CFD side listens on a Unix socket
+Run folder: inputs.json (the inputs as run), dem/ (in.liggghts,
+log.liggghts, outlet_flux.csv, outlet_removed.csv, dump/particles_STEP.txt),
+cfd/ (the OpenFOAM case, log.pcddFoam, postProcessing/porosityProbes.csv),
+vtk/ (ParaView files, converted while the run goes), summary.json. The CFD side listens on a Unix socket
 and the DEM side connects. If either code exits non-zero, the other gets
 timeout + 5 s to notice (it does, through the socket) before it is killed;
 summary.json says "status": "failed" and both exit codes.
@@ -19,11 +20,12 @@ import signal
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from dataclasses import asdict
 from pathlib import Path
 
-from . import paths
+from . import paths, vtk_output
 from .case import RunCase
 from .foam_case import decompose_case, mesh_case, write_case
 from .mpi import mpi_env, mpirun_command
@@ -46,12 +48,73 @@ def prepare_run(case: RunCase, run_dir: Path, *, force: bool = False) -> Path:
     return run_dir
 
 
+def run_state(case: RunCase, run_dir: Path) -> str:
+    """'new' (no run there), 'complete' (a finished run of these inputs),
+    'incomplete' (a run of these inputs that failed or was cut short), or
+    'different' (a run of other inputs)."""
+    run_dir = Path(run_dir)
+    if not run_dir.exists() or not any(run_dir.iterdir()):
+        return "new"
+    try:
+        inputs = json.loads((run_dir / "inputs.json").read_text())
+    except (OSError, ValueError):
+        return "different"
+    if inputs != json.loads(json.dumps(asdict(case))):
+        return "different"
+    try:
+        status = json.loads((run_dir / "summary.json").read_text()).get("status")
+    except (OSError, ValueError):
+        status = None
+    return "complete" if status == "complete" else "incomplete"
+
+
+def set_aside(run_dir: Path) -> Path:
+    """Rename an unfinished run folder to NAME.incomplete-K (kept, never deleted)."""
+    run_dir = Path(run_dir)
+    k = 1
+    while (target := run_dir.with_name(f"{run_dir.name}.incomplete-{k}")).exists():
+        k += 1
+    run_dir.rename(target)
+    return target
+
+
+def run_if_needed(case: RunCase, run_dir: Path, *, echo=print) -> dict | None:
+    """Run unless a complete run of the same inputs is there (then None). An
+    unfinished run of the same inputs is set aside first; a run of other
+    inputs is an error (nothing is replaced without --force)."""
+    state = run_state(case, run_dir)
+    if state == "complete":
+        echo(f"{run_dir}: complete run of these inputs, skipped")
+        return None
+    if state == "different":
+        raise FileExistsError(f"{run_dir} holds a run of other inputs and is kept (--force replaces it)")
+    if state == "incomplete":
+        echo(f"{run_dir}: unfinished run kept as {set_aside(run_dir)}; running again")
+    return run(case, run_dir, echo=echo)
+
+
 def _socket_address(run_dir: Path) -> str:
     # Unix socket paths are limited to 107 bytes: fall back to a short one.
     path = run_dir / "coupling.sock"
     if len(str(path)) > 100:
         path = Path(tempfile.mkdtemp(prefix="lf-")) / "s"
     return f"unix:{path}"
+
+
+def _die_with_parent() -> None:
+    # Linux: the child gets SIGTERM when the process that started it dies,
+    # even by SIGKILL, so no code is left running without its launcher.
+    import ctypes
+    PR_SET_PDEATHSIG = 1
+    ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
+
+
+class Stopped(Exception):
+    """SIGTERM or SIGINT arrived: stop both codes, keep what they wrote."""
+
+
+def _raise_stopped(signum, _frame):
+    raise Stopped(signal.Signals(signum).name)
 
 
 def _kill_group(proc: subprocess.Popen) -> None:
@@ -122,15 +185,19 @@ def run(case: RunCase, run_dir: Path, *, force: bool = False, echo=print) -> dic
                                               "-log", "log.liggghts", "-screen", "none"])
     with open(cfd_log, "w") as cfd_out, open(run_dir / "dem" / "screen.txt", "w") as dem_out:
         cfd = subprocess.Popen(cfd_cmd, stdin=subprocess.DEVNULL, stdout=cfd_out, stderr=subprocess.STDOUT,
-                               env=env, start_new_session=True)
+                               env=env, start_new_session=True, preexec_fn=_die_with_parent)
         dem = subprocess.Popen(dem_cmd, cwd=run_dir / "dem", stdin=subprocess.DEVNULL, stdout=dem_out,
                                stderr=subprocess.STDOUT, env=env,
-                               start_new_session=True)
+                               start_new_session=True, preexec_fn=_die_with_parent)
         procs = {"dem": dem, "cfd": cfd}
         codes: dict[str, int | None] = {"dem": None, "cfd": None}
         first_failure = None
-        last_echo = 0.0
+        last_echo = last_vtk = 0.0
         tty = sys.stdout.isatty()
+        previous = {}
+        interrupted = False
+        if threading.current_thread() is threading.main_thread():
+            previous = {sig: signal.signal(sig, _raise_stopped) for sig in (signal.SIGTERM, signal.SIGINT)}
         try:
             while any(c is None for c in codes.values()):
                 for side, proc in procs.items():
@@ -151,13 +218,19 @@ def run(case: RunCase, run_dir: Path, *, force: bool = False, echo=print) -> dic
                     line = _progress(case, dem_log, started)
                     echo(("\r" + line) if tty else line, **({"end": "", "flush": True} if tty else {}))
                     last_echo = now
+                if now - last_vtk > 5.0:
+                    _convert_outputs(run_dir, case, echo)  # ParaView files while the run goes
+                    last_vtk = time.monotonic()
                 time.sleep(0.2)
-        except KeyboardInterrupt:
+        except (KeyboardInterrupt, Stopped) as why:
+            interrupted = True
             for proc in procs.values():
                 _kill_group(proc)
             codes = {side: proc.returncode for side, proc in procs.items()}
-            echo("\ninterrupted: both codes stopped")
+            echo(f"\ninterrupted ({why or 'SIGINT'}): both codes stopped")
         finally:
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)
             for proc in procs.values():
                 if proc.poll() is None:
                     _kill_group(proc)
@@ -170,7 +243,7 @@ def run(case: RunCase, run_dir: Path, *, force: bool = False, echo=print) -> dic
     exchange_cfd = re.search(r"demLink: (\d+) exchanges, (\S+) s receiving and sending", cfd_text)
     ok = codes["dem"] == 0 and codes["cfd"] == 0
     summary = {
-        "status": "complete" if ok else "failed",
+        "status": "complete" if ok else ("interrupted" if interrupted else "failed"),
         "case": case.name,
         "exit_status": codes,
         "inputs": asdict(case),
@@ -192,8 +265,16 @@ def run(case: RunCase, run_dir: Path, *, force: bool = False, echo=print) -> dic
     tmp = run_dir / "summary.json.tmp"
     tmp.write_text(json.dumps(summary, indent=1) + "\n")
     tmp.replace(run_dir / "summary.json")  # never a half-written summary
+    _convert_outputs(run_dir, case, echo)  # the last snapshots, now complete
     echo(f"\n{summary['status']}: DEM exit {codes['dem']}, CFD exit {codes['cfd']}; {run_dir / 'summary.json'}")
     return summary
+
+
+def _convert_outputs(run_dir: Path, case: RunCase, echo) -> None:
+    try:
+        vtk_output.convert_new(run_dir, case)
+    except (OSError, ValueError) as error:  # a VTK problem must not stop the run
+        echo(f"\nVTK conversion: {error}")
 
 
 def _error_lines(*logs: Path) -> list[str]:

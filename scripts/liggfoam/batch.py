@@ -1,0 +1,250 @@
+"""Batches: a sweep of runs of one base case, K at a time, restartable.
+
+A sweep file (TOML; paths relative to it):
+
+    base = "../../cases/case1"     # the case every run starts from
+    out = "../../runs/sweep"       # one run folder per combination in here
+    parallel = 1                   # runs at a time
+    [set]                          # values every run overrides
+    end_time = 0.1
+    [vary]                         # every combination of these
+    inlet_velocity = [1.7, 2.1, 2.5, 3.0]
+    hamaker = [0.0, 1e-21, 1e-20, 1e-19]
+    drag_model = ["pcdd", "wenyu-cell"]
+
+Every combination is validated before the first run starts. A run whose
+folder holds a complete run of the same inputs is skipped; an unfinished one
+(killed, failed) is set aside and run again. Each run is a `liggfoam run`
+process (it dies with the batch), then post-processed and reported; the
+batch table OUT/batch_summary.csv and its plots are rewritten after each.
+"""
+
+from __future__ import annotations
+
+import csv
+import itertools
+import os
+import signal
+import subprocess
+import sys
+import time
+import tomllib
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from . import kernels, launch, run_files
+from .case import load_case
+from .foam_case import CaseError
+
+_KNOWN_KEYS = {"base", "out", "parallel", "set", "vary"}
+
+
+@dataclass(frozen=True)
+class SweepRun:
+    name: str
+    folder: Path
+    base: Path
+    values: dict  # every override: [set] and this combination of [vary]
+    varied: dict  # this combination of [vary]
+
+
+@dataclass(frozen=True)
+class Sweep:
+    path: Path
+    base: Path
+    out: Path
+    parallel: int
+    fixed: dict
+    vary: dict
+
+    def with_parallel(self, k: int) -> "Sweep":
+        if k < 1:
+            raise CaseError(f"--parallel: must be >= 1, got {k}")
+        return replace(self, parallel=k)
+
+    def runs(self) -> list[SweepRun]:
+        keys = list(self.vary)
+        out = []
+        for combo in itertools.product(*(self.vary[k] for k in keys)):
+            varied = dict(zip(keys, combo))
+            name = "_".join(f"{k}={_label(v)}" for k, v in varied.items()) or self.base.name
+            out.append(SweepRun(name, self.out / name, self.base, {**self.fixed, **varied}, varied))
+        return out
+
+
+def _label(value) -> str:
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
+def load_sweep(path: Path) -> Sweep:
+    """Read and check a sweep file, and every run's case (all problems at once)."""
+    path = Path(path).resolve()
+    if not path.is_file():
+        raise CaseError(f"{path}: no such sweep file")
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as error:
+        raise CaseError(f"{path}: not valid TOML: {error}") from None
+    problems = [f"{k}: unknown key (known: {', '.join(sorted(_KNOWN_KEYS))})" for k in sorted(set(data) - _KNOWN_KEYS)]
+    for key in ("base", "out"):
+        if not isinstance(data.get(key), str):
+            problems.append(f"{key}: a path (string) is required")
+    parallel = data.get("parallel", 1)
+    if not (isinstance(parallel, int) and parallel >= 1):
+        problems.append(f"parallel: must be a whole number >= 1, got {parallel!r}")
+    vary = data.get("vary", {})
+    for key, values in vary.items():
+        if not (isinstance(values, list) and values):
+            problems.append(f"vary.{key}: must be a non-empty list of values")
+    if problems:
+        raise CaseError(f"invalid sweep file {path}:\n  " + "\n  ".join(problems))
+    sweep = Sweep(path, (path.parent / data["base"]).resolve(), (path.parent / data["out"]).resolve(),
+                  parallel, dict(data.get("set", {})), dict(vary))
+    for item in sweep.runs():
+        try:
+            load_case(sweep.base, item.values)
+        except CaseError as error:
+            problems.append(f"run {item.name}: {error}")
+    if problems:
+        raise CaseError(f"invalid sweep {path}:\n  " + "\n  ".join(problems))
+    return sweep
+
+
+def state_of(item: SweepRun) -> str:
+    state = launch.run_state(load_case(item.base, item.values), item.folder)
+    if state == "complete" and not (item.folder / "report.html").is_file():
+        return "complete, not reported"
+    return state
+
+
+def all_complete(sweep: Sweep) -> bool:
+    return all(state_of(item) == "complete" for item in sweep.runs())
+
+
+def _die_with_parent() -> None:
+    import ctypes
+    ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+
+
+def _start(item: SweepRun, log_dir: Path) -> subprocess.Popen:
+    cmd = [sys.executable, "-m", "liggfoam.cli", "run", str(item.base), "--out", str(item.folder), "--if-needed"]
+    for key, value in item.values.items():
+        cmd += ["--set", f"{key}={value!r}" if isinstance(value, float) else f"{key}={value}"]
+    log = open(log_dir / f"{item.name}.log", "a")
+    env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[1]))
+    return subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT, env=env,
+                            preexec_fn=_die_with_parent)
+
+
+def run_batch(sweep: Sweep, *, echo=print) -> Path:
+    """Run every run of the sweep that is not complete, K at a time; write the
+    batch table and plots. Returns the table's path."""
+    from . import report
+
+    sweep.out.mkdir(parents=True, exist_ok=True)
+    log_dir = sweep.out / "logs"
+    log_dir.mkdir(exist_ok=True)
+    pending, running = [], {}
+    for item in sweep.runs():
+        state = state_of(item)
+        if state == "complete":
+            echo(f"skip {item.name}: complete")
+        elif state == "complete, not reported":
+            echo(f"report {item.name}: {report.make_report(item.folder)}")
+        elif state == "different":
+            raise FileExistsError(f"{item.folder} holds a run of other inputs; move it or change 'out'")
+        else:
+            pending.append(item)
+    while pending or running:
+        while pending and len(running) < sweep.parallel:
+            item = pending.pop(0)
+            echo(f"start {item.name} ({'resuming after an unfinished run' if state_of(item) == 'incomplete' else 'new'})")
+            running[item.name] = (item, _start(item, log_dir), time.monotonic())
+        for name, (item, proc, started) in list(running.items()):
+            if proc.poll() is None:
+                continue
+            del running[name]
+            took = time.monotonic() - started
+            if proc.returncode == 0:
+                echo(f"done {name} in {took:.0f} s; report {report.make_report(item.folder)}")
+            else:
+                echo(f"FAILED {name} (exit {proc.returncode}, {took:.0f} s): see {log_dir / (name + '.log')}")
+            write_table(sweep)
+        time.sleep(0.5)
+    return write_table(sweep)
+
+
+_COLUMNS = ("status", "simulated_time", "G_s_mean", "G_s_star", "eps_bar", "fraction_down", "downward_flux",
+            "mean_clusters", "mean_slugs", "wall_s")
+
+
+def _row(item: SweepRun) -> dict:
+    row = {k: "" for k in _COLUMNS}
+    summary = run_files.load_summary(item.folder) if item.folder.is_dir() else None
+    row["status"] = summary["status"] if summary else ("not started" if not item.folder.exists() else "unfinished")
+    post_file = item.folder / "post" / "summary.json"
+    if summary and post_file.is_file():
+        import json
+        p = json.loads(post_file.read_text())
+        row.update(simulated_time=p["simulated_time_reached"], G_s_mean=p["G_s"]["mean"],
+                   G_s_star=p["G_s"]["correlation_G_s_star"], eps_bar=p["porosity_at_H"]["eps_bar"],
+                   fraction_down=p["backmixing"]["fraction_down"], downward_flux=p["backmixing"]["downward_flux"],
+                   mean_clusters=p["clusters"]["mean_clusters"], mean_slugs=p["clusters"]["mean_slugs"],
+                   wall_s=summary["timings_s"]["wall"])
+    return row
+
+
+def write_table(sweep: Sweep) -> Path:
+    """OUT/batch_summary.csv (one row per run) and the plots beside it."""
+    items = sweep.runs()
+    keys = list(sweep.vary)
+    path = sweep.out / "batch_summary.csv"
+    tmp = path.with_suffix(".csv.tmp")
+    rows = [(item, _row(item)) for item in items]
+    with open(tmp, "w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(["run"] + keys + list(_COLUMNS))
+        for item, row in rows:
+            writer.writerow([item.name] + [item.varied[k] for k in keys]
+                            + [f"{v:.6g}" if isinstance(v, float) else ("" if v is None else v)
+                               for v in row.values()])
+    os.replace(tmp, path)
+    _plot(sweep, rows)
+    return path
+
+
+def _plot(sweep: Sweep, rows) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    base = load_case(sweep.base, sweep.fixed)
+    others = [k for k in sweep.vary if k != "inlet_velocity"]
+    groups: dict[str, list] = {}
+    for item, row in rows:
+        if row["G_s_mean"] == "" and row["eps_bar"] == "":
+            continue
+        label = ", ".join(f"{k}={_label(item.varied[k])}" for k in others) or base.name
+        u0 = item.values.get("inlet_velocity", base.inlet_velocity)
+        groups.setdefault(label, []).append((u0, row["G_s_mean"], row["eps_bar"]))
+    for column, name, ylabel in ((1, "gs_vs_u0.png", "mean G_s [kg/(m² s)]"), (2, "eps_bar_vs_u0.png",
+                                                                           "eps_bar at H")):
+        fig, ax = plt.subplots(figsize=(6, 4))
+        for label, points in sorted(groups.items()):
+            points = sorted(p for p in points if p[column] not in ("", None))
+            if points:
+                ax.plot([p[0] for p in points], [p[column] for p in points], "o-", label=label)
+        if column == 1:
+            u = np.linspace(1.0, 3.5, 100)
+            mat = base.material
+            ax.plot(u, kernels.saturated_flux(u, mat.diameter, mat.density, base.rho_gas, base.mu_gas,
+                                              base.gravity), "k--", label="G_s* correlation")
+        ax.set_xlabel("u0 [m/s]")
+        ax.set_ylabel(ylabel)
+        if groups or column == 1:
+            ax.legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(sweep.out / name, dpi=110)
+        plt.close(fig)

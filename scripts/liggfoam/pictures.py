@@ -1,0 +1,206 @@
+"""Pictures of a post-processed run (RUN_DIR/post/*.png), no display needed:
+matplotlib (Agg) plots of every SPEC.md 4 quantity, and pyvista off-screen
+snapshots of the particles coloured by vertical velocity beside the cell
+porosity field."""
+
+from __future__ import annotations
+
+import csv
+import os
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from . import run_files  # noqa: E402
+
+# VTK's default window wants an X server; EGL renders without one.
+os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
+
+
+def _table(path: Path) -> dict[str, np.ndarray]:
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    header, body = rows[0], rows[1:]
+    data = np.array(body, dtype=float).reshape(-1, len(header))
+    return {h: data[:, i] for i, h in enumerate(header)}
+
+
+def _save(fig, path: Path) -> Path:
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_flux(post_dir: Path, summary: dict) -> Path:
+    gs = _table(post_dir / "gs.csv")
+    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    if gs["G_s"].size:
+        ax.stairs(gs["G_s"], np.append(gs["window_start"], gs["window_end"][-1]), label="G_s per window")
+    start = summary["averaging"]["from"]
+    if summary["G_s"]["mean"] is not None:
+        ax.axhline(summary["G_s"]["mean"], color="C1", ls="--",
+                   label=f"mean for t > {start:.3g} s: {summary['G_s']['mean']:.3g}")
+    ax.axhline(summary["G_s"]["correlation_G_s_star"], color="C2", ls=":",
+               label=f"correlation G_s* = {summary['G_s']['correlation_G_s_star']:.3g}")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("G_s [kg/(m² s)]")
+    ax.set_title("outlet solids flux")
+    ax.legend(fontsize=8)
+    return _save(fig, post_dir / "gs.png")
+
+
+def plot_radial_profile(post_dir: Path, summary: dict) -> Path:
+    prof = _table(post_dir / "radial_profile.csv")
+    fig, ax = plt.subplots(figsize=(5.2, 3.6))
+    ax.plot(prof["r"], prof["eps"], "o-", label="PAF, time mean")
+    ax.plot(prof["r"], prof["correlation_4r6"], "k--",
+            label="correlation (4 r^6)")
+    eps_bar = summary["porosity_at_H"]["eps_bar"]
+    if eps_bar is not None:
+        ax.axhline(eps_bar, color="C1", ls=":", label=f"eps_bar = {eps_bar:.4f}")
+    ax.set_xlabel("r = (x - D/2)/(D/2)")
+    ax.set_ylabel("eps_3D")
+    ax.set_title(f"radial porosity at H = {summary['porosity_at_H']['height']:.6g} m")
+    ax.legend(fontsize=8)
+    return _save(fig, post_dir / "radial_profile.png")
+
+
+def plot_probes(post_dir: Path) -> Path:
+    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    path = post_dir / "probes.csv"
+    if path.is_file():
+        data = _table(path)
+        for name, values in data.items():
+            if name != "time":
+                ax.plot(data["time"], values, lw=0.8, label=name)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("eps_3D at H")
+    ax.set_title("porosity probes")
+    ax.legend(fontsize=8, ncol=4)
+    return _save(fig, post_dir / "probes.png")
+
+
+def plot_velocity(post_dir: Path, summary: dict) -> Path:
+    hist = _table(post_dir / "velocity_histogram.csv")
+    fig, ax = plt.subplots(figsize=(5.2, 3.6))
+    if hist["count"].size:
+        ax.stairs(hist["density"], np.append(hist["vy_low"], hist["vy_high"][-1]), fill=True, alpha=0.6)
+    ax.axvline(0, color="k", lw=0.8)
+    back = summary["backmixing"]
+    share = back["fraction_down"]
+    ax.set_title(f"v_y below y = {back['below_y']:g} m: {share:.1%} moving down" if share is not None
+                 else f"v_y below y = {back['below_y']:g} m: no sample")
+    ax.set_xlabel("v_y [m/s]")
+    ax.set_ylabel("probability density [s/m]")
+    return _save(fig, post_dir / "velocity.png")
+
+
+def plot_clusters(post_dir: Path) -> Path:
+    data = _table(post_dir / "clusters.csv")
+    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    if data["time"].size:
+        ax.plot(data["time"], data["clusters_lower"], "o-", ms=3, label="clusters, lower half")
+        ax.plot(data["time"], data["clusters_upper"], "s-", ms=3, label="clusters, upper half")
+        ax.bar(data["time"], data["slugs"], width=0.4 * np.min(np.diff(data["time"])) if data["time"].size > 1
+               else 1e-3, color="C3", alpha=0.5, label="slugs")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("count")
+    ax.set_title("clusters (eps < 0.85) and slugs (> 2/3 D)")
+    ax.legend(fontsize=8)
+    return _save(fig, post_dir / "clusters.png")
+
+
+def snapshot_pairs(run_dir: Path, count: int = 6) -> list[tuple[float, Path, Path]]:
+    """Up to ``count`` times, evenly spread, with both a particle snapshot and a
+    gas field: (time, particle file, gas folder)."""
+    case = run_files.load_inputs(run_dir)
+    gas = {round(t / case.cfd_dt): folder for t, folder in run_files.complete_field_times(run_dir)}
+    pairs = []
+    for step, path in run_files.complete_snapshots(run_dir):
+        key = round(step * case.dem_dt / case.cfd_dt)
+        if step > 0 and key in gas:
+            pairs.append((step * case.dem_dt, path, gas[key]))
+    if len(pairs) > count:
+        pick = np.unique(np.linspace(0, len(pairs) - 1, count).round().astype(int))
+        pairs = [pairs[k] for k in pick]
+    return pairs
+
+
+def _render_panel(mesh, scalars: str, cmap: str, clim, width: float, height: float, size, point_px=None):
+    """One off-screen pyvista picture of the riser, filling the window."""
+    import pyvista as pv
+
+    plotter = pv.Plotter(off_screen=True, window_size=size)
+    plotter.set_background("white")
+    plotter.add_mesh(pv.Box(bounds=(0, width, 0, height, 0, 0)), style="wireframe", color="black")
+    # Flat colours: the cell field is data, not a lit surface.
+    kw = {"point_size": point_px, "render_points_as_spheres": True} if point_px else {"lighting": False}
+    plotter.add_mesh(mesh, scalars=scalars, cmap=cmap, clim=clim, show_scalar_bar=False, **kw)
+    plotter.view_xy()
+    plotter.enable_parallel_projection()
+    camera = plotter.camera
+    camera.focal_point = (width / 2, height / 2, 0)
+    camera.position = (width / 2, height / 2, height)
+    camera.parallel_scale = height / 2 * 1.01
+    image = plotter.screenshot(return_img=True)
+    plotter.close()
+    return image
+
+
+def render_snapshots(run_dir: Path, count: int = 6, column_px: int = 120) -> Path | None:
+    """One figure: for each chosen time, the particles (coloured by v_y) and
+    the porosity field side by side, rendered off-screen by pyvista."""
+    import pyvista as pv
+
+    from . import vtk_output
+
+    run_dir = Path(run_dir)
+    case = run_files.load_inputs(run_dir)
+    pairs = snapshot_pairs(run_dir, count)
+    if not pairs:
+        return None
+    aspect = case.height / case.width
+    size = (column_px, int(min(max(column_px * aspect, 300), 1200)))
+    loaded = []
+    for time, ppath, gpath in pairs:
+        parts = run_files.read_particles(ppath, case.dem_dt)
+        cells = run_files.read_cells(gpath, case.nx, case.ny)
+        loaded.append((time, parts, cells))
+    vmax = max(float(np.percentile(np.abs(p["vy"]), 98)) if len(p) else 0.0 for _, p, _ in loaded) or 1.0
+    # The column is 'size[1] / aspect' pixels wide at this zoom: a particle is d_p of it.
+    point_px = max(1.5, size[1] / aspect * case.diameter / case.width)
+    fig, axes = plt.subplots(1, 2 * len(loaded), figsize=(1.1 * 2 * len(loaded) + 1.5, 7.5), squeeze=False)
+    for k, (time, parts, cells) in enumerate(loaded):
+        pm = pv.PolyData(np.column_stack([parts["x"], parts["y"], np.zeros(len(parts))]))
+        pm["v_y"] = parts["vy"]
+        gm = pv.wrap(vtk_output.gas_mesh(cells, case.width, case.height))
+        left = _render_panel(pm, "v_y", "coolwarm", (-vmax, vmax), case.width, case.height, size, point_px)
+        right = _render_panel(gm, "eps", "viridis", (0.45, 1.0), case.width, case.height, size)
+        for ax, image, label in ((axes[0, 2 * k], left, "particles"), (axes[0, 2 * k + 1], right, "eps")):
+            ax.imshow(image)
+            ax.set_xticks([])
+            ax.set_yticks([])
+            ax.set_title(f"{label}\n{time * 1e3:.1f} ms", fontsize=8)
+    fig.colorbar(plt.cm.ScalarMappable(matplotlib.colors.Normalize(-vmax, vmax), "coolwarm"),
+                 ax=axes[0, :].tolist(), location="left", fraction=0.02, pad=0.02, label="v_y [m/s]")
+    fig.colorbar(plt.cm.ScalarMappable(matplotlib.colors.Normalize(0.45, 1.0), "viridis"),
+                 ax=axes[0, :].tolist(), location="right", fraction=0.02, pad=0.02, label="eps_3D")
+    path = run_dir / "post" / "snapshots.png"
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
+def draw_all(run_dir: Path, summary: dict) -> list[Path]:
+    post_dir = Path(run_dir) / "post"
+    out = [plot_flux(post_dir, summary), plot_radial_profile(post_dir, summary), plot_probes(post_dir),
+           plot_velocity(post_dir, summary), plot_clusters(post_dir)]
+    snap = render_snapshots(run_dir)
+    if snap:
+        out.append(snap)
+    return out

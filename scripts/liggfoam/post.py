@@ -1,0 +1,296 @@
+"""Post-processing of a run: every quantity of SPEC.md 4 from its files.
+
+The analyses are plain functions of arrays (tested on synthetic data with
+known answers); :func:`post_run` applies them to a run folder and writes
+RUN_DIR/post/summary.json and one CSV per quantity:
+
+    gs.csv                 G_s per window
+    radial_profile.csv     time-averaged eps_3D(r) at H and the 4 r^6 correlation
+    probes.csv             eps_3D(t) at r = -0.95, -0.05, 0.05, 0.95 at H
+    velocity_histogram.csv vertical particle velocity below y = 0.01 m
+    clusters.csv           per gas output time: clusters, slugs, dense cells, per half
+    cluster_list.csv       every cluster: time, cells, area, extents, centroid, slug
+
+Averages are over t > 0.2 s (SPEC.md 4); a run that did not reach 0.4 s is
+averaged over its second half, and summary.json says which.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+from scipy import ndimage
+
+from . import kernels, run_files
+
+DENSE_EPS = 0.85          # cluster: connected cells with eps_3D below this
+SLUG_EXTENT = 2.0 / 3.0   # slug: a cluster spanning more than this share of D
+SPEC_AVERAGE_START = 0.2  # s
+BACKMIX_HEIGHT = 0.01     # m: velocity distribution below this height
+PROBE_R = (-0.95, -0.05, 0.05, 0.95)
+
+
+def averaging_start(t_end: float) -> tuple[float, str]:
+    """Start of the averaging interval for a run reaching t_end, and how it was chosen."""
+    if t_end >= 2 * SPEC_AVERAGE_START:
+        return SPEC_AVERAGE_START, "t > 0.2 s (SPEC.md 4)"
+    return t_end / 2, f"second half of a run of {t_end:.4g} s (t > {t_end / 2:.4g} s; shorter than 0.4 s)"
+
+
+# --- G_s ---------------------------------------------------------------------
+
+def flux_mean(window_start, window_end, g_s, t_from: float) -> float:
+    """Time mean of G_s over windows starting at or after t_from, weighted by
+    window length (the last window of a run may be shorter). NaN if none."""
+    window_start, window_end, g_s = map(np.asarray, (window_start, window_end, g_s))
+    pick = window_start >= t_from - 1e-12
+    if not pick.any():
+        return math.nan
+    length = window_end[pick] - window_start[pick]
+    return float(np.sum(g_s[pick] * length) / np.sum(length))
+
+
+# --- porosity at H -------------------------------------------------------------
+
+def radial_profile(eps_rows, r, times, t_from: float) -> dict:
+    """Time mean of probe rows (times x bins) after t_from: eps(r), eps_bar (the
+    cross-sectional mean of equal bins) and the SPEC.md 4 correlation at r."""
+    eps_rows, times = np.asarray(eps_rows, float), np.asarray(times, float)
+    pick = times >= t_from - 1e-12
+    if not pick.any():
+        return {"r": np.asarray(r), "eps": np.full(len(r), np.nan), "eps_bar": math.nan,
+                "correlation": np.full(len(r), np.nan), "samples": 0}
+    profile = eps_rows[pick].mean(axis=0)
+    eps_bar = float(profile.mean())
+    return {"r": np.asarray(r), "eps": profile, "eps_bar": eps_bar,
+            "correlation": kernels.radial_porosity(np.asarray(r), eps_bar), "samples": int(pick.sum())}
+
+
+def probe_columns(r, wanted=PROBE_R) -> list[int]:
+    """Index of the bin whose centre is each wanted r (the nearest; it must
+    lie within half a bin)."""
+    r = np.asarray(r, float)
+    half = (r[1] - r[0]) / 2 if len(r) > 1 else 1.0
+    out = []
+    for w in wanted:
+        k = int(np.argmin(np.abs(r - w)))
+        if abs(r[k] - w) > half + 1e-9:
+            raise ValueError(f"no probe bin at r = {w} (bins at {r.tolist()})")
+        out.append(k)
+    return out
+
+
+# --- backmixing ----------------------------------------------------------------
+
+def downward_statistics(y, vy, mass, below: float, volume: float) -> dict:
+    """Particles with y < below: count, share moving down (vy < 0), and the
+    downward and net solids mass flux = sum(m vy) / volume [kg/(m2 s)], the
+    volume average of rho_s eps_s v over the region of that volume."""
+    y, vy = np.asarray(y, float), np.asarray(vy, float)
+    mass = np.broadcast_to(np.asarray(mass, float), y.shape)
+    pick = y < below
+    n = int(pick.sum())
+    down = pick & (vy < 0)
+    return {
+        "particles": n,
+        "fraction_down": float(down.sum() / n) if n else math.nan,
+        "downward_flux": float(np.sum(mass[down] * -vy[down]) / volume),
+        "net_flux": float(np.sum(mass[pick] * vy[pick]) / volume),
+    }
+
+
+# --- clusters and slugs ----------------------------------------------------------
+
+def find_clusters(eps, dx: float, dy: float, threshold: float = DENSE_EPS,
+                  slug_extent: float = SLUG_EXTENT) -> list[dict]:
+    """Connected regions (sharing a face) of cells with eps < threshold on an
+    (ny, nx) grid. Each: cells, area, width and height (extent of the cells it
+    covers), centroid, rows, and slug = width > slug_extent * D."""
+    eps = np.asarray(eps, float)
+    ny, nx = eps.shape
+    labels, count = ndimage.label(eps < threshold)  # 4-connectivity by default
+    out = []
+    for k, box in enumerate(ndimage.find_objects(labels), start=1):
+        mask = labels[box] == k
+        rows, cols = np.nonzero(mask)
+        rows, cols = rows + box[0].start, cols + box[1].start
+        width = (cols.max() - cols.min() + 1) * dx
+        out.append({
+            "cells": int(mask.sum()),
+            "area": float(mask.sum() * dx * dy),
+            "width": float(width),
+            "height": float((rows.max() - rows.min() + 1) * dy),
+            "x_centroid": float((cols.mean() + 0.5) * dx),
+            "y_centroid": float((rows.mean() + 0.5) * dy),
+            "row_min": int(rows.min()), "row_max": int(rows.max()),
+            "slug": bool(width > slug_extent * nx * dx + 1e-12),
+        })
+    return out
+
+
+def cluster_census(clusters: list[dict], height: float) -> dict:
+    """Counts for one time: clusters and slugs, overall and by the half of the
+    riser holding each cluster's centroid."""
+    lower = [c for c in clusters if c["y_centroid"] < height / 2]
+    return {
+        "clusters": len(clusters),
+        "slugs": sum(c["slug"] for c in clusters),
+        "dense_cells": sum(c["cells"] for c in clusters),
+        "clusters_lower": len(lower),
+        "clusters_upper": len(clusters) - len(lower),
+        "mean_cluster_cells": float(np.mean([c["cells"] for c in clusters])) if clusters else 0.0,
+        "largest_cluster_cells": max((c["cells"] for c in clusters), default=0),
+    }
+
+
+def synchronisation(lower, upper) -> float | None:
+    """Pearson correlation of the cluster counts of the two halves over time:
+    near 1 when clusters form and break up together. None if undefined (fewer
+    than 3 times, or a constant series)."""
+    lower, upper = np.asarray(lower, float), np.asarray(upper, float)
+    if len(lower) < 3 or lower.std() == 0 or upper.std() == 0:
+        return None
+    return float(np.corrcoef(lower, upper)[0, 1])
+
+
+# --- the run ---------------------------------------------------------------------
+
+def _write_csv(path: Path, header: list[str], rows) -> None:
+    tmp = path.with_suffix(".csv.tmp")
+    with open(tmp, "w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(header)
+        for row in rows:
+            writer.writerow([f"{v:.10g}" if isinstance(v, float) else v for v in row])
+    os.replace(tmp, path)
+
+
+def _finite_or_none(value):
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def post_run(run_dir: Path) -> dict:
+    """Every SPEC.md 4 quantity of a run (finished or still going) to RUN_DIR/post."""
+    run_dir = Path(run_dir)
+    case = run_files.load_inputs(run_dir)
+    out = run_dir / "post"
+    out.mkdir(exist_ok=True)
+    mat = case.material
+    run_summary = run_files.load_summary(run_dir) or {}
+
+    flux = run_files.flux_series(run_dir)
+    probe_t, probe_r, probe_eps = run_files.probe_series(run_dir)
+    snapshots = run_files.complete_snapshots(run_dir)
+    fields = run_files.complete_field_times(run_dir)
+
+    reached = max([0.0] + list(flux["window_end"]) + list(probe_t)
+                  + [s * case.dem_dt for s, _ in snapshots] + [t for t, _ in fields])
+    t_from, how = averaging_start(reached)
+
+    # G_s
+    g_star = float(kernels.saturated_flux(case.inlet_velocity, mat.diameter, mat.density, case.rho_gas,
+                                          case.mu_gas, case.gravity))
+    g_mean = flux_mean(flux["window_start"], flux["window_end"], flux["G_s"], t_from)
+    _write_csv(out / "gs.csv", ["window_start", "window_end", "particles_removed", "G_s"],
+               zip(flux["window_start"], flux["window_end"], flux["particles_removed"].astype(int), flux["G_s"]))
+
+    # porosity at H
+    profile = radial_profile(probe_eps, probe_r, probe_t, t_from)
+    _write_csv(out / "radial_profile.csv", ["r", "eps", "correlation_4r6"],
+               zip(profile["r"], profile["eps"], profile["correlation"]))
+    probes = {}
+    if probe_eps.size:
+        cols = probe_columns(probe_r)
+        _write_csv(out / "probes.csv", ["time"] + [f"r={w:g}" for w in PROBE_R],
+                   ([t] + list(row) for t, row in zip(probe_t, probe_eps[:, cols])))
+        probes = {f"r={w:g}": {"mean": float(probe_eps[probe_t >= t_from, k].mean()) if (probe_t >= t_from).any()
+                               else None, "std": float(probe_eps[probe_t >= t_from, k].std())
+                               if (probe_t >= t_from).any() else None}
+                  for w, k in zip(PROBE_R, cols)}
+
+    # backmixing below y = 0.01 m, over the snapshots of the averaging interval
+    below = min(BACKMIX_HEIGHT, case.height)
+    volume = case.width * below * mat.diameter
+    vys, stats = [], []
+    for step, path in snapshots:
+        if step * case.dem_dt < t_from - 1e-12:
+            continue
+        parts = run_files.read_particles(path, case.dem_dt)
+        mass = case.density * math.pi * (2 * parts["radius"]) ** 3 / 6
+        stats.append(downward_statistics(parts["y"], parts["vy"], mass, below, volume))
+        vys.append(parts["vy"][parts["y"] < below])
+    vy_all = np.concatenate(vys) if vys else np.zeros(0)
+    if vy_all.size:
+        edges = np.linspace(min(vy_all.min(), -0.01), max(vy_all.max(), 0.01), 61)
+        counts, edges = np.histogram(vy_all, edges)
+        _write_csv(out / "velocity_histogram.csv", ["vy_low", "vy_high", "count", "density"],
+                   zip(edges[:-1], edges[1:], counts, counts / (counts.sum() * np.diff(edges))))
+    else:
+        _write_csv(out / "velocity_histogram.csv", ["vy_low", "vy_high", "count", "density"], [])
+    backmixing = {
+        "below_y": below,
+        "snapshots": len(stats),
+        "particles_sampled": int(vy_all.size),
+        "fraction_down": float(np.mean(vy_all < 0)) if vy_all.size else None,
+        "downward_flux": float(np.mean([s["downward_flux"] for s in stats])) if stats else None,
+        "net_flux": float(np.mean([s["net_flux"] for s in stats])) if stats else None,
+        "mean_vy": float(vy_all.mean()) if vy_all.size else None,
+    }
+
+    # clusters and slugs on the gas fields
+    dx, dy = case.width / case.nx, case.height / case.ny
+    census_rows, cluster_rows = [], []
+    for time, folder in fields:
+        cells = run_files.read_cells(folder, case.nx, case.ny)
+        found = find_clusters(cells.eps, dx, dy)
+        census = cluster_census(found, case.height)
+        census_rows.append((time, census))
+        for k, c in enumerate(found):
+            cluster_rows.append([time, k, c["cells"], c["area"], c["width"], c["height"], c["x_centroid"],
+                                 c["y_centroid"], int(c["slug"])])
+    keys = ["clusters", "slugs", "dense_cells", "clusters_lower", "clusters_upper", "mean_cluster_cells",
+            "largest_cluster_cells"]
+    _write_csv(out / "clusters.csv", ["time"] + keys, ([t] + [c[k] for k in keys] for t, c in census_rows))
+    _write_csv(out / "cluster_list.csv", ["time", "cluster", "cells", "area", "width", "height", "x_centroid",
+                                          "y_centroid", "slug"], cluster_rows)
+    late = [c for t, c in census_rows if t >= t_from - 1e-12]
+    clusters = {
+        "dense_eps": DENSE_EPS, "slug_extent_of_D": SLUG_EXTENT,
+        "times": len(census_rows), "times_averaged": len(late),
+        "mean_clusters": float(np.mean([c["clusters"] for c in late])) if late else None,
+        "mean_slugs": float(np.mean([c["slugs"] for c in late])) if late else None,
+        "share_of_times_with_slug": float(np.mean([c["slugs"] > 0 for c in late])) if late else None,
+        "mean_cluster_cells": float(np.mean([c["mean_cluster_cells"] for c in late])) if late else None,
+        "synchronisation_lower_upper": synchronisation([c["clusters_lower"] for t, c in census_rows],
+                                                       [c["clusters_upper"] for t, c in census_rows]),
+        "synchronisation_note": "Pearson correlation of the cluster counts of the lower and upper halves "
+                                "over all gas output times (None: fewer than 3 times or a constant count)",
+    }
+
+    summary = {
+        "run": str(run_dir),
+        "case": case.name,
+        "run_status": run_summary.get("status", "running or cut short (no summary.json)"),
+        "simulated_time_reached": reached,
+        "averaging": {"from": t_from, "rule": how},
+        "G_s": {"mean": _finite_or_none(g_mean), "correlation_G_s_star": g_star,
+                "ratio_to_correlation": _finite_or_none(g_mean / g_star) if g_star else None,
+                "windows": int(len(flux["G_s"])), "window_s": case.flux_window},
+        "porosity_at_H": {"height": case.probe_height, "eps_bar": _finite_or_none(profile["eps_bar"]),
+                          "samples": profile["samples"], "bins": int(len(probe_r)), "probes": probes},
+        "backmixing": backmixing,
+        "clusters": clusters,
+        "inputs": {"inlet_velocity": case.inlet_velocity, "hamaker": case.hamaker,
+                   "drag_model": case.drag_model, "n_particles": case.n_particles, "feed_mode": case.feed_mode},
+    }
+    tmp = out / "summary.json.tmp"
+    tmp.write_text(json.dumps(summary, indent=1) + "\n")
+    os.replace(tmp, out / "summary.json")
+    return summary

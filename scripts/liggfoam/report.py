@@ -1,0 +1,82 @@
+"""report.html of a run: the inputs, the run's status and timings, every
+SPEC.md 4 number beside its correlation, and the pictures. Post-processes
+first (liggfoam.post), so ``liggfoam report RUN_DIR`` is all a user runs."""
+
+from __future__ import annotations
+
+import html
+import json
+import os
+from pathlib import Path
+
+from . import pictures, post, run_files, vtk_output
+
+
+def _fmt(value) -> str:
+    if value is None:
+        return "n/a"
+    if isinstance(value, float):
+        return f"{value:.5g}"
+    return html.escape(str(value))
+
+
+def _rows(pairs) -> str:
+    return "\n".join(f"<tr><th>{html.escape(k)}</th><td>{_fmt(v)}</td></tr>" for k, v in pairs)
+
+
+def make_report(run_dir: Path) -> Path:
+    run_dir = Path(run_dir).resolve()
+    vtk_output.convert_new(run_dir)
+    summary = post.post_run(run_dir)
+    images = pictures.draw_all(run_dir, summary)
+    run_summary = run_files.load_summary(run_dir) or {}
+    inputs = json.loads((run_dir / "inputs.json").read_text())
+    timings = run_summary.get("timings_s", {})
+
+    g, por, back, clu = summary["G_s"], summary["porosity_at_H"], summary["backmixing"], summary["clusters"]
+    results = [
+        ("simulated time reached [s]", summary["simulated_time_reached"]),
+        ("averaging", summary["averaging"]["rule"]),
+        ("G_s mean [kg/(m2 s)]", g["mean"]),
+        ("G_s* correlation [kg/(m2 s)]", g["correlation_G_s_star"]),
+        ("G_s / G_s*", g["ratio_to_correlation"]),
+        (f"eps_bar at H = {por['height']} m", por["eps_bar"]),
+        (f"share of particles moving down (y < {back['below_y']} m)", back["fraction_down"]),
+        ("downward solids flux [kg/(m2 s)]", back["downward_flux"]),
+        ("net solids flux [kg/(m2 s)]", back["net_flux"]),
+        ("mean clusters per gas output", clu["mean_clusters"]),
+        ("mean slugs per gas output", clu["mean_slugs"]),
+        ("share of outputs with a slug", clu["share_of_times_with_slug"]),
+        ("cluster-count correlation, lower vs upper half", clu["synchronisation_lower_upper"]),
+    ]
+    probes = [(f"eps at H, {k} (mean, std)", f"{_fmt(v['mean'])} ± {_fmt(v['std'])}")
+              for k, v in por["probes"].items()]
+    run_rows = [("status", run_summary.get("status", "running or cut short")),
+                ("exit status", run_summary.get("exit_status")),
+                ("lambda (PCDD)", run_summary.get("lambda")),
+                ("wall time [s]", timings.get("wall")),
+                ("DEM loop [s]", timings.get("dem_loop")),
+                ("DEM waiting for the CFD [s]", timings.get("dem_waiting_for_cfd")),
+                ("CFD execution [s]", timings.get("cfd_execution"))]
+    figures = "\n".join(f'<figure><img src="{img.relative_to(run_dir)}" alt="{img.stem}">'
+                        f"<figcaption>{img.name}</figcaption></figure>" for img in images)
+    page = f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>liggfoam run {html.escape(summary['case'])}</title>
+<style>body{{font-family:sans-serif;max-width:1100px;margin:2em auto}}table{{border-collapse:collapse;margin:1em 0}}
+th,td{{border:1px solid #ccc;padding:2px 8px;text-align:left}}th{{background:#f4f4f4;font-weight:normal}}
+figure{{display:inline-block;margin:0.5em;vertical-align:top}}img{{max-width:100%}}</style></head><body>
+<h1>liggfoam run: {html.escape(summary['case'])}</h1>
+<p>Run folder <code>{html.escape(str(run_dir))}</code>. Numbers in <code>post/summary.json</code>, series in
+<code>post/*.csv</code>, VTK files for ParaView in <code>vtk/</code> (open <code>particles.pvd</code> and
+<code>gas.pvd</code>).</p>
+<h2>Results (SPEC.md 4)</h2><table>{_rows(results + probes)}</table>
+<h2>Run</h2><table>{_rows(run_rows)}</table>
+<h2>Pictures</h2>{figures}
+<h2>Inputs</h2><table>{_rows(sorted(inputs.items()))}</table>
+</body></html>
+"""
+    path = run_dir / "report.html"
+    tmp = path.with_suffix(".html.tmp")
+    tmp.write_text(page)
+    os.replace(tmp, path)
+    return path

@@ -1,0 +1,180 @@
+"""Reading a run folder's outputs: the inputs as run, particle snapshots,
+cell fields, the outlet flux series and the porosity probes.
+
+Layout (written by ``liggfoam run``):
+
+    inputs.json                       every case input (RunCase fields)
+    summary.json                      status, timings, final counts
+    dem/dump/particles_STEP.txt       LIGGGHTS snapshots: id x y vx vy radius eps_i drag_x drag_y
+    dem/outlet_flux.csv               G_s per window (fix riser/feed)
+    cfd/<time>/eps, U, p              pcddFoam's cell fields (cell i + nx j)
+    cfd/postProcessing/porosityProbes.csv   eps_3D in bins across the riser at H
+
+Everything here works on a run that is still going or was cut short: it
+reads what is there (a snapshot is complete once a later one exists or the
+run has ended; see :func:`complete_snapshots`).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from . import foam_io
+from .case import RunCase
+
+PARTICLE_COLUMNS = ("id", "x", "y", "vx", "vy", "radius", "eps", "drag_x", "drag_y")
+
+
+def load_inputs(run_dir: Path) -> RunCase:
+    """The RunCase a run was made from (its inputs.json)."""
+    path = Path(run_dir) / "inputs.json"
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: not a liggfoam run folder (no inputs.json)")
+    return RunCase(**json.loads(path.read_text()))
+
+
+def load_summary(run_dir: Path) -> dict | None:
+    path = Path(run_dir) / "summary.json"
+    return json.loads(path.read_text()) if path.is_file() else None
+
+
+def run_finished(run_dir: Path) -> bool:
+    """True once the launcher has written summary.json (complete or failed)."""
+    return (Path(run_dir) / "summary.json").is_file()
+
+
+def run_complete(run_dir: Path) -> bool:
+    summary = load_summary(run_dir)
+    return bool(summary) and summary.get("status") == "complete"
+
+
+# --- particles ---------------------------------------------------------------
+
+_SNAPSHOT = re.compile(r"particles_(\d+)\.txt$")
+
+
+def snapshot_files(run_dir: Path) -> list[tuple[int, Path]]:
+    """(DEM step, file) of every particle snapshot, in step order."""
+    folder = Path(run_dir) / "dem" / "dump"
+    found = []
+    if folder.is_dir():
+        for path in folder.iterdir():
+            match = _SNAPSHOT.search(path.name)
+            if match:
+                found.append((int(match.group(1)), path))
+    return sorted(found)
+
+
+def complete_snapshots(run_dir: Path) -> list[tuple[int, Path]]:
+    """Snapshots that are fully written: all but the newest while the run goes."""
+    files = snapshot_files(run_dir)
+    return files if run_finished(run_dir) else files[:-1]
+
+
+@dataclass
+class Particles:
+    step: int
+    time: float
+    columns: dict[str, np.ndarray]  # PARTICLE_COLUMNS, rows sorted by id
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.columns[name]
+
+    def __len__(self) -> int:
+        return len(self.columns["id"])
+
+
+def read_particles(path: Path, dem_dt: float) -> Particles:
+    """One LIGGGHTS 'dump custom' snapshot file."""
+    lines = Path(path).read_text().splitlines()
+    step = int(lines[lines.index("ITEM: TIMESTEP") + 1])
+    head = next(i for i, line in enumerate(lines) if line.startswith("ITEM: ATOMS"))
+    names = lines[head].split()[2:]
+    count = int(lines[lines.index("ITEM: NUMBER OF ATOMS") + 1])
+    rows = np.loadtxt(lines[head + 1:head + 1 + count], ndmin=2) if count else np.zeros((0, len(names)))
+    if rows.shape[0] != count:
+        raise ValueError(f"{path}: {rows.shape[0]} particle rows, header says {count}")
+    rows = rows[np.argsort(rows[:, 0], kind="stable")] if count else rows
+    wanted = dict(zip(names, rows.T))
+    rename = {"f_drag[1]": "eps", "f_drag[2]": "drag_x", "f_drag[3]": "drag_y"}
+    columns = {rename.get(k, k): v for k, v in wanted.items()}
+    columns["id"] = columns["id"].astype(np.int64)
+    return Particles(step, step * dem_dt, columns)
+
+
+# --- cell fields ---------------------------------------------------------------
+
+@dataclass
+class CellFields:
+    time: float
+    eps: np.ndarray   # (ny, nx), row j = height
+    u: np.ndarray     # (ny, nx, 3)
+    p: np.ndarray     # (ny, nx), kinematic pressure p/rho [m2/s2]
+
+
+def field_times(run_dir: Path) -> list[tuple[float, Path]]:
+    """(time, folder) of every written gas time with an eps field (t > 0)."""
+    case_dir = Path(run_dir) / "cfd"
+    if not case_dir.is_dir():
+        return []
+    return [(float(p.name), p) for p in foam_io.time_folders(case_dir)
+            if float(p.name) > 0 and (p / "eps").is_file()]
+
+
+def complete_field_times(run_dir: Path) -> list[tuple[float, Path]]:
+    times = field_times(run_dir)
+    return times if run_finished(run_dir) else times[:-1]
+
+
+def read_cells(folder: Path, nx: int, ny: int) -> CellFields:
+    """A time folder's eps, U and p on the nx x ny grid. blockMesh numbers the
+    cells of the riser's single block i + nx j (x fastest)."""
+    folder = Path(folder)
+    eps = foam_io.read_internal_field(folder / "eps")
+    u = foam_io.read_internal_field(folder / "U")
+    p = foam_io.read_internal_field(folder / "p")
+    n = nx * ny
+
+    def grid(values, width=1):
+        shape = (ny, nx) if width == 1 else (ny, nx, width)
+        if values.size == width:  # 'uniform' value
+            return np.broadcast_to(np.asarray(values, float).reshape(-1), (n, width)).reshape(shape).copy()
+        return np.asarray(values, float).reshape(shape)
+
+    return CellFields(float(folder.name), grid(eps), grid(u, 3), grid(p))
+
+
+# --- series ------------------------------------------------------------------
+
+def flux_series(run_dir: Path) -> dict[str, np.ndarray]:
+    """The outlet flux windows: start, end [s], mass [kg], particles, G_s [kg/m2s]."""
+    path = Path(run_dir) / "dem" / "outlet_flux.csv"
+    names = ("window_start", "window_end", "mass_removed", "particles_removed", "G_s")
+    if not path.is_file():
+        return {k: np.zeros(0) for k in names}
+    with open(path, newline="") as f:
+        rows = [r for r in csv.reader(f) if r and not r[0].startswith("#")]
+    if rows and rows[0][0] == "window_start":
+        rows = rows[1:]
+    data = np.array(rows, dtype=float).reshape(-1, len(names))
+    return {k: data[:, i] for i, k in enumerate(names)}
+
+
+def probe_series(run_dir: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(times, bin-centre r, eps[time, bin]) of the porosity probes at H."""
+    path = Path(run_dir) / "cfd" / "postProcessing" / "porosityProbes.csv"
+    if not path.is_file():
+        return np.zeros(0), np.zeros(0), np.zeros((0, 0))
+    with open(path) as f:
+        lines = [line for line in f if not line.startswith("#")]
+    header = lines[0].strip().split(",")
+    r = np.array([float(h.split("=")[1]) for h in header[1:]])
+    body = [line for line in lines[1:] if line.count(",") == len(r)]  # a half-written last row is skipped
+    data = np.loadtxt(body, delimiter=",", ndmin=2) if body else np.zeros((0, len(r) + 1))
+    return data[:, 0], r, data[:, 1:]

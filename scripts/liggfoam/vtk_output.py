@@ -1,0 +1,98 @@
+"""VTK files of a run for ParaView, written while it runs: one unstructured
+grid per particle snapshot (vertices with velocity, eps_i, radius, drag) and
+one per gas write (quad cells with eps, U, p), each series tied together by
+a .pvd collection so ParaView plays it as a time series.
+
+Files: RUN_DIR/vtk/particles_STEP.vtu, vtk/gas_TIME.vtu, vtk/particles.pvd,
+vtk/gas.pvd. Conversion is incremental: a snapshot already converted is not
+rewritten, so the launcher calls :func:`convert_new` every few seconds.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import meshio
+import numpy as np
+
+from . import run_files
+
+
+def _write_atomic(mesh: meshio.Mesh, path: Path) -> None:
+    # A reader (ParaView, the report) never sees half a file.
+    tmp = path.with_name(path.stem + ".tmp" + path.suffix)
+    meshio.write(tmp, mesh, binary=True, compression=None)
+    os.replace(tmp, path)
+
+
+def particle_mesh(parts: run_files.Particles) -> meshio.Mesh:
+    n = len(parts)
+    points = np.column_stack([parts["x"], parts["y"], np.zeros(n)])
+    zeros = np.zeros(n)
+    data = {
+        "id": parts["id"].astype(np.int64),
+        "velocity": np.column_stack([parts["vx"], parts["vy"], zeros]),
+        "radius": parts["radius"],
+        "eps_i": parts["eps"],
+        "drag": np.column_stack([parts["drag_x"], parts["drag_y"], zeros]),
+    }
+    cells = [("vertex", np.arange(n, dtype=np.int64).reshape(-1, 1))]
+    return meshio.Mesh(points, cells, point_data=data)
+
+
+def grid_mesh(nx: int, ny: int, width: float, height: float) -> tuple[np.ndarray, np.ndarray]:
+    """Points and quads of the riser's nx x ny cells, quad k = i + nx j."""
+    xs, ys = np.linspace(0, width, nx + 1), np.linspace(0, height, ny + 1)
+    gx, gy = np.meshgrid(xs, ys)
+    points = np.column_stack([gx.ravel(), gy.ravel(), np.zeros(gx.size)])
+    i, j = np.meshgrid(np.arange(nx), np.arange(ny))
+    i, j = i.ravel(), j.ravel()
+    corner = j * (nx + 1) + i
+    quads = np.column_stack([corner, corner + 1, corner + nx + 2, corner + nx + 1])
+    return points, quads
+
+
+def gas_mesh(cells: run_files.CellFields, width: float, height: float) -> meshio.Mesh:
+    ny, nx = cells.eps.shape
+    points, quads = grid_mesh(nx, ny, width, height)
+    data = {"eps": [cells.eps.ravel()], "U": [cells.u.reshape(-1, 3)], "p": [cells.p.ravel()]}
+    return meshio.Mesh(points, [("quad", quads)], cell_data=data)
+
+
+def _write_pvd(path: Path, entries: list[tuple[float, str]]) -> None:
+    rows = "\n".join(f'    <DataSet timestep="{t:.9g}" part="0" file="{name}"/>' for t, name in entries)
+    text = ('<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1">\n  <Collection>\n'
+            f"{rows}\n  </Collection>\n</VTKFile>\n")
+    tmp = path.with_suffix(".pvd.tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+def convert_new(run_dir: Path, case=None) -> int:
+    """Convert every complete snapshot and gas time without a VTK file yet;
+    rewrite the .pvd collections. Returns the number of files written."""
+    run_dir = Path(run_dir)
+    case = case or run_files.load_inputs(run_dir)
+    out = run_dir / "vtk"
+    out.mkdir(exist_ok=True)
+    written = 0
+    particles = []
+    for step, path in run_files.complete_snapshots(run_dir):
+        target = out / f"particles_{step}.vtu"
+        if not target.exists():
+            _write_atomic(particle_mesh(run_files.read_particles(path, case.dem_dt)), target)
+            written += 1
+        particles.append((step * case.dem_dt, target.name))
+    gas = []
+    for time, folder in run_files.complete_field_times(run_dir):
+        target = out / f"gas_{folder.name}.vtu"
+        if not target.exists():
+            cells = run_files.read_cells(folder, case.nx, case.ny)
+            _write_atomic(gas_mesh(cells, case.width, case.height), target)
+            written += 1
+        gas.append((time, target.name))
+    if written or not (out / "particles.pvd").exists():
+        _write_pvd(out / "particles.pvd", particles)
+        _write_pvd(out / "gas.pvd", gas)
+    return written
