@@ -38,6 +38,8 @@ BAD = [
     ("inlet_velocty = 1.7", "inlet_velocty"),         # unknown key
     ("dem_dt = 2e-6", "dem_dt"),                      # under 10 steps per contact
     ("timeout = 0.0", "timeout"),
+    ("probe_height = 0.05", "probe_height"),          # above the riser
+    ("probe_every = -1", "probe_every"),
     ("seed = 0", "seed"),
     ("dump_every = -8", "dump_every"),
 ]

@@ -120,7 +120,14 @@ int main(int argc, char *argv[])
             cloud.setSource(Fp);
             epsf = fvc::interpolate(eps);
             #include "setInletVelocity.H"
-            probes.sample(cloud, runTime.value());
+            // Coupled, the particles are those of the step's start (sent by
+            // the DEM side before it advances); standalone, of its end.
+            const scalar particleTime =
+                link ? runTime.value() - runTime.deltaTValue() : runTime.value();
+            probes.sample
+            (
+                cloud, particleTime, label(std::round(particleTime/runTime.deltaTValue()))
+            );
         }
 
         while (pimple.loop())

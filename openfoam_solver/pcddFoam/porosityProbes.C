@@ -12,8 +12,7 @@ Foam::porosityProbes::porosityProbes
 )
 :
     row_{1, 1, 0, 1, 0, 1},
-    every_(0),
-    calls_(0)
+    every_(0)
 {
     if (!dict.found("probes")) return;
 
@@ -61,9 +60,9 @@ Foam::porosityProbes::porosityProbes
 }
 
 
-void Foam::porosityProbes::sample(const couplingCloud& cloud, scalar time)
+void Foam::porosityProbes::sample(const couplingCloud& cloud, scalar time, label step)
 {
-    if (!active() || (++calls_ % every_) != 0 || !Pstream::master()) return;
+    if (!active() || step % every_ != 0 || !Pstream::master()) return;
 
     // Every rank holds all particles; the master alone writes.
     std::vector<double> solid(row_.nx, 0.0);

@@ -47,7 +47,6 @@ class porosityProbes
 {
     liggfoam::UniformGrid row_;
     label every_;
-    label calls_;
     std::unique_ptr<std::ofstream> out_;
 
 public:
@@ -57,8 +56,9 @@ public:
 
     bool active() const { return every_ > 0; }
 
-    //- Called once per CFD step: writes a row every 'every' calls
-    void sample(const couplingCloud& cloud, scalar time);
+    //- Called once per CFD step with the time of the particle positions and
+    //  its CFD step number: writes a row when the step is a multiple of 'every'
+    void sample(const couplingCloud& cloud, scalar time, label step);
 };
 
 }

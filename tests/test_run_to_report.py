@@ -1,0 +1,137 @@
+"""The smoke case end to end through the command line: `liggfoam run`, then
+`liggfoam report`. Every output file present and non-empty, the VTK files
+readable with the particle and cell counts of the run, the porosity probes
+equal to the reference PAF of the dumped particles, pictures not blank, and
+the summary's numbers finite and physically bounded."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+
+import matplotlib.image
+import meshio
+import numpy as np
+import pytest
+
+from liggfoam import kernels, paths, run_files
+
+LIGGFOAM = paths.ROOT / ".venv" / "bin" / "liggfoam"
+
+
+@pytest.fixture(scope="module")
+def reported_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("e2e") / "smoke"
+    run = subprocess.run([str(LIGGFOAM), "run", str(paths.CASES / "smoke"), "--out", str(out)],
+                         capture_output=True, text=True, timeout=300)
+    report = subprocess.run([str(LIGGFOAM), "report", str(out)], capture_output=True, text=True, timeout=300)
+    return out, run, report
+
+
+def test_both_commands_exit_zero(reported_run):
+    out, run, report = reported_run
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert report.returncode == 0, report.stdout + report.stderr
+    assert f"report: {out / 'report.html'}" in report.stdout
+    # not a terminal: plain progress lines, no carriage returns
+    assert "\r" not in run.stdout and "complete: DEM exit 0, CFD exit 0" in run.stdout
+
+
+def test_every_output_file_is_there(reported_run):
+    out, _, _ = reported_run
+    expected = ["inputs.json", "summary.json", "report.html", "dem/in.liggghts", "dem/log.liggghts",
+                "dem/outlet_flux.csv", "dem/outlet_removed.csv", "cfd/log.pcddFoam",
+                "cfd/postProcessing/porosityProbes.csv", "vtk/particles.pvd", "vtk/gas.pvd"]
+    expected += [f"post/{n}" for n in ("summary.json", "gs.csv", "radial_profile.csv", "probes.csv",
+                                       "velocity_histogram.csv", "clusters.csv", "cluster_list.csv",
+                                       "gs.png", "radial_profile.png", "probes.png", "velocity.png",
+                                       "clusters.png", "snapshots.png")]
+    for name in expected:
+        assert (out / name).is_file(), name
+        assert (out / name).stat().st_size > 0 or name == "post/cluster_list.csv", name
+    # one VTK file per particle snapshot and per gas write (smoke: 11 and 4)
+    case = run_files.load_inputs(out)
+    snaps = run_files.snapshot_files(out)
+    assert len(snaps) == case.dem_steps // case.dump_every + 1
+    assert len(list((out / "vtk").glob("particles_*.vtu"))) == len(snaps)
+    gas_times = run_files.field_times(out)
+    assert len(gas_times) == round(case.end_time / case.cfd_dt) // case.cfd_write_every
+    assert len(list((out / "vtk").glob("gas_*.vtu"))) == len(gas_times)
+    html = (out / "report.html").read_text()
+    for img in ("gs.png", "snapshots.png", "radial_profile.png"):
+        assert f'src="post/{img}"' in html
+
+
+def test_vtk_files_hold_the_run(reported_run):
+    out, _, _ = reported_run
+    case = run_files.load_inputs(out)
+    step, path = run_files.snapshot_files(out)[-1]
+    parts = run_files.read_particles(path, case.dem_dt)
+    mesh = meshio.read(out / "vtk" / f"particles_{step}.vtu")
+    assert len(mesh.points) == len(parts)
+    np.testing.assert_array_equal(mesh.point_data["eps_i"], parts["eps"])
+    np.testing.assert_array_equal(mesh.points[:, 1], parts["y"])
+    time, folder = run_files.field_times(out)[-1]
+    gas = meshio.read(out / "vtk" / f"gas_{folder.name}.vtu")
+    assert gas.cells_dict["quad"].shape == (case.nx * case.ny, 4)
+    cells = run_files.read_cells(folder, case.nx, case.ny)
+    np.testing.assert_array_equal(gas.cell_data["eps"][0], cells.eps.ravel())
+    # the quads are the cells: the centre of quad i + nx j is the cell centre
+    centre = gas.points[gas.cells_dict["quad"]].mean(axis=1)
+    j, i = np.divmod(np.arange(case.nx * case.ny), case.nx)
+    np.testing.assert_allclose(centre[:, 0], (i + 0.5) * case.width / case.nx, atol=1e-15)
+    np.testing.assert_allclose(centre[:, 1], (j + 0.5) * case.height / case.ny, atol=1e-15)
+
+
+def test_probes_equal_the_reference_paf_of_the_dumped_particles(reported_run):
+    # pcddFoam's probe row at a dump time against liggfoam.kernels' PAF of the
+    # particles LIGGGHTS dumped at that step (10 significant digits): 1e-8.
+    out, _, _ = reported_run
+    case = run_files.load_inputs(out)
+    times, r, rows = run_files.probe_series(out)
+    edges_x = np.linspace(0, case.width, len(r) + 1)
+    window = case.height / case.ny
+    edges_y = np.array([case.probe_height - window / 2, case.probe_height + window / 2])
+    checked = 0
+    for step, path in run_files.snapshot_files(out)[1:]:
+        k = np.flatnonzero(np.isclose(times, step * case.dem_dt, rtol=0, atol=1e-12))
+        if not k.size:
+            continue
+        parts = run_files.read_particles(path, case.dem_dt)
+        solid = kernels.paf_solid_fraction(parts["x"], parts["y"], parts["radius"], edges_x, edges_y)[:, 0]
+        np.testing.assert_allclose(rows[k[0]], kernels.eps3d_from_eps2d(1 - solid, 0.0), rtol=0, atol=1e-8)
+        checked += 1
+    assert checked >= 5
+
+
+def test_pictures_are_not_blank(reported_run):
+    out, _, _ = reported_run
+    for png in (out / "post").glob("*.png"):
+        image = matplotlib.image.imread(png)[..., :3]
+        colours = np.unique((image.reshape(-1, 3) * 255).astype(np.uint8), axis=0)
+        assert image.std() > 0.05, png.name           # not a flat picture
+        assert len(colours) > 20, png.name            # lines, text, colour maps
+        dark = (image.mean(axis=2) < 0.5).mean()
+        assert 0.002 < dark < 0.6, png.name           # something drawn, not all black
+
+
+def test_summary_numbers_are_finite_and_bounded(reported_run):
+    out, _, _ = reported_run
+    s = json.loads((out / "post" / "summary.json").read_text())
+    assert s["run_status"] == "complete"
+    assert s["simulated_time_reached"] == pytest.approx(2e-3)
+    assert "second half" in s["averaging"]["rule"]
+    g = s["G_s"]
+    assert math.isfinite(g["mean"]) and g["mean"] >= 0
+    assert g["correlation_G_s_star"] == pytest.approx(56.899, rel=1e-4)  # 3 m/s, SPEC.md 4
+    eps_bar = s["porosity_at_H"]["eps_bar"]
+    assert 0 < eps_bar < 1
+    for probe in s["porosity_at_H"]["probes"].values():
+        assert 0 < probe["mean"] <= 1
+    back = s["backmixing"]
+    assert back["particles_sampled"] > 0 and 0 <= back["fraction_down"] <= 1
+    assert back["downward_flux"] >= 0 and math.isfinite(back["net_flux"])
+    assert s["clusters"]["times"] == 4 and s["clusters"]["mean_clusters"] >= 0
+    for row in np.loadtxt(out / "post" / "radial_profile.csv", delimiter=",", skiprows=1):
+        assert 0 < row[1] <= 1
