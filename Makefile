@@ -1,4 +1,5 @@
 # liggfoam: set up, build and test.
+#   make demo    everything below, then the demo case, its post-processing and report
 #   make deps    Debian packages, OpenFOAM headers + wmake, Python venv (root, idempotent)
 #   make build   build/bin/liggghts-pcdd and build/bin/pcddFoam
 #   make test    everything above, then every test
@@ -12,7 +13,7 @@ COUPLING_HEADERS := $(wildcard coupling/include/liggfoam/*.h)
 PLUGIN_SOURCES := $(wildcard liggghts_plugin/CMakeLists.txt liggghts_plugin/src/* liggghts_plugin/tests/*) $(COUPLING_HEADERS)
 SOLVER_SOURCES := $(wildcard openfoam_solver/pcddFoam/*.[CH] openfoam_solver/pcddFoam/Make/*) $(COUPLING_HEADERS)
 
-.PHONY: all deps build test bench case clean
+.PHONY: all deps build test bench case demo clean
 
 all: build
 
@@ -35,6 +36,12 @@ test: build
 CASE ?= cases/smoke
 case: build
 	$(VENV)/bin/liggfoam run $(CASE)
+
+# The main job: set up, build, run the demo (skipped if runs/demo holds a
+# complete run of it; an unfinished one is kept aside), post-process, report.
+demo: build
+	$(VENV)/bin/liggfoam run cases/demo --out runs/demo --if-needed
+	$(VENV)/bin/liggfoam report runs/demo
 
 # Timings as ratios on this machine (not a test: the numbers go in reports).
 bench: build

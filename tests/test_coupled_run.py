@@ -18,7 +18,7 @@ import time
 import numpy as np
 import pytest
 
-from liggfoam import paths
+from liggfoam import paths, run_files
 from liggfoam import protocol as p
 from liggfoam.case import load_case
 from liggfoam.foam_io import read_log_records
@@ -35,16 +35,12 @@ def _quiet(*_args, **_kw):
     pass
 
 
-def _dump_rows(path):
-    """Particle rows (id x y vx vy eps) of every snapshot of a dump, by id."""
+def _dump_rows(run_dir):
+    """Particle rows (id x y vx vy radius eps ...) of every snapshot of a run, by id."""
     snaps = {}
-    text = path.read_text()
-    for block in text.split("ITEM: TIMESTEP")[1:]:
-        lines = block.strip().splitlines()
-        step = int(lines[0])
-        start = next(i for i, l in enumerate(lines) if l.startswith("ITEM: ATOMS")) + 1
-        rows = np.array([l.split() for l in lines[start:]], dtype=float)
-        snaps[step] = rows[np.argsort(rows[:, 0])]
+    for step, path in run_files.snapshot_files(run_dir):
+        parts = run_files.read_particles(path, 1.0)
+        snaps[step] = np.column_stack([parts[c] for c in run_files.PARTICLE_COLUMNS])
     return snaps
 
 
@@ -107,8 +103,8 @@ def test_two_dem_ranks_same_trajectories(tmp_path, smoke_run):
     case = load_case(SMOKE, {"dem_ranks": 2, "end_time": 0.4e-3, "dump_every": 800})
     summary = run(case, tmp_path / "run2", echo=_quiet)
     assert summary["status"] == "complete", summary.get("messages")
-    one = _dump_rows(out1 / "dem" / "dump.particles")
-    two = _dump_rows(tmp_path / "run2" / "dem" / "dump.particles")
+    one = _dump_rows(out1)
+    two = _dump_rows(tmp_path / "run2")
     for step in (800, 1600):
         assert np.array_equal(one[step][:, 0], two[step][:, 0])
         diff = np.abs(one[step][:, 1:3] - two[step][:, 1:3]).max()
@@ -378,8 +374,8 @@ def test_two_cfd_ranks_same_trajectories(tmp_path, smoke_run):
     summary = run(case, tmp_path / "run", echo=_quiet)
     assert summary["status"] == "complete", summary.get("messages")
     assert "Finalising parallel run" in (tmp_path / "run" / "cfd" / "log.pcddFoam").read_text()
-    one = _dump_rows(out1 / "dem" / "dump.particles")
-    two = _dump_rows(tmp_path / "run" / "dem" / "dump.particles")
+    one = _dump_rows(out1)
+    two = _dump_rows(tmp_path / "run")
     for step in (800, 1600):
         assert np.array_equal(one[step][:, 0], two[step][:, 0])
         dx = np.abs(one[step][:, 1:3] - two[step][:, 1:3]).max()

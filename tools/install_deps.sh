@@ -18,10 +18,12 @@ grep -q 'VERSION_CODENAME=bookworm' /etc/os-release \
 # liggghts/libliggghts-dev: the DEM code and its headers; openfoam/libopenfoam:
 # the CFD code (binaries and libraries, no headers: see openfoam_dev.sh);
 # flex: wmake's dependency scanner; dpkg-dev: apt-get source and
-# dpkg-buildflags (used by Debian's wmake rules); python3-venv: the venv.
+# dpkg-buildflags (used by Debian's wmake rules); python3-venv: the venv;
+# libegl1, libegl-mesa0, libgl1-mesa-dri: VTK (pyvista) renders the
+# report's pictures off-screen through EGL, without an X server.
 packages=(liggghts libliggghts-dev openfoam libopenfoam
           openmpi-bin libopenmpi-dev g++ make cmake flex bzip2 xz-utils patch
-          dpkg-dev python3-venv python3-dev)
+          dpkg-dev python3-venv python3-dev libegl1 libegl-mesa0 libgl1-mesa-dri)
 missing=()
 for p in "${packages[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' \

@@ -140,7 +140,7 @@ class RunCase:
         if self.packing_height > self.height:
             out.append(f"packing_height: {self.packing_height} m is above the riser height {self.height} m")
         half_cell = self.height / self.ny / 2
-        if not half_cell <= self.probe_height <= self.height - half_cell:
+        if self.probe_every and not half_cell <= self.probe_height <= self.height - half_cell:
             out.append(f"probe_height: {self.probe_height} m is not inside the riser (0, {self.height}) "
                        "by half a cell")
         if self.feed_zone_height > 0 and self.feed_zone_height < self.diameter:

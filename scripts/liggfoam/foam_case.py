@@ -70,7 +70,7 @@ class GasCase:
         if not (isinstance(self.probe_bins, int) and self.probe_bins >= 1):
             out.append(f"probe_bins: must be a whole number >= 1, got {self.probe_bins!r}")
         half = self.height / self.ny / 2 if isinstance(self.ny, int) and self.ny > 0 else 0
-        if isinstance(self.probe_height, (int, float)) and not (half <= self.probe_height <= self.height - half):
+        if self.probe_every and isinstance(self.probe_height, (int, float)) and not (half <= self.probe_height <= self.height - half):
             out.append(f"probe_height: {self.probe_height} m must lie in the riser, one half cell from its ends")
         if self.particle_source not in ("none", "file", "series"):
             out.append(f"particle_source: must be none, file or series, got {self.particle_source!r}")

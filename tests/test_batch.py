@@ -1,0 +1,114 @@
+"""Batches (liggfoam batch): a sweep of two smoke variants completes; run
+again it skips both; killed (SIGKILL) during the second run and started
+again, it leaves the first alone and completes only the second. Bad sweep
+files are refused before anything runs."""
+
+from __future__ import annotations
+
+import csv
+import os
+import signal
+import subprocess
+import time
+
+import pytest
+
+from liggfoam import paths
+
+LIGGFOAM = paths.ROOT / ".venv" / "bin" / "liggfoam"
+
+
+def _sweep(tmp_path, end_time=1e-3, extra=""):
+    sweep = tmp_path / "sweep.toml"
+    sweep.write_text(f'base = "{paths.CASES / "smoke"}"\nout = "runs"\n{extra}\n[set]\nend_time = {end_time!r}\n'
+                     "[vary]\ninlet_velocity = [2.5, 3.0]\n")
+    return sweep
+
+
+def _batch(sweep, *args, timeout=600):
+    return subprocess.run([str(LIGGFOAM), "batch", str(sweep), *args], capture_output=True, text=True,
+                          timeout=timeout)
+
+
+def _fingerprint(folder):
+    return {p.relative_to(folder): (p.stat().st_size, p.stat().st_mtime_ns)
+            for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+def test_sweep_completes_then_skips(tmp_path):
+    sweep = _sweep(tmp_path)
+    first = _batch(sweep)
+    assert first.returncode == 0, first.stdout + first.stderr
+    assert first.stdout.count("done ") == 2
+    runs = tmp_path / "runs"
+    with open(runs / "batch_summary.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert [r["run"] for r in rows] == ["inlet_velocity=2.5", "inlet_velocity=3"]
+    for row in rows:
+        assert row["status"] == "complete"
+        assert float(row["G_s_mean"]) >= 0 and 0 < float(row["eps_bar"]) < 1
+    # the correlation grows with u0 (SPEC.md 4): 40.61 and 56.90 kg/(m2 s)
+    assert [round(float(r["G_s_star"]), 2) for r in rows] == [40.61, 56.9]
+    for png in ("gs_vs_u0.png", "eps_bar_vs_u0.png"):
+        assert (runs / png).stat().st_size > 1000
+    before = {name: _fingerprint(runs / name) for name in ("inlet_velocity=2.5", "inlet_velocity=3")}
+    again = _batch(sweep)
+    assert again.returncode == 0
+    assert again.stdout.count("skip ") == 2 and "start " not in again.stdout
+    assert {name: _fingerprint(runs / name) for name in before} == before
+
+
+def test_killed_batch_resumes_with_the_unfinished_run(tmp_path):
+    sweep = _sweep(tmp_path, end_time=6e-3)
+    runs = tmp_path / "runs"
+    proc = subprocess.Popen([str(LIGGFOAM), "batch", str(sweep)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True)
+    second_log = runs / "inlet_velocity=3" / "dem" / "log.liggghts"
+    deadline = time.monotonic() + 300
+    while time.monotonic() < deadline:
+        if second_log.is_file() and "Step" in second_log.read_text(errors="replace"):
+            break
+        assert proc.poll() is None, proc.stdout.read()
+        time.sleep(0.2)
+    else:
+        pytest.fail("the second run did not start")
+    time.sleep(1.0)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(10)
+    # the codes of the second run die with the batch (no orphans)
+    deadline = time.monotonic() + 30
+    while time.monotonic() < deadline:
+        left = subprocess.run(["pgrep", "-f", str(runs / "inlet_velocity=3")], capture_output=True, text=True)
+        if not left.stdout.strip():
+            break
+        time.sleep(0.5)
+    assert not left.stdout.strip(), "processes of the killed batch are still running"
+    first = _fingerprint(runs / "inlet_velocity=2.5")
+    listed = _batch(sweep, "--list")
+    assert "inlet_velocity=2.5\tcomplete" in listed.stdout and "inlet_velocity=3\tincomplete" in listed.stdout
+    again = _batch(sweep)
+    assert again.returncode == 0, again.stdout + again.stderr
+    assert "skip inlet_velocity=2.5: complete" in again.stdout
+    assert "start inlet_velocity=3 (resuming after an unfinished run)" in again.stdout
+    assert again.stdout.count("done ") == 1
+    assert _fingerprint(runs / "inlet_velocity=2.5") == first
+    # the unfinished run is kept beside the new one, not deleted
+    assert (runs / "inlet_velocity=3.incomplete-1" / "inputs.json").is_file()
+    assert '"status": "complete"' in (runs / "inlet_velocity=3" / "summary.json").read_text()
+
+
+@pytest.mark.parametrize("text, key", [
+    ('base = "nowhere"\nout = "runs"\n', "nowhere"),
+    ('out = "runs"\n', "base"),
+    (f'base = "{paths.CASES / "smoke"}"\nout = "runs"\nparalel = 2\n', "paralel"),
+    (f'base = "{paths.CASES / "smoke"}"\nout = "runs"\n[vary]\ninlet_velocity = []\n', "vary.inlet_velocity"),
+    (f'base = "{paths.CASES / "smoke"}"\nout = "runs"\n[vary]\nhamaker = [0.0, -1e-20]\n', "hamaker"),
+    (f'base = "{paths.CASES / "smoke"}"\nout = "runs"\n[set]\nend_tme = 1.0\n', "end_tme"),
+])
+def test_bad_sweep_files_are_refused_before_any_run(tmp_path, text, key):
+    sweep = tmp_path / "sweep.toml"
+    sweep.write_text(text)
+    result = _batch(sweep, timeout=60)
+    assert result.returncode == 2
+    assert key in result.stderr
+    assert not (tmp_path / "runs").exists()
