@@ -59,10 +59,11 @@ def test_smoke_run_completes_and_conserves(smoke_run):
     assert summary["exit_status"] == {"dem": 0, "cfd": 0}
     assert json.loads((out / "summary.json").read_text())["status"] == "complete"
     assert summary["_seconds"] < 60
-    rows = thermo_rows((out / "dem" / "log.liggghts").read_text())
-    assert len(rows) == 8000 // 400 + 1
-    for r in rows:  # refill: particles in the riser stay 200 (removed = fed, none waiting)
-        assert int(r[2]) == 200 and float(r[3]) == float(r[4])
+    table = run_files.thermo_table((out / "dem" / "log.liggghts").read_text())
+    assert len(table["step"]) == 8000 // 400 + 1
+    # refill: particles in the riser stay 200 (removed = fed, none waiting)
+    assert (table["particles"] == 200).all() and (table["removed"] == table["fed"]).all()
+    assert (table["waiting"] == 0).all()
     final = summary["final"]
     assert final["exchanges"] == 1000
     # Fast gas (3 m/s): carried up and out.
@@ -90,8 +91,7 @@ def test_no_gas_the_bed_settles(tmp_path):
                              "cfd_write_every": 4000})
     summary = run(case, tmp_path / "run", echo=_quiet)
     assert summary["status"] == "complete", summary.get("messages")
-    rows = thermo_rows((tmp_path / "run" / "dem" / "log.liggghts").read_text())
-    mean_vy = [float(r[6]) for r in rows]
+    mean_vy = list(run_files.thermo_table((tmp_path / "run" / "dem" / "log.liggghts").read_text())["mean_vy"])
     # Falling (hindered: the gas has to pass up through the bed), then at rest on the bottom.
     assert min(mean_vy) < -0.02
     assert abs(mean_vy[-1]) < 2e-3, mean_vy
@@ -153,8 +153,8 @@ def test_python_peer_replaces_pcddfoam(tmp_path):
     assert dem.returncode == 0, dem.stdout[-2000:]
     assert "error" not in result, result.get("error")
     assert result["value"] == 500
-    rows = thermo_rows((run_dir / "dem" / "log.liggghts").read_text())
-    assert float(rows[-1][6]) > 0.1  # carried up by the prescribed gas
+    table = run_files.thermo_table((run_dir / "dem" / "log.liggghts").read_text())
+    assert table["mean_vy"][-1] > 0.1  # carried up by the prescribed gas
 
 
 def test_crosscheck_paf_against_pcddfoam(tmp_path):

@@ -52,6 +52,16 @@ def test_a_slug_across_the_whole_width_and_an_empty_field():
     assert post.cluster_census([], L)["clusters"] == 0
 
 
+def test_the_feed_layer_is_not_a_slug():
+    eps = _field()
+    eps[0, :] = 0.6                 # the feed zone row, full of fed particles at rest
+    eps[1, 2:9] = 0.8               # dense above it and connected: still the feed layer
+    eps[3:5, 0:8] = 0.7             # a slug clear of the feed zone
+    clusters, layer = post.split_feed_layer(post.find_clusters(eps, DX, DY), feed_rows=1)
+    assert layer == 17
+    assert len(clusters) == 1 and clusters[0]["slug"] and clusters[0]["row_min"] == 3
+
+
 def test_synchronisation_of_the_two_halves():
     lower = np.array([0, 2, 4, 2, 0, 3, 5, 1])
     assert post.synchronisation(lower, lower + 1) == pytest.approx(1.0)

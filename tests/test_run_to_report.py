@@ -46,7 +46,7 @@ def test_every_output_file_is_there(reported_run):
     expected += [f"post/{n}" for n in ("summary.json", "gs.csv", "radial_profile.csv", "probes.csv",
                                        "velocity_histogram.csv", "clusters.csv", "cluster_list.csv",
                                        "gs.png", "radial_profile.png", "probes.png", "velocity.png",
-                                       "clusters.png", "snapshots.png")]
+                                       "clusters.png", "inventory.png", "inventory.csv", "snapshots.png")]
     for name in expected:
         assert (out / name).is_file(), name
         assert (out / name).stat().st_size > 0 or name == "post/cluster_list.csv", name
@@ -133,5 +133,7 @@ def test_summary_numbers_are_finite_and_bounded(reported_run):
     assert back["particles_sampled"] > 0 and 0 <= back["fraction_down"] <= 1
     assert back["downward_flux"] >= 0 and math.isfinite(back["net_flux"])
     assert s["clusters"]["times"] == 4 and s["clusters"]["mean_clusters"] >= 0
+    inv = s["inventory"]  # refill, 3 m/s, a 4 x 16 riser: room enough, the count stays
+    assert inv["initial"] == 200 and inv["final_in_riser"] == 200 and inv["max_waiting"] == 0
     for row in np.loadtxt(out / "post" / "radial_profile.csv", delimiter=",", skiprows=1):
         assert 0 < row[1] <= 1

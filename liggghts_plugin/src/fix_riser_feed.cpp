@@ -310,9 +310,21 @@ void FixRiserFeed::feed(bigint count) {
   }
   fed_ += nplaced;
   pending_ = count - nplaced;
-  if (pending_ > 0 && comm->me == 0)
-    error->warning(FLERR, ("fix riser/feed: feed zone full, placed " + std::to_string(nplaced) + " of " +
-                           std::to_string(count) + " particles; the rest wait for the next step").c_str());
+  if (pending_ > 0) {
+    unplaced_since_warning_ += pending_;
+    const bool first = last_warning_step_ < 0;
+    if (comm->me == 0 && (first || update->ntimestep - last_warning_step_ >= 100000))
+      error->warning(FLERR, (first ? "fix riser/feed: feed zone full, placed " + std::to_string(nplaced) + " of " +
+                                         std::to_string(count) + " particles; the rest wait (reported again at most "
+                                         "every 100000 steps)"
+                                   : "fix riser/feed: feed zone full at " + std::to_string(unplaced_since_warning_) +
+                                         " tries since the last report; " + std::to_string(pending_) +
+                                         " particles waiting").c_str());
+    if (first || update->ntimestep - last_warning_step_ >= 100000) {
+      last_warning_step_ = update->ntimestep;
+      unplaced_since_warning_ = 0;
+    }
+  }
   if (nplaced > 0) {
     atom->natoms += nplaced;
     atom->tag_extend();

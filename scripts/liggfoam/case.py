@@ -210,7 +210,7 @@ class RunCase:
                   f"interval {self.interval} timeout {self.timeout!r} capacity {max(self.n_particles, self.feed_target) * 2}\n"
                 + "fix             integrate all nve/sphere\n" + pseudo_2d()
                 + "variable        vym equal vcm(all,y)\n"
-                + "thermo_style    custom step time atoms f_feed[1] f_feed[2] f_feed[5] v_vym f_drag "
+                + "thermo_style    custom step time atoms f_feed[1] f_feed[2] f_feed[4] f_feed[5] v_vym f_drag "
                   "f_couple[1] f_couple[2] f_couple[3] cpu\n"
                 + f"thermo_modify   format float %.10g\nthermo          {self.thermo_every}\n"
                 + dump

@@ -25,7 +25,7 @@ import time
 from dataclasses import asdict
 from pathlib import Path
 
-from . import paths, vtk_output
+from . import paths, run_files, vtk_output
 from .case import RunCase
 from .foam_case import decompose_case, mesh_case, write_case
 from .mpi import mpi_env, mpirun_command
@@ -130,18 +130,18 @@ def _kill_group(proc: subprocess.Popen) -> None:
             continue
 
 
-_THERMO = re.compile(r"^\s*(\d+)\s+(\S+)\s+(\d+)\s+(\S+)\s+(\S+)\s+(\S+)\s+(\S+)\s+(\S+)\s+(\S+)\s+(\S+)\s+(\S+)\s+(\S+)\s*$")
-
-
 def parse_dem_log(text: str) -> dict:
     """The last thermo row of a run's LIGGGHTS log and lambda."""
     out = {}
-    rows = [m.groups() for m in map(_THERMO.match, text.splitlines()) if m]
-    if rows:
-        step, t, atoms, removed, fed, gs, vym, lam, nex, wait, pack, cpu = rows[-1]
-        out.update(step=int(step), time=float(t), particles=int(atoms), removed=int(float(removed)),
-                   fed=int(float(fed)), last_G_s=float(gs), mean_vy=float(vym), exchanges=int(float(nex)),
-                   exchange_wait_s=float(wait), exchange_pack_s=float(pack), dem_cpu_s=float(cpu))
+    table = run_files.thermo_table(text)
+    if table and len(table["step"]):
+        last = {k: float(v[-1]) for k, v in table.items()}
+        out.update(step=int(last["step"]), time=last["time"], particles=int(last["particles"]),
+                   removed=int(last["removed"]), fed=int(last["fed"]), last_G_s=last["last_G_s"],
+                   mean_vy=last["mean_vy"], exchanges=int(last["exchanges"]), exchange_wait_s=last["wait_s"],
+                   exchange_pack_s=last["pack_s"], dem_cpu_s=last["cpu_s"])
+        if "waiting" in last:
+            out["waiting"] = int(last["waiting"])
     lam = re.search(r"fix pcdd/drag: lambda = (\S+)", text)
     if lam:
         out["lambda"] = float(lam.group(1))
@@ -248,7 +248,7 @@ def run(case: RunCase, run_dir: Path, *, force: bool = False, echo=print) -> dic
         "exit_status": codes,
         "inputs": asdict(case),
         "lambda": dem_info.get("lambda"),
-        "final": {k: dem_info.get(k) for k in ("step", "time", "particles", "removed", "fed", "mean_vy",
+        "final": {k: dem_info.get(k) for k in ("step", "time", "particles", "removed", "fed", "waiting", "mean_vy",
                                                "last_G_s", "exchanges")},
         "timings_s": {
             "wall": wall,

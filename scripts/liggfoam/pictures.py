@@ -115,6 +115,20 @@ def plot_clusters(post_dir: Path) -> Path:
     return _save(fig, post_dir / "clusters.png")
 
 
+def plot_inventory(post_dir: Path) -> Path:
+    data = _table(post_dir / "inventory.csv")
+    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    if data["time"].size:
+        ax.plot(data["time"], data["particles"], label="in the riser")
+        if not np.isnan(data["waiting"]).all():
+            ax.plot(data["time"], data["waiting"], label="waiting for room in the feed zone")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("particles")
+    ax.set_title("inventory")
+    ax.legend(fontsize=8)
+    return _save(fig, post_dir / "inventory.png")
+
+
 def snapshot_pairs(run_dir: Path, count: int = 6) -> list[tuple[float, Path, Path]]:
     """Up to ``count`` times, evenly spread, with both a particle snapshot and a
     gas field: (time, particle file, gas folder)."""
@@ -152,7 +166,7 @@ def _render_panel(mesh, scalars: str, cmap: str, clim, width: float, height: flo
     return image
 
 
-def render_snapshots(run_dir: Path, count: int = 6, column_px: int = 120) -> Path | None:
+def render_snapshots(run_dir: Path, count: int = 6, column_px: int = 160) -> Path | None:
     """One figure: for each chosen time, the particles (coloured by v_y) and
     the porosity field side by side, rendered off-screen by pyvista."""
     import pyvista as pv
@@ -165,7 +179,7 @@ def render_snapshots(run_dir: Path, count: int = 6, column_px: int = 120) -> Pat
     if not pairs:
         return None
     aspect = case.height / case.width
-    size = (column_px, int(min(max(column_px * aspect, 300), 1200)))
+    size = (column_px, int(min(max(column_px * aspect, 300), 2400)))
     loaded = []
     for time, ppath, gpath in pairs:
         parts = run_files.read_particles(ppath, case.dem_dt)
@@ -173,8 +187,9 @@ def render_snapshots(run_dir: Path, count: int = 6, column_px: int = 120) -> Pat
         loaded.append((time, parts, cells))
     vmax = max(float(np.percentile(np.abs(p["vy"]), 98)) if len(p) else 0.0 for _, p, _ in loaded) or 1.0
     # The column is 'size[1] / aspect' pixels wide at this zoom: a particle is d_p of it.
-    point_px = max(1.5, size[1] / aspect * case.diameter / case.width)
-    fig, axes = plt.subplots(1, 2 * len(loaded), figsize=(1.1 * 2 * len(loaded) + 1.5, 7.5), squeeze=False)
+    # (drawn at least 3 px wide, so that a dilute riser still shows its particles).
+    point_px = max(3.0, size[1] / aspect * case.diameter / case.width)
+    fig, axes = plt.subplots(1, 2 * len(loaded), figsize=(1.2 * 2 * len(loaded) + 1.5, 11), squeeze=False)
     for k, (time, parts, cells) in enumerate(loaded):
         pm = pv.PolyData(np.column_stack([parts["x"], parts["y"], np.zeros(len(parts))]))
         pm["v_y"] = parts["vy"]
@@ -191,7 +206,7 @@ def render_snapshots(run_dir: Path, count: int = 6, column_px: int = 120) -> Pat
     fig.colorbar(plt.cm.ScalarMappable(matplotlib.colors.Normalize(0.45, 1.0), "viridis"),
                  ax=axes[0, :].tolist(), location="right", fraction=0.02, pad=0.02, label="eps_3D")
     path = run_dir / "post" / "snapshots.png"
-    fig.savefig(path, dpi=110, bbox_inches="tight")
+    fig.savefig(path, dpi=150, bbox_inches="tight")
     plt.close(fig)
     return path
 
@@ -199,7 +214,7 @@ def render_snapshots(run_dir: Path, count: int = 6, column_px: int = 120) -> Pat
 def draw_all(run_dir: Path, summary: dict) -> list[Path]:
     post_dir = Path(run_dir) / "post"
     out = [plot_flux(post_dir, summary), plot_radial_profile(post_dir, summary), plot_probes(post_dir),
-           plot_velocity(post_dir, summary), plot_clusters(post_dir)]
+           plot_velocity(post_dir, summary), plot_clusters(post_dir), plot_inventory(post_dir)]
     snap = render_snapshots(run_dir)
     if snap:
         out.append(snap)

@@ -9,7 +9,9 @@ RUN_DIR/post/summary.json and one CSV per quantity:
     probes.csv             eps_3D(t) at r = -0.95, -0.05, 0.05, 0.95 at H
     velocity_histogram.csv vertical particle velocity below y = 0.01 m
     clusters.csv           per gas output time: clusters, slugs, dense cells, per half
+                           and the feed layer (dense cells touching the feed zone)
     cluster_list.csv       every cluster: time, cells, area, extents, centroid, slug
+    inventory.csv          particles in the riser, removed, fed, waiting for room (thermo rows)
 
 Averages are over t > 0.2 s (SPEC.md 4); a run that did not reach 0.4 s is
 averaged over its second half, and summary.json says which.
@@ -133,6 +135,13 @@ def find_clusters(eps, dx: float, dy: float, threshold: float = DENSE_EPS,
     return out
 
 
+def split_feed_layer(clusters: list[dict], feed_rows: int) -> tuple[list[dict], int]:
+    """The clusters clear of the feed zone's lowest ``feed_rows`` cell rows, and
+    the cells of the dense regions touching it (the feed layer)."""
+    layer = sum(c["cells"] for c in clusters if c["row_min"] < feed_rows)
+    return [c for c in clusters if c["row_min"] >= feed_rows], layer
+
+
 def cluster_census(clusters: list[dict], height: float) -> dict:
     """Counts for one time: clusters and slugs, overall and by the half of the
     riser holding each cluster's centroid."""
@@ -245,24 +254,33 @@ def post_run(run_dir: Path) -> dict:
     }
 
     # clusters and slugs on the gas fields
+    # Dense cells connected to the feed zone are the feed layer, not clusters:
+    # fed particles start there at rest, dense by the inlet treatment.
     dx, dy = case.width / case.nx, case.height / case.ny
+    zone = case.feed_zone_height if case.feed_zone_height > 0 else dy
+    feed_rows = min(case.ny, int(math.ceil(zone / dy - 1e-9)))
     census_rows, cluster_rows = [], []
     for time, folder in fields:
         cells = run_files.read_cells(folder, case.nx, case.ny)
-        found = find_clusters(cells.eps, dx, dy)
+        found, feed_layer = split_feed_layer(find_clusters(cells.eps, dx, dy), feed_rows)
         census = cluster_census(found, case.height)
+        census["feed_layer_cells"] = feed_layer
         census_rows.append((time, census))
         for k, c in enumerate(found):
             cluster_rows.append([time, k, c["cells"], c["area"], c["width"], c["height"], c["x_centroid"],
                                  c["y_centroid"], int(c["slug"])])
     keys = ["clusters", "slugs", "dense_cells", "clusters_lower", "clusters_upper", "mean_cluster_cells",
-            "largest_cluster_cells"]
+            "largest_cluster_cells", "feed_layer_cells"]
     _write_csv(out / "clusters.csv", ["time"] + keys, ([t] + [c[k] for k in keys] for t, c in census_rows))
     _write_csv(out / "cluster_list.csv", ["time", "cluster", "cells", "area", "width", "height", "x_centroid",
                                           "y_centroid", "slug"], cluster_rows)
     late = [c for t, c in census_rows if t >= t_from - 1e-12]
     clusters = {
         "dense_eps": DENSE_EPS, "slug_extent_of_D": SLUG_EXTENT,
+        "feed_zone_rows": feed_rows,
+        "feed_layer_note": "dense regions touching the feed zone (fed particles start at rest) are not "
+                           "counted as clusters; their cells are the feed_layer_cells column of clusters.csv",
+        "mean_feed_layer_cells": float(np.mean([c["feed_layer_cells"] for c in late])) if late else None,
         "times": len(census_rows), "times_averaged": len(late),
         "mean_clusters": float(np.mean([c["clusters"] for c in late])) if late else None,
         "mean_slugs": float(np.mean([c["slugs"] for c in late])) if late else None,
@@ -272,6 +290,21 @@ def post_run(run_dir: Path) -> dict:
                                                        [c["clusters_upper"] for t, c in census_rows]),
         "synchronisation_note": "Pearson correlation of the cluster counts of the lower and upper halves "
                                 "over all gas output times (None: fewer than 3 times or a constant count)",
+    }
+
+    # inventory: the feed zone (one cell row by default) holds only so many
+    # particles at rest, so a burst of removals can leave some waiting.
+    inv = run_files.inventory_series(run_dir)
+    _write_csv(out / "inventory.csv", ["time", "particles", "removed", "fed", "waiting"],
+               zip(*(inv[k] for k in ("time", "particles", "removed", "fed", "waiting"))))
+    late_inv = inv["time"] >= t_from - 1e-12
+    inventory = {
+        "initial": int(inv["particles"][0]) if len(inv["time"]) else None,
+        "mean_in_riser": float(inv["particles"][late_inv].mean()) if late_inv.any() else None,
+        "min_in_riser": int(inv["particles"][late_inv].min()) if late_inv.any() else None,
+        "final_in_riser": int(inv["particles"][-1]) if len(inv["time"]) else None,
+        "max_waiting": _finite_or_none(float(np.nanmax(inv["waiting"]))) if len(inv["time"])
+        and not np.isnan(inv["waiting"]).all() else None,
     }
 
     summary = {
@@ -287,6 +320,7 @@ def post_run(run_dir: Path) -> dict:
                           "samples": profile["samples"], "bins": int(len(probe_r)), "probes": probes},
         "backmixing": backmixing,
         "clusters": clusters,
+        "inventory": inventory,
         "inputs": {"inlet_velocity": case.inlet_velocity, "hamaker": case.hamaker,
                    "drag_model": case.drag_model, "n_particles": case.n_particles, "feed_mode": case.feed_mode},
     }

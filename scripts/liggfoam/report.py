@@ -48,6 +48,9 @@ def make_report(run_dir: Path) -> Path:
         ("mean slugs per gas output", clu["mean_slugs"]),
         ("share of outputs with a slug", clu["share_of_times_with_slug"]),
         ("cluster-count correlation, lower vs upper half", clu["synchronisation_lower_upper"]),
+        ("particles in the riser: initial, mean, final", "{}, {}, {}".format(
+            *(_fmt(summary["inventory"][k]) for k in ("initial", "mean_in_riser", "final_in_riser")))),
+        ("most particles waiting for room in the feed zone", summary["inventory"]["max_waiting"]),
     ]
     probes = [(f"eps at H, {k} (mean, std)", f"{_fmt(v['mean'])} ± {_fmt(v['std'])}")
               for k, v in por["probes"].items()]

@@ -152,6 +152,42 @@ def read_cells(folder: Path, nx: int, ny: int) -> CellFields:
 
 # --- series ------------------------------------------------------------------
 
+#: The thermo columns of a run's LIGGGHTS log (liggfoam.case writes them),
+#: by their header names.
+THERMO_NAMES = {"Step": "step", "Time": "time", "Atoms": "particles", "feed[1]": "removed", "feed[2]": "fed",
+                "feed[4]": "waiting", "feed[5]": "last_G_s", "vym": "mean_vy", "drag": "lambda",
+                "couple[1": "exchanges", "couple[2": "wait_s", "couple[3": "pack_s", "CPU": "cpu_s"}
+
+
+def thermo_table(log_text: str) -> dict[str, np.ndarray]:
+    """Every thermo row of a run's LIGGGHTS log as columns named by THERMO_NAMES
+    (rows of the last header; warnings between rows are skipped)."""
+    names, rows = None, []
+    for line in log_text.splitlines():
+        words = line.split()
+        if words[:1] == ["Step"]:
+            names, rows = [THERMO_NAMES.get(w, w) for w in words], []
+            continue
+        if names and len(words) == len(names) and words[0].isdigit():
+            try:
+                rows.append([float(w) for w in words])
+            except ValueError:
+                continue
+    if not names:
+        return {}
+    data = np.array(rows, float).reshape(-1, len(names))
+    return {name: data[:, i] for i, name in enumerate(names)}
+
+
+def inventory_series(run_dir: Path) -> dict[str, np.ndarray]:
+    """Particles in the riser, removed, fed and waiting for room in the feed
+    zone over time (the thermo rows; logs without the waiting column: NaN)."""
+    log = Path(run_dir) / "dem" / "log.liggghts"
+    table = thermo_table(log.read_text(errors="replace")) if log.is_file() else {}
+    keys = ("time", "particles", "removed", "fed", "waiting")
+    n = len(table.get("time", ()))
+    return {k: table.get(k, np.full(n, np.nan)) for k in keys}
+
 def flux_series(run_dir: Path) -> dict[str, np.ndarray]:
     """The outlet flux windows: start, end [s], mass [kg], particles, G_s [kg/m2s]."""
     path = Path(run_dir) / "dem" / "outlet_flux.csv"
