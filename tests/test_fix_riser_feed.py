@@ -88,3 +88,19 @@ def test_existing_output_is_not_overwritten(tmp_path):
     text = run_liggghts(tmp_path, _riser("", 1), expect_failure=True)
     assert "outlet_flux.csv exists and would be overwritten" in text
     assert (tmp_path / "outlet_flux.csv").read_text() == "an earlier run\n"
+
+
+def test_a_crowded_zone_keeps_particles_waiting_and_warns_once(tmp_path):
+    # A zone one particle high (about 18 places across 1 mm) fed 5 particles
+    # every 8 steps: it fills, the rest wait (never dropped, never above the
+    # target), and the warning is written once, not at every try.
+    target = N0 + 400
+    text = run_liggghts(tmp_path, _riser(f"mode rate 5 8 {target}", 1).replace(
+        "zone 0.0 2.5e-4", f"zone 0.0 {1.05 * MAT.diameter!r}"))
+    rows = [[float(v) for v in r] for r in thermo_rows(text)]
+    waiting = [r[5] for r in rows]
+    assert max(waiting) > 0, "the zone should have filled"
+    for step, atoms, removed, fed, _mass, pending, _zlo, _zhi in rows:
+        assert atoms + removed - fed == N0
+        assert atoms + pending <= target, f"step {step:.0f}: more asked for than the target"
+    assert text.count("feed zone full") == 1

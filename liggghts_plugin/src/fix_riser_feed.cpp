@@ -274,14 +274,18 @@ void FixRiserFeed::feed(bigint count) {
       }
       return true;
     };
+    // A particle that finds no room in `tries` attempts means the zone is
+    // full: the rest wait too (trying them all would cost count x tries).
     for (bigint n = 0; n < count; ++n) {
-      for (int t = 0; t < tries_; ++t) {
+      bool found = false;
+      for (int t = 0; t < tries_ && !found; ++t) {
         const double px = ux(rng_), py = uy(rng_);
         if (!is_free(px, py)) continue;
         placed.insert(placed.end(), {px, py});
         occupied.insert(occupied.end(), {px, py, radius});
-        break;
+        found = true;
       }
+      if (!found) break;
     }
   }
   int nplaced = static_cast<int>(placed.size() / 2);
@@ -338,15 +342,18 @@ void FixRiserFeed::pre_exchange() {
   const int nremoved = remove_crossed();
   if (nremoved > 0) atom->natoms -= nremoved;
 
+  // Particles that found no room earlier stay due (pending_); in rate mode
+  // the count never asks for more than the target.
   bigint count = pending_;
   if (rate_mode_ && !target_reached_) {
-    if (update->ntimestep % rate_every_ == 0 && atom->natoms < target_)
-      count = std::min<bigint>(rate_count_, target_ - atom->natoms);
-    if (atom->natoms + count >= target_) target_reached_ = true;
+    if (update->ntimestep % rate_every_ == 0 && atom->natoms + pending_ < target_)
+      count += std::min<bigint>(rate_count_, target_ - atom->natoms - pending_);
   } else {
     count += nremoved;  // one for one
   }
   if (count > 0) feed(count);
+  // From the target on, as in refill mode (SPEC.md 2); reached means placed.
+  if (rate_mode_ && !target_reached_ && atom->natoms >= target_) target_reached_ = true;
   if (nremoved > 0 || count > 0) {
     atom->nghost = 0;
     atom->map_init();
