@@ -3,6 +3,7 @@ before pytest starts; a test that finds one missing fails with that message."""
 
 from __future__ import annotations
 
+import os
 import re
 from pathlib import Path
 
@@ -38,3 +39,21 @@ def thermo_rows(log_text: str) -> list[list[str]]:
             elif line.startswith("Loop time"):
                 in_table = False
     return rows
+
+
+def processes_of(folder: Path) -> list[int]:
+    """PIDs whose command line or working directory is in `folder` (LIGGGHTS
+    runs in RUN_DIR/dem with relative paths; pcddFoam gets -case RUN_DIR/cfd)."""
+    found = []
+    folder = str(folder)
+    for proc in Path("/proc").iterdir():
+        if not proc.name.isdigit() or int(proc.name) == os.getpid():
+            continue
+        try:
+            cmdline = (proc / "cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")
+            cwd = os.readlink(proc / "cwd")
+        except OSError:
+            continue
+        if "pytest" not in cmdline and (folder in cmdline or cwd.startswith(folder)):
+            found.append(int(proc.name))
+    return found

@@ -1,4 +1,5 @@
-"""Batches (liggfoam batch): a sweep of two smoke variants completes; run
+"""Batches (liggfoam batch): a sweep of two smoke variants completes (two at
+a time); run
 again it skips both; killed (SIGKILL) during the second run and started
 again, it leaves the first alone and completes only the second. Bad sweep
 files are refused before anything runs."""
@@ -14,6 +15,8 @@ import time
 import pytest
 
 from liggfoam import paths
+
+from conftest import processes_of
 
 LIGGFOAM = paths.ROOT / ".venv" / "bin" / "liggfoam"
 
@@ -36,7 +39,7 @@ def _fingerprint(folder):
 
 
 def test_sweep_completes_then_skips(tmp_path):
-    sweep = _sweep(tmp_path)
+    sweep = _sweep(tmp_path, extra="parallel = 2")  # both at once
     first = _batch(sweep)
     assert first.returncode == 0, first.stdout + first.stderr
     assert first.stdout.count("done ") == 2
@@ -77,12 +80,9 @@ def test_killed_batch_resumes_with_the_unfinished_run(tmp_path):
     proc.wait(10)
     # the codes of the second run die with the batch (no orphans)
     deadline = time.monotonic() + 30
-    while time.monotonic() < deadline:
-        left = subprocess.run(["pgrep", "-f", str(runs / "inlet_velocity=3")], capture_output=True, text=True)
-        if not left.stdout.strip():
-            break
+    while (left := processes_of(runs)) and time.monotonic() < deadline:
         time.sleep(0.5)
-    assert not left.stdout.strip(), "processes of the killed batch are still running"
+    assert not left, f"processes of the killed batch are still running: {left}"
     first = _fingerprint(runs / "inlet_velocity=2.5")
     listed = _batch(sweep, "--list")
     assert "inlet_velocity=2.5\tcomplete" in listed.stdout and "inlet_velocity=3\tincomplete" in listed.stdout

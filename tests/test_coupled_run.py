@@ -26,7 +26,7 @@ from liggfoam.launch import prepare_run, run
 from liggfoam.mpi import mpi_env, mpirun_command
 from liggfoam.peers import FixedBedDem, ReferenceCfd, crosscheck
 
-from conftest import thermo_rows
+from conftest import processes_of, thermo_rows
 
 SMOKE = paths.CASES / "smoke"
 
@@ -382,3 +382,26 @@ def test_two_cfd_ranks_same_trajectories(tmp_path, smoke_run):
         dv = np.abs(one[step][:, 3:5] - two[step][:, 3:5]).max()
         print(f"\n  step {step}: 1 vs 2 CFD ranks: positions {dx:.3g} m, velocities {dv:.3g} m/s")
         assert dx < 1e-9 and dv < 1e-5
+
+
+@pytest.mark.parametrize("how", [signal.SIGTERM, signal.SIGKILL])
+def test_stopping_liggfoam_run_stops_both_codes(tmp_path, how):
+    # SIGTERM: both codes stopped, summary.json says "interrupted", exit 1.
+    # SIGKILL (no chance to clean up): the codes still die with it.
+    out = tmp_path / "run"
+    proc = subprocess.Popen([str(paths.ROOT / ".venv" / "bin" / "liggfoam"), "run", str(SMOKE), "--out", str(out),
+                             "--end-time", "0.2"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    log = out / "dem" / "log.liggghts"
+    deadline = time.monotonic() + 120
+    while not (log.exists() and len(run_files.thermo_table(log.read_text(errors="replace")).get("step", [])) >= 2):
+        assert time.monotonic() < deadline and proc.poll() is None
+        time.sleep(0.2)
+    proc.send_signal(how)
+    assert proc.wait(30) != 0
+    deadline = time.monotonic() + 20
+    while processes_of(out):
+        assert time.monotonic() < deadline, "a code of the stopped run is still running"
+        time.sleep(0.2)
+    if how == signal.SIGTERM:
+        assert json.loads((out / "summary.json").read_text())["status"] == "interrupted"
+        assert "interrupted (SIGTERM): both codes stopped" in proc.stdout.read()

@@ -24,7 +24,6 @@ from __future__ import annotations
 import csv
 import itertools
 import os
-import signal
 import subprocess
 import sys
 import time
@@ -123,11 +122,6 @@ def all_complete(sweep: Sweep) -> bool:
     return all(state_of(item) == "complete" for item in sweep.runs())
 
 
-def _die_with_parent() -> None:
-    import ctypes
-    ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
-
-
 def _start(item: SweepRun, log_dir: Path) -> subprocess.Popen:
     cmd = [sys.executable, "-m", "liggfoam.cli", "run", str(item.base), "--out", str(item.folder), "--if-needed"]
     for key, value in item.values.items():
@@ -135,7 +129,7 @@ def _start(item: SweepRun, log_dir: Path) -> subprocess.Popen:
     log = open(log_dir / f"{item.name}.log", "a")
     env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[1]))
     return subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT, env=env,
-                            preexec_fn=_die_with_parent)
+                            preexec_fn=launch.die_with_parent)
 
 
 def run_batch(sweep: Sweep, *, echo=print) -> Path:

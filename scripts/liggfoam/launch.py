@@ -101,7 +101,7 @@ def _socket_address(run_dir: Path) -> str:
     return f"unix:{path}"
 
 
-def _die_with_parent() -> None:
+def die_with_parent() -> None:
     # Linux: the child gets SIGTERM when the process that started it dies,
     # even by SIGKILL, so no code is left running without its launcher.
     import ctypes
@@ -185,10 +185,10 @@ def run(case: RunCase, run_dir: Path, *, force: bool = False, echo=print) -> dic
                                               "-log", "log.liggghts", "-screen", "none"])
     with open(cfd_log, "w") as cfd_out, open(run_dir / "dem" / "screen.txt", "w") as dem_out:
         cfd = subprocess.Popen(cfd_cmd, stdin=subprocess.DEVNULL, stdout=cfd_out, stderr=subprocess.STDOUT,
-                               env=env, start_new_session=True, preexec_fn=_die_with_parent)
+                               env=env, start_new_session=True, preexec_fn=die_with_parent)
         dem = subprocess.Popen(dem_cmd, cwd=run_dir / "dem", stdin=subprocess.DEVNULL, stdout=dem_out,
                                stderr=subprocess.STDOUT, env=env,
-                               start_new_session=True, preexec_fn=_die_with_parent)
+                               start_new_session=True, preexec_fn=die_with_parent)
         procs = {"dem": dem, "cfd": cfd}
         codes: dict[str, int | None] = {"dem": None, "cfd": None}
         first_failure = None
