@@ -212,7 +212,8 @@ class RunCase:
                 + "variable        vym equal vcm(all,y)\n"
                 + "thermo_style    custom step time atoms f_feed[1] f_feed[2] f_feed[4] f_feed[5] v_vym f_drag "
                   "f_couple[1] f_couple[2] f_couple[3] cpu\n"
-                + f"thermo_modify   format float %.10g\nthermo          {self.thermo_every}\n"
+                # flush: the progress line and 'liggfoam post' read the log while the run goes
+                + f"thermo_modify   format float %.10g flush yes\nthermo          {self.thermo_every}\n"
                 + dump
                 + f"run             {self.dem_steps}\n")
 
