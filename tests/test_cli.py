@@ -1,0 +1,50 @@
+"""The liggfoam command is scriptable: every subcommand has --help (exit 0),
+bad input exits 2 with one clear line on stderr naming the problem, and
+nothing is written for it."""
+
+from __future__ import annotations
+
+import subprocess
+
+import pytest
+
+from liggfoam import paths
+
+LIGGFOAM = str(paths.ROOT / ".venv" / "bin" / "liggfoam")
+SUBCOMMANDS = ["gas-case", "run", "post", "report", "batch", "vectors", "bench", "paths"]
+
+
+def _call(*args):
+    return subprocess.run([LIGGFOAM, *args], capture_output=True, text=True, timeout=60)
+
+
+@pytest.mark.parametrize("sub", SUBCOMMANDS)
+def test_every_subcommand_has_help(sub):
+    result = _call(sub, "--help")
+    assert result.returncode == 0
+    assert result.stdout.startswith(f"usage: liggfoam {sub}")
+
+
+@pytest.mark.parametrize("args, message", [
+    (["post", "/nonexistent/run"], "not a liggfoam run folder"),
+    (["report", "/nonexistent/run"], "not a liggfoam run folder"),
+    (["run", "/nonexistent/case"], "no such case file"),
+    (["run", str(paths.CASES / "smoke"), "--set", "hamaker=strong"], "hamaker: 'strong' is not a number"),
+    (["run", str(paths.CASES / "smoke"), "--set", "inlet_velocty=2"], "inlet_velocty: unknown key"),
+    (["batch", "/nonexistent/sweep.toml"], "no such sweep file"),
+])
+def test_bad_input_exits_2_with_a_message(tmp_path, args, message):
+    result = _call(*args)
+    assert result.returncode == 2, result.stdout + result.stderr
+    assert message in result.stderr
+    assert result.stderr.startswith("liggfoam: error:")
+
+
+def test_a_run_folder_that_holds_a_run_is_kept(tmp_path):
+    out = tmp_path / "run"
+    out.mkdir()
+    (out / "inputs.json").write_text("{}")
+    result = _call("run", str(paths.CASES / "smoke"), "--out", str(out))
+    assert result.returncode == 2 and "--force" in result.stderr
+    assert sorted(p.name for p in out.iterdir()) == ["inputs.json"]
+    assert (out / "inputs.json").read_text() == "{}"
