@@ -66,6 +66,13 @@ def test_smoke_run_completes_and_conserves(smoke_run):
     assert (table["waiting"] == 0).all()
     final = summary["final"]
     assert final["exchanges"] == 1000
+    # Where the time went: the toolkit's fixes and pcddFoam's phases, each
+    # within the loop it is part of.
+    phases, timings = summary["timings_s"]["phases"], summary["timings_s"]
+    assert {"pcdd/drag neighbourhood", "pcdd/drag drag", "riser/feed outlet and feed", "wall/vdw force"} <= set(phases["dem"])
+    assert 0 < sum(phases["dem"].values()) < timings["dem_loop"]
+    assert set(phases["cfd"]) == {"receive", "particles", "gas solve", "writing", "interpolation and send"}
+    assert 0 < sum(phases["cfd"].values()) < timings["wall"]
     # Fast gas (3 m/s): carried up and out.
     assert final["mean_vy"] > 0.3 and final["removed"] > 10
 

@@ -147,7 +147,11 @@ FixPcddDrag::~FixPcddDrag() {
   memory->destroy(per_atom_);
 }
 
-int FixPcddDrag::setmask() { return POST_FORCE; }
+int FixPcddDrag::setmask() { return POST_FORCE | POST_RUN; }
+
+void FixPcddDrag::post_run() {
+  liggfoam::report_timers(lmp, "pcdd/drag", {{"neighbourhood", &neighbourhood_timer_}, {"drag", &drag_timer_}});
+}
 
 double FixPcddDrag::largest_radius() const {
   double local = 0.0;
@@ -305,6 +309,7 @@ void FixPcddDrag::calibrate(const std::vector<double> &sums) {
 }
 
 void FixPcddDrag::update_neighbourhood(bool only_new) {
+  const liggfoam::CallbackTimer::Scope timed(neighbourhood_timer_);
   const std::vector<double> sums = kernel_sums();
   double **x = atom->x;
   const int *mask = atom->mask;
@@ -340,6 +345,7 @@ void FixPcddDrag::post_force(int vflag) {
     if (inserted) update_neighbourhood(true);
   }
 
+  const liggfoam::CallbackTimer::Scope timed(drag_timer_);
   double **v = atom->v, **f = atom->f;
   const double *radius = atom->radius;
   const int *mask = atom->mask;

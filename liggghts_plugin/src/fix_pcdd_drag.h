@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "callback_timer.h"
 #include "fix.h"
 
 #include "drag_models.h"
@@ -24,6 +25,8 @@ class FixPcddDrag : public LAMMPS_NS::Fix {
   ~FixPcddDrag() override;
 
   int setmask() override;
+
+  void post_run() override;
   void init() override;
   void setup(int vflag) override;
   void post_force(int vflag) override;
@@ -50,6 +53,7 @@ class FixPcddDrag : public LAMMPS_NS::Fix {
   void reset_drag_sums();
 
  private:
+  liggfoam::CallbackTimer neighbourhood_timer_, drag_timer_;
   // Per-atom columns of array_atom (dump custom: f_ID[1] .. f_ID[16]); all
   // per-atom state lives here so that it moves and sorts with the atoms.
   enum Column { EPS = 0, DRAG_X, DRAG_Y, DRAG_Z, GAS_UX, GAS_UY, GAS_UZ,

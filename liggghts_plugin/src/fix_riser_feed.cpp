@@ -130,7 +130,11 @@ std::FILE *FixRiserFeed::open_output(const std::string &path, const char *header
   return file;
 }
 
-int FixRiserFeed::setmask() { return PRE_EXCHANGE | END_OF_STEP; }
+int FixRiserFeed::setmask() { return PRE_EXCHANGE | END_OF_STEP | POST_RUN; }
+
+void FixRiserFeed::post_run() {
+  liggfoam::report_timers(lmp, "riser/feed", {{"outlet and feed", &exchange_timer_}, {"end of step", &step_timer_}});
+}
 
 void FixRiserFeed::init() {
   if (!atom->radius_flag || !atom->rmass_flag)
@@ -176,6 +180,7 @@ void FixRiserFeed::setup_pre_exchange() {
 }
 
 void FixRiserFeed::end_of_step() {
+  const liggfoam::CallbackTimer::Scope timed(step_timer_);
   // Ask for a reneighbouring step (where atoms may be removed and added) at
   // the next step if a particle has crossed, an insertion is due, or
   // particles are still waiting for room. Every rank must agree.
@@ -336,6 +341,7 @@ void FixRiserFeed::feed(bigint count) {
 }
 
 void FixRiserFeed::pre_exchange() {
+  const liggfoam::CallbackTimer::Scope timed(exchange_timer_);
   // Runs at every reneighbouring step (all ranks): a particle above the
   // outlet must go now, before the exchange would drop it as lost.
   if (next_reneighbor == update->ntimestep) next_reneighbor = -1;

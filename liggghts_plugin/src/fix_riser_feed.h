@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "callback_timer.h"
 #include "fix.h"
 
 namespace liggfoam {
@@ -24,6 +25,8 @@ class FixRiserFeed : public LAMMPS_NS::Fix {
   ~FixRiserFeed() override;
 
   int setmask() override;
+
+  void post_run() override;
   void init() override;
   void setup_pre_exchange() override;
   void pre_exchange() override;
@@ -31,6 +34,7 @@ class FixRiserFeed : public LAMMPS_NS::Fix {
   double compute_vector(int i) override;
 
  private:
+  liggfoam::CallbackTimer exchange_timer_, step_timer_;
   // Settings.
   double outlet_ = -1.0;                 // removal plane y [m]; < 0: box top
   double zone_lo_ = -1.0, zone_hi_ = -1.0;  // feed zone in y; < 0: bottom 1/160 of the box

@@ -52,7 +52,9 @@ FixWallVdw::FixWallVdw(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg) 
   extvector = 1;
 }
 
-int FixWallVdw::setmask() { return POST_FORCE; }
+int FixWallVdw::setmask() { return POST_FORCE | POST_RUN; }
+
+void FixWallVdw::post_run() { liggfoam::report_timers(lmp, "wall/vdw", {{"force", &force_timer_}}); }
 
 void FixWallVdw::setup(int vflag) {
   if (!atom->radius_flag) error->all(FLERR, "fix wall/vdw needs per-particle radius (atom_style granular)");
@@ -60,6 +62,7 @@ void FixWallVdw::setup(int vflag) {
 }
 
 void FixWallVdw::post_force(int /*vflag*/) {
+  const liggfoam::CallbackTimer::Scope timed(force_timer_);
   double **x = atom->x, **f = atom->f;
   const double *radius = atom->radius;
   const int *mask = atom->mask;

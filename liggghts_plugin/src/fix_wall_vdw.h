@@ -12,6 +12,7 @@
 
 #include <vector>
 
+#include "callback_timer.h"
 #include "fix.h"
 
 namespace liggfoam {
@@ -21,11 +22,14 @@ class FixWallVdw : public LAMMPS_NS::Fix {
   FixWallVdw(LAMMPS_NS::LAMMPS *lmp, int narg, char **arg);
 
   int setmask() override;
+
+  void post_run() override;
   void setup(int vflag) override;
   void post_force(int vflag) override;
   double compute_vector(int i) override;  // total force of the walls on the group, x y z
 
  private:
+  liggfoam::CallbackTimer force_timer_;
   struct Wall { int axis; int side; };  // side -1: lower face, +1: upper face
   std::vector<Wall> walls_;
   double hamaker_ = 0.0, h0_ = 0.4e-9, cut_gap_ = -1.0;  // cut_gap < 0: the particle radius

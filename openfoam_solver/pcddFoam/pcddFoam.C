@@ -28,6 +28,7 @@ Description
 #include "couplingCloud.H"
 #include "demLink.H"
 #include "porosityProbes.H"
+#include "phaseTimer.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
@@ -96,8 +97,14 @@ int main(int argc, char *argv[])
 
     Info<< "\nStarting time loop\n" << endl;
 
-    while (link ? link->receive(cloud, runTime) : runTime.run())
+    enum phase { receiving, particles, gasSolve, writing, sending };
+    phaseTimer timer({"receive", "particles", "gas solve", "writing", "interpolation and send"});
+
+    // The receive (with the wait for the DEM side) is timed too: the timer
+    // starts before the loop condition.
+    while ((timer.start(receiving), link ? link->receive(cloud, runTime) : runTime.run()))
     {
+        timer.start(particles);
         if (link && link->exchanges() == 1)
         {
             // The first particles also define the porosity of the start
@@ -130,6 +137,7 @@ int main(int argc, char *argv[])
             );
         }
 
+        timer.start(gasSolve);
         while (pimple.loop())
         {
             #include "UEqn.H"
@@ -142,8 +150,10 @@ int main(int argc, char *argv[])
 
         #include "massBalance.H"
 
+        timer.start(writing);
         runTime.write();
 
+        timer.start(sending);
         if (link)
         {
             const volVectorField gradP("gradP", rhoGas*fvc::grad(p));
@@ -156,8 +166,11 @@ int main(int argc, char *argv[])
             cloud.writeParticleGas(runTime.timePath()/"particleGas", U, gradP, eps);
         }
 
+        timer.stop();
+        timer.countStep();
         runTime.printExecutionTime(Info);
     }
+    timer.stop();
 
     if (link)
     {
@@ -165,6 +178,7 @@ int main(int argc, char *argv[])
         link->finish();
     }
 
+    timer.report();
     Info<< "End\n" << endl;
 
     return 0;

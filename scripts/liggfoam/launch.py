@@ -151,6 +151,28 @@ def parse_dem_log(text: str) -> dict:
     return out
 
 
+_DEM_PHASES = re.compile(r"^fix (\S+) timing: (.*)$", re.MULTILINE)
+_CFD_PHASES = re.compile(r"^pcddFoam timing: (.*) \(\d+ steps\)$", re.MULTILINE)
+_PHASE = re.compile(r"\s*([^,]+?) (\S+) s(?: \(\d+ calls\))?$")
+
+
+def parse_phases(dem_text: str, cfd_text: str) -> dict:
+    """Seconds per phase of both codes, from their timing lines: DEM keys are
+    'FIX PHASE' (the toolkit's fixes), CFD keys pcddFoam's phases."""
+    def parse(body):
+        out = {}
+        for part in body.split(","):
+            m = _PHASE.match(part)
+            if m:
+                out[m.group(1).strip()] = float(m.group(2))
+        return out
+    dem = {}
+    for fix, body in _DEM_PHASES.findall(dem_text):
+        dem.update({f"{fix} {k}": v for k, v in parse(body).items()})
+    cfd = _CFD_PHASES.findall(cfd_text)
+    return {"dem": dem, "cfd": parse(cfd[-1]) if cfd else {}}
+
+
 def _progress(case: RunCase, dem_log: Path, started: float) -> str:
     try:
         info = parse_dem_log(dem_log.read_text(errors="replace"))
@@ -257,6 +279,7 @@ def run(case: RunCase, run_dir: Path, *, force: bool = False, echo=print) -> dic
             "dem_packing": dem_info.get("exchange_pack_s"),
             "cfd_execution": float(cfd_exec[-1]) if cfd_exec else None,
             "cfd_exchange_io": float(exchange_cfd.group(2)) if exchange_cfd else None,
+            "phases": parse_phases(dem_log.read_text(errors="replace") if dem_log.exists() else "", cfd_text),
         },
         "logs": {"dem": str(dem_log), "cfd": str(cfd_log)},
     }
