@@ -112,3 +112,15 @@ def test_bad_sweep_files_are_refused_before_any_run(tmp_path, text, key):
     assert result.returncode == 2
     assert key in result.stderr
     assert not (tmp_path / "runs").exists()
+
+
+def test_the_example_shell_script_drives_a_sweep(tmp_path):
+    # scripts/examples/run_sweep.sh: lists, runs, then reads the batch table.
+    sweep = _sweep(tmp_path)
+    result = subprocess.run([str(paths.ROOT / "scripts" / "examples" / "run_sweep.sh"), str(sweep)],
+                            capture_output=True, text=True, timeout=600)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert "inlet_velocity=2.5\tnew" in result.stdout and "inlet_velocity=3\tnew" in result.stdout
+    assert result.stdout.count("done ") == 2
+    assert "runs above the G_s* correlation:" in result.stdout
+    assert (tmp_path / "runs" / "batch_summary.csv").is_file()

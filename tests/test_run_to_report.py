@@ -46,7 +46,7 @@ def test_every_output_file_is_there(reported_run):
     expected += [f"post/{n}" for n in ("summary.json", "gs.csv", "radial_profile.csv", "probes.csv",
                                        "velocity_histogram.csv", "clusters.csv", "cluster_list.csv",
                                        "gs.png", "radial_profile.png", "probes.png", "velocity.png",
-                                       "clusters.png", "inventory.png", "inventory.csv", "snapshots.png")]
+                                       "clusters.png", "cluster_sizes.png", "inventory.png", "inventory.csv", "snapshots.png")]
     for name in expected:
         assert (out / name).is_file(), name
         assert (out / name).stat().st_size > 0 or name == "post/cluster_list.csv", name

@@ -115,6 +115,22 @@ def plot_clusters(post_dir: Path) -> Path:
     return _save(fig, post_dir / "clusters.png")
 
 
+def plot_cluster_sizes(post_dir: Path, summary: dict) -> Path:
+    """Distribution of cluster sizes (cells) over the averaged gas outputs."""
+    data = _table(post_dir / "cluster_list.csv")
+    start = summary["averaging"]["from"]
+    sizes = data["cells"][data["time"] >= start - 1e-12] if data["time"].size else np.zeros(0)
+    fig, ax = plt.subplots(figsize=(5.2, 3.6))
+    if sizes.size:
+        edges = np.arange(0.5, max(sizes.max(), 1) + 1.5)
+        ax.hist(sizes, bins=edges if edges.size < 60 else 40, color="C0", alpha=0.8)
+        ax.set_yscale("log")
+    ax.set_xlabel("cluster size [cells]")
+    ax.set_ylabel("clusters")
+    ax.set_title(f"cluster sizes, t > {start:.3g} s")
+    return _save(fig, post_dir / "cluster_sizes.png")
+
+
 def plot_inventory(post_dir: Path) -> Path:
     data = _table(post_dir / "inventory.csv")
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
@@ -214,7 +230,8 @@ def render_snapshots(run_dir: Path, count: int = 6, column_px: int = 160) -> Pat
 def draw_all(run_dir: Path, summary: dict) -> list[Path]:
     post_dir = Path(run_dir) / "post"
     out = [plot_flux(post_dir, summary), plot_radial_profile(post_dir, summary), plot_probes(post_dir),
-           plot_velocity(post_dir, summary), plot_clusters(post_dir), plot_inventory(post_dir)]
+           plot_velocity(post_dir, summary), plot_clusters(post_dir),
+           plot_cluster_sizes(post_dir, summary), plot_inventory(post_dir)]
     snap = render_snapshots(run_dir)
     if snap:
         out.append(snap)
