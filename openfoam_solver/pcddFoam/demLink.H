@@ -35,6 +35,7 @@ class demLink
     int64_t step_ = 0;
     std::vector<int64_t> ids_;
     double exchangeSeconds_ = 0;
+    double interpolateSeconds_ = 0;
 
     [[noreturn]] void fail(const std::string& message)
     {
@@ -174,6 +175,7 @@ public:
         const auto t0 = std::chrono::steady_clock::now();
         std::vector<double> u, g, e, field;
         cloud.interpolate(U, gradP, eps, u, g, e, &field);  // collective
+        interpolateSeconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         if (!Pstream::master()) return;
         p::Frame f;
         f.kind = p::Kind::cfd_to_dem;
@@ -216,7 +218,8 @@ public:
             Warning << "demLink: could not answer END: " << e.what() << endl;
         }
         Info<< "demLink: " << step_ << " exchanges, " << exchangeSeconds_
-            << " s receiving and sending" << endl;
+            << " s receiving and sending, of which " << interpolateSeconds_
+            << " s interpolating to the particles" << endl;
     }
 
     int64_t exchanges() const { return step_; }
