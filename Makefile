@@ -3,7 +3,7 @@
 #   make deps    Debian packages, OpenFOAM headers + wmake, Python venv (root, idempotent)
 #   make build   build/bin/liggghts-pcdd and build/bin/pcddFoam
 #   make test    everything above, then every test
-#   make bench   DEM cost per step on case 1's initial state, against stock LIGGGHTS
+#   make bench   side by side: stock LIGGGHTS, liggghts-pcdd, pcddFoam, coupled, DPMFoam (bench/)
 #   make case CASE=cases/smoke   run a coupled case (folder runs/<case name>)
 SHELL := /bin/bash
 VENV  := .venv

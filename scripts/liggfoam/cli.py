@@ -131,6 +131,20 @@ def _batch(args: argparse.Namespace) -> int:
     return 0 if batch.all_complete(sweep) else 1
 
 
+def _bench(args: argparse.Namespace) -> int:
+    if args.steps < 8 or args.steps % 8 or args.repeats < 1:
+        raise foam_case.CaseError("--steps must be a positive multiple of 8 (one exchange) and --repeats >= 1")
+    if args.dem_only:
+        print(bench.format_timings(bench.dem_step_costs(steps=args.steps, repeats=args.repeats)))
+        return 0
+    from . import bench_suite
+    bench_suite.run_suite(Path(args.out), dem_steps=args.steps, repeats=args.repeats,
+                          dpmfoam=not args.no_dpmfoam, echo=_echo)
+    print((Path(args.out) / "results.md").read_text())
+    print(f"written: {Path(args.out) / 'results.json'}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="liggfoam",
@@ -206,14 +220,19 @@ def build_parser() -> argparse.ArgumentParser:
     vec.set_defaults(handler=_vectors)
 
     ben = sub.add_parser(
-        "bench", help="time the DEM side on case 1's initial state (ms per step, median of repeats)",
-        description="Runs, interleaved on this machine: stock liggghts with contacts only, "
-                    "liggghts-pcdd with the same input, + van der Waals, + PCDD drag in a frozen "
-                    "uniform gas; 8230 particles, one rank. Prints ms/step and the ratio to stock.")
-    ben.add_argument("--steps", type=int, default=2000)
+        "bench", help="benchmark side by side: stock LIGGGHTS, liggghts-pcdd, pcddFoam, coupled, DPMFoam",
+        description="Runs on this machine, interleaved, the same simulated time of case 1's initial state "
+                    "(8230 particles): stock liggghts (contacts), liggghts-pcdd (vdW + PCDD drag, frozen gas), "
+                    "pcddFoam alone, the coupled run, and Debian's DPMFoam with a colliding cloud; medians of "
+                    "the repeats, ratios, the exchange's share, bytes per exchange. Writes OUT/results.json "
+                    "and OUT/results.md. --dem-only: the DEM variants' ms per step only.")
+    ben.add_argument("--steps", type=int, default=2000, help="DEM steps (8 per CFD step)")
     ben.add_argument("--repeats", type=int, default=3)
-    ben.set_defaults(handler=lambda a: print(bench.format_timings(
-        bench.dem_step_costs(steps=a.steps, repeats=a.repeats))) or 0)
+    ben.add_argument("--out", default=str(paths.ROOT / "bench"), help="folder for results.json and results.md")
+    ben.add_argument("--no-dpmfoam", action="store_true", help="leave DPMFoam out (it is the slowest)")
+    ben.add_argument("--dem-only", action="store_true",
+                     help="only the DEM variants (stock, liggghts-pcdd with contacts, + vdW, + PCDD drag)")
+    ben.set_defaults(handler=_bench)
 
     where = sub.add_parser("paths", help="print where the toolkit's executables and templates are")
     where.set_defaults(handler=lambda _args: print(

@@ -1,0 +1,185 @@
+"""The side-by-side benchmark (issue 8): on one machine, in one invocation,
+the same simulated time of case 1's initial state (8230 particles at random
+in the riser, u0 = 1.7 m/s) run by
+
+  1. stock /usr/bin/liggghts, contacts only (the floor of the DEM part);
+  2. liggghts-pcdd alone: contacts, van der Waals, PCDD drag in a frozen gas;
+  3. pcddFoam alone with the same particles (PAF and source every step);
+  4. the coupled run (both over the socket, `liggfoam run`);
+  5. Debian's DPMFoam with a colliding cloud (liggfoam.dpmfoam_case).
+
+Each runs `repeats` times, interleaved, and the median of its time loop is
+kept (start-up and set-up are not counted: LIGGGHTS's loop time, the sum of
+pcddFoam's phases, the DEM loop of the coupled run, DPMFoam's execution
+time after its first step). Results: BENCH_DIR/results.json and
+BENCH_DIR/results.md.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import statistics
+import tempfile
+import time
+from dataclasses import asdict, replace
+from pathlib import Path
+
+import numpy as np
+
+from . import bench, dpmfoam_case, paths, protocol
+from .case import RunCase, load_case
+from .foam_case import mesh_case, run_gas_solver, write_case
+from .launch import parse_phases, run
+from .liggghts_input import Material
+from .mpi import run_mpi
+
+
+def bench_case(dem_steps: int) -> RunCase:
+    """Case 1's inputs for `dem_steps` DEM steps, outputs off."""
+    case = load_case(paths.CASES / "case1")
+    return replace(case, name="bench", end_time=dem_steps * case.dem_dt, thermo_every=dem_steps,
+                   dump_every=0, probe_every=0, cfd_write_every=10**9)
+
+
+def _stock_and_pcdd_dem(folder: Path, steps: int) -> dict[str, float]:
+    """(1) and (2): LIGGGHTS loop seconds."""
+    material = Material()
+    out = {}
+    for name, exe, vdw, drag in (("stock_liggghts", "/usr/bin/liggghts", False, False),
+                                 ("liggghts_pcdd", str(paths.executable("liggghts-pcdd")), True, True)):
+        script = folder / f"{name}.in"
+        script.write_text(bench._dem_input(vdw, drag, steps, material))
+        log = folder / f"{name}.log"
+        if run_mpi(1, [exe, "-in", script.name, "-log", "none"], cwd=folder, log=log) != 0:
+            raise RuntimeError(f"{name} failed:\n{log.read_text(errors='replace')[-1500:]}")
+        seconds, _ = bench._loop_time(log.read_text(errors="replace"))
+        out[name] = seconds
+    return out
+
+
+def _pcddfoam_alone(folder: Path, case: RunCase) -> float:
+    """(3): pcddFoam with the case's particles, its time loop (phases) in seconds."""
+    gas = replace(case.gas_case(), particle_source="file", write_interval=10**9)
+    case_dir = write_case(folder / "pcddfoam", gas, force=True)
+    x, y = case.initial_packing()
+    r = case.diameter / 2
+    (case_dir / "constant" / "particles").write_text(
+        "".join(f"{float(a)!r} {float(b)!r} {r!r} 0 0 0\n" for a, b in zip(x, y)))
+    mesh_case(case_dir)
+    text = run_gas_solver(case_dir).read_text()
+    return sum(parse_phases("", text)["cfd"].values())
+
+
+def _coupled(folder: Path, case: RunCase) -> dict:
+    """(4): the coupled run; its DEM loop and summary."""
+    summary = run(case, folder / "coupled", force=True, echo=lambda *a, **k: None)
+    if summary["status"] != "complete":
+        raise RuntimeError(f"coupled run failed: {summary.get('messages')}")
+    return summary
+
+
+def _dpmfoam(folder: Path, case: RunCase) -> float:
+    """(5): DPMFoam's execution time from its first step to its last."""
+    case_dir = dpmfoam_case.write_dpm_case(folder / "dpmfoam", case, force=True)
+    text = dpmfoam_case.run_dpmfoam(case_dir).read_text()
+    times = [float(t) for t in re.findall(r"^ExecutionTime = (\S+) s", text, re.MULTILINE)]
+    if len(times) < 2:
+        raise RuntimeError("DPMFoam wrote fewer than two time steps")
+    # The first step holds the injection of the whole bed: left out, and the
+    # remaining steps scaled to the full count.
+    return (times[-1] - times[0]) * len(times) / (len(times) - 1)
+
+
+def exchange_bytes(n_particles: int, nx: int, ny: int) -> dict[str, int]:
+    """Bytes of the two frames of one exchange (liggfoam.protocol, as sent)."""
+    n = n_particles
+    zeros = np.zeros
+    dem = protocol.Frame(protocol.DEM_TO_CFD, 1, 0.0, n, [
+        protocol.Field.ints("id", np.arange(n)), protocol.Field.reals("x", zeros(3 * n), 3),
+        protocol.Field.reals("v", zeros(3 * n), 3), protocol.Field.reals("radius", zeros(n)),
+        protocol.Field.reals("force", zeros(3 * n), 3)])
+    cfd = protocol.Frame(protocol.CFD_TO_DEM, 1, 0.0, n, [
+        protocol.Field.ints("id", np.arange(n)), protocol.Field.reals("u", zeros(3 * n), 3),
+        protocol.Field.reals("gradp", zeros(3 * n), 3), protocol.Field.reals("eps_cell", zeros(n)),
+        protocol.Field.reals("eps_field", zeros(nx * ny))])
+    return {"dem_to_cfd": len(protocol.encode(dem)), "cfd_to_dem": len(protocol.encode(cfd))}
+
+
+def run_suite(bench_dir: Path, *, dem_steps: int = 2000, repeats: int = 3, dpmfoam: bool = True,
+              echo=print) -> dict:
+    case = bench_case(dem_steps)
+    sim_ms = case.end_time * 1e3
+    runs: dict[str, list[float]] = {k: [] for k in ("stock_liggghts", "liggghts_pcdd", "pcddfoam", "coupled",
+                                                     "dpmfoam")}
+    coupled_summaries = []
+    with tempfile.TemporaryDirectory(prefix="liggfoam-bench-") as tmp:
+        folder = Path(tmp)
+        for k in range(repeats):  # interleaved: a noisy spell of the machine hits every variant
+            started = time.monotonic()
+            for name, seconds in _stock_and_pcdd_dem(folder, dem_steps).items():
+                runs[name].append(seconds)
+            runs["pcddfoam"].append(_pcddfoam_alone(folder, case))
+            summary = _coupled(folder, case)
+            coupled_summaries.append(summary)
+            runs["coupled"].append(summary["timings_s"]["dem_loop"])
+            if dpmfoam:
+                runs["dpmfoam"].append(_dpmfoam(folder, case))
+            echo(f"repeat {k + 1}/{repeats}: {time.monotonic() - started:.0f} s")
+    median = {k: statistics.median(v) for k, v in runs.items() if v}
+    n = case.n_particles
+    cores = {"stock_liggghts": 1, "liggghts_pcdd": 1, "pcddfoam": 1, "coupled": 2, "dpmfoam": 1}
+    variants = {
+        name: {"seconds": s, "runs": runs[name], "wall_per_simulated_ms": s / sim_ms, "cores": cores[name],
+               "particle_steps_per_second_per_core": n * dem_steps / (s * cores[name])}
+        for name, s in median.items()}
+    mid = coupled_summaries[len(coupled_summaries) // 2]["timings_s"]
+    cfd_work = sum(v for k, v in mid["phases"]["cfd"].items() if k != "receive")
+    exchange = mid["dem_packing"] + max(mid["dem_waiting_for_cfd"] - cfd_work, 0.0)
+    results = {
+        "machine": {"cpus": os.cpu_count(), "date": time.strftime("%Y-%m-%d %H:%M:%S")},
+        "case": {"particles": n, "dem_steps": dem_steps, "cfd_steps": dem_steps // case.interval,
+                 "simulated_ms": sim_ms, "inlet_velocity": case.inlet_velocity, "repeats": repeats},
+        "variants": variants,
+        "ratios": {
+            "coupled / stock_liggghts": median["coupled"] / median["stock_liggghts"],
+            "coupled / (liggghts_pcdd + pcddfoam)": median["coupled"] / (median["liggghts_pcdd"] + median["pcddfoam"]),
+            **({"coupled / dpmfoam": median["coupled"] / median["dpmfoam"]} if "dpmfoam" in median else {}),
+        },
+        "exchange": {"share_of_wall": exchange / mid["dem_loop"], "seconds": exchange,
+                     "bytes_per_exchange": exchange_bytes(n, case.nx, case.ny)},
+        "coupled_phases": mid["phases"],
+        "projection_full_case1_hours": median["coupled"] / sim_ms * 625.0 / 3600.0,
+        "dpmfoam_differences": list(dpmfoam_case.DIFFERENCES),
+        "dpmfoam_parameters": asdict(dpmfoam_case.dpm_parameters(case)),
+    }
+    bench_dir = Path(bench_dir)
+    bench_dir.mkdir(parents=True, exist_ok=True)
+    (bench_dir / "results.json").write_text(json.dumps(results, indent=1) + "\n")
+    (bench_dir / "results.md").write_text(markdown(results))
+    return results
+
+
+def markdown(results: dict) -> str:
+    case = results["case"]
+    lines = [f"# liggfoam benchmark, {results['machine']['date']}, {results['machine']['cpus']} cores",
+             "",
+             f"Case 1 initial state: {case['particles']} particles, {case['dem_steps']} DEM steps "
+             f"({case['cfd_steps']} CFD steps, {case['simulated_ms']:.3g} ms simulated), median of "
+             f"{case['repeats']} interleaved repeats.",
+             "",
+             "| variant | time loop [s] | wall per simulated ms [s] | particle-steps / s / core |",
+             "|---|---:|---:|---:|"]
+    for name, v in results["variants"].items():
+        lines.append(f"| {name} | {v['seconds']:.3f} | {v['wall_per_simulated_ms']:.3f} | "
+                     f"{v['particle_steps_per_second_per_core']:.3g} |")
+    lines += ["", "| ratio | value |", "|---|---:|"]
+    lines += [f"| {k} | {v:.3f} |" for k, v in results["ratios"].items()]
+    ex = results["exchange"]
+    lines += ["", f"Exchange (packing and transfer): {100 * ex['share_of_wall']:.1f} % of the coupled wall time; "
+              f"{ex['bytes_per_exchange']['dem_to_cfd']} + {ex['bytes_per_exchange']['cfd_to_dem']} bytes per exchange.",
+              f"Full case 1 (0.625 s) projected: {results['projection_full_case1_hours']:.2f} h.", "",
+              "DPMFoam differs from the liggfoam case in:", ""]
+    lines += [f"- {d}" for d in results["dpmfoam_differences"]]
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,39 @@
+"""The benchmark machinery (liggfoam bench): frame sizes from the protocol's
+layout, and a tiny side-by-side run that writes every result (the timings
+themselves are reported, not asserted: the machine is shared)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+
+import pytest
+
+from liggfoam import paths
+from liggfoam.bench_suite import exchange_bytes
+
+
+@pytest.mark.parametrize("n", [1, 200, 8230])
+def test_bytes_per_exchange_follow_the_frame_layout(n):
+    # PROTOCOL.md: 48-byte header; per field 16 bytes + name padded to 8 + 8 bytes a value.
+    dem = 48 + (16 + 8 + 8 * n) + 3 * (16 + 8 + 24 * n) + (16 + 8 + 8 * n)  # id; x, v, force; radius
+    cfd = 48 + (16 + 8 + 8 * n) + 2 * (16 + 8 + 24 * n) + (16 + 8 + 8 * n) + (16 + 16 + 8 * 1600)
+    assert exchange_bytes(n, 10, 160) == {"dem_to_cfd": dem, "cfd_to_dem": cfd}
+
+
+def test_tiny_benchmark_writes_its_results(tmp_path):
+    result = subprocess.run([str(paths.ROOT / ".venv" / "bin" / "liggfoam"), "bench", "--steps", "16",
+                             "--repeats", "1", "--out", str(tmp_path)], capture_output=True, text=True, timeout=600)
+    assert result.returncode == 0, result.stdout + result.stderr
+    data = json.loads((tmp_path / "results.json").read_text())
+    assert set(data["variants"]) == {"stock_liggghts", "liggghts_pcdd", "pcddfoam", "coupled", "dpmfoam"}
+    for v in data["variants"].values():
+        assert v["seconds"] > 0 and len(v["runs"]) == 1
+        assert v["particle_steps_per_second_per_core"] == pytest.approx(8230 * 16 / (v["seconds"] * v["cores"]))
+    assert set(data["ratios"]) == {"coupled / stock_liggghts", "coupled / (liggghts_pcdd + pcddfoam)",
+                                   "coupled / dpmfoam"}
+    assert 0 <= data["exchange"]["share_of_wall"] < 1
+    assert "| coupled |" in (tmp_path / "results.md").read_text()
+    bad = subprocess.run([str(paths.ROOT / ".venv" / "bin" / "liggfoam"), "bench", "--steps", "12"],
+                         capture_output=True, text=True, timeout=60)
+    assert bad.returncode == 2 and "multiple of 8" in bad.stderr
