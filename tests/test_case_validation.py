@@ -40,6 +40,7 @@ BAD = [
     ("timeout = 0.0", "timeout"),
     ("probe_height = 0.05", "probe_height"),          # above the riser
     ("probe_every = -1", "probe_every"),
+    ("feed_velocity = inf", "feed_velocity"),
     ("seed = 0", "seed"),
     ("dump_every = -8", "dump_every"),
 ]

@@ -104,3 +104,22 @@ def test_a_crowded_zone_keeps_particles_waiting_and_warns_once(tmp_path):
         assert atoms + removed - fed == N0
         assert atoms + pending <= target, f"step {step:.0f}: more asked for than the target"
     assert text.count("feed zone full") == 1
+
+
+def test_fed_particles_start_with_the_feed_velocity(tmp_path):
+    # mode rate: one particle every 8 steps, fed at vy = 0.3 m/s; one step
+    # after insertion gravity and a 1.5 m/s gas have changed that by < 1e-3 m/s.
+    script = _riser(f"mode rate 1 8 {N0 + 5} velocity 0.0 0.3", 1).replace(
+        f"run             {STEPS}\n",
+        "dump            fed all custom 1 fed.dump id vy\nrun             48\n")
+    run_liggghts(tmp_path, script)
+    fed = {}
+    for block in (tmp_path / "fed.dump").read_text().split("ITEM: TIMESTEP")[1:]:
+        lines = block.split("ITEM: ATOMS id vy")[1].split("\n")
+        for line in filter(None, (l.strip() for l in lines)):
+            atom, vy = line.split()
+            if int(atom) > N0:
+                fed.setdefault(int(atom), float(vy))  # first appearance
+    assert len(fed) == 5
+    for vy in fed.values():
+        assert vy == pytest.approx(0.3, abs=1e-3)

@@ -54,6 +54,7 @@ class RunCase:
     feed_rate: int = 1             # particles per CFD step (rate mode)
     feed_target: int = 9600        # rate mode: particles to reach
     feed_zone_height: float = -1.0  # m; < 0: the lowest CFD cell row
+    feed_velocity: float = 0.0     # m/s, vertical velocity of fed particles (SPEC.md 2: at rest)
     flux_window: float = 0.01      # s, G_s window
     # output and running
     thermo_every: int = 800        # DEM steps between progress lines
@@ -95,7 +96,7 @@ class RunCase:
             v = getattr(self, name)
             if not (isinstance(v, int) and v >= 0):
                 out.append(f"{name}: must be a whole number >= 0 (0: none), got {v!r}")
-        for name in ("inlet_velocity", "gravity", "hamaker"):
+        for name in ("inlet_velocity", "gravity", "hamaker", "feed_velocity"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v)):
                 out.append(f"{name}: must be a finite number, got {v!r}")
@@ -205,6 +206,7 @@ class RunCase:
                   f"mu_g {self.mu_gas!r} h {h!r} eps_min {self.eps_min!r} every {self.interval}\n"
                 + f"fix             gravity all gravity {self.gravity!r} vector 0.0 -1.0 0.0\n"
                 + f"fix             feed all riser/feed zone 0.0 {zone!r} {feed} seed {self.seed} "
+                  f"velocity 0.0 {float(self.feed_velocity)!r} "
                   f"window {self.flux_window!r} flux outlet_flux.csv removals outlet_removed.csv\n"
                 + f"fix             couple all couple/socket {address} drag drag grid {self.nx} {self.ny} "
                   f"interval {self.interval} timeout {self.timeout!r} capacity {max(self.n_particles, self.feed_target) * 2}\n"
