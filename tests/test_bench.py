@@ -23,7 +23,7 @@ def test_bytes_per_exchange_follow_the_frame_layout(n):
 
 def test_tiny_benchmark_writes_its_results(tmp_path):
     result = subprocess.run([str(paths.ROOT / ".venv" / "bin" / "liggfoam"), "bench", "--steps", "16",
-                             "--repeats", "1", "--out", str(tmp_path)], capture_output=True, text=True, timeout=600)
+                             "--repeats", "1", "--scaling-steps", "8", "--out", str(tmp_path)], capture_output=True, text=True, timeout=600)
     assert result.returncode == 0, result.stdout + result.stderr
     data = json.loads((tmp_path / "results.json").read_text())
     assert set(data["variants"]) == {"stock_liggghts", "liggghts_pcdd", "pcddfoam", "coupled", "dpmfoam"}
@@ -34,6 +34,9 @@ def test_tiny_benchmark_writes_its_results(tmp_path):
                                    "coupled / dpmfoam"}
     assert 0 <= data["exchange"]["share_of_wall"] < 1
     assert "| coupled |" in (tmp_path / "results.md").read_text()
+    scale = data["scaling"]
+    assert [(r["particles"], r["ranks"]) for r in scale["rows"]] == [(n, k) for n in (2058, 8230, 32920) for k in (1, 2)]
+    assert 0.0 < scale["exponent_time_vs_particles"] < 3.0
     bad = subprocess.run([str(paths.ROOT / ".venv" / "bin" / "liggfoam"), "bench", "--steps", "12"],
                          capture_output=True, text=True, timeout=60)
     assert bad.returncode == 2 and "multiple of 8" in bad.stderr

@@ -30,15 +30,20 @@ class Timing:
     runs: list[float]
 
 
-def _dem_input(vdw: bool, drag: bool, steps: int, material: Material) -> str:
-    x, y = kernels.random_packing(N_CASE1, D, L, material.diameter, seed=1)
+def _dem_input(vdw: bool, drag: bool, steps: int, material: Material, *, n: int = N_CASE1,
+               height: float = L, ranks: int = 1) -> str:
+    """LIGGGHTS input: n particles at random in a D x height riser (case 1's
+    solid fraction for n = 8230 N / 8230 and height = L n / 8230)."""
+    x, y = kernels.random_packing(n, D, height, material.diameter, seed=1)
     if vdw:
         pair = ("pair_style      hybrid/overlay gran model hooke/stiffness tangential history "
                 f"vdw/hamaker {HAMAKER!r}\npair_coeff      * * gran\npair_coeff      * * vdw/hamaker\n"
                 f"fix             wallvdw all wall/vdw {HAMAKER!r}\n")
     else:
         pair = "pair_style      gran model hooke/stiffness tangential history\npair_coeff      * *\n"
-    return (header(D, L, material) + pair + walls(D, L, material) + "timestep        2.5e-7\n"
+    reach = 3 * 2.5 * material.diameter if ranks > 1 else None  # fix pcdd/drag's 3h
+    return (header(D, height, material, ghost_reach=reach) + pair + walls(D, height, material)
+            + "timestep        2.5e-7\n"
             + create_particles(x, y, material)
             + ("fix             drag all pcdd/drag gas uniform 0.0 1.7 0.0 0.0\n" if drag else "")
             + "fix             gravity all gravity 9.81 vector 0.0 -1.0 0.0\n"

@@ -33,6 +33,8 @@ from .case import RunCase, load_case
 from .foam_case import mesh_case, run_gas_solver, write_case
 from .launch import parse_phases, run
 from .liggghts_input import Material
+
+N_CASE1, L_CASE1 = bench.N_CASE1, bench.L
 from .mpi import run_mpi
 
 
@@ -92,6 +94,35 @@ def _dpmfoam(folder: Path, case: RunCase) -> float:
     return (times[-1] - times[0]) * len(times) / (len(times) - 1)
 
 
+def scaling(folder: Path, *, steps: int = 800, counts=(2058, 8230, 32920), ranks=(1, 2),
+            echo=print) -> dict:
+    """liggghts-pcdd (contacts, vdW, PCDD drag, frozen gas) at several particle
+    counts, the riser made taller at case 1's solid fraction, on 1 and 2 ranks:
+    seconds per particle-step and the exponent of loop time ~ N^p (1 rank)."""
+    material = Material()
+    exe = str(paths.executable("liggghts-pcdd"))
+    rows = []
+    for n in counts:
+        height = L_CASE1 * n / N_CASE1
+        for np_ in ranks:
+            script = folder / f"scale_{n}_{np_}.in"
+            script.write_text(bench._dem_input(True, True, steps, material, n=n, height=height, ranks=np_))
+            log = folder / "scale.log"
+            if run_mpi(np_, [exe, "-in", script.name, "-log", "none"], cwd=folder, log=log) != 0:
+                raise RuntimeError(f"scaling run n={n} ranks={np_} failed:\n{log.read_text(errors='replace')[-1500:]}")
+            seconds, _ = bench._loop_time(log.read_text(errors="replace"))
+            rows.append({"particles": n, "ranks": np_, "seconds": seconds,
+                         "seconds_per_particle_step": seconds / (n * steps)})
+            echo(f"scaling: {n} particles, {np_} rank(s): {seconds:.2f} s")
+    one = [r for r in rows if r["ranks"] == 1]
+    exponent = float(np.polyfit(np.log([r["particles"] for r in one]), np.log([r["seconds"] for r in one]), 1)[0])
+    speedup = {str(n): next(r["seconds"] for r in rows if r["particles"] == n and r["ranks"] == 1)
+               / next(r["seconds"] for r in rows if r["particles"] == n and r["ranks"] == max(ranks))
+               for n in counts} if len(ranks) > 1 else {}
+    return {"steps": steps, "rows": rows, "exponent_time_vs_particles": exponent,
+            f"speedup_{max(ranks)}_ranks": speedup}
+
+
 def exchange_bytes(n_particles: int, nx: int, ny: int) -> dict[str, int]:
     """Bytes of the two frames of one exchange (liggfoam.protocol, as sent)."""
     n = n_particles
@@ -108,7 +139,7 @@ def exchange_bytes(n_particles: int, nx: int, ny: int) -> dict[str, int]:
 
 
 def run_suite(bench_dir: Path, *, dem_steps: int = 2000, repeats: int = 3, dpmfoam: bool = True,
-              echo=print) -> dict:
+              scaling_steps: int = 800, echo=print) -> dict:
     case = bench_case(dem_steps)
     sim_ms = case.end_time * 1e3
     runs: dict[str, list[float]] = {k: [] for k in ("stock_liggghts", "liggghts_pcdd", "pcddfoam", "coupled",
@@ -127,6 +158,7 @@ def run_suite(bench_dir: Path, *, dem_steps: int = 2000, repeats: int = 3, dpmfo
             if dpmfoam:
                 runs["dpmfoam"].append(_dpmfoam(folder, case))
             echo(f"repeat {k + 1}/{repeats}: {time.monotonic() - started:.0f} s")
+        scale = scaling(folder, steps=scaling_steps, echo=echo) if scaling_steps else None
     median = {k: statistics.median(v) for k, v in runs.items() if v}
     n = case.n_particles
     cores = {"stock_liggghts": 1, "liggghts_pcdd": 1, "pcddfoam": 1, "coupled": 2, "dpmfoam": 1}
@@ -150,6 +182,7 @@ def run_suite(bench_dir: Path, *, dem_steps: int = 2000, repeats: int = 3, dpmfo
         "exchange": {"share_of_wall": exchange / mid["dem_loop"], "seconds": exchange,
                      "bytes_per_exchange": exchange_bytes(n, case.nx, case.ny)},
         "coupled_phases": mid["phases"],
+        "scaling": scale,
         "projection_full_case1_hours": median["coupled"] / sim_ms * 625.0 / 3600.0,
         "dpmfoam_differences": list(dpmfoam_case.DIFFERENCES),
         "dpmfoam_parameters": asdict(dpmfoam_case.dpm_parameters(case)),
@@ -180,6 +213,14 @@ def markdown(results: dict) -> str:
     lines += ["", f"Exchange (packing and transfer): {100 * ex['share_of_wall']:.1f} % of the coupled wall time; "
               f"{ex['bytes_per_exchange']['dem_to_cfd']} + {ex['bytes_per_exchange']['cfd_to_dem']} bytes per exchange.",
               f"Full case 1 (0.625 s) projected: {results['projection_full_case1_hours']:.2f} h.", "",
-              "DPMFoam differs from the liggfoam case in:", ""]
+              ""]
+    scale = results.get("scaling")
+    if scale:
+        lines += ["| particles | ranks | time loop [s] | s per particle-step |", "|---:|---:|---:|---:|"]
+        lines += [f"| {r['particles']} | {r['ranks']} | {r['seconds']:.3f} | {r['seconds_per_particle_step']:.3g} |"
+                  for r in scale["rows"]]
+        lines += ["", f"liggghts-pcdd loop time ~ N^{scale['exponent_time_vs_particles']:.3f} "
+                  f"({scale['steps']} steps, taller riser at case 1's solid fraction).", ""]
+    lines += ["DPMFoam differs from the liggfoam case in:", ""]
     lines += [f"- {d}" for d in results["dpmfoam_differences"]]
     return "\n".join(lines) + "\n"

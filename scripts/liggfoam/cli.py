@@ -139,7 +139,7 @@ def _bench(args: argparse.Namespace) -> int:
         return 0
     from . import bench_suite
     bench_suite.run_suite(Path(args.out), dem_steps=args.steps, repeats=args.repeats,
-                          dpmfoam=not args.no_dpmfoam, echo=_echo)
+                          dpmfoam=not args.no_dpmfoam, scaling_steps=args.scaling_steps, echo=_echo)
     print((Path(args.out) / "results.md").read_text())
     print(f"written: {Path(args.out) / 'results.json'}")
     return 0
@@ -230,6 +230,8 @@ def build_parser() -> argparse.ArgumentParser:
     ben.add_argument("--repeats", type=int, default=3)
     ben.add_argument("--out", default=str(paths.ROOT / "bench"), help="folder for results.json and results.md")
     ben.add_argument("--no-dpmfoam", action="store_true", help="leave DPMFoam out (it is the slowest)")
+    ben.add_argument("--scaling-steps", type=int, default=800,
+                     help="DEM steps of the scaling runs (2k, 8k, 32k particles on 1 and 2 ranks); 0: none")
     ben.add_argument("--dem-only", action="store_true",
                      help="only the DEM variants (stock, liggghts-pcdd with contacts, + vdW, + PCDD drag)")
     ben.set_defaults(handler=_bench)
