@@ -48,3 +48,18 @@ def test_a_run_folder_that_holds_a_run_is_kept(tmp_path):
     assert result.returncode == 2 and "--force" in result.stderr
     assert sorted(p.name for p in out.iterdir()) == ["inputs.json"]
     assert (out / "inputs.json").read_text() == "{}"
+
+
+def test_if_needed_skips_a_complete_run_and_sets_other_runs_aside(tmp_path):
+    out = tmp_path / "run"
+    smoke = str(paths.CASES / "smoke")
+    first = _call("run", smoke, "--out", str(out), "--if-needed", "--set", "end_time=2e-4")
+    assert first.returncode == 0, first.stdout + first.stderr
+    again = _call("run", smoke, "--out", str(out), "--if-needed", "--set", "end_time=2e-4")
+    assert again.returncode == 0 and "complete run of these inputs, skipped" in again.stdout
+    other = _call("run", smoke, "--out", str(out), "--if-needed", "--set", "end_time=4e-4")
+    assert other.returncode == 0, other.stdout + other.stderr
+    assert "a run of other inputs, kept as" in other.stdout
+    kept = tmp_path / "run.other-inputs-1"
+    assert '"end_time": 0.0002' in (kept / "inputs.json").read_text()
+    assert '"end_time": 0.0004' in (out / "inputs.json").read_text()

@@ -178,8 +178,8 @@ def build_parser() -> argparse.ArgumentParser:
                       help="override a case.toml value, e.g. --set hamaker=0 (repeatable)")
     runp.add_argument("--force", action="store_true", help="replace a run folder that holds a run")
     runp.add_argument("--if-needed", action="store_true",
-                      help="skip if the folder holds a complete run of the same inputs; set an unfinished "
-                           "one aside (NAME.incomplete-K) and run again")
+                      help="skip if the folder holds a complete run of the same inputs; otherwise set "
+                           "what is there aside (NAME.incomplete-K, NAME.other-inputs-K) and run")
     runp.set_defaults(handler=_run)
 
     postp = sub.add_parser(

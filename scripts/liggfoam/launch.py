@@ -68,11 +68,11 @@ def run_state(case: RunCase, run_dir: Path) -> str:
     return "complete" if status == "complete" else "incomplete"
 
 
-def set_aside(run_dir: Path) -> Path:
-    """Rename an unfinished run folder to NAME.incomplete-K (kept, never deleted)."""
+def set_aside(run_dir: Path, label: str = "incomplete") -> Path:
+    """Rename a run folder to NAME.LABEL-K (kept, never deleted)."""
     run_dir = Path(run_dir)
     k = 1
-    while (target := run_dir.with_name(f"{run_dir.name}.incomplete-{k}")).exists():
+    while (target := run_dir.with_name(f"{run_dir.name}.{label}-{k}")).exists():
         k += 1
     run_dir.rename(target)
     return target
@@ -80,15 +80,15 @@ def set_aside(run_dir: Path) -> Path:
 
 def run_if_needed(case: RunCase, run_dir: Path, *, echo=print) -> dict | None:
     """Run unless a complete run of the same inputs is there (then None). An
-    unfinished run of the same inputs is set aside first; a run of other
-    inputs is an error (nothing is replaced without --force)."""
+    unfinished run of the same inputs, or a run of other inputs (an older
+    case file or toolkit), is set aside first; nothing is deleted."""
     state = run_state(case, run_dir)
     if state == "complete":
         echo(f"{run_dir}: complete run of these inputs, skipped")
         return None
     if state == "different":
-        raise FileExistsError(f"{run_dir} holds a run of other inputs and is kept (--force replaces it)")
-    if state == "incomplete":
+        echo(f"{run_dir}: a run of other inputs, kept as {set_aside(run_dir, 'other-inputs')}; running")
+    elif state == "incomplete":
         echo(f"{run_dir}: unfinished run kept as {set_aside(run_dir)}; running again")
     return run(case, run_dir, echo=echo)
 
