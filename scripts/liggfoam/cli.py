@@ -248,9 +248,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    # A pipe closed by the reader (`liggfoam batch --list | head`) ends the
-    # command quietly, as for any Unix tool.
-    signal.signal(signal.SIGPIPE, signal.SIG_DFL)
+    if argv is None:
+        # As the command: a pipe closed by the reader (`liggfoam batch --list
+        # | head`) ends it quietly, as for any Unix tool. (Not when called
+        # from Python: that process keeps its own signal handling.)
+        signal.signal(signal.SIGPIPE, signal.SIG_DFL)
     args = build_parser().parse_args(argv)
     try:
         return args.handler(args)
