@@ -73,14 +73,26 @@ def plot_radial_profile(post_dir: Path, summary: dict) -> Path:
 def plot_probes(post_dir: Path) -> Path:
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
     path = post_dir / "probes.csv"
+    title = "porosity probes"
     if path.is_file():
         data = _table(path)
+        t = data["time"]
+        # Rows every few tens of us: a 1 ms running mean keeps the plot readable
+        # (the raw series is probes.csv).
+        window = max(1, int(round(1e-3 / np.median(np.diff(t))))) if t.size > 2 else 1
+        if window > 1 and t.size > window:
+            title += " (1 ms running mean)"
         for name, values in data.items():
-            if name != "time":
-                ax.plot(data["time"], values, lw=0.8, label=name)
+            if name == "time":
+                continue
+            if window > 1 and t.size > window:
+                kernel = np.ones(window) / window
+                ax.plot(t[window - 1:], np.convolve(values, kernel, mode="valid"), lw=0.9, label=name)
+            else:
+                ax.plot(t, values, lw=0.8, label=name)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("eps_3D at H")
-    ax.set_title("porosity probes")
+    ax.set_title(title)
     ax.legend(fontsize=8, ncol=4)
     return _save(fig, post_dir / "probes.png")
 
