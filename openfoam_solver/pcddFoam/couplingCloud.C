@@ -387,8 +387,9 @@ void Foam::couplingCloud::interpolate
     epsCell.resize(n);
     for (size_t p = 0; p < n; ++p)
     {
-        liggfoam::interpolate(xs, ys, uNodes, 3, x_[p], y_[p], &Up[3*p]);
-        liggfoam::interpolate(xs, ys, gNodes, 3, x_[p], y_[p], &gradPp[3*p]);
+        const liggfoam::BilinearWeights w = liggfoam::bilinear_weights(xs, ys, x_[p], y_[p]);
+        liggfoam::apply_weights(w, int(xs.size()), uNodes, 3, &Up[3*p]);
+        liggfoam::apply_weights(w, int(xs.size()), gNodes, 3, &gradPp[3*p]);
         epsCell[p] = porosity[grid_.cell_of(x_[p], y_[p])];
     }
     if (epsField) *epsField = std::move(porosity);

@@ -39,15 +39,19 @@ inline BilinearWeights bilinear_weights(const std::vector<double> &xs, const std
   return w;
 }
 
-// Interpolate `ncomp` interleaved components: values[(i + nx j) * ncomp + c].
-inline void interpolate(const std::vector<double> &xs, const std::vector<double> &ys,
-                        const std::vector<double> &values, int ncomp, double x, double y, double *out) {
-  const BilinearWeights w = bilinear_weights(xs, ys, x, y);
-  const int nx = static_cast<int>(xs.size());
+// Apply weights to `ncomp` interleaved components on nx nodes across:
+// values[(i + nx j) * ncomp + c]. (Weights found once serve every field.)
+inline void apply_weights(const BilinearWeights &w, int nx, const std::vector<double> &values, int ncomp,
+                          double *out) {
   for (int c = 0; c < ncomp; ++c) {
     out[c] = w.w00 * values[(w.i0 + nx * w.j0) * ncomp + c] + w.w10 * values[(w.i1 + nx * w.j0) * ncomp + c] +
              w.w01 * values[(w.i0 + nx * w.j1) * ncomp + c] + w.w11 * values[(w.i1 + nx * w.j1) * ncomp + c];
   }
+}
+
+inline void interpolate(const std::vector<double> &xs, const std::vector<double> &ys,
+                        const std::vector<double> &values, int ncomp, double x, double y, double *out) {
+  apply_weights(bilinear_weights(xs, ys, x, y), static_cast<int>(xs.size()), values, ncomp, out);
 }
 
 }  // namespace liggfoam
