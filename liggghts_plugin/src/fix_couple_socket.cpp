@@ -188,9 +188,11 @@ void FixCoupleSocket::exchange() {
     n = static_cast<long>(all.size() / 11);
     if (n > capacity_) fail("the group holds " + std::to_string(n) + " particles, above the capacity " +
                             std::to_string(capacity_) + " announced to the CFD side");
-    std::vector<long> order(n);
-    std::iota(order.begin(), order.end(), 0);
-    std::sort(order.begin(), order.end(), [&](long a, long b) { return all[11 * a] < all[11 * b]; });
+    // Sort (id, row) pairs: contiguous keys sort faster than rows looked up
+    // through an index.
+    std::vector<std::pair<double, long>> keyed(n);
+    for (long k = 0; k < n; ++k) keyed[k] = {all[11 * k], k};
+    std::sort(keyed.begin(), keyed.end());
     protocol::Frame out;
     out.kind = protocol::Kind::dem_to_cfd;
     out.step = step;
@@ -199,7 +201,7 @@ void FixCoupleSocket::exchange() {
     std::vector<int64_t> ids(n);
     std::vector<double> xs(3 * n), vs(3 * n), rs(n), fs(3 * n);
     for (long k = 0; k < n; ++k) {
-      const double *r = &all[11 * order[k]];
+      const double *r = &all[11 * keyed[k].second];
       ids[k] = static_cast<int64_t>(r[0]);
       for (int c = 0; c < 3; ++c) {
         xs[3 * k + c] = r[1 + c];
@@ -208,9 +210,9 @@ void FixCoupleSocket::exchange() {
       }
       rs[k] = r[7];
     }
-    out.fields = {protocol::Field::ints("id", ids), protocol::Field::reals("x", xs, 3),
-                  protocol::Field::reals("v", vs, 3), protocol::Field::reals("radius", rs),
-                  protocol::Field::reals("force", fs, 3)};
+    out.fields = {protocol::Field::ints("id", ids), protocol::Field::reals("x", std::move(xs), 3),
+                  protocol::Field::reals("v", std::move(vs), 3), protocol::Field::reals("radius", std::move(rs)),
+                  protocol::Field::reals("force", std::move(fs), 3)};
     pack_seconds_ += seconds_since(t_pack);
     const auto t_wait = std::chrono::steady_clock::now();
     protocol::Frame in;

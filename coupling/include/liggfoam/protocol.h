@@ -116,7 +116,13 @@ inline size_t padded(size_t n) { return (n + 7) / 8 * 8; }
 
 inline std::vector<uint8_t> encode(const Frame &frame) {
   using namespace detail;
+  // One buffer, sized up front: header, then each field's head, name and data.
+  size_t size = 0;
+  for (const auto &f : frame.fields)
+    size += 16 + padded(f.name.size()) +
+            padded(f.type == Type::text ? f.text.size() : 8 * (f.type == Type::f64 ? f.f64.size() : f.i64.size()));
   std::vector<uint8_t> payload;
+  payload.reserve(size);
   for (const auto &f : frame.fields) {
     if (f.name.empty() || f.name.size() > 64) throw ProtocolError("field name '" + f.name + "' must be 1-64 bytes");
     put<uint16_t>(payload, static_cast<uint16_t>(f.name.size()));
