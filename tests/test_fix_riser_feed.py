@@ -123,3 +123,29 @@ def test_fed_particles_start_with_the_feed_velocity(tmp_path):
     assert len(fed) == 5
     for vy in fed.values():
         assert vy == pytest.approx(0.3, abs=1e-3)
+
+
+def test_inserted_particles_get_the_porosity_of_their_neighbourhood(tmp_path):
+    # Particles fed every 5 steps get eps_i between the full updates (every
+    # 8 steps) from their own sums: each must equal the reference PCDD
+    # porosity of the dumped positions at the step it appears (1e-9).
+    script = _riser(f"mode rate 1 5 {N0 + 12}", 1).replace(
+        f"run             {STEPS}\n",
+        "dump            all_atoms all custom 1 atoms.dump id x y f_drag[1]\n"
+        'dump_modify     all_atoms format "%d %.17g %.17g %.17g"\nrun             64\n')
+    text = run_liggghts(tmp_path, script)
+    lam = float(text.split("fix pcdd/drag: lambda = ")[1].split()[0])
+    seen, checked = set(), 0
+    for block in (tmp_path / "atoms.dump").read_text().split("ITEM: TIMESTEP")[1:]:
+        step = int(block.split()[0])
+        rows = np.array([l.split() for l in block.split("ITEM: ATOMS id x y f_drag[1]")[1].strip().splitlines()],
+                        dtype=float)
+        ids = rows[:, 0].astype(int)
+        reference = k.pcdd_porosity(rows[:, 1], rows[:, 2], MAT.diameter, 2.5 * MAT.diameter, lam)
+        for n in np.flatnonzero(ids > N0):
+            if ids[n] in seen:
+                continue
+            seen.add(ids[n])
+            assert rows[n, 3] == pytest.approx(reference[n], abs=1e-9), f"id {ids[n]} at step {step}"
+            checked += 1 if step % 8 else 0
+    assert len(seen) == 12 and checked >= 8, "most insertions fall between full updates"

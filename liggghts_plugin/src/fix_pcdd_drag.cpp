@@ -308,9 +308,34 @@ void FixPcddDrag::calibrate(const std::vector<double> &sums) {
   }
 }
 
+std::vector<double> FixPcddDrag::kernel_sums_of_new() {
+  // The sums of the particles inserted since the last full update only
+  // (a few per insertion), each against every particle: far cheaper than
+  // all pairs, and the same terms.
+  double **x = atom->x;
+  const double *radius = atom->radius;
+  const int *mask = atom->mask;
+  const int nlocal = atom->nlocal, nall = atom->nlocal + atom->nghost;
+  const double h = smoothing_length_, reach2 = 9.0 * h * h;
+  std::vector<double> sums(nlocal, 0.0);
+  for (int i = 0; i < nlocal; ++i) {
+    if (!(mask[i] & groupbit) || per_atom_[i][EPS] >= 0.0) continue;
+    double sum = morris_quintic_2d(0.0, h) * M_PI * 4.0 * radius[i] * radius[i] / 6.0;  // self term
+    for (int j = 0; j < nall; ++j) {
+      if (j == i || !(mask[j] & groupbit)) continue;
+      const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1];
+      const double r2 = dx * dx + dy * dy;
+      if (r2 >= reach2) continue;
+      sum += morris_quintic_2d(std::sqrt(r2), h) * M_PI * 4.0 * radius[j] * radius[j] / 6.0;
+    }
+    sums[i] = sum;
+  }
+  return sums;
+}
+
 void FixPcddDrag::update_neighbourhood(bool only_new) {
   const liggfoam::CallbackTimer::Scope timed(neighbourhood_timer_);
-  const std::vector<double> sums = kernel_sums();
+  const std::vector<double> sums = only_new ? kernel_sums_of_new() : kernel_sums();
   double **x = atom->x;
   const int *mask = atom->mask;
   for (int i = 0; i < atom->nlocal; ++i) {

@@ -79,6 +79,7 @@ class FixPcddDrag : public LAMMPS_NS::Fix {
   bool total_current_ = false;
 
   std::vector<double> kernel_sums();  // lambda-free solid fraction per local atom
+  std::vector<double> kernel_sums_of_new();  // the same for atoms inserted since the last update
   void calibrate(const std::vector<double> &sums);
   void update_neighbourhood(bool only_new);  // eps_i and gas at the local atoms
   double largest_radius() const;
