@@ -75,11 +75,16 @@ fix             mu all property/global coefficientFriction peratomtypepair 2 {pa
 
 
 def walls(width: float, height: float, material: Material, *, top: bool = True) -> str:
-    """Granular walls of type 2 on the riser's sides, bottom, (top) and slab faces."""
+    """Granular walls of type 2 on the riser's sides, bottom and (top).
+
+    No walls on the slab faces: the centres stay in the mid-plane of a slab
+    one diameter thick (pseudo_2d), so a particle only ever touches them at
+    zero overlap, where they exert no force; yet each would test every
+    particle every step (measured: two z-plane walls cost a third of the DEM
+    step of case 1, with identical trajectories without them)."""
     planes = [("xplane", 0.0), ("xplane", width), ("yplane", 0.0)]
     if top:
         planes.append(("yplane", height))
-    planes += [("zplane", 0.0), ("zplane", material.diameter)]
     return "".join(
         f"fix             wall{n} all wall/gran model hooke/stiffness tangential history "
         f"primitive type {WALL_TYPE} {kind} {pos!r}\n" for n, (kind, pos) in enumerate(planes))
