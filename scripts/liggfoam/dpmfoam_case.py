@@ -16,7 +16,7 @@ from pathlib import Path
 
 from . import contact, hertz_contact, paths
 from .case import RunCase
-from .foam_case import _HEADER, run_tool
+from .foam_case import _HEADER, copy_template, run_tool
 
 TEMPLATE_DPMFOAM = paths.CASES / "template" / "dpmfoam"
 POISSON = 0.35              # not in SPEC.md; enters only through E* (the modulus is matched)
@@ -58,12 +58,7 @@ def write_dpm_case(case_dir: Path, case: RunCase, *, force: bool = False) -> Pat
     """The DPMFoam case of a liggfoam case in case_dir (meshed), particles at
     the case's initial packing."""
     case.validate()
-    case_dir = Path(case_dir)
-    if case_dir.exists() and any(case_dir.iterdir()):
-        if not force:
-            raise FileExistsError(f"{case_dir} is not empty and is kept")
-        shutil.rmtree(case_dir)
-    shutil.copytree(TEMPLATE_DPMFOAM, case_dir)
+    case_dir = copy_template(TEMPLATE_DPMFOAM, case_dir, force=force)
     for shared in ("system/blockMeshDict", "constant/g"):
         shutil.copy(paths.TEMPLATE_OPENFOAM / shared, case_dir / shared)
     gas = case.gas_case()

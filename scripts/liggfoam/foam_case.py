@@ -144,16 +144,23 @@ FoamFile
 """
 
 
-def write_case(case_dir: Path, case: GasCase, *, force: bool = False) -> Path:
-    """Render the OpenFOAM template into ``case_dir`` (refuses a non-empty folder
-    unless ``force``) and return the folder."""
-    case.validate()
+def copy_template(template: Path, case_dir: Path, *, force: bool = False) -> Path:
+    """Copy a case template into ``case_dir``; a non-empty folder is kept
+    unless ``force``."""
     case_dir = Path(case_dir)
     if case_dir.exists() and any(case_dir.iterdir()):
         if not force:
             raise FileExistsError(f"{case_dir} is not empty and is kept (--force, or force=True, replaces it)")
         shutil.rmtree(case_dir)
-    shutil.copytree(paths.TEMPLATE_OPENFOAM, case_dir)
+    shutil.copytree(template, case_dir)
+    return case_dir
+
+
+def write_case(case_dir: Path, case: GasCase, *, force: bool = False) -> Path:
+    """Render the OpenFOAM template into ``case_dir`` (refuses a non-empty folder
+    unless ``force``) and return the folder."""
+    case.validate()
+    case_dir = copy_template(paths.TEMPLATE_OPENFOAM, case_dir, force=force)
     (case_dir / "system" / "caseParameters").write_text(_HEADER + case.dictionary())
     return case_dir
 
