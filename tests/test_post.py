@@ -85,7 +85,10 @@ def test_known_flux_series_gives_its_mean():
 
 
 def test_averaging_interval_rule():
-    assert post.averaging_start(0.625) == (0.2, "t > 0.2 s (SPEC.md 4)")
+    assert post.averaging_start(0.625)[0] == 0.2 and "SPEC.md 4" in post.averaging_start(0.625)[1]
+    assert post.averaging_start(0.3)[0] == 0.2          # 0.1 s past 0.2 s: SPEC's interval
+    start, rule = post.averaging_start(0.24)            # too little past 0.2 s: second half
+    assert start == pytest.approx(0.12) and "second half" in rule
     start, rule = post.averaging_start(0.1)
     assert start == pytest.approx(0.05) and "second half" in rule
 

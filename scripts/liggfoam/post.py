@@ -13,7 +13,7 @@ RUN_DIR/post/summary.json and one CSV per quantity:
     cluster_list.csv       every cluster: time, cells, area, extents, centroid, slug
     inventory.csv          particles in the riser, removed, fed, waiting for room (thermo rows)
 
-Averages are over t > 0.2 s (SPEC.md 4); a run that did not reach 0.4 s is
+Averages are over t > 0.2 s (SPEC.md 4); a run that did not reach 0.25 s is
 averaged over its second half, and summary.json says which.
 """
 
@@ -37,11 +37,17 @@ BACKMIX_HEIGHT = 0.01     # m: velocity distribution below this height
 PROBE_R = (-0.95, -0.05, 0.05, 0.95)
 
 
+MIN_AVERAGE_SPAN = 0.05   # s: the least time after 0.2 s worth averaging over
+
+
 def averaging_start(t_end: float) -> tuple[float, str]:
-    """Start of the averaging interval for a run reaching t_end, and how it was chosen."""
-    if t_end >= 2 * SPEC_AVERAGE_START:
-        return SPEC_AVERAGE_START, "t > 0.2 s (SPEC.md 4)"
-    return t_end / 2, f"second half of a run of {t_end:.4g} s (t > {t_end / 2:.4g} s; shorter than 0.4 s)"
+    """Start of the averaging interval for a run reaching t_end, and how it
+    was chosen: t > 0.2 s (SPEC.md 4) once the run has gone 0.05 s past it,
+    else the run's second half."""
+    if t_end >= SPEC_AVERAGE_START + MIN_AVERAGE_SPAN:
+        return SPEC_AVERAGE_START, f"t > 0.2 s (SPEC.md 4), to {t_end:.4g} s"
+    return t_end / 2, (f"second half of a run of {t_end:.4g} s (t > {t_end / 2:.4g} s; it ends before "
+                       f"{SPEC_AVERAGE_START + MIN_AVERAGE_SPAN:g} s)")
 
 
 # --- G_s ---------------------------------------------------------------------
