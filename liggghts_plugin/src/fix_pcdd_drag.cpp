@@ -200,6 +200,11 @@ void FixPcddDrag::setup(int vflag) {
   post_force(vflag);
 }
 
+namespace {
+// Solid area of a particle per unit slab thickness, pi d^2 / 6 (SPEC.md 3.2).
+inline double slab_solid_area(double radius) { return M_PI * 4.0 * radius * radius / 6.0; }
+}  // namespace
+
 std::vector<double> FixPcddDrag::kernel_sums() {
   // Own binning of local + ghost atoms in x-y with bins of the kernel's
   // reach, so that pair gran's contact list stays tight (DESIGN.md). The
@@ -245,8 +250,7 @@ std::vector<double> FixPcddDrag::kernel_sums() {
     owner[s] = i;
     px[s] = x[i][0];
     py[s] = x[i][1];
-    const double d = 2.0 * radius[i];
-    area[s] = M_PI * d * d / 6.0;  // solid area of the particle per unit slab thickness
+    area[s] = slab_solid_area(radius[i]);
   }
 
   const double w0 = morris_quintic_2d(0.0, h);
@@ -287,10 +291,9 @@ void FixPcddDrag::calibrate(const std::vector<double> &sums) {
   double local[3] = {0, 0, 0};  // sum of sums, count, solid area / d_p
   for (int i = 0; i < atom->nlocal; ++i) {
     if (!(mask[i] & groupbit)) continue;
-    const double d = 2.0 * atom->radius[i];
     local[0] += sums[i];
     local[1] += 1.0;
-    local[2] += M_PI * d * d / 6.0;
+    local[2] += slab_solid_area(atom->radius[i]);
   }
   double global[3];
   MPI_Allreduce(local, global, 3, MPI_DOUBLE, MPI_SUM, world);
@@ -320,13 +323,13 @@ std::vector<double> FixPcddDrag::kernel_sums_of_new() {
   std::vector<double> sums(nlocal, 0.0);
   for (int i = 0; i < nlocal; ++i) {
     if (!(mask[i] & groupbit) || per_atom_[i][EPS] >= 0.0) continue;
-    double sum = morris_quintic_2d(0.0, h) * M_PI * 4.0 * radius[i] * radius[i] / 6.0;  // self term
+    double sum = morris_quintic_2d(0.0, h) * slab_solid_area(radius[i]);  // self term
     for (int j = 0; j < nall; ++j) {
       if (j == i || !(mask[j] & groupbit)) continue;
       const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1];
       const double r2 = dx * dx + dy * dy;
       if (r2 >= reach2) continue;
-      sum += morris_quintic_2d(std::sqrt(r2), h) * M_PI * 4.0 * radius[j] * radius[j] / 6.0;
+      sum += morris_quintic_2d(std::sqrt(r2), h) * slab_solid_area(radius[j]);
     }
     sums[i] = sum;
   }

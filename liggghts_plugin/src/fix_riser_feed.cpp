@@ -322,18 +322,20 @@ void FixRiserFeed::feed(bigint count) {
   if (pending_ > 0) {
     unplaced_since_warning_ += pending_;
     const bool first = last_warning_step_ < 0;
-    if (comm->me == 0 && (first || update->ntimestep - last_warning_step_ >= 100000))
+    const bool report = first || update->ntimestep - last_warning_step_ >= kWarningEvery;
+    if (report && comm->me == 0)
       error->warning(FLERR, (first ? "fix riser/feed: feed zone full, placed " + std::to_string(nplaced) + " of " +
                                          std::to_string(count) + " particles; the rest wait (reported again at most "
-                                         "every 100000 steps)"
+                                         "every " + std::to_string(kWarningEvery) + " steps)"
                                    : "fix riser/feed: feed zone full at " + std::to_string(unplaced_since_warning_) +
                                          " tries since the last report; " + std::to_string(pending_) +
                                          " particles waiting").c_str());
-    if (first || update->ntimestep - last_warning_step_ >= 100000) {
+    if (report) {
       last_warning_step_ = update->ntimestep;
       unplaced_since_warning_ = 0;
     }
   }
+
   if (nplaced > 0) {
     atom->natoms += nplaced;
     atom->tag_extend();

@@ -55,8 +55,9 @@ class FixRiserFeed : public LAMMPS_NS::Fix {
   std::mt19937_64 rng_;
   bool target_reached_ = false;
   LAMMPS_NS::bigint removed_ = 0, fed_ = 0, pending_ = 0;
-  // A full zone is reported once, then summed up at most every 100000 steps
-  // (a crowded zone would otherwise write a warning at every try).
+  // A full zone is reported once, then summed up at most every kWarningEvery
+  // steps (a crowded zone would otherwise write a warning at every try).
+  static constexpr LAMMPS_NS::bigint kWarningEvery = 100000;
   LAMMPS_NS::bigint unplaced_since_warning_ = 0, last_warning_step_ = -1;
   double removed_mass_ = 0.0;
   bool windows_started_ = false;

@@ -21,7 +21,6 @@ batch table OUT/batch_summary.csv and its plots are rewritten after each.
 
 from __future__ import annotations
 
-import csv
 import itertools
 import os
 import subprocess
@@ -34,6 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from . import kernels, launch, run_files
+from .atomic_files import write_csv
 from .case import load_case
 from .foam_case import CaseError
 
@@ -195,16 +195,10 @@ def write_table(sweep: Sweep) -> Path:
     items = sweep.runs()
     keys = list(sweep.vary)
     path = sweep.out / "batch_summary.csv"
-    tmp = path.with_suffix(".csv.tmp")
     rows = [(item, _row(item)) for item in items]
-    with open(tmp, "w", newline="") as f:
-        writer = csv.writer(f)
-        writer.writerow(["run"] + keys + list(_COLUMNS))
-        for item, row in rows:
-            writer.writerow([item.name] + [item.varied[k] for k in keys]
-                            + [f"{v:.6g}" if isinstance(v, float) else ("" if v is None else v)
-                               for v in row.values()])
-    os.replace(tmp, path)
+    write_csv(path, ["run"] + keys + list(_COLUMNS),
+              ([item.name] + [item.varied[k] for k in keys] + list(row.values()) for item, row in rows),
+              float_format=".6g")
     _plot(sweep, rows)
     return path
 

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
@@ -75,7 +74,3 @@ def matched_parameters(contact_time: float, mass: float, diameter: float, restit
     return {"youngs_modulus": youngs_modulus(estar, poisson), "alpha": alpha_for_restitution(restitution),
             "estar": estar}
 
-
-def restitution_curve(alphas) -> np.ndarray:
-    """e(alpha) of the model (for tables and plots)."""
-    return np.array([hertz_collision(1.0, a, 1.0, 1.0, 1.0)[1] for a in alphas])

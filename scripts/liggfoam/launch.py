@@ -26,6 +26,7 @@ from dataclasses import asdict
 from pathlib import Path
 
 from . import paths, run_files, vtk_output
+from .atomic_files import write_text
 from .case import RunCase
 from .foam_case import decompose_case, mesh_case, write_case
 from .mpi import mpi_env, mpirun_command
@@ -285,9 +286,7 @@ def run(case: RunCase, run_dir: Path, *, force: bool = False, echo=print) -> dic
     }
     if not ok:
         summary["messages"] = _error_lines(dem_log, run_dir / "dem" / "screen.txt", cfd_log)
-    tmp = run_dir / "summary.json.tmp"
-    tmp.write_text(json.dumps(summary, indent=1) + "\n")
-    tmp.replace(run_dir / "summary.json")  # never a half-written summary
+    write_text(run_dir / "summary.json", json.dumps(summary, indent=1) + "\n")  # never half a summary
     _convert_outputs(run_dir, case, echo)  # the last snapshots, now complete
     echo(f"\n{summary['status']}: DEM exit {codes['dem']}, CFD exit {codes['cfd']}; {run_dir / 'summary.json'}")
     return summary

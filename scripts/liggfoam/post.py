@@ -19,16 +19,15 @@ averaged over its second half, and summary.json says which.
 
 from __future__ import annotations
 
-import csv
 import json
 import math
-import os
 from pathlib import Path
 
 import numpy as np
 from scipy import ndimage
 
 from . import kernels, run_files
+from .atomic_files import write_csv as _write_csv, write_text
 
 DENSE_EPS = 0.85          # cluster: connected cells with eps_3D below this
 SLUG_EXTENT = 2.0 / 3.0   # slug: a cluster spanning more than this share of D
@@ -175,16 +174,6 @@ def synchronisation(lower, upper) -> float | None:
 
 # --- the run ---------------------------------------------------------------------
 
-def _write_csv(path: Path, header: list[str], rows) -> None:
-    tmp = path.with_suffix(".csv.tmp")
-    with open(tmp, "w", newline="") as f:
-        writer = csv.writer(f)
-        writer.writerow(header)
-        for row in rows:
-            writer.writerow([f"{v:.10g}" if isinstance(v, float) else v for v in row])
-    os.replace(tmp, path)
-
-
 def _finite_or_none(value):
     if isinstance(value, float) and not math.isfinite(value):
         return None
@@ -330,7 +319,5 @@ def post_run(run_dir: Path) -> dict:
         "inputs": {"inlet_velocity": case.inlet_velocity, "hamaker": case.hamaker,
                    "drag_model": case.drag_model, "n_particles": case.n_particles, "feed_mode": case.feed_mode},
     }
-    tmp = out / "summary.json.tmp"
-    tmp.write_text(json.dumps(summary, indent=1) + "\n")
-    os.replace(tmp, out / "summary.json")
+    write_text(out / "summary.json", json.dumps(summary, indent=1) + "\n")
     return summary

@@ -9,7 +9,6 @@ stand in for either code.
 
 from __future__ import annotations
 
-import math
 import socket
 import struct
 import time

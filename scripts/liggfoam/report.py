@@ -6,10 +6,10 @@ from __future__ import annotations
 
 import html
 import json
-import os
 from pathlib import Path
 
 from . import pictures, post, run_files, vtk_output
+from .atomic_files import write_text
 
 
 def _fmt(value) -> str:
@@ -81,8 +81,4 @@ figure{{display:inline-block;margin:0.5em;vertical-align:top}}img{{max-width:100
 <h2>Inputs</h2><table>{_rows(sorted(inputs.items()))}</table>
 </body></html>
 """
-    path = run_dir / "report.html"
-    tmp = path.with_suffix(".html.tmp")
-    tmp.write_text(page)
-    os.replace(tmp, path)
-    return path
+    return write_text(run_dir / "report.html", page)

@@ -49,11 +49,6 @@ def run_finished(run_dir: Path) -> bool:
     return (Path(run_dir) / "summary.json").is_file()
 
 
-def run_complete(run_dir: Path) -> bool:
-    summary = load_summary(run_dir)
-    return bool(summary) and summary.get("status") == "complete"
-
-
 # --- particles ---------------------------------------------------------------
 
 _SNAPSHOT = re.compile(r"particles_(\d+)\.txt$")

@@ -17,6 +17,7 @@ import meshio
 import numpy as np
 
 from . import run_files
+from .atomic_files import write_text
 
 
 def _write_atomic(mesh: meshio.Mesh, path: Path) -> None:
@@ -64,9 +65,7 @@ def _write_pvd(path: Path, entries: list[tuple[float, str]]) -> None:
     rows = "\n".join(f'    <DataSet timestep="{t:.9g}" part="0" file="{name}"/>' for t, name in entries)
     text = ('<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1">\n  <Collection>\n'
             f"{rows}\n  </Collection>\n</VTKFile>\n")
-    tmp = path.with_suffix(".pvd.tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
+    write_text(path, text)
 
 
 def convert_new(run_dir: Path, case=None) -> int:
