@@ -30,6 +30,7 @@ BAD = [
     ("cfd_dt = 3.1e-6", "cfd_dt"),                    # not a whole number of DEM steps
     ("end_time = 3.1e-6", "end_time"),                # not a whole number of CFD steps
     ('feed_mode = "drip"', "feed_mode"),
+    ('coupling_schedule = "async"', "coupling_schedule"),
     ('feed_mode = "rate"\nfeed_target = 100', "feed_target"),
     ("thermo_every = 7", "thermo_every"),             # not a multiple of the interval
     ("cfd_ranks = 500", "cfd_ranks"),                 # more ranks than cell rows

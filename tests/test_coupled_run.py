@@ -299,11 +299,12 @@ def test_existing_run_folder_is_kept(tmp_path, smoke_run):
     assert (out / "summary.json").read_text() == before
 
 
-def _pcddfoam_listening(run_dir, address, timeout=10):
+def _pcddfoam_listening(run_dir, address, timeout=10, schedule="lockstep"):
     env = paths.openfoam_env(mpi_env())
     log = open(run_dir / "cfd" / "log.pcddFoam", "w")
     return subprocess.Popen(mpirun_command(1, [str(paths.executable("pcddFoam")), "-case", str(run_dir / "cfd"),
-                                               "-couple", address, "-couplingTimeout", str(timeout)]),
+                                               "-couple", address, "-couplingTimeout", str(timeout),
+                                               "-couplingSchedule", schedule]),
                             stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT, env=env)
 
 
@@ -412,3 +413,96 @@ def test_stopping_liggfoam_run_stops_both_codes(tmp_path, how):
     if how == signal.SIGTERM:
         assert json.loads((out / "summary.json").read_text())["status"] == "interrupted"
         assert "interrupted (SIGTERM): both codes stopped" in proc.stdout.read()
+
+
+# --- the overlapped schedule (coupling/PROTOCOL.md, Schedules) -------------------------
+
+def test_overlapped_pcddfoam_sends_the_lockstep_gas_one_exchange_later(tmp_path):
+    """A fixed bed with a force on the gas: on the overlapped schedule
+    pcddFoam answers with step 0 (the initial gas) first, then with exactly
+    (bit for bit) the gas of the lockstep schedule's steps 1 .. n."""
+    from liggfoam import kernels as k
+    case = load_case(SMOKE, {"end_time": 0.1e-3})
+    x, y = k.random_packing(150, case.width, case.height, case.diameter, seed=5)
+    force = np.tile([0.0, -2e-9, 0.0], (150, 1))
+    replies = {}
+    for schedule in ("lockstep", "overlapped"):
+        run_dir = prepare_run(case, tmp_path / schedule)
+        address = f"unix:{tmp_path}/{schedule}.sock"
+        cfd = _pcddfoam_listening(run_dir, address, schedule=schedule)
+        hello = p.Hello(**{**_dem_hello(case).__dict__, "schedule": schedule})
+        dem = FixedBedDem(hello, x, y, case.diameter / 2, force)
+        replies[schedule] = dem.run(address, exchanges=20, timeout=10)
+        assert cfd.wait(30) == 0
+    lock, over = replies["lockstep"], replies["overlapped"]
+    assert [r.step for r in lock] == list(range(1, 21))
+    assert [r.step for r in over] == list(range(0, 21))
+    for a, b in zip(lock, over[1:]):
+        for name in ("u", "gradp", "eps_cell", "eps_field"):
+            assert np.array_equal(a.find(name).data, b.find(name).data), (name, a.step)
+    # Step 0 is the gas before any step: not that of step 1.
+    assert not np.array_equal(over[0].find("u").data, lock[0].find("u").data)
+
+
+class _StepGas(ReferenceCfd):
+    """A gas that changes with the step: u_y = 0.2 + 0.002 (step - shift) m/s
+    (slow enough that no particle leaves in the test's 200 steps)."""
+
+    def __init__(self, hello, shift):
+        super().__init__(hello)
+        self.shift = shift
+
+    def gas_at(self, frame, step):
+        u = np.zeros((frame.count, 3))
+        u[:, 1] = 0.2 + 0.002 * (step - self.shift)
+        return u, np.zeros((frame.count, 3))
+
+
+def test_overlapped_dem_runs_each_interval_with_the_previous_gas(tmp_path):
+    """liggghts-pcdd on the overlapped schedule against a gas that changes
+    every step gives, bit for bit, the trajectories of the lockstep schedule
+    against the same gas delayed by one step: the DEM advances [t_n, t_n+1]
+    with the gas of step n - 1 (for n = 1, the initial gas). (Particles fed
+    after a removal would get their first gas one exchange later on the
+    overlapped schedule: none leaves here.)"""
+    base = load_case(SMOKE, {"end_time": 0.4e-3})
+    runs = {}
+    for schedule, shift in (("overlapped", 0), ("lockstep", 1), ("lockstep", 0)):
+        case = load_case(SMOKE, {"end_time": 0.4e-3, "coupling_schedule": schedule})
+        name = f"{schedule}{shift}"
+        address = f"unix:{tmp_path}/{name}.sock"
+        hello = p.Hello(**{**_hello(base).__dict__, "schedule": schedule})
+        peer = _StepGas(hello, shift)
+        run_dir, dem, result = _run_dem_against(tmp_path / name, case, lambda: peer.serve(address, timeout=30),
+                                                address)
+        assert dem.returncode == 0, dem.stdout[-2000:]
+        assert "error" not in result, result.get("error")
+        runs[name] = _dump_rows(run_dir)
+        assert run_files.inventory_series(run_dir)["removed"][-1] == 0
+    for step in (800, 1600):
+        a, b = runs["overlapped0"][step], runs["lockstep1"][step]
+        assert np.array_equal(a, b), f"step {step}: largest difference {np.abs(a - b).max()}"
+    # ... and the lag shows: without the delay the trajectories differ.
+    assert not np.array_equal(runs["overlapped0"][1600], runs["lockstep0"][1600])
+
+
+def test_overlapped_smoke_run_matches_lockstep(tmp_path, smoke_run):
+    """The whole smoke case on the overlapped schedule: complete, the same
+    particles, and the results of the lockstep run within the lag's effect
+    (measured: the four G_s windows equal, mean v_y within 0.3 %, positions
+    within 0.12 d before the first particle leaves): G_s per window within
+    10 % + 1 particle, mean v_y of every snapshot within 2 %."""
+    out_lock, _ = smoke_run
+    summary = run(load_case(SMOKE, {"coupling_schedule": "overlapped"}), tmp_path / "run", echo=_quiet)
+    assert summary["status"] == "complete", summary.get("messages")
+    assert "schedule overlapped" in (tmp_path / "run" / "dem" / "in.liggghts").read_text()
+    flux = {name: run_files.flux_series(folder) for name, folder in (("lock", out_lock), ("over", tmp_path / "run"))}
+    one_particle = flux["lock"]["G_s"][0] / max(flux["lock"]["particles_removed"][0], 1)
+    for a, b in zip(flux["lock"]["G_s"], flux["over"]["G_s"]):
+        assert abs(a - b) <= 0.10 * a + one_particle, (a, b)
+    lock, over = _dump_rows(out_lock), _dump_rows(tmp_path / "run")
+    assert sorted(lock) == sorted(over)
+    for step in sorted(lock)[1:]:
+        assert len(lock[step]) == len(over[step])
+        vy_lock, vy_over = lock[step][:, 4].mean(), over[step][:, 4].mean()
+        assert abs(vy_over - vy_lock) <= 0.02 * abs(vy_lock), (step, vy_lock, vy_over)

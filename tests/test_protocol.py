@@ -46,7 +46,7 @@ def _variant(tmp_path, name, data):
 
 
 @pytest.mark.parametrize("change, message", [
-    (lambda b: b[:4] + struct.pack("<H", 2) + b[6:], "protocol version 2 (or another byte order)"),
+    (lambda b: b[:4] + struct.pack("<H", 1) + b[6:], "protocol version 1 (or another byte order)"),
     (lambda b: b"XXXX" + b[4:], "bad magic"),
     (lambda b: b[:6] + struct.pack("<H", 9) + b[8:], "unknown frame kind 9"),
     (lambda b: b[:40] + struct.pack("<Q", len(b) - 48 + 8) + b[48:], "frame length does not match"),

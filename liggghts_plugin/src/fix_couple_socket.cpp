@@ -61,13 +61,20 @@ FixCoupleSocket::FixCoupleSocket(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, n
       timeout_ = force->numeric(FLERR, arg[iarg + 1]);
       if (!(timeout_ > 0)) bad("timeout must be > 0");
       iarg += 2;
+    } else if (key == "schedule") {
+      need(1);
+      const std::string value = arg[iarg + 1];
+      if (value != "lockstep" && value != "overlapped")
+        bad("schedule must be 'lockstep' or 'overlapped', not '" + value + "'");
+      overlapped_ = value == "overlapped";
+      iarg += 2;
     } else if (key == "capacity") {
       need(1);
       capacity_ = static_cast<long>(force->numeric(FLERR, arg[iarg + 1]));
       if (capacity_ < 1) bad("capacity must be >= 1");
       iarg += 2;
     } else {
-      bad("unknown keyword '" + key + "' (known: drag, grid, interval, timeout, capacity)");
+      bad("unknown keyword '" + key + "' (known: drag, grid, interval, timeout, capacity, schedule)");
     }
   }
   if (drag_id_.empty()) bad("needs 'drag ID' of the fix pcdd/drag to fill");
@@ -88,7 +95,11 @@ FixCoupleSocket::~FixCoupleSocket() {
       end.kind = protocol::Kind::end;
       end.step = exchanges_;
       channel_->send(end);
-      const protocol::Frame reply = channel_->receive("END after the last exchange");
+      protocol::Frame reply = channel_->receive("END after the last exchange");
+      // Overlapped: the gas of the last exchange's particles is still on its
+      // way (the run ended before it was needed).
+      if (overlapped_ && reply.kind == protocol::Kind::cfd_to_dem && reply.step == exchanges_)
+        reply = channel_->receive("END after the last exchange");
       if (reply.kind != protocol::Kind::end && screen)
         std::fprintf(screen, "fix couple/socket: the CFD side answered END with %s\n", protocol::kind_name(reply.kind));
     } catch (const protocol::ProtocolError &e) {
@@ -130,6 +141,7 @@ void FixCoupleSocket::handshake() {
   mine.grid[1] = grid_[1];
   mine.capacity = capacity_;
   mine.sends = protocol::kDemSends;
+  mine.schedule = overlapped_ ? "overlapped" : "lockstep";
   int ok = 1;
   std::string problem;
   if (comm->me == 0) {
@@ -160,95 +172,139 @@ void FixCoupleSocket::end_of_step() {
   if (update->ntimestep % interval_ == 0 && update->ntimestep != update->laststep) exchange();
 }
 
-void FixCoupleSocket::exchange() {
-  const auto t_pack = std::chrono::steady_clock::now();
+void FixCoupleSocket::pack_particles() {
+  // Local rows: id, x y z, vx vy vz, radius, fx fy fz (kRow doubles).
   const int nlocal = atom->nlocal;
   const int *mask = atom->mask;
-  // Local rows: id, x y z, vx vy vz, radius, fx fy fz (11 doubles).
-  std::vector<double> local;
-  local.reserve(11 * static_cast<size_t>(nlocal));
+  local_rows_.clear();
   for (int i = 0; i < nlocal; ++i) {
     if (!(mask[i] & groupbit)) continue;
     double drag[3];
     drag_->mean_drag(i, drag);
-    local.insert(local.end(), {static_cast<double>(atom->tag[i]), atom->x[i][0], atom->x[i][1], atom->x[i][2],
-                               atom->v[i][0], atom->v[i][1], atom->v[i][2], atom->radius[i], drag[0], drag[1],
-                               drag[2]});
+    local_rows_.insert(local_rows_.end(), {static_cast<double>(atom->tag[i]), atom->x[i][0], atom->x[i][1],
+                                           atom->x[i][2], atom->v[i][0], atom->v[i][1], atom->v[i][2],
+                                           atom->radius[i], drag[0], drag[1], drag[2]});
   }
   drag_->reset_drag_sums();
-  const std::vector<double> all = gather_on_root(local, world);
+  gather_on_root(local_rows_, world, all_rows_);
+  if (comm->me != 0) return;
 
-  const int64_t step = exchanges_ + 1;
-  const double time = update->atime + (update->ntimestep - update->atimestep) * update->dt;
-  // Root: sort by id, send, receive; then everyone gets id and gas per particle.
-  long n = 0;
-  std::vector<double> gas;  // per particle: id, ux uy uz, gx gy gz, eps_cell (8)
-  if (comm->me == 0) {
-    n = static_cast<long>(all.size() / 11);
-    if (n > capacity_) fail("the group holds " + std::to_string(n) + " particles, above the capacity " +
-                            std::to_string(capacity_) + " announced to the CFD side");
-    // Sort (id, row) pairs: contiguous keys sort faster than rows looked up
-    // through an index.
-    std::vector<std::pair<double, long>> keyed(n);
-    for (long k = 0; k < n; ++k) keyed[k] = {all[11 * k], k};
-    std::sort(keyed.begin(), keyed.end());
-    protocol::Frame out;
-    out.kind = protocol::Kind::dem_to_cfd;
-    out.step = step;
-    out.time = time;
-    out.count = n;
-    std::vector<int64_t> ids(n);
-    std::vector<double> xs(3 * n), vs(3 * n), rs(n), fs(3 * n);
-    for (long k = 0; k < n; ++k) {
-      const double *r = &all[11 * keyed[k].second];
-      ids[k] = static_cast<int64_t>(r[0]);
-      for (int c = 0; c < 3; ++c) {
-        xs[3 * k + c] = r[1 + c];
-        vs[3 * k + c] = r[4 + c];
-        fs[3 * k + c] = r[8 + c];
-      }
-      rs[k] = r[7];
+  const long n = static_cast<long>(all_rows_.size() / kRow);
+  if (n > capacity_) fail("the group holds " + std::to_string(n) + " particles, above the capacity " +
+                          std::to_string(capacity_) + " announced to the CFD side");
+  // Rows in increasing id: ids are unique, so a table indexed by id orders
+  // them in one pass (no sort) while the id range stays within a few times
+  // the count; a sparse range (ids of many removed particles) is sorted.
+  order_.resize(n);
+  long lo = 0, hi = -1;
+  for (long k = 0; k < n; ++k) {
+    const long id = static_cast<long>(all_rows_[kRow * k]);
+    lo = k == 0 ? id : std::min(lo, id);
+    hi = k == 0 ? id : std::max(hi, id);
+  }
+  if (n > 0 && hi - lo < 8 * n + 1024) {
+    slot_of_id_.assign(hi - lo + 1, -1);
+    for (long k = 0; k < n; ++k) slot_of_id_[static_cast<long>(all_rows_[kRow * k]) - lo] = k;
+    long next = 0;
+    for (const long k : slot_of_id_)
+      if (k >= 0) order_[next++] = k;
+  } else {
+    for (long k = 0; k < n; ++k) order_[k] = k;
+    std::sort(order_.begin(), order_.end(),
+              [&](long a, long b) { return all_rows_[kRow * a] < all_rows_[kRow * b]; });
+  }
+
+  // The frame keeps its fields between exchanges: resizing reuses storage.
+  if (out_.fields.empty())
+    out_.fields = {protocol::Field::ints("id", {}), protocol::Field::reals("x", {}, 3),
+                   protocol::Field::reals("v", {}, 3), protocol::Field::reals("radius", {}),
+                   protocol::Field::reals("force", {}, 3)};
+  auto &ids = out_.fields[0].i64;
+  auto &xs = out_.fields[1].f64, &vs = out_.fields[2].f64, &rs = out_.fields[3].f64, &fs = out_.fields[4].f64;
+  ids.resize(n);
+  xs.resize(3 * n);
+  vs.resize(3 * n);
+  rs.resize(n);
+  fs.resize(3 * n);
+  for (long k = 0; k < n; ++k) {
+    const double *r = &all_rows_[kRow * order_[k]];
+    ids[k] = static_cast<int64_t>(r[0]);
+    for (int c = 0; c < 3; ++c) {
+      xs[3 * k + c] = r[1 + c];
+      vs[3 * k + c] = r[4 + c];
+      fs[3 * k + c] = r[8 + c];
     }
-    out.fields = {protocol::Field::ints("id", ids), protocol::Field::reals("x", std::move(xs), 3),
-                  protocol::Field::reals("v", std::move(vs), 3), protocol::Field::reals("radius", std::move(rs)),
-                  protocol::Field::reals("force", std::move(fs), 3)};
+    rs[k] = r[7];
+  }
+  out_.kind = protocol::Kind::dem_to_cfd;
+  out_.count = n;
+}
+
+void FixCoupleSocket::exchange() {
+  const auto t_pack = std::chrono::steady_clock::now();
+  const int64_t step = exchanges_ + 1;
+  pack_particles();
+  long n = 0;  // particles with gas from this exchange
+  if (comm->me == 0) {
+    out_.step = step;
+    out_.time = update->atime + (update->ntimestep - update->atimestep) * update->dt;
     pack_seconds_ += seconds_since(t_pack);
     const auto t_wait = std::chrono::steady_clock::now();
-    protocol::Frame in;
+    // Lockstep: the gas the CFD side computes from these particles.
+    // Overlapped: the gas of the previous exchange's particles (step 0: the
+    // initial gas), while the CFD side computes this one's.
+    const int64_t answer = overlapped_ ? step - 1 : step;
+    const std::string what = "CFD_TO_DEM of step " + std::to_string(answer);
     try {
-      channel_->send(out);
-      in = channel_->receive("CFD_TO_DEM of step " + std::to_string(step));
-      protocol::expect(in, protocol::Kind::cfd_to_dem, step, "CFD side");
-      if (in.count != n) throw protocol::ProtocolError("the CFD side answered for " + std::to_string(in.count) +
-                                                       " particles, " + std::to_string(n) + " were sent");
-      const auto &rid = in.require("id", protocol::Type::i64, 1, n).i64;
-      if (rid != ids) throw protocol::ProtocolError("the CFD side's ids differ from those sent");
-      const auto &u = in.require("u", protocol::Type::f64, 3, n).f64;
-      const auto &g = in.require("gradp", protocol::Type::f64, 3, n).f64;
-      const auto &e = in.require("eps_cell", protocol::Type::f64, 1, n).f64;
-      eps_field_ = in.require("eps_field", protocol::Type::f64, 1, static_cast<uint64_t>(grid_[0]) * grid_[1]).f64;
-      gas.resize(8 * n);
-      for (long k = 0; k < n; ++k) {
-        gas[8 * k] = static_cast<double>(ids[k]);
-        for (int c = 0; c < 3; ++c) {
-          gas[8 * k + 1 + c] = u[3 * k + c];
-          gas[8 * k + 4 + c] = g[3 * k + c];
-        }
-        gas[8 * k + 7] = e[k];
+      if (overlapped_) {
+        channel_->send_and_receive(out_, in_, what);
+      } else {
+        channel_->send(out_);
+        channel_->receive_into(in_, what);
       }
+      wait_seconds_ += seconds_since(t_wait);
+      const auto t_unpack = std::chrono::steady_clock::now();
+      protocol::expect(in_, protocol::Kind::cfd_to_dem, answer, "CFD side");
+      // The ids it answers for: those sent with that step (step 0: with step 1).
+      const std::vector<int64_t> &asked = overlapped_ && answer > 0 ? previous_ids_ : out_.fields[0].i64;
+      n = static_cast<long>(asked.size());
+      if (in_.count != n) throw protocol::ProtocolError("the CFD side answered step " + std::to_string(answer) +
+                                                        " for " + std::to_string(in_.count) + " particles, " +
+                                                        std::to_string(n) + " were sent");
+      if (in_.require("id", protocol::Type::i64, 1, n).i64 != asked)
+        throw protocol::ProtocolError("the CFD side's ids differ from those sent with step " +
+                                      std::to_string(answer));
+      const auto &u = in_.require("u", protocol::Type::f64, 3, n).f64;
+      const auto &g = in_.require("gradp", protocol::Type::f64, 3, n).f64;
+      const auto &e = in_.require("eps_cell", protocol::Type::f64, 1, n).f64;
+      eps_field_ = in_.require("eps_field", protocol::Type::f64, 1, static_cast<uint64_t>(grid_[0]) * grid_[1]).f64;
+      gas_rows_.resize(kGasRow * n);
+      for (long k = 0; k < n; ++k) {
+        double *row = &gas_rows_[kGasRow * k];
+        row[0] = static_cast<double>(asked[k]);
+        for (int c = 0; c < 3; ++c) {
+          row[1 + c] = u[3 * k + c];
+          row[4 + c] = g[3 * k + c];
+        }
+        row[7] = e[k];
+      }
+      previous_ids_.swap(out_.fields[0].i64);
+      pack_seconds_ += seconds_since(t_unpack);
     } catch (const protocol::ProtocolError &err) {
       fail(err.what());
     }
-    wait_seconds_ += seconds_since(t_wait);
   }
   const auto t_scatter = std::chrono::steady_clock::now();
   MPI_Bcast(&n, 1, MPI_LONG, 0, world);
-  gas.resize(8 * n);
-  MPI_Bcast(gas.data(), static_cast<int>(8 * n), MPI_DOUBLE, 0, world);
+  gas_rows_.resize(kGasRow * n);
+  MPI_Bcast(gas_rows_.data(), static_cast<int>(kGasRow * n), MPI_DOUBLE, 0, world);
+  const int nlocal = atom->nlocal;
   for (long k = 0; k < n; ++k) {
-    const int i = atom->map(static_cast<int>(gas[8 * k]));
-    if (i < 0 || i >= nlocal) continue;  // another rank owns it
-    drag_->set_particle_gas(i, &gas[8 * k + 1], &gas[8 * k + 4], gas[8 * k + 7]);
+    const double *row = &gas_rows_[kGasRow * k];
+    // Another rank owns it, or (overlapped) it left since it was sent.
+    const int i = atom->map(static_cast<int>(row[0]));
+    if (i < 0 || i >= nlocal) continue;
+    drag_->set_particle_gas(i, &row[1], &row[4], row[7]);
   }
   drag_->mark_gas_updated();
   if (comm->me == 0) pack_seconds_ += seconds_since(t_scatter);

@@ -4,8 +4,12 @@
 // side, receives the gas at each particle and the cell porosity field, and
 // hands the gas to fix pcdd/drag on every rank (matched by particle id).
 //
+// With `schedule overlapped` the root sends this exchange's particles and
+// receives the gas of the previous one at once, so that the CFD step runs
+// while the DEM advances (the gas lags one exchange; PROTOCOL.md).
+//
 // Syntax: fix ID group couple/socket ADDRESS drag PCDD_FIX_ID grid NX NY
-//             [interval N] [timeout T] [capacity C]
+//             [interval N] [timeout T] [capacity C] [schedule lockstep|overlapped]
 #ifndef LIGGFOAM_FIX_COUPLE_SOCKET_H
 #define LIGGFOAM_FIX_COUPLE_SOCKET_H
 
@@ -43,9 +47,18 @@ class FixCoupleSocket : public LAMMPS_NS::Fix {
   LAMMPS_NS::bigint last_exchange_step_ = -1;
   long exchanges_ = 0;
   double wait_seconds_ = 0.0, pack_seconds_ = 0.0;
+  bool overlapped_ = false;
   std::vector<double> eps_field_;  // the latest cell porosity field
 
+  // Kept between exchanges, so that an exchange allocates nothing.
+  static constexpr int kRow = 11, kGasRow = 8;  // doubles per particle out / in
+  std::vector<double> local_rows_, all_rows_, gas_rows_;
+  std::vector<long> order_, slot_of_id_;
+  protocol::Frame out_, in_;
+  std::vector<int64_t> previous_ids_;  // the ids sent with the previous exchange
+
   void handshake();
+  void pack_particles();  // root: out_ holds the group's particles in id order
   void exchange();
   [[noreturn]] void fail(const std::string &message);
 };

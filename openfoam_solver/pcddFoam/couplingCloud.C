@@ -192,16 +192,17 @@ bool Foam::couplingCloud::update(scalar time)
 
 void Foam::couplingCloud::setParticles
 (
-    std::vector<double> x,
-    std::vector<double> y,
-    std::vector<double> radius,
-    std::vector<double> force
+    const std::vector<double>& x,
+    const std::vector<double>& y,
+    const std::vector<double>& radius,
+    const std::vector<double>& force
 )
 {
-    x_ = std::move(x);
-    y_ = std::move(y);
-    radius_ = std::move(radius);
-    force_ = std::move(force);
+    // assign keeps the storage of the previous exchange
+    x_.assign(x.begin(), x.end());
+    y_.assign(y.begin(), y.end());
+    radius_.assign(radius.begin(), radius.end());
+    force_.assign(force.begin(), force.end());
 }
 
 

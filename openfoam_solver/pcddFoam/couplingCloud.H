@@ -74,10 +74,10 @@ public:
     //- Set the particles (coupled: from the DEM side's frame)
     void setParticles
     (
-        std::vector<double> x,
-        std::vector<double> y,
-        std::vector<double> radius,
-        std::vector<double> force
+        const std::vector<double>& x,
+        const std::vector<double>& y,
+        const std::vector<double>& radius,
+        const std::vector<double>& force
     );
 
     label size() const { return label(x_.size()); }

@@ -14,6 +14,11 @@ Description
     frame) and stops the solver with a FatalError naming the peer and the
     step.
 
+    Schedules (PROTOCOL.md): lockstep, the DEM side waits for the gas of
+    each step; overlapped, the link also sends the gas of the start time
+    at the first exchange (step 0), and the DEM side then always runs with
+    the gas of the previous step while this side solves the next.
+
 \*---------------------------------------------------------------------------*/
 
 #ifndef demLink_H
@@ -32,10 +37,14 @@ namespace Foam
 class demLink
 {
     std::unique_ptr<liggfoam::protocol::Channel> channel_;
+    bool overlapped_ = false;
     int64_t step_ = 0;
-    std::vector<int64_t> ids_;
     double exchangeSeconds_ = 0;
     double interpolateSeconds_ = 0;
+
+    // Kept between exchanges, so that an exchange allocates nothing
+    liggfoam::protocol::Frame in_, out_;
+    std::vector<double> px_, py_, radius_, force_;
 
     [[noreturn]] void fail(const std::string& message)
     {
@@ -55,8 +64,11 @@ public:
         const couplingCloud& cloud,
         const Time& runTime,
         scalar demDeltaT,
-        label capacity
+        label capacity,
+        const std::string& schedule
     )
+    :
+        overlapped_(schedule == "overlapped")
     {
         namespace p = liggfoam::protocol;
         p::Hello mine;
@@ -71,6 +83,7 @@ public:
         mine.grid[1] = g.ny;
         mine.capacity = capacity;
         mine.sends = p::kCfdSends;
+        mine.schedule = schedule;
         Info<< "demLink: waiting for the DEM side at " << address.c_str()
             << " (timeout " << timeout << " s)" << endl;
         if (!Pstream::master()) return;
@@ -97,12 +110,12 @@ public:
         const auto t0 = std::chrono::steady_clock::now();
         // The master reads the frame; every rank gets the particles.
         label more = 1;
-        List<scalar> px, py, radius, force;
         if (Pstream::master())
         {
             try
             {
-                const p::Frame f = channel_->receive("DEM_TO_CFD of step " + std::to_string(step_ + 1));
+                channel_->receive_into(in_, "DEM_TO_CFD of step " + std::to_string(step_ + 1));
+                const p::Frame& f = in_;
                 if (f.kind == p::Kind::end)
                 {
                     more = 0;
@@ -123,19 +136,18 @@ public:
                         throw p::ProtocolError("an exchange past the gas end time " + p::num(runTime.endTime().value()));
                     }
                     const uint64_t n = f.count;
-                    ids_ = f.require("id", p::Type::i64, 1, n).i64;
+                    f.require("id", p::Type::i64, 1, n);
                     const auto& x = f.require("x", p::Type::f64, 3, n).f64;
                     f.require("v", p::Type::f64, 3, n);
-                    const auto& r = f.require("radius", p::Type::f64, 1, n).f64;
-                    const auto& fo = f.require("force", p::Type::f64, 3, n).f64;
-                    px.setSize(n); py.setSize(n); radius.setSize(n); force.setSize(3*n);
+                    radius_ = f.require("radius", p::Type::f64, 1, n).f64;
+                    force_ = f.require("force", p::Type::f64, 3, n).f64;
+                    px_.resize(n);
+                    py_.resize(n);
                     for (uint64_t k = 0; k < n; ++k)
                     {
-                        px[k] = x[3*k];
-                        py[k] = x[3*k + 1];
-                        radius[k] = r[k];
+                        px_[k] = x[3*k];
+                        py_[k] = x[3*k + 1];
                     }
-                    forAll(force, k) force[k] = fo[k];
                 }
             }
             catch (const p::ProtocolError& e)
@@ -147,22 +159,21 @@ public:
         Pstream::scatter(more);
         if (!more) return false;
         ++step_;
-        Pstream::scatter(px);
-        Pstream::scatter(py);
-        Pstream::scatter(radius);
-        Pstream::scatter(force);
-        cloud.setParticles
-        (
-            std::vector<double>(px.begin(), px.end()),
-            std::vector<double>(py.begin(), py.end()),
-            std::vector<double>(radius.begin(), radius.end()),
-            std::vector<double>(force.begin(), force.end())
-        );
+        if (Pstream::parRun())
+        {
+            for (std::vector<double>* v : {&px_, &py_, &radius_, &force_})
+            {
+                List<scalar> list(v->begin(), v->end());
+                Pstream::scatter(list);
+                v->assign(list.begin(), list.end());
+            }
+        }
+        cloud.setParticles(px_, py_, radius_, force_);
         exchangeSeconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         return true;
     }
 
-    //- Send the gas at the particles and the porosity field
+    //- Send the gas at the particles and the porosity field after the step
     void send
     (
         const couplingCloud& cloud,
@@ -171,28 +182,64 @@ public:
         const volScalarField& eps
     )
     {
+        sendGas(step_, U.time().value() - U.time().deltaTValue(), cloud, U, gradP, eps);
+    }
+
+    //- Overlapped schedule, first exchange: the gas of the start time at
+    //  the first particles (step 0), before the first step is solved
+    void sendInitial
+    (
+        const couplingCloud& cloud,
+        const volVectorField& U,
+        const volVectorField& gradP,
+        const volScalarField& eps
+    )
+    {
+        if (overlapped_) sendGas(0, U.time().value(), cloud, U, gradP, eps);
+    }
+
+    bool overlapped() const { return overlapped_; }
+
+private:
+
+    void sendGas
+    (
+        int64_t step,
+        double time,
+        const couplingCloud& cloud,
+        const volVectorField& U,
+        const volVectorField& gradP,
+        const volScalarField& eps
+    )
+    {
         namespace p = liggfoam::protocol;
         const auto t0 = std::chrono::steady_clock::now();
-        std::vector<double> u, g, e, field;
-        cloud.interpolate(U, gradP, eps, u, g, e, &field);  // collective
+        if (out_.fields.empty())
+        {
+            out_.kind = p::Kind::cfd_to_dem;
+            out_.fields =
+            {
+                p::Field::ints("id", {}), p::Field::reals("u", {}, 3),
+                p::Field::reals("gradp", {}, 3), p::Field::reals("eps_cell", {}),
+                p::Field::reals("eps_field", {})
+            };
+        }
+        cloud.interpolate  // collective
+        (
+            U, gradP, eps, out_.fields[1].f64, out_.fields[2].f64,
+            out_.fields[3].f64, &out_.fields[4].f64
+        );
         interpolateSeconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         if (!Pstream::master()) return;
-        p::Frame f;
-        f.kind = p::Kind::cfd_to_dem;
-        f.step = step_;
-        f.time = U.time().value() - U.time().deltaTValue();
-        f.count = int64_t(ids_.size());
-        f.fields =
-        {
-            p::Field::ints("id", ids_),
-            p::Field::reals("u", u, 3),
-            p::Field::reals("gradp", g, 3),
-            p::Field::reals("eps_cell", e),
-            p::Field::reals("eps_field", std::move(field))
-        };
+        // The ids of the particles received with this exchange
+        const std::vector<int64_t>& ids = in_.require("id", p::Type::i64, 1, in_.count).i64;
+        out_.fields[0].i64.assign(ids.begin(), ids.end());
+        out_.step = step;
+        out_.time = time;
+        out_.count = int64_t(ids.size());
         try
         {
-            channel_->send(f);
+            channel_->send(out_);
         }
         catch (const p::ProtocolError& err)
         {
@@ -200,6 +247,8 @@ public:
         }
         exchangeSeconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     }
+
+public:
 
     //- Answer the DEM side's END
     void finish()

@@ -55,6 +55,14 @@ int main(int argc, char *argv[])
     );
     argList::addOption
     (
+        "couplingSchedule",
+        "lockstep|overlapped",
+        "lockstep (default): the DEM side waits for the gas of each step;"
+        " overlapped: it runs with the gas of the previous step while this"
+        " side solves (coupling/PROTOCOL.md)"
+    );
+    argList::addOption
+    (
         "couplingTimeout",
         "seconds",
         "longest wait for the DEM side (default 120)"
@@ -79,6 +87,13 @@ int main(int argc, char *argv[])
     // Coupled: the DEM side drives the steps (one exchange each) and ends
     // the run; standalone: the time loop of controlDict.
     std::unique_ptr<demLink> link;
+    const word schedule(args.getOrDefault<word>("couplingSchedule", "lockstep"));
+    if (schedule != "lockstep" && schedule != "overlapped")
+    {
+        FatalErrorInFunction
+            << "-couplingSchedule must be lockstep or overlapped, not "
+            << schedule << exit(FatalError);
+    }
     if (args.found("couple"))
     {
         link.reset
@@ -90,7 +105,8 @@ int main(int argc, char *argv[])
                 cloud,
                 runTime,
                 couplingProperties.get<scalar>("demTimeStep"),
-                couplingProperties.getOrDefault<label>("capacity", 10000000)
+                couplingProperties.getOrDefault<label>("capacity", 10000000),
+                schedule
             )
         );
     }
@@ -111,6 +127,8 @@ int main(int argc, char *argv[])
             // time, so that d(eps)/dt of the first step is their motion,
             // not their appearance.
             cloud.setVoidage(eps2D, eps);
+            const volVectorField gradP("gradP", rhoGas*fvc::grad(p));
+            link->sendInitial(cloud, U, gradP, eps);
         }
 
         #include "CourantNo.H"

@@ -9,7 +9,7 @@ import tomllib
 from dataclasses import dataclass, fields
 from pathlib import Path
 
-from . import contact, kernels
+from . import contact, kernels, protocol
 from .foam_case import CaseError, GasCase
 from .liggghts_input import Material, create_particles, header, pseudo_2d, walls
 
@@ -65,6 +65,9 @@ class RunCase:
     dem_ranks: int = 1
     cfd_ranks: int = 1
     timeout: float = 120.0         # s, longest wait for the other code
+    # lockstep: the DEM waits for the gas of each CFD step (SPEC.md 3.5);
+    # overlapped: both codes run at once, the gas lagging one CFD step
+    coupling_schedule: str = "lockstep"
 
     # --- derived ---
     @property
@@ -117,6 +120,9 @@ class RunCase:
             out.append(f"drag_model: must be one of {', '.join(kernels.DRAG_MODELS)}, got {self.drag_model!r}")
         if self.feed_mode not in ("refill", "rate"):
             out.append(f"feed_mode: must be refill or rate, got {self.feed_mode!r}")
+        if self.coupling_schedule not in protocol.SCHEDULES:
+            out.append(f"coupling_schedule: must be one of {', '.join(protocol.SCHEDULES)}, "
+                       f"got {self.coupling_schedule!r}")
         if out:
             return out
         ratio = self.cfd_dt / self.dem_dt
@@ -209,7 +215,8 @@ class RunCase:
                   f"velocity 0.0 {float(self.feed_velocity)!r} "
                   f"window {self.flux_window!r} flux outlet_flux.csv removals outlet_removed.csv\n"
                 + f"fix             couple all couple/socket {address} drag drag grid {self.nx} {self.ny} "
-                  f"interval {self.interval} timeout {self.timeout!r} capacity {max(self.n_particles, self.feed_target) * 2}\n"
+                  f"interval {self.interval} timeout {self.timeout!r} capacity {max(self.n_particles, self.feed_target) * 2} "
+                  f"schedule {self.coupling_schedule}\n"
                 + "fix             integrate all nve/sphere\n" + pseudo_2d()
                 + "variable        vym equal vcm(all,y)\n"
                 + "thermo_style    custom step time atoms f_feed[1] f_feed[2] f_feed[4] f_feed[5] v_vym f_drag "

@@ -202,7 +202,8 @@ def run(case: RunCase, run_dir: Path, *, force: bool = False, echo=print) -> dic
          f"each mpirun with --bind-to none (own cores)")
     started = time.monotonic()
     cfd_cmd = mpirun_command(case.cfd_ranks, [str(paths.executable("pcddFoam")), "-case", str(run_dir / "cfd"),
-                                              "-couple", address, "-couplingTimeout", repr(case.timeout)]
+                                              "-couple", address, "-couplingTimeout", repr(case.timeout),
+                                              "-couplingSchedule", case.coupling_schedule]
                              + (["-parallel"] if case.cfd_ranks > 1 else []))
     dem_cmd = mpirun_command(case.dem_ranks, [str(paths.executable("liggghts-pcdd")), "-in", "in.liggghts",
                                               "-log", "log.liggghts", "-screen", "none"])

@@ -4,7 +4,9 @@ established code on the other.
 - :class:`ReferenceCfd` stands in for pcddFoam: each exchange it computes
   the PAF porosity of the particles with the reference kernels and returns
   a prescribed gas (uniform velocity and pressure gradient). A user's own
-  gas solver plugs in the same way (override :meth:`gas_at`).
+  gas solver plugs in the same way (override :meth:`gas_at`). It follows
+  the schedule of its HELLO: on the overlapped one it also answers the first
+  exchange with step 0, as pcddFoam does (coupling/PROTOCOL.md).
 - :func:`crosscheck` sits between the DEM side and pcddFoam: it forwards
   every frame both ways unchanged and writes, per exchange, how far
   pcddFoam's cell porosity is from the reference kernels' PAF for the same
@@ -56,15 +58,17 @@ class ReferenceCfd:
         j = np.clip(np.searchsorted(self.y_edges, x[:, 1], side="right") - 1, 0, ny - 1)
         return eps.T.ravel(), eps[i, j]
 
-    def gas_at(self, frame: p.Frame) -> tuple[np.ndarray, np.ndarray]:
-        """Gas velocity and pressure gradient at the particles (prescribed)."""
+    def gas_at(self, frame: p.Frame, step: int) -> tuple[np.ndarray, np.ndarray]:
+        """Gas velocity and pressure gradient at the particles of `frame` after
+        CFD step `step` (0: the initial gas); here prescribed."""
         n = frame.count
         return np.tile(self.gas_velocity, (n, 1)), np.tile(self.pressure_gradient, (n, 1))
 
-    def answer(self, frame: p.Frame) -> p.Frame:
+    def answer(self, frame: p.Frame, step: int | None = None) -> p.Frame:
+        step = frame.step if step is None else step
         eps_field, eps_cell = self.porosity(frame)
-        u, gradp = self.gas_at(frame)
-        return p.Frame(p.CFD_TO_DEM, step=frame.step, time=frame.time, count=frame.count, fields=[
+        u, gradp = self.gas_at(frame, step)
+        return p.Frame(p.CFD_TO_DEM, step=step, time=frame.time, count=frame.count, fields=[
             p.Field.ints("id", frame.require("id", p.I64, 1, frame.count).data),
             p.Field.reals("u", u, 3), p.Field.reals("gradp", gradp, 3),
             p.Field.reals("eps_cell", eps_cell), p.Field.reals("eps_field", eps_field)])
@@ -82,6 +86,8 @@ class ReferenceCfd:
                     return step
                 step += 1
                 p.expect(frame, p.DEM_TO_CFD, step, "DEM side")
+                if step == 1 and self.hello.schedule == "overlapped":
+                    channel.send(self.answer(frame, 0))
                 channel.send(self.answer(frame))
         except p.ProtocolError as e:
             channel.send_error(step, f"reference CFD peer: {e}")
@@ -105,7 +111,13 @@ def crosscheck(dem_address: str, cfd_address: str, hello: p.Hello, out_csv: Path
         out.writerow(["step", "time", "particles", "max_abs_eps_difference", "max_abs_eps_cell_difference"])
         try:
             dem.send(cfd.receive("pcddFoam's HELLO"))
-            cfd.send(dem.receive("the DEM side's HELLO"))
+            dem_hello = dem.receive("the DEM side's HELLO")
+            if p.Hello.from_frame(dem_hello).schedule != "lockstep":
+                message = "the cross-check pairs each DEM frame with pcddFoam's answer: it needs the lockstep schedule"
+                dem.send_error(0, message)
+                cfd.send_error(0, message)
+                raise p.ProtocolError(message)
+            cfd.send(dem_hello)
             while True:
                 frame = dem.receive("the DEM side's next frame")
                 cfd.send(frame)
@@ -146,15 +158,22 @@ class FixedBedDem:
             p.Field.reals("force", self.force, 3)])
 
     def run(self, address: str, exchanges: int, timeout: float = 120.0) -> list[p.Frame]:
+        """Every reply in step order; on the overlapped schedule these are
+        steps 0 .. exchanges (the last one read after END is sent)."""
+        lag = 1 if self.hello.schedule == "overlapped" else 0
         channel = p.Channel.connect(address, "CFD side", timeout)
         try:
             _handshake(channel, self.hello, "CFD side", "fixed-bed DEM peer")
             for step in range(1, exchanges + 1):
                 channel.send(self.frame(step))
-                reply = channel.receive(f"CFD_TO_DEM of step {step}")
-                p.expect(reply, p.CFD_TO_DEM, step, "CFD side")
+                reply = channel.receive(f"CFD_TO_DEM of step {step - lag}")
+                p.expect(reply, p.CFD_TO_DEM, step - lag, "CFD side")
                 self.replies.append(reply)
             channel.send(p.Frame(p.END, step=exchanges))
+            if lag:
+                reply = channel.receive(f"CFD_TO_DEM of step {exchanges}")
+                p.expect(reply, p.CFD_TO_DEM, exchanges, "CFD side")
+                self.replies.append(reply)
             channel.receive("END")
         finally:
             channel.close()

@@ -1,4 +1,4 @@
-"""The liggfoam wire protocol, version 1, in Python (coupling/PROTOCOL.md).
+"""The liggfoam wire protocol, version 2, in Python (coupling/PROTOCOL.md).
 
 Byte-identical to the C++ implementation (coupling/include/liggfoam/protocol.h)
 for the same content. A :class:`Channel` is one end of a connection with a
@@ -17,7 +17,7 @@ from typing import Sequence
 
 import numpy as np
 
-VERSION = 1
+VERSION = 2
 MAGIC = b"LGFM"
 HEADER = struct.Struct("<4sHHqdqIIQ")  # 48 bytes
 FIELD = struct.Struct("<HBBIQ")       # 16 bytes
@@ -28,6 +28,7 @@ KIND_NAMES = {HELLO: "HELLO", DEM_TO_CFD: "DEM_TO_CFD", CFD_TO_DEM: "CFD_TO_DEM"
 F64, I64, TEXT = 1, 2, 3
 DEM_SENDS = "id,x,v,radius,force"
 CFD_SENDS = "id,u,gradp,eps_cell,eps_field"
+SCHEDULES = ("lockstep", "overlapped")  # PROTOCOL.md, Schedules
 
 
 class ProtocolError(RuntimeError):
@@ -178,6 +179,7 @@ class Hello:
     capacity: int
     sends: str
     units: str = "SI"
+    schedule: str = "lockstep"
 
     def frame(self) -> Frame:
         return Frame(HELLO, fields=[
@@ -185,14 +187,14 @@ class Hello:
             Field.reals("dem_dt", [self.dem_dt]), Field.reals("cfd_dt", [self.cfd_dt]),
             Field.ints("interval", [self.interval]), Field.reals("domain", list(self.domain)),
             Field.ints("grid", list(self.grid)), Field.ints("capacity", [self.capacity]),
-            Field.text("sends", self.sends)])
+            Field.text("sends", self.sends), Field.text("schedule", self.schedule)])
 
     @staticmethod
     def from_frame(f: Frame) -> "Hello":
         if f.kind != HELLO:
             raise ProtocolError(f"expected HELLO, got {KIND_NAMES[f.kind]}")
-        text = {n: f.require(n, TEXT, 1).data for n in ("side", "units", "sends")}
-        return Hello(side=text["side"], units=text["units"], sends=text["sends"],
+        text = {n: f.require(n, TEXT, 1).data for n in ("side", "units", "sends", "schedule")}
+        return Hello(side=text["side"], units=text["units"], sends=text["sends"], schedule=text["schedule"],
                      dem_dt=float(f.require("dem_dt", F64, 1, 1).data[0]),
                      cfd_dt=float(f.require("cfd_dt", F64, 1, 1).data[0]),
                      interval=int(f.require("interval", I64, 1, 1).data[0]),
@@ -223,6 +225,8 @@ def mismatch(mine: Hello, theirs: Hello) -> str:
         return f"exchange interval {mine.interval} is not CFD step / DEM step = {_num(ratio)}"
     if theirs.interval != mine.interval:
         return f"exchange interval {theirs.interval} vs {mine.interval}"
+    if theirs.schedule != mine.schedule:
+        return f"coupling schedule '{theirs.schedule}' vs '{mine.schedule}'"
     for k in range(6):
         if not close(theirs.domain[k], mine.domain[k]):
             return f"domain bound {k}: {_num(theirs.domain[k])} vs {_num(mine.domain[k])}"
@@ -261,6 +265,11 @@ class Channel:
     def __init__(self, sock: socket.socket, peer: str, timeout: float):
         self.sock, self.peer, self.timeout = sock, peer, timeout
         sock.settimeout(timeout)
+        for option in (socket.SO_SNDBUF, socket.SO_RCVBUF):  # a whole exchange frame (as the C++ end)
+            try:
+                sock.setsockopt(socket.SOL_SOCKET, option, 4 << 20)
+            except OSError:
+                pass
 
     @classmethod
     def accept(cls, address: str, peer: str, timeout: float) -> "Channel":

@@ -1,4 +1,4 @@
-// The liggfoam wire protocol, version 1 (coupling/PROTOCOL.md): frames of
+// The liggfoam wire protocol, version 2 (coupling/PROTOCOL.md): frames of
 // named, typed arrays over a Unix-domain or TCP stream socket, with a
 // timeout on every wait. Header-only, used by fix couple/socket (LIGGGHTS)
 // and by pcddFoam's coupled mode. Errors are ProtocolError exceptions with
@@ -12,9 +12,11 @@
 #include <netinet/tcp.h>
 #include <poll.h>
 #include <sys/socket.h>
+#include <sys/uio.h>
 #include <sys/un.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -28,7 +30,7 @@
 namespace liggfoam {
 namespace protocol {
 
-constexpr uint16_t kVersion = 1;
+constexpr uint16_t kVersion = 2;
 constexpr char kMagic[4] = {'L', 'G', 'F', 'M'};
 constexpr size_t kHeaderSize = 48;
 constexpr uint64_t kMaxPayload = uint64_t(1) << 30;
@@ -114,43 +116,75 @@ template <typename T> T get(const uint8_t *p) { T v; std::memcpy(&v, p, sizeof v
 inline size_t padded(size_t n) { return (n + 7) / 8 * 8; }
 }  // namespace detail
 
-inline std::vector<uint8_t> encode(const Frame &frame) {
-  using namespace detail;
-  // One buffer, sized up front: header, then each field's head, name and data.
-  size_t size = 0;
-  for (const auto &f : frame.fields)
-    size += 16 + padded(f.name.size()) +
-            padded(f.type == Type::text ? f.text.size() : 8 * (f.type == Type::f64 ? f.f64.size() : f.i64.size()));
-  std::vector<uint8_t> payload;
-  payload.reserve(size);
-  for (const auto &f : frame.fields) {
-    if (f.name.empty() || f.name.size() > 64) throw ProtocolError("field name '" + f.name + "' must be 1-64 bytes");
-    put<uint16_t>(payload, static_cast<uint16_t>(f.name.size()));
-    put<uint8_t>(payload, static_cast<uint8_t>(f.type));
-    put<uint8_t>(payload, 0);
-    put<uint32_t>(payload, f.ncomp);
-    put<uint64_t>(payload, f.nelem());
-    put(payload, f.name.data(), f.name.size());
-    pad8(payload);
-    if (f.type == Type::f64) put(payload, f.f64.data(), f.f64.size() * 8);
-    else if (f.type == Type::i64) put(payload, f.i64.data(), f.i64.size() * 8);
-    else put(payload, f.text.data(), f.text.size());
-    pad8(payload);
+// The bytes of a frame as segments for one gathered write: the header and
+// the field heads are built here, the field data is referenced where it lies
+// (a frame of 8000 particles is ~0.7 MB; copying it first would double the
+// memory traffic of the send). The frame must outlive its FrameBytes.
+class FrameBytes {
+ public:
+  explicit FrameBytes(const Frame &frame) {
+    using namespace detail;
+    size_t heads = kHeaderSize, payload = 0;
+    for (const auto &f : frame.fields) {
+      if (f.name.empty() || f.name.size() > 64) throw ProtocolError("field name '" + f.name + "' must be 1-64 bytes");
+      heads += 16 + padded(f.name.size());
+      payload += 16 + padded(f.name.size()) + padded(data_bytes(f));
+    }
+    heads_.reserve(heads);  // segments point into it: no reallocation below
+    put(heads_, kMagic, 4);
+    put<uint16_t>(heads_, kVersion);
+    put<uint16_t>(heads_, static_cast<uint16_t>(frame.kind));
+    put<int64_t>(heads_, frame.step);
+    put<double>(heads_, frame.time);
+    put<int64_t>(heads_, frame.count);
+    put<uint32_t>(heads_, static_cast<uint32_t>(frame.fields.size()));
+    put<uint32_t>(heads_, 0);
+    put<uint64_t>(heads_, payload);
+    size_t head_start = 0;
+    for (const auto &f : frame.fields) {
+      put<uint16_t>(heads_, static_cast<uint16_t>(f.name.size()));
+      put<uint8_t>(heads_, static_cast<uint8_t>(f.type));
+      put<uint8_t>(heads_, 0);
+      put<uint32_t>(heads_, f.ncomp);
+      put<uint64_t>(heads_, f.nelem());
+      put(heads_, f.name.data(), f.name.size());
+      pad8(heads_);
+      add(heads_.data() + head_start, heads_.size() - head_start);
+      head_start = heads_.size();
+      const void *data = f.type == Type::f64 ? static_cast<const void *>(f.f64.data())
+                         : f.type == Type::i64 ? static_cast<const void *>(f.i64.data())
+                                               : static_cast<const void *>(f.text.data());
+      add(data, data_bytes(f));
+      add(kZeros, padded(data_bytes(f)) - data_bytes(f));
+    }
+    if (frame.fields.empty()) add(heads_.data(), heads_.size());
   }
-  std::vector<uint8_t> out;
-  out.reserve(kHeaderSize + payload.size());
-  put(out, kMagic, 4);
-  put<uint16_t>(out, kVersion);
-  put<uint16_t>(out, static_cast<uint16_t>(frame.kind));
-  put<int64_t>(out, frame.step);
-  put<double>(out, frame.time);
-  put<int64_t>(out, frame.count);
-  put<uint32_t>(out, static_cast<uint32_t>(frame.fields.size()));
-  put<uint32_t>(out, 0);
-  put<uint64_t>(out, payload.size());
-  out.insert(out.end(), payload.begin(), payload.end());
-  return out;
-}
+  const std::vector<iovec> &segments() const { return segments_; }
+  size_t size() const { return size_; }
+  std::vector<uint8_t> concatenated() const {
+    std::vector<uint8_t> out;
+    out.reserve(size_);
+    for (const auto &s : segments_) detail::put(out, s.iov_base, s.iov_len);
+    return out;
+  }
+
+ private:
+  static constexpr uint8_t kZeros[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  std::vector<uint8_t> heads_;
+  std::vector<iovec> segments_;
+  size_t size_ = 0;
+
+  static size_t data_bytes(const Field &f) {
+    return f.type == Type::text ? f.text.size() : 8 * (f.type == Type::f64 ? f.f64.size() : f.i64.size());
+  }
+  void add(const void *p, size_t n) {
+    if (n == 0) return;
+    segments_.push_back(iovec{const_cast<void *>(p), n});
+    size_ += n;
+  }
+};
+
+inline std::vector<uint8_t> encode(const Frame &frame) { return FrameBytes(frame).concatenated(); }
 
 // Header check; returns the payload size.
 inline uint64_t decode_header(const uint8_t *h, Frame &frame, uint32_t &nfields) {
@@ -173,16 +207,20 @@ inline uint64_t decode_header(const uint8_t *h, Frame &frame, uint32_t &nfields)
   return size;
 }
 
+// Fields into `frame`, reusing the storage of the fields it already holds
+// (a receiver that keeps its frame between exchanges allocates nothing).
 inline void decode_payload(const uint8_t *p, uint64_t size, uint32_t nfields, Frame &frame) {
   using namespace detail;
   uint64_t at = 0;
   auto need = [&](uint64_t n, const char *what) {
     if (n > size - at) throw ProtocolError(std::string("frame ends inside ") + what);
   };
-  frame.fields.clear();
+  if (nfields > size / 16) throw ProtocolError("frame announces " + std::to_string(nfields) + " fields in " +
+                                               std::to_string(size) + " bytes");
+  frame.fields.resize(nfields);
   for (uint32_t k = 0; k < nfields; ++k) {
     need(16, "a field header");
-    Field f;
+    Field &f = frame.fields[k];
     const uint16_t name_len = get<uint16_t>(p + at);
     const uint8_t type = get<uint8_t>(p + at + 2);
     f.ncomp = get<uint32_t>(p + at + 4);
@@ -198,6 +236,9 @@ inline void decode_payload(const uint8_t *p, uint64_t size, uint32_t nfields, Fr
     if (nelem > kMaxPayload) throw ProtocolError("field '" + f.name + "' is too large");
     const uint64_t bytes = f.type == Type::text ? nelem : nelem * f.ncomp * 8;
     need(padded(bytes), "field data");
+    f.f64.clear();
+    f.i64.clear();
+    f.text.clear();
     if (f.type == Type::f64) {
       f.f64.resize(nelem * f.ncomp);
       std::memcpy(f.f64.data(), p + at, bytes);
@@ -208,7 +249,6 @@ inline void decode_payload(const uint8_t *p, uint64_t size, uint32_t nfields, Fr
       f.text.assign(reinterpret_cast<const char *>(p + at), bytes);
     }
     at += padded(bytes);
-    frame.fields.push_back(std::move(f));
   }
   if (at != size) throw ProtocolError("payload size " + std::to_string(size) + " does not match its fields (" +
                                       std::to_string(at) + " bytes)");
@@ -235,6 +275,7 @@ struct Hello {
   int64_t grid[2] = {0, 0};
   int64_t capacity = 0;
   std::string sends;
+  std::string schedule = "lockstep";  // or "overlapped" (PROTOCOL.md, Schedules)
 
   Frame frame() const {
     Frame f;
@@ -243,7 +284,7 @@ struct Hello {
                 Field::reals("cfd_dt", {cfd_dt}), Field::ints("interval", {interval}),
                 Field::reals("domain", std::vector<double>(domain, domain + 6)),
                 Field::ints("grid", {grid[0], grid[1]}), Field::ints("capacity", {capacity}),
-                Field::string("sends", sends)};
+                Field::string("sends", sends), Field::string("schedule", schedule)};
     return f;
   }
 
@@ -262,6 +303,7 @@ struct Hello {
     h.grid[1] = g[1];
     h.capacity = f.require("capacity", Type::i64, 1, 1).i64[0];
     h.sends = f.require("sends", Type::text, 1, f.find("sends") ? f.find("sends")->nelem() : 0).text;
+    h.schedule = f.require("schedule", Type::text, 1, f.find("schedule") ? f.find("schedule")->nelem() : 0).text;
     return h;
   }
 };
@@ -286,6 +328,8 @@ inline std::string mismatch(const Hello &mine, const Hello &theirs) {
     return "exchange interval " + std::to_string(mine.interval) + " is not CFD step / DEM step = " + num(ratio);
   if (theirs.interval != mine.interval)
     return "exchange interval " + std::to_string(theirs.interval) + " vs " + std::to_string(mine.interval);
+  if (theirs.schedule != mine.schedule)
+    return "coupling schedule '" + theirs.schedule + "' vs '" + mine.schedule + "'";
   for (int k = 0; k < 6; ++k)
     if (!close(theirs.domain[k], mine.domain[k]))
       return "domain bound " + std::to_string(k) + ": " + num(theirs.domain[k]) + " vs " + num(mine.domain[k]);
@@ -333,7 +377,9 @@ struct Address {
 
 class Channel {
  public:
-  Channel(int fd, std::string peer, double timeout) : fd_(fd), peer_(std::move(peer)), timeout_(timeout) {}
+  Channel(int fd, std::string peer, double timeout) : fd_(fd), peer_(std::move(peer)), timeout_(timeout) {
+    size_buffers(fd_);
+  }
   Channel(const Channel &) = delete;
   Channel &operator=(const Channel &) = delete;
   Channel(Channel &&o) noexcept : fd_(o.fd_), peer_(std::move(o.peer_)), timeout_(o.timeout_) { o.fd_ = -1; }
@@ -408,44 +454,33 @@ class Channel {
     }
   }
 
+  // Send one frame; waits at most the timeout for the peer to take it.
   void send(const Frame &frame) {
-    const std::vector<uint8_t> bytes = encode(frame);
-    size_t sent = 0;
-    while (sent < bytes.size()) {
-      const ssize_t n = ::send(fd_, bytes.data() + sent, bytes.size() - sent, MSG_NOSIGNAL);
-      if (n < 0) {
-        if (errno == EINTR) continue;
-        throw ProtocolError("sending " + std::string(kind_name(frame.kind)) + " to the " + peer_ + " failed: " +
-                            std::strerror(errno));
-      }
-      sent += static_cast<size_t>(n);
-    }
+    FrameWriter out(frame);
+    transfer(&out, nullptr, std::string("the ") + peer_ + " to take " + kind_name(frame.kind));
   }
 
   Frame receive(const std::string &waiting_for) {
-    uint8_t header[kHeaderSize];
-    read_exactly(header, kHeaderSize, waiting_for);
     Frame frame;
-    uint32_t nfields = 0;
-    uint64_t size = 0;
-    try {
-      size = decode_header(header, frame, nfields);
-    } catch (const ProtocolError &e) {
-      throw ProtocolError("malformed frame from the " + peer_ + " (" + waiting_for + "): " + e.what());
-    }
-    std::vector<uint8_t> payload(size);
-    read_exactly(payload.data(), size, waiting_for);
-    try {
-      decode_payload(payload.data(), size, nfields, frame);
-    } catch (const ProtocolError &e) {
-      throw ProtocolError("malformed frame from the " + peer_ + " (" + waiting_for + "): " + e.what());
-    }
-    if (frame.kind == Kind::error) {
-      const Field *m = frame.find("message");
-      throw ProtocolError("the " + peer_ + " reported at step " + std::to_string(frame.step) + ": " +
-                          (m ? m->text : std::string("(no message)")));
-    }
+    receive_into(frame, waiting_for);
     return frame;
+  }
+
+  // The same into `frame`, reusing its storage (see decode_payload).
+  void receive_into(Frame &frame, const std::string &waiting_for) {
+    FrameReader in(frame, payload_);
+    transfer(nullptr, &in, waiting_for);
+    check_error(frame);
+  }
+
+  // Send `frame` while receiving the peer's next one: both sides may send
+  // at once (the overlapped schedule) with frames larger than the socket
+  // buffer, and neither blocks the other.
+  void send_and_receive(const Frame &frame, Frame &reply, const std::string &waiting_for) {
+    FrameWriter out(frame);
+    FrameReader in(reply, payload_);
+    transfer(&out, &in, waiting_for);
+    check_error(reply);
   }
 
   // Best effort: tell the peer why this side stops.
@@ -470,11 +505,104 @@ class Channel {
   int fd_;
   std::string peer_;
   double timeout_;
+  std::vector<uint8_t> payload_;  // receive buffer, kept between frames
 
-  void read_exactly(uint8_t *buf, size_t n, const std::string &waiting_for) {
-    size_t got = 0;
-    while (got < n) {
-      pollfd pfd{fd_, POLLIN, 0};
+  // Socket buffers that hold a whole exchange frame, so that a send
+  // completes without waiting for the peer to read (the kernel caps the
+  // request at net.core.wmem_max; smaller buffers only cost more wake-ups).
+  static void size_buffers(int fd) {
+    const int bytes = 4 << 20;
+    ::setsockopt(fd, SOL_SOCKET, SO_SNDBUF, &bytes, sizeof bytes);
+    ::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &bytes, sizeof bytes);
+  }
+
+  // The bytes of one outgoing frame and how far they went.
+  class FrameWriter {
+   public:
+    explicit FrameWriter(const Frame &frame) : bytes_(frame), kind_(frame.kind), iov_(bytes_.segments()) {}
+    bool done() const { return next_ == iov_.size(); }
+    // Write what the socket takes now; false if it took nothing (full).
+    bool write_some(int fd, const std::string &peer) {
+      msghdr msg{};
+      msg.msg_iov = iov_.data() + next_;
+      msg.msg_iovlen = std::min<size_t>(iov_.size() - next_, 1024);
+      const ssize_t n = ::sendmsg(fd, &msg, MSG_NOSIGNAL | MSG_DONTWAIT);
+      if (n < 0) {
+        if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR) return false;
+        throw ProtocolError("sending " + std::string(kind_name(kind_)) + " to the " + peer + " failed: " +
+                            std::strerror(errno));
+      }
+      size_t left = static_cast<size_t>(n);
+      while (left > 0 && next_ < iov_.size()) {
+        iovec &v = iov_[next_];
+        const size_t used = std::min(left, v.iov_len);
+        v.iov_base = static_cast<uint8_t *>(v.iov_base) + used;
+        v.iov_len -= used;
+        left -= used;
+        if (v.iov_len == 0) ++next_;
+      }
+      return n > 0;
+    }
+
+   private:
+    FrameBytes bytes_;
+    Kind kind_;
+    std::vector<iovec> iov_;  // what is still to go (advanced in place)
+    size_t next_ = 0;
+  };
+
+  // One incoming frame, read as it arrives: header, then payload.
+  class FrameReader {
+   public:
+    FrameReader(Frame &frame, std::vector<uint8_t> &payload) : frame_(frame), payload_(payload) {}
+    bool done() const { return done_; }
+    // Read what the socket holds now; false if it held nothing.
+    bool read_some(int fd, const std::string &peer, const std::string &waiting_for) {
+      uint8_t *target = have_header_ ? payload_.data() + got_ : header_ + got_;
+      const size_t want = (have_header_ ? payload_.size() : kHeaderSize) - got_;
+      const ssize_t r = ::recv(fd, target, want, MSG_DONTWAIT);
+      if (r == 0) throw ProtocolError("the " + peer + " closed the connection while this side waited for " + waiting_for);
+      if (r < 0) {
+        if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR) return false;
+        throw ProtocolError("receiving from the " + peer + " failed: " + std::strerror(errno));
+      }
+      got_ += static_cast<size_t>(r);
+      if (!have_header_ && got_ == kHeaderSize) {
+        try {
+          payload_.resize(decode_header(header_, frame_, nfields_));
+        } catch (const ProtocolError &e) {
+          throw ProtocolError("malformed frame from the " + peer + " (" + waiting_for + "): " + e.what());
+        }
+        have_header_ = true;
+        got_ = 0;
+      }
+      if (have_header_ && got_ == payload_.size()) {
+        try {
+          decode_payload(payload_.data(), payload_.size(), nfields_, frame_);
+        } catch (const ProtocolError &e) {
+          throw ProtocolError("malformed frame from the " + peer + " (" + waiting_for + "): " + e.what());
+        }
+        done_ = true;
+      }
+      return true;
+    }
+
+   private:
+    Frame &frame_;
+    std::vector<uint8_t> &payload_;
+    uint8_t header_[kHeaderSize] = {};
+    size_t got_ = 0;
+    bool have_header_ = false, done_ = false;
+    uint32_t nfields_ = 0;
+  };
+
+  // Move bytes both ways until `out` is sent and `in` is complete (either
+  // may be null); the timeout runs from the last byte that moved.
+  void transfer(FrameWriter *out, FrameReader *in, const std::string &waiting_for) {
+    while ((out && !out->done()) || (in && !in->done())) {
+      pollfd pfd{fd_, 0, 0};
+      if (out && !out->done()) pfd.events |= POLLOUT;
+      if (in && !in->done()) pfd.events |= POLLIN;
       const int ready = ::poll(&pfd, 1, static_cast<int>(timeout_ * 1000));
       if (ready == 0)
         throw ProtocolError("the " + peer_ + " sent nothing for " + num(timeout_) + " s while waiting for " + waiting_for);
@@ -482,13 +610,20 @@ class Channel {
         if (errno == EINTR) continue;
         throw ProtocolError("poll failed: " + std::string(std::strerror(errno)));
       }
-      const ssize_t r = ::recv(fd_, buf + got, n - got, 0);
-      if (r == 0) throw ProtocolError("the " + peer_ + " closed the connection while this side waited for " + waiting_for);
-      if (r < 0) {
-        if (errno == EINTR) continue;
-        throw ProtocolError("receiving from the " + peer_ + " failed: " + std::strerror(errno));
-      }
-      got += static_cast<size_t>(r);
+      // Read first: a peer that reports an error and closes is heard, not
+      // mistaken for a failed send.
+      if (in && !in->done() && (pfd.revents & (POLLIN | POLLHUP | POLLERR))) in->read_some(fd_, peer_, waiting_for);
+      if (out && !out->done() && (pfd.revents & (POLLOUT | POLLERR))) out->write_some(fd_, peer_);
+      if (out && !out->done() && !in && (pfd.revents & POLLHUP))
+        throw ProtocolError("the " + peer_ + " closed the connection while this side waited for " + waiting_for);
+    }
+  }
+
+  void check_error(const Frame &frame) const {
+    if (frame.kind == Kind::error) {
+      const Field *m = frame.find("message");
+      throw ProtocolError("the " + peer_ + " reported at step " + std::to_string(frame.step) + ": " +
+                          (m ? m->text : std::string("(no message)")));
     }
   }
 };

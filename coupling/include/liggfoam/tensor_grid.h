@@ -6,6 +6,7 @@
 #define LIGGFOAM_TENSOR_GRID_H
 
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 namespace liggfoam {
@@ -16,10 +17,20 @@ struct BilinearWeights {
 };
 
 inline int bracket(const std::vector<double> &nodes, double x) {
-  // Index k with nodes[k] <= x < nodes[k + 1], clamped to [0, n - 2].
-  const auto it = std::upper_bound(nodes.begin(), nodes.end(), x);
-  const int k = static_cast<int>(it - nodes.begin()) - 1;
-  return std::clamp(k, 0, std::max(static_cast<int>(nodes.size()) - 2, 0));
+  // Index k with nodes[k] <= x < nodes[k + 1], clamped to [0, n - 2]. The
+  // first guess assumes the spacing of the interior nodes (exact but for
+  // rounding on the grids of this toolkit: cell centres between two
+  // boundary faces); the walk makes it exact for any increasing nodes.
+  const int n = static_cast<int>(nodes.size());
+  const int last = std::max(n - 2, 0);
+  int k = 0;
+  if (n >= 4) {
+    const double guess = 1.0 + std::floor((x - nodes[1]) / (nodes[2] - nodes[1]));
+    k = !(guess > 0.0) ? 0 : guess >= last ? last : static_cast<int>(guess);
+  }
+  while (k > 0 && x < nodes[k]) --k;
+  while (k < last && x >= nodes[k + 1]) ++k;
+  return k;
 }
 
 inline BilinearWeights bilinear_weights(const std::vector<double> &xs, const std::vector<double> &ys,
