@@ -26,12 +26,23 @@ def test_tiny_benchmark_writes_its_results(tmp_path):
                              "--repeats", "1", "--scaling-steps", "8", "--out", str(tmp_path)], capture_output=True, text=True, timeout=600)
     assert result.returncode == 0, result.stdout + result.stderr
     data = json.loads((tmp_path / "results.json").read_text())
-    assert set(data["variants"]) == {"stock_liggghts", "liggghts_pcdd", "pcddfoam", "coupled", "dpmfoam"}
+    assert set(data["variants"]) == {"stock_liggghts", "liggghts_pcdd", "pcddfoam", "coupled", "coupled_overlapped",
+                                     "dpmfoam"}
     for v in data["variants"].values():
         assert v["seconds"] > 0 and len(v["runs"]) == 1
         assert v["particle_steps_per_second_per_core"] == pytest.approx(8230 * 16 / (v["seconds"] * v["cores"]))
     assert set(data["ratios"]) == {"coupled / stock_liggghts", "coupled / (liggghts_pcdd + pcddfoam)",
-                                   "coupled / dpmfoam"}
+                                   "coupled_overlapped / liggghts_pcdd", "coupled_overlapped / coupled",
+                                   "coupled / dpmfoam", "coupled_overlapped / dpmfoam"}
+    # Each target is reported with its value and whether it is met (not asserted: timings).
+    for target in data["targets"]:
+        assert target["met"] == (target["value"] <= target["limit"])
+    assert len(data["targets"]) == 4
+    # The DEM profile accounts for the whole loop: its parts add up to the
+    # loop time (LIGGGHTS rounds its breakdown: 1 %).
+    for name in ("coupled", "coupled_overlapped"):
+        parts = data["dem_profile"][name]
+        assert sum(parts.values()) == pytest.approx(data["variants"][name]["seconds"], rel=0.01, abs=2e-3), parts
     assert 0 <= data["exchange"]["share_of_wall"] < 1
     assert "| coupled |" in (tmp_path / "results.md").read_text()
     scale = data["scaling"]

@@ -70,7 +70,12 @@ def test_smoke_run_completes_and_conserves(smoke_run):
     # within the loop it is part of.
     phases, timings = summary["timings_s"]["phases"], summary["timings_s"]
     assert {"pcdd/drag neighbourhood", "pcdd/drag drag", "riser/feed outlet and feed", "wall/vdw force"} <= set(phases["dem"])
-    assert 0 < sum(phases["dem"].values()) < timings["dem_loop"]
+    own = {k: v for k, v in phases["dem"].items() if not k.startswith("liggghts ")}
+    stock = {k: v for k, v in phases["dem"].items() if k.startswith("liggghts ")}
+    # LIGGGHTS's breakdown adds up to its loop (its rounding: 1e-3); the
+    # toolkit's fixes are part of its "other".
+    assert abs(sum(stock.values()) - timings["dem_loop"]) <= 1e-3 * timings["dem_loop"]
+    assert 0 < sum(own.values()) < stock["liggghts other (integration and all fixes)"]
     assert set(phases["cfd"]) == {"receive", "particles", "gas solve", "writing", "interpolation and send"}
     assert 0 < sum(phases["cfd"].values()) < timings["wall"]
     # Fast gas (3 m/s): carried up and out.

@@ -2,7 +2,8 @@
 // can say where its time goes (the stock "Other" line of LIGGGHTS lumps all
 // fixes together). Each fix times its own phases and prints them at the end
 // of the run: "fix NAME timing: PHASE S s (N calls), ..." with S the largest
-// over the ranks.
+// over the ranks. Only the time loop counts (not the set-up before it), so
+// that the phases are parts of LIGGGHTS's "Loop time".
 #ifndef LIGGFOAM_CALLBACK_TIMER_H
 #define LIGGFOAM_CALLBACK_TIMER_H
 
@@ -20,10 +21,12 @@ namespace liggfoam {
 class CallbackTimer {
  public:
   // Adds the time from construction to destruction to the timer.
+  // `update->setupflag` is set while LIGGGHTS sets a run up.
   class Scope {
    public:
-    explicit Scope(CallbackTimer &timer) : timer_(timer), start_(MPI_Wtime()) {}
+    Scope(CallbackTimer &timer, int setupflag) : timer_(timer), start_(MPI_Wtime()), counted_(setupflag == 0) {}
     ~Scope() {
+      if (!counted_) return;
       timer_.seconds_ += MPI_Wtime() - start_;
       ++timer_.calls_;
     }
@@ -33,6 +36,7 @@ class CallbackTimer {
    private:
     CallbackTimer &timer_;
     double start_;
+    bool counted_;
   };
 
   double seconds() const { return seconds_; }

@@ -241,6 +241,8 @@ void FixCoupleSocket::pack_particles() {
 }
 
 void FixCoupleSocket::exchange() {
+  // Timed in the loop only (the set-up exchange is not part of "Loop time").
+  const bool timed = update->setupflag == 0;
   const auto t_pack = std::chrono::steady_clock::now();
   const int64_t step = exchanges_ + 1;
   pack_particles();
@@ -248,7 +250,7 @@ void FixCoupleSocket::exchange() {
   if (comm->me == 0) {
     out_.step = step;
     out_.time = update->atime + (update->ntimestep - update->atimestep) * update->dt;
-    pack_seconds_ += seconds_since(t_pack);
+    if (timed) pack_seconds_ += seconds_since(t_pack);
     const auto t_wait = std::chrono::steady_clock::now();
     // Lockstep: the gas the CFD side computes from these particles.
     // Overlapped: the gas of the previous exchange's particles (step 0: the
@@ -262,7 +264,7 @@ void FixCoupleSocket::exchange() {
         channel_->send(out_);
         channel_->receive_into(in_, what);
       }
-      wait_seconds_ += seconds_since(t_wait);
+      if (timed) wait_seconds_ += seconds_since(t_wait);
       const auto t_unpack = std::chrono::steady_clock::now();
       protocol::expect(in_, protocol::Kind::cfd_to_dem, answer, "CFD side");
       // The ids it answers for: those sent with that step (step 0: with step 1).
@@ -289,7 +291,7 @@ void FixCoupleSocket::exchange() {
         row[7] = e[k];
       }
       previous_ids_.swap(out_.fields[0].i64);
-      pack_seconds_ += seconds_since(t_unpack);
+      if (timed) pack_seconds_ += seconds_since(t_unpack);
     } catch (const protocol::ProtocolError &err) {
       fail(err.what());
     }
@@ -307,7 +309,7 @@ void FixCoupleSocket::exchange() {
     drag_->set_particle_gas(i, &row[1], &row[4], row[7]);
   }
   drag_->mark_gas_updated();
-  if (comm->me == 0) pack_seconds_ += seconds_since(t_scatter);
+  if (comm->me == 0 && timed) pack_seconds_ += seconds_since(t_scatter);
   ++exchanges_;
   last_exchange_step_ = update->ntimestep;
 }

@@ -337,7 +337,7 @@ std::vector<double> FixPcddDrag::kernel_sums_of_new() {
 }
 
 void FixPcddDrag::update_neighbourhood(bool only_new) {
-  const liggfoam::CallbackTimer::Scope timed(neighbourhood_timer_);
+  const liggfoam::CallbackTimer::Scope timed(neighbourhood_timer_, update->setupflag);
   const std::vector<double> sums = only_new ? kernel_sums_of_new() : kernel_sums();
   double **x = atom->x;
   const int *mask = atom->mask;
@@ -373,7 +373,7 @@ void FixPcddDrag::post_force(int vflag) {
     if (inserted) update_neighbourhood(true);
   }
 
-  const liggfoam::CallbackTimer::Scope timed(drag_timer_);
+  const liggfoam::CallbackTimer::Scope timed(drag_timer_, update->setupflag);
   double **v = atom->v, **f = atom->f;
   const double *radius = atom->radius;
   const int *mask = atom->mask;

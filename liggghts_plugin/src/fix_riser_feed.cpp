@@ -180,7 +180,7 @@ void FixRiserFeed::setup_pre_exchange() {
 }
 
 void FixRiserFeed::end_of_step() {
-  const liggfoam::CallbackTimer::Scope timed(step_timer_);
+  const liggfoam::CallbackTimer::Scope timed(step_timer_, update->setupflag);
   // Ask for a reneighbouring step (where atoms may be removed and added) at
   // the next step if a particle has crossed, an insertion is due, or
   // particles are still waiting for room. Every rank must agree.
@@ -343,7 +343,7 @@ void FixRiserFeed::feed(bigint count) {
 }
 
 void FixRiserFeed::pre_exchange() {
-  const liggfoam::CallbackTimer::Scope timed(exchange_timer_);
+  const liggfoam::CallbackTimer::Scope timed(exchange_timer_, update->setupflag);
   // Runs at every reneighbouring step (all ranks): a particle above the
   // outlet must go now, before the exchange would drop it as lost.
   if (next_reneighbor == update->ntimestep) next_reneighbor = -1;

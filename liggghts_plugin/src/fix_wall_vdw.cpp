@@ -9,6 +9,7 @@
 #include "domain.h"
 #include "error.h"
 #include "force.h"
+#include "update.h"
 
 using namespace LAMMPS_NS;
 using namespace LAMMPS_NS::FixConst;
@@ -62,7 +63,7 @@ void FixWallVdw::setup(int vflag) {
 }
 
 void FixWallVdw::post_force(int /*vflag*/) {
-  const liggfoam::CallbackTimer::Scope timed(force_timer_);
+  const liggfoam::CallbackTimer::Scope timed(force_timer_, update->setupflag);
   double **x = atom->x, **f = atom->f;
   const double *radius = atom->radius;
   const int *mask = atom->mask;

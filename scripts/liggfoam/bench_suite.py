@@ -4,8 +4,13 @@ in the riser, u0 = 1.7 m/s) run by
 
   1. stock /usr/bin/liggghts, contacts only (the floor of the DEM part);
   2. liggghts-pcdd alone: contacts, van der Waals, PCDD drag in a frozen gas;
-  3. pcddFoam alone with the same particles (PAF and source every step);
-  4. the coupled run (both over the socket, `liggfoam run`);
+  3. pcddFoam alone replaying the initial particles (a frozen bed: PAF,
+     source and gas solve every step; the moving bed of the coupled run
+     costs its pressure solver more iterations, so (4) / (2) + (3) is an
+     upper bound of the coupling's own cost);
+  4. the coupled run (both over the socket, `liggfoam run`), lockstep;
+  4b. the same on the overlapped schedule (the CFD step on the other core
+     while the DEM advances, the gas one exchange behind);
   5. Debian's DPMFoam with a colliding cloud (liggfoam.dpmfoam_case).
 
 Each runs `repeats` times, interleaved, and the median of its time loop is
@@ -76,7 +81,7 @@ def _pcddfoam_alone(folder: Path, case: RunCase) -> float:
 
 def _coupled(folder: Path, case: RunCase) -> dict:
     """(4): the coupled run; its DEM loop and summary."""
-    summary = run(case, folder / "coupled", force=True, echo=lambda *a, **k: None)
+    summary = run(case, folder / f"coupled_{case.coupling_schedule}", force=True, echo=lambda *a, **k: None)
     if summary["status"] != "complete":
         raise RuntimeError(f"coupled run failed: {summary.get('messages')}")
     return summary
@@ -138,13 +143,52 @@ def exchange_bytes(n_particles: int, nx: int, ny: int) -> dict[str, int]:
     return {"dem_to_cfd": len(protocol.encode(dem)), "cfd_to_dem": len(protocol.encode(cfd))}
 
 
+# Issue 8's targets: (ratio name, limit); each met when the value is at most the limit.
+TARGETS = (
+    ("coupled / (liggghts_pcdd + pcddfoam)", 1.3),
+    ("coupled_overlapped / liggghts_pcdd", 1.1),
+    ("exchange share of the coupled wall time", 0.02),
+    ("coupled / dpmfoam", 1.0),
+)
+
+
+def dem_profile(timings: dict) -> dict[str, float]:
+    """Where the coupled run's DEM loop goes, in seconds: LIGGGHTS's pair
+    forces and neighbour lists, each of the toolkit's fixes, the coupling
+    (packing, waiting for the CFD side) and, as the remainder of LIGGGHTS's
+    "other", the stock fixes and the integration (nve/sphere, gravity, the
+    pseudo-2D setforce, the granular side walls)."""
+    dem = timings["phases"]["dem"]
+    own = {k: v for k, v in dem.items() if not k.startswith("liggghts ")}
+    profile = {"liggghts pair forces": dem.get("liggghts pair forces", 0.0),
+               "liggghts neighbour lists": dem.get("liggghts neighbour lists", 0.0),
+               **{f"fix {k}": v for k, v in own.items()},
+               "coupling: packing and unpacking": timings["dem_packing"],
+               "coupling: waiting for the CFD side": timings["dem_waiting_for_cfd"]}
+    other = dem.get("liggghts other (integration and all fixes)", 0.0)
+    profile["stock fixes and integration"] = max(
+        other - sum(own.values()) - timings["dem_packing"] - timings["dem_waiting_for_cfd"], 0.0)
+    return profile
+
+
+def exchange_seconds(timings: dict) -> float:
+    """The exchange's own cost in a lockstep run: the DEM side's packing and
+    unpacking, plus the part of its wait that is not the CFD side's work
+    (particles, gas solve, writing, interpolation), i.e. the transfer."""
+    cfd = timings["phases"]["cfd"]
+    cfd_work = cfd.get("particles", 0) + cfd.get("gas solve", 0) + cfd.get("writing", 0) \
+        + (timings.get("cfd_interpolation") or 0.0)
+    return timings["dem_packing"] + max(timings["dem_waiting_for_cfd"] - cfd_work, 0.0)
+
+
 def run_suite(bench_dir: Path, *, dem_steps: int = 2000, repeats: int = 3, dpmfoam: bool = True,
               scaling_steps: int = 800, echo=print) -> dict:
     case = bench_case(dem_steps)
+    overlapped = replace(case, coupling_schedule="overlapped")
     sim_ms = case.end_time * 1e3
     runs: dict[str, list[float]] = {k: [] for k in ("stock_liggghts", "liggghts_pcdd", "pcddfoam", "coupled",
-                                                     "dpmfoam")}
-    coupled_summaries = []
+                                                     "coupled_overlapped", "dpmfoam")}
+    summaries: dict[str, list[dict]] = {"coupled": [], "coupled_overlapped": []}
     with tempfile.TemporaryDirectory(prefix="liggfoam-bench-") as tmp:
         folder = Path(tmp)
         for k in range(repeats):  # interleaved: a noisy spell of the machine hits every variant
@@ -152,38 +196,56 @@ def run_suite(bench_dir: Path, *, dem_steps: int = 2000, repeats: int = 3, dpmfo
             for name, seconds in _stock_and_pcdd_dem(folder, dem_steps).items():
                 runs[name].append(seconds)
             runs["pcddfoam"].append(_pcddfoam_alone(folder, case))
-            summary = _coupled(folder, case)
-            coupled_summaries.append(summary)
-            runs["coupled"].append(summary["timings_s"]["dem_loop"])
+            for name, variant in (("coupled", case), ("coupled_overlapped", overlapped)):
+                summary = _coupled(folder, variant)
+                summaries[name].append(summary["timings_s"])
+                runs[name].append(summary["timings_s"]["dem_loop"])
             if dpmfoam:
                 runs["dpmfoam"].append(_dpmfoam(folder, case))
             echo(f"repeat {k + 1}/{repeats}: {time.monotonic() - started:.0f} s")
         scale = scaling(folder, steps=scaling_steps, echo=echo) if scaling_steps else None
     median = {k: statistics.median(v) for k, v in runs.items() if v}
     n = case.n_particles
-    cores = {"stock_liggghts": 1, "liggghts_pcdd": 1, "pcddfoam": 1, "coupled": 2, "dpmfoam": 1}
+    cores = {"stock_liggghts": 1, "liggghts_pcdd": 1, "pcddfoam": 1, "coupled": 2, "coupled_overlapped": 2,
+             "dpmfoam": 1}
     variants = {
         name: {"seconds": s, "runs": runs[name], "wall_per_simulated_ms": s / sim_ms, "cores": cores[name],
                "particle_steps_per_second_per_core": n * dem_steps / (s * cores[name])}
         for name, s in median.items()}
-    mid = coupled_summaries[len(coupled_summaries) // 2]["timings_s"]
-    cfd_work = sum(v for k, v in mid["phases"]["cfd"].items() if k != "receive")
-    exchange = mid["dem_packing"] + max(mid["dem_waiting_for_cfd"] - cfd_work, 0.0)
+
+    def middle(name):  # the repeat with the median loop time
+        ordered = sorted(summaries[name], key=lambda t: t["dem_loop"])
+        return ordered[len(ordered) // 2]
+    lock, over = middle("coupled"), middle("coupled_overlapped")
+    exchange = exchange_seconds(lock)
+    ratios = {
+        "coupled / stock_liggghts": median["coupled"] / median["stock_liggghts"],
+        "coupled / (liggghts_pcdd + pcddfoam)": median["coupled"] / (median["liggghts_pcdd"] + median["pcddfoam"]),
+        "coupled_overlapped / liggghts_pcdd": median["coupled_overlapped"] / median["liggghts_pcdd"],
+        "coupled_overlapped / coupled": median["coupled_overlapped"] / median["coupled"],
+        **({"coupled / dpmfoam": median["coupled"] / median["dpmfoam"],
+            "coupled_overlapped / dpmfoam": median["coupled_overlapped"] / median["dpmfoam"]}
+           if "dpmfoam" in median else {}),
+    }
+    values = {**ratios, "exchange share of the coupled wall time": exchange / lock["dem_loop"]}
     results = {
         "machine": {"cpus": os.cpu_count(), "date": time.strftime("%Y-%m-%d %H:%M:%S")},
         "case": {"particles": n, "dem_steps": dem_steps, "cfd_steps": dem_steps // case.interval,
                  "simulated_ms": sim_ms, "inlet_velocity": case.inlet_velocity, "repeats": repeats},
         "variants": variants,
-        "ratios": {
-            "coupled / stock_liggghts": median["coupled"] / median["stock_liggghts"],
-            "coupled / (liggghts_pcdd + pcddfoam)": median["coupled"] / (median["liggghts_pcdd"] + median["pcddfoam"]),
-            **({"coupled / dpmfoam": median["coupled"] / median["dpmfoam"]} if "dpmfoam" in median else {}),
-        },
-        "exchange": {"share_of_wall": exchange / mid["dem_loop"], "seconds": exchange,
+        "ratios": ratios,
+        "targets": [{"name": name, "value": values[name], "limit": limit, "met": values[name] <= limit}
+                    for name, limit in TARGETS if name in values],
+        "exchange": {"share_of_wall": exchange / lock["dem_loop"], "seconds": exchange,
+                     "ms_per_exchange": 1e3 * exchange / (dem_steps // case.interval),
                      "bytes_per_exchange": exchange_bytes(n, case.nx, case.ny)},
-        "coupled_phases": mid["phases"],
+        "coupled_phases": lock["phases"],
+        "coupled_overlapped_phases": over["phases"],
+        "dem_profile": {"coupled": dem_profile(lock), "coupled_overlapped": dem_profile(over)},
         "scaling": scale,
-        "projection_full_case1_hours": median["coupled"] / sim_ms * 625.0 / 3600.0,
+        "projection_full_case1_hours": {name: median[name] / sim_ms * 625.0 / 3600.0
+                                        for name in ("coupled", "coupled_overlapped")},
+        "pcddfoam_alone": "replays the initial particles (a frozen bed) every CFD step",
         "dpmfoam_differences": list(dpmfoam_case.DIFFERENCES),
         "dpmfoam_parameters": asdict(dpmfoam_case.dpm_parameters(case)),
     }
@@ -209,11 +271,25 @@ def markdown(results: dict) -> str:
                      f"{v['particle_steps_per_second_per_core']:.3g} |")
     lines += ["", "| ratio | value |", "|---|---:|"]
     lines += [f"| {k} | {v:.3f} |" for k, v in results["ratios"].items()]
+    lines += ["", "| target | value | limit | met |", "|---|---:|---:|---|"]
+    lines += [f"| {t['name']} | {t['value']:.3f} | {t['limit']:.3g} | {'yes' if t['met'] else 'NO'} |"
+              for t in results["targets"]]
     ex = results["exchange"]
-    lines += ["", f"Exchange (packing and transfer): {100 * ex['share_of_wall']:.1f} % of the coupled wall time; "
+    hours = results["projection_full_case1_hours"]
+    lines += ["", f"Exchange (packing and transfer): {100 * ex['share_of_wall']:.1f} % of the lockstep wall time, "
+              f"{ex['ms_per_exchange']:.3f} ms per exchange; "
               f"{ex['bytes_per_exchange']['dem_to_cfd']} + {ex['bytes_per_exchange']['cfd_to_dem']} bytes per exchange.",
-              f"Full case 1 (0.625 s) projected: {results['projection_full_case1_hours']:.2f} h.", "",
-              ""]
+              f"Full case 1 (0.625 s) projected: {hours['coupled']:.2f} h lockstep, "
+              f"{hours['coupled_overlapped']:.2f} h overlapped.", "",
+              "Where the DEM loop of the coupled runs goes [s]:", "",
+              "| part | lockstep | overlapped |", "|---|---:|---:|"]
+    prof = results["dem_profile"]
+    lines += [f"| {k} | {v:.3f} | {prof['coupled_overlapped'].get(k, 0.0):.3f} |" for k, v in prof["coupled"].items()]
+    lines += ["", "pcddFoam's phases in the coupled runs [s]:", "", "| phase | lockstep | overlapped |",
+              "|---|---:|---:|"]
+    lines += [f"| {k} | {v:.3f} | {results['coupled_overlapped_phases']['cfd'].get(k, 0.0):.3f} |"
+              for k, v in results["coupled_phases"]["cfd"].items()]
+    lines += ["", f"pcddFoam alone {results['pcddfoam_alone']}.", ""]
     scale = results.get("scaling")
     if scale:
         lines += ["| particles | ranks | time loop [s] | s per particle-step |", "|---:|---:|---:|---:|"]

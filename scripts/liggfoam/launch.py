@@ -153,13 +153,19 @@ def parse_dem_log(text: str) -> dict:
 
 
 _DEM_PHASES = re.compile(r"^fix (\S+) timing: (.*)$", re.MULTILINE)
+# LIGGGHTS's own breakdown of the loop ("Pair  time (%) = 0.55 (22.9)"); its
+# "Other" holds every fix, the toolkit's (timed above) and the stock ones.
+_LIGGGHTS_PHASES = re.compile(r"^(Pair|Neigh|Comm|Outpt|Other) +time \(%\) = (\S+)", re.MULTILINE)
+_LIGGGHTS_NAMES = {"Pair": "pair forces", "Neigh": "neighbour lists", "Comm": "communication",
+                   "Outpt": "output", "Other": "other (integration and all fixes)"}
 _CFD_PHASES = re.compile(r"^pcddFoam timing: (.*) \(\d+ steps\)$", re.MULTILINE)
 _PHASE = re.compile(r"\s*([^,]+?) (\S+) s(?: \(\d+ calls\))?$")
 
 
 def parse_phases(dem_text: str, cfd_text: str) -> dict:
     """Seconds per phase of both codes, from their timing lines: DEM keys are
-    'FIX PHASE' (the toolkit's fixes), CFD keys pcddFoam's phases."""
+    'FIX PHASE' (the toolkit's fixes) and 'liggghts PART' (LIGGGHTS's own
+    loop breakdown), CFD keys pcddFoam's phases."""
     def parse(body):
         out = {}
         for part in body.split(","):
@@ -170,6 +176,8 @@ def parse_phases(dem_text: str, cfd_text: str) -> dict:
     dem = {}
     for fix, body in _DEM_PHASES.findall(dem_text):
         dem.update({f"{fix} {k}": v for k, v in parse(body).items()})
+    for name, seconds in _LIGGGHTS_PHASES.findall(dem_text):  # the last run's rows win
+        dem[f"liggghts {_LIGGGHTS_NAMES[name]}"] = float(seconds)
     cfd = _CFD_PHASES.findall(cfd_text)
     return {"dem": dem, "cfd": parse(cfd[-1]) if cfd else {}}
 
@@ -264,7 +272,8 @@ def run(case: RunCase, run_dir: Path, *, force: bool = False, echo=print) -> dic
     dem_info = parse_dem_log(dem_log.read_text(errors="replace")) if dem_log.exists() else {}
     cfd_text = cfd_log.read_text(errors="replace")
     cfd_exec = re.findall(r"ExecutionTime = (\S+) s", cfd_text)
-    exchange_cfd = re.search(r"demLink: (\d+) exchanges, (\S+) s receiving and sending", cfd_text)
+    exchange_cfd = re.search(r"demLink: (\d+) exchanges, (\S+) s receiving and sending, of which (\S+) s "
+                             r"interpolating", cfd_text)
     ok = codes["dem"] == 0 and codes["cfd"] == 0
     summary = {
         "status": "complete" if ok else ("interrupted" if interrupted else "failed"),
@@ -281,6 +290,7 @@ def run(case: RunCase, run_dir: Path, *, force: bool = False, echo=print) -> dic
             "dem_packing": dem_info.get("exchange_pack_s"),
             "cfd_execution": float(cfd_exec[-1]) if cfd_exec else None,
             "cfd_exchange_io": float(exchange_cfd.group(2)) if exchange_cfd else None,
+            "cfd_interpolation": float(exchange_cfd.group(3)) if exchange_cfd else None,
             "phases": parse_phases(dem_log.read_text(errors="replace") if dem_log.exists() else "", cfd_text),
         },
         "logs": {"dem": str(dem_log), "cfd": str(cfd_log)},

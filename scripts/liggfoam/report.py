@@ -62,7 +62,8 @@ def make_report(run_dir: Path) -> Path:
                 ("DEM waiting for the CFD [s]", timings.get("dem_waiting_for_cfd")),
                 ("CFD execution [s]", timings.get("cfd_execution"))]
     phases = timings.get("phases", {})
-    run_rows += [(f"DEM, fix {k} [s]", v) for k, v in phases.get("dem", {}).items()]
+    run_rows += [(f"DEM, {k} [s]" if k.startswith("liggghts ") else f"DEM, fix {k} [s]", v)
+                 for k, v in phases.get("dem", {}).items()]
     run_rows += [(f"CFD, {k} [s]", v) for k, v in phases.get("cfd", {}).items()]
     figures = "\n".join(f'<figure><img src="{img.relative_to(run_dir)}" alt="{img.stem}">'
                         f"<figcaption>{img.name}</figcaption></figure>" for img in images)
