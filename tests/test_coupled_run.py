@@ -511,3 +511,27 @@ def test_overlapped_smoke_run_matches_lockstep(tmp_path, smoke_run):
         assert len(lock[step]) == len(over[step])
         vy_lock, vy_over = lock[step][:, 4].mean(), over[step][:, 4].mean()
         assert abs(vy_over - vy_lock) <= 0.02 * abs(vy_lock), (step, vy_lock, vy_over)
+
+
+def test_shared_memory_frames_equal_socket_frames(tmp_path, smoke_run):
+    """On a Unix socket the two codes put their frames in shared memory (a
+    doorbell through the socket); over TCP the frames go through the
+    socket. The trajectories are the same bit for bit."""
+    import socket
+    out_shm, _ = smoke_run
+    assert "(frames in shared memory)" in (out_shm / "dem" / "log.liggghts").read_text()
+    assert "frames in shared memory" in (out_shm / "cfd" / "log.pcddFoam").read_text()
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    case = load_case(SMOKE, {"end_time": 0.4e-3})
+    run_dir = prepare_run(case, tmp_path / "run")
+    address = f"tcp:127.0.0.1:{port}"
+    (run_dir / "dem" / "in.liggghts").write_text(case.liggghts_input(address))
+    cfd = _pcddfoam_listening(run_dir, address)
+    dem = _run_dem(run_dir)
+    assert dem.returncode == 0 and cfd.wait(30) == 0, dem.stdout[-1500:]
+    assert "(frames through the socket)" in (run_dir / "dem" / "log.liggghts").read_text()
+    shm, stream = _dump_rows(out_shm), _dump_rows(run_dir)
+    for step in (800, 1600):
+        assert np.array_equal(shm[step], stream[step]), step

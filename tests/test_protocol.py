@@ -39,6 +39,16 @@ def test_cpp_and_python_write_identical_bytes(path):
     assert result.stdout == original
 
 
+@pytest.mark.parametrize("name", ["dem_to_cfd", "cfd_to_dem", "end"])
+def test_frames_laid_out_in_place_are_the_encoded_bytes(name):
+    # FrameBuilder (the exchange frames written straight into shared memory
+    # or the send buffer) gives the bytes of encode() for the same content.
+    original = (VECTORS_DIR / "frames" / f"{name}.bin").read_bytes()
+    result = cpp("build", VECTORS_DIR / "frames" / f"{name}.bin")
+    assert result.returncode == 0, result.stderr.decode()
+    assert result.stdout == original
+
+
 def _variant(tmp_path, name, data):
     out = tmp_path / name
     out.write_bytes(data)
@@ -47,6 +57,8 @@ def _variant(tmp_path, name, data):
 
 @pytest.mark.parametrize("change, message", [
     (lambda b: b[:4] + struct.pack("<H", 1) + b[6:], "protocol version 1 (or another byte order)"),
+    (lambda b: b[:36] + struct.pack("<I", 1) + b[40:], "a shared-memory doorbell where a whole frame was expected"),
+    (lambda b: b[:36] + struct.pack("<I", 7) + b[40:], "reserved header word 7 (0, 1 or 2 allowed)"),
     (lambda b: b"XXXX" + b[4:], "bad magic"),
     (lambda b: b[:6] + struct.pack("<H", 9) + b[8:], "unknown frame kind 9"),
     (lambda b: b[:40] + struct.pack("<Q", len(b) - 48 + 8) + b[48:], "frame length does not match"),

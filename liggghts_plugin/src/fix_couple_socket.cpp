@@ -142,6 +142,7 @@ void FixCoupleSocket::handshake() {
   mine.capacity = capacity_;
   mine.sends = protocol::kDemSends;
   mine.schedule = overlapped_ ? "overlapped" : "lockstep";
+  mine.transport = protocol::Address::parse(address_).tcp ? "stream" : "shm";
   int ok = 1;
   std::string problem;
   if (comm->me == 0) {
@@ -150,13 +151,17 @@ void FixCoupleSocket::handshake() {
       channel_->send(mine.frame());
       const protocol::Hello theirs = protocol::Hello::from(channel_->receive("the CFD side's HELLO"));
       problem = protocol::mismatch(mine, theirs);
+      if (!problem.empty()) problem = "handshake refused: " + problem;
+      else if (protocol::both_share(mine, theirs)) channel_->share(frame_bytes(capacity_), "liggfoam-dem-to-cfd");
     } catch (const protocol::ProtocolError &e) {
       problem = e.what();
     }
     if (!problem.empty()) ok = 0;
-    if (!ok) fail("handshake refused: " + problem);
-    if (screen) std::fprintf(screen, "fix couple/socket: connected to the CFD side at %s\n", address_.c_str());
-    if (logfile) std::fprintf(logfile, "fix couple/socket: connected to the CFD side at %s\n", address_.c_str());
+    if (!ok) fail(problem);
+    const std::string line = "fix couple/socket: connected to the CFD side at " + address_ +
+                             (channel_->shared() ? " (frames in shared memory)" : " (frames through the socket)");
+    if (screen) std::fprintf(screen, "%s\n", line.c_str());
+    if (logfile) std::fprintf(logfile, "%s\n", line.c_str());
   }
   MPI_Bcast(&ok, 1, MPI_INT, 0, world);
 }
@@ -172,72 +177,118 @@ void FixCoupleSocket::end_of_step() {
   if (update->ntimestep % interval_ == 0 && update->ntimestep != update->laststep) exchange();
 }
 
-void FixCoupleSocket::pack_particles() {
-  // Local rows: id, x y z, vx vy vz, radius, fx fy fz (kRow doubles).
-  const int nlocal = atom->nlocal;
-  const int *mask = atom->mask;
-  local_rows_.clear();
-  for (int i = 0; i < nlocal; ++i) {
-    if (!(mask[i] & groupbit)) continue;
-    double drag[3];
-    drag_->mean_drag(i, drag);
-    local_rows_.insert(local_rows_.end(), {static_cast<double>(atom->tag[i]), atom->x[i][0], atom->x[i][1],
-                                           atom->x[i][2], atom->v[i][0], atom->v[i][1], atom->v[i][2],
-                                           atom->radius[i], drag[0], drag[1], drag[2]});
-  }
-  drag_->reset_drag_sums();
-  gather_on_root(local_rows_, world, all_rows_);
-  if (comm->me != 0) return;
+size_t FixCoupleSocket::frame_bytes(long n) {
+  return protocol::FrameBuilder::size_of({{"id", 1, n}, {"x", 3, n}, {"v", 3, n}, {"radius", 1, n}, {"force", 3, n}});
+}
 
-  const long n = static_cast<long>(all_rows_.size() / kRow);
-  if (n > capacity_) fail("the group holds " + std::to_string(n) + " particles, above the capacity " +
-                          std::to_string(capacity_) + " announced to the CFD side");
-  // Rows in increasing id: ids are unique, so a table indexed by id orders
-  // them in one pass (no sort) while the id range stays within a few times
-  // the count; a sparse range (ids of many removed particles) is sorted.
-  order_.resize(n);
+void FixCoupleSocket::rank_by_id(const int64_t *ids, long n) {
+  // The place of each particle in increasing id order: ids are unique, so a
+  // table indexed by id ranks them in one pass (no sort) while the id range
+  // stays within a few times the count; a sparse range (the ids of many
+  // removed particles) is sorted instead.
+  place_.resize(n);
   long lo = 0, hi = -1;
   for (long k = 0; k < n; ++k) {
-    const long id = static_cast<long>(all_rows_[kRow * k]);
+    const long id = static_cast<long>(ids[k]);
     lo = k == 0 ? id : std::min(lo, id);
     hi = k == 0 ? id : std::max(hi, id);
   }
   if (n > 0 && hi - lo < 8 * n + 1024) {
-    slot_of_id_.assign(hi - lo + 1, -1);
-    for (long k = 0; k < n; ++k) slot_of_id_[static_cast<long>(all_rows_[kRow * k]) - lo] = k;
+    rank_of_id_.assign(hi - lo + 1, 0);
+    for (long k = 0; k < n; ++k) rank_of_id_[static_cast<long>(ids[k]) - lo] = 1;
     long next = 0;
-    for (const long k : slot_of_id_)
-      if (k >= 0) order_[next++] = k;
-  } else {
-    for (long k = 0; k < n; ++k) order_[k] = k;
-    std::sort(order_.begin(), order_.end(),
-              [&](long a, long b) { return all_rows_[kRow * a] < all_rows_[kRow * b]; });
-  }
-
-  // The frame keeps its fields between exchanges: resizing reuses storage.
-  if (out_.fields.empty())
-    out_.fields = {protocol::Field::ints("id", {}), protocol::Field::reals("x", {}, 3),
-                   protocol::Field::reals("v", {}, 3), protocol::Field::reals("radius", {}),
-                   protocol::Field::reals("force", {}, 3)};
-  auto &ids = out_.fields[0].i64;
-  auto &xs = out_.fields[1].f64, &vs = out_.fields[2].f64, &rs = out_.fields[3].f64, &fs = out_.fields[4].f64;
-  ids.resize(n);
-  xs.resize(3 * n);
-  vs.resize(3 * n);
-  rs.resize(n);
-  fs.resize(3 * n);
-  for (long k = 0; k < n; ++k) {
-    const double *r = &all_rows_[kRow * order_[k]];
-    ids[k] = static_cast<int64_t>(r[0]);
-    for (int c = 0; c < 3; ++c) {
-      xs[3 * k + c] = r[1 + c];
-      vs[3 * k + c] = r[4 + c];
-      fs[3 * k + c] = r[8 + c];
+    for (long &r : rank_of_id_) {
+      const long present = r;
+      r = next;
+      next += present;
     }
-    rs[k] = r[7];
+    for (long k = 0; k < n; ++k) place_[k] = rank_of_id_[static_cast<long>(ids[k]) - lo];
+  } else {
+    std::vector<long> order(n);
+    for (long k = 0; k < n; ++k) order[k] = k;
+    std::sort(order.begin(), order.end(), [&](long a, long b) { return ids[a] < ids[b]; });
+    for (long k = 0; k < n; ++k) place_[order[k]] = k;
   }
-  out_.kind = protocol::Kind::dem_to_cfd;
-  out_.count = n;
+}
+
+void FixCoupleSocket::pack_particles(int64_t step, double time) {
+  // DEM_TO_CFD in id order, written where it is sent from (the shared
+  // region, or the channel's buffer). One rank reads the atoms straight
+  // into the frame; several gather rows on the root first.
+  const int nlocal = atom->nlocal;
+  const int *mask = atom->mask;
+  long n = 0;
+  if (comm->nprocs == 1) {
+    local_ids_.clear();
+    for (int i = 0; i < nlocal; ++i)
+      if (mask[i] & groupbit) local_ids_.push_back(atom->tag[i]);
+    n = static_cast<long>(local_ids_.size());
+  } else {
+    local_rows_.clear();
+    for (int i = 0; i < nlocal; ++i) {
+      if (!(mask[i] & groupbit)) continue;
+      double drag[3];
+      drag_->mean_drag(i, drag);
+      local_rows_.insert(local_rows_.end(), {static_cast<double>(atom->tag[i]), atom->x[i][0], atom->x[i][1],
+                                             atom->x[i][2], atom->v[i][0], atom->v[i][1], atom->v[i][2],
+                                             atom->radius[i], drag[0], drag[1], drag[2]});
+    }
+    gather_on_root(local_rows_, world, all_rows_);
+    n = static_cast<long>(all_rows_.size() / kRow);
+  }
+  if (comm->me != 0) {
+    drag_->reset_drag_sums();
+    return;
+  }
+  if (n > capacity_) fail("the group holds " + std::to_string(n) + " particles, above the capacity " +
+                          std::to_string(capacity_) + " announced to the CFD side");
+
+  const size_t bytes = frame_bytes(n);
+  uint8_t *buffer = channel_->outgoing(step, bytes);
+  protocol::FrameBuilder frame(buffer, bytes, protocol::Kind::dem_to_cfd, step, time, n);
+  int64_t *ids = frame.ints("id", 1, n);
+  double *xs = frame.reals("x", 3, n), *vs = frame.reals("v", 3, n);
+  double *rs = frame.reals("radius", 1, n), *fs = frame.reals("force", 3, n);
+  if (comm->nprocs == 1) {
+    rank_by_id(local_ids_.data(), n);
+    // The frame is written in order (it lives in memory the CFD side reads:
+    // scattered stores there would miss the cache on every one); the atoms
+    // are read in that order, from this core's cache.
+    atom_at_.resize(n);
+    long k = 0;
+    for (int i = 0; i < nlocal; ++i)
+      if (mask[i] & groupbit) atom_at_[place_[k++]] = i;
+    for (long q = 0; q < n; ++q) {
+      const int i = atom_at_[q];
+      ids[q] = atom->tag[i];
+      for (int c = 0; c < 3; ++c) {
+        xs[3 * q + c] = atom->x[i][c];
+        vs[3 * q + c] = atom->v[i][c];
+      }
+      rs[q] = atom->radius[i];
+      drag_->mean_drag(i, fs + 3 * q);
+    }
+  } else {
+    // Rows read in order, written to their places.
+    std::vector<int64_t> row_ids(n);
+    for (long k = 0; k < n; ++k) row_ids[k] = static_cast<int64_t>(all_rows_[kRow * k]);
+    rank_by_id(row_ids.data(), n);
+    for (long k = 0; k < n; ++k) {
+      const double *r = &all_rows_[kRow * k];
+      const long q = place_[k];
+      ids[q] = row_ids[k];
+      for (int c = 0; c < 3; ++c) {
+        xs[3 * q + c] = r[1 + c];
+        vs[3 * q + c] = r[4 + c];
+        fs[3 * q + c] = r[8 + c];
+      }
+      rs[q] = r[7];
+    }
+  }
+  drag_->reset_drag_sums();
+  out_bytes_ = frame.finish();
+  out_frame_ = buffer;
+  sent_ids_.assign(ids, ids + n);
 }
 
 void FixCoupleSocket::exchange() {
@@ -245,11 +296,10 @@ void FixCoupleSocket::exchange() {
   const bool timed = update->setupflag == 0;
   const auto t_pack = std::chrono::steady_clock::now();
   const int64_t step = exchanges_ + 1;
-  pack_particles();
+  const double time = update->atime + (update->ntimestep - update->atimestep) * update->dt;
+  pack_particles(step, time);
   long n = 0;  // particles with gas from this exchange
   if (comm->me == 0) {
-    out_.step = step;
-    out_.time = update->atime + (update->ntimestep - update->atimestep) * update->dt;
     if (timed) pack_seconds_ += seconds_since(t_pack);
     const auto t_wait = std::chrono::steady_clock::now();
     // Lockstep: the gas the CFD side computes from these particles.
@@ -259,59 +309,79 @@ void FixCoupleSocket::exchange() {
     const std::string what = "CFD_TO_DEM of step " + std::to_string(answer);
     try {
       if (overlapped_) {
-        channel_->send_and_receive(out_, in_, what);
+        channel_->send_built(out_frame_, out_bytes_, &in_, what);
       } else {
-        channel_->send(out_);
-        channel_->receive_into(in_, what);
+        channel_->send_built(out_frame_, out_bytes_, nullptr, what);
+        channel_->receive_view(in_, what);
       }
       if (timed) wait_seconds_ += seconds_since(t_wait);
       const auto t_unpack = std::chrono::steady_clock::now();
       protocol::expect(in_, protocol::Kind::cfd_to_dem, answer, "CFD side");
       // The ids it answers for: those sent with that step (step 0: with step 1).
-      const std::vector<int64_t> &asked = overlapped_ && answer > 0 ? previous_ids_ : out_.fields[0].i64;
+      const std::vector<int64_t> &asked = overlapped_ && answer > 0 ? previous_ids_ : sent_ids_;
       n = static_cast<long>(asked.size());
       if (in_.count != n) throw protocol::ProtocolError("the CFD side answered step " + std::to_string(answer) +
                                                         " for " + std::to_string(in_.count) + " particles, " +
                                                         std::to_string(n) + " were sent");
-      if (in_.require("id", protocol::Type::i64, 1, n).i64 != asked)
+      const int64_t *rid = in_.require("id", protocol::Type::i64, 1, n).i64();
+      if (n > 0 && std::memcmp(rid, asked.data(), sizeof(int64_t) * n) != 0)
         throw protocol::ProtocolError("the CFD side's ids differ from those sent with step " +
                                       std::to_string(answer));
-      const auto &u = in_.require("u", protocol::Type::f64, 3, n).f64;
-      const auto &g = in_.require("gradp", protocol::Type::f64, 3, n).f64;
-      const auto &e = in_.require("eps_cell", protocol::Type::f64, 1, n).f64;
-      eps_field_ = in_.require("eps_field", protocol::Type::f64, 1, static_cast<uint64_t>(grid_[0]) * grid_[1]).f64;
-      gas_rows_.resize(kGasRow * n);
-      for (long k = 0; k < n; ++k) {
-        double *row = &gas_rows_[kGasRow * k];
-        row[0] = static_cast<double>(asked[k]);
-        for (int c = 0; c < 3; ++c) {
-          row[1 + c] = u[3 * k + c];
-          row[4 + c] = g[3 * k + c];
+      const double *u = in_.require("u", protocol::Type::f64, 3, n).f64();
+      const double *g = in_.require("gradp", protocol::Type::f64, 3, n).f64();
+      const double *e = in_.require("eps_cell", protocol::Type::f64, 1, n).f64();
+      const uint64_t cells = static_cast<uint64_t>(grid_[0]) * grid_[1];
+      const double *field = in_.require("eps_field", protocol::Type::f64, 1, cells).f64();
+      eps_field_.assign(field, field + cells);
+      if (comm->nprocs == 1) {
+        apply_gas(asked.data(), n, u, g, e);
+      } else {
+        gas_rows_.resize(kGasRow * n);
+        for (long k = 0; k < n; ++k) {
+          double *row = &gas_rows_[kGasRow * k];
+          row[0] = static_cast<double>(asked[k]);
+          for (int c = 0; c < 3; ++c) {
+            row[1 + c] = u[3 * k + c];
+            row[4 + c] = g[3 * k + c];
+          }
+          row[7] = e[k];
         }
-        row[7] = e[k];
       }
-      previous_ids_.swap(out_.fields[0].i64);
+      previous_ids_.swap(sent_ids_);
       if (timed) pack_seconds_ += seconds_since(t_unpack);
     } catch (const protocol::ProtocolError &err) {
       fail(err.what());
     }
   }
   const auto t_scatter = std::chrono::steady_clock::now();
-  MPI_Bcast(&n, 1, MPI_LONG, 0, world);
-  gas_rows_.resize(kGasRow * n);
-  MPI_Bcast(gas_rows_.data(), static_cast<int>(kGasRow * n), MPI_DOUBLE, 0, world);
-  const int nlocal = atom->nlocal;
-  for (long k = 0; k < n; ++k) {
-    const double *row = &gas_rows_[kGasRow * k];
-    // Another rank owns it, or (overlapped) it left since it was sent.
-    const int i = atom->map(static_cast<int>(row[0]));
-    if (i < 0 || i >= nlocal) continue;
-    drag_->set_particle_gas(i, &row[1], &row[4], row[7]);
+  if (comm->nprocs > 1) {
+    // Every rank gets every particle's gas and keeps its own.
+    MPI_Bcast(&n, 1, MPI_LONG, 0, world);
+    gas_rows_.resize(kGasRow * n);
+    MPI_Bcast(gas_rows_.data(), static_cast<int>(kGasRow * n), MPI_DOUBLE, 0, world);
+    const int nlocal = atom->nlocal;
+    for (long k = 0; k < n; ++k) {
+      const double *row = &gas_rows_[kGasRow * k];
+      // Another rank owns it, or (overlapped) it left since it was sent.
+      const int i = atom->map(static_cast<int>(row[0]));
+      if (i < 0 || i >= nlocal) continue;
+      drag_->set_particle_gas(i, &row[1], &row[4], row[7]);
+    }
   }
   drag_->mark_gas_updated();
   if (comm->me == 0 && timed) pack_seconds_ += seconds_since(t_scatter);
   ++exchanges_;
   last_exchange_step_ = update->ntimestep;
+}
+
+void FixCoupleSocket::apply_gas(const int64_t *ids, long n, const double *u, const double *gradp,
+                                const double *eps_cell) {
+  const int nlocal = atom->nlocal;
+  for (long k = 0; k < n; ++k) {
+    const int i = atom->map(static_cast<int>(ids[k]));
+    if (i < 0 || i >= nlocal) continue;  // (overlapped) it left since it was sent
+    drag_->set_particle_gas(i, &u[3 * k], &gradp[3 * k], eps_cell[k]);
+  }
 }
 
 double FixCoupleSocket::compute_vector(int i) {

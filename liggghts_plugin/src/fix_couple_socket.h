@@ -51,14 +51,22 @@ class FixCoupleSocket : public LAMMPS_NS::Fix {
   std::vector<double> eps_field_;  // the latest cell porosity field
 
   // Kept between exchanges, so that an exchange allocates nothing.
-  static constexpr int kRow = 11, kGasRow = 8;  // doubles per particle out / in
+  static constexpr int kRow = 11, kGasRow = 8;  // doubles per particle out / in (several ranks)
   std::vector<double> local_rows_, all_rows_, gas_rows_;
-  std::vector<long> order_, slot_of_id_;
-  protocol::Frame out_, in_;
-  std::vector<int64_t> previous_ids_;  // the ids sent with the previous exchange
+  std::vector<int64_t> local_ids_;
+  std::vector<long> place_, rank_of_id_;
+  std::vector<int> atom_at_;  // one rank: the local atom at each place of the frame
+  uint8_t *out_frame_ = nullptr;  // the DEM_TO_CFD frame of this exchange, built in place
+  size_t out_bytes_ = 0;
+  protocol::FrameView in_;  // the CFD side's answer, read in place
+  std::vector<int64_t> sent_ids_, previous_ids_;  // the ids sent with this and the previous exchange
 
   void handshake();
-  void pack_particles();  // root: out_ holds the group's particles in id order
+  static size_t frame_bytes(long n);  // DEM_TO_CFD for n particles
+  void rank_by_id(const int64_t *ids, long n);  // place_: the id order
+  void pack_particles(int64_t step, double time);  // root: the group's particles, in id order
+  // One rank: the gas of the CFD frame straight to fix pcdd/drag.
+  void apply_gas(const int64_t *ids, long n, const double *u, const double *gradp, const double *eps_cell);
   void exchange();
   [[noreturn]] void fail(const std::string &message);
 };

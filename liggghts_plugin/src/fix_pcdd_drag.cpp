@@ -410,11 +410,6 @@ void FixPcddDrag::mark_gas_updated() {
   last_update_ = -1;  // eps_i and the drag factors at the next force evaluation
 }
 
-void FixPcddDrag::mean_drag(int i, double out[3]) const {
-  for (int k = 0; k < 3; ++k)
-    out[k] = drag_sum_steps_ > 0 ? per_atom_[i][DRAG_SUM_X + k] / drag_sum_steps_ : 0.0;
-}
-
 void FixPcddDrag::reset_drag_sums() {
   for (int i = 0; i < atom->nlocal; ++i)
     for (int k = 0; k < 3; ++k) per_atom_[i][DRAG_SUM_X + k] = 0.0;

@@ -48,8 +48,13 @@ class FixPcddDrag : public LAMMPS_NS::Fix {
   void mark_gas_updated();
 
   // Mean drag on local atom i over the steps since the last reset (the
-  // impulse the gas gave it, per unit time), and the reset.
-  void mean_drag(int i, double out[3]) const;
+  // impulse the gas gave it, per unit time; inline: the exchange asks for
+  // every atom's), and the reset.
+  void mean_drag(int i, double out[3]) const {
+    const double *sum = per_atom_[i] + DRAG_SUM_X;
+    const double scale = drag_sum_steps_ > 0 ? 1.0 / drag_sum_steps_ : 0.0;
+    for (int k = 0; k < 3; ++k) out[k] = sum[k] * scale;
+  }
   void reset_drag_sums();
 
  private:

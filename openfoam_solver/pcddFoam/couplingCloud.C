@@ -192,17 +192,24 @@ bool Foam::couplingCloud::update(scalar time)
 
 void Foam::couplingCloud::setParticles
 (
-    const std::vector<double>& x,
-    const std::vector<double>& y,
-    const std::vector<double>& radius,
-    const std::vector<double>& force
+    size_t n,
+    const double* x,
+    const double* y,
+    size_t stride,
+    const double* radius,
+    const double* force
 )
 {
-    // assign keeps the storage of the previous exchange
-    x_.assign(x.begin(), x.end());
-    y_.assign(y.begin(), y.end());
-    radius_.assign(radius.begin(), radius.end());
-    force_.assign(force.begin(), force.end());
+    // Sizes kept from the previous exchange: no allocation
+    x_.resize(n);
+    y_.resize(n);
+    for (size_t p = 0; p < n; ++p)
+    {
+        x_[p] = x[stride*p];
+        y_[p] = y[stride*p];
+    }
+    radius_.assign(radius, radius + n);
+    force_.assign(force, force + 3*n);
 }
 
 
@@ -363,10 +370,10 @@ void Foam::couplingCloud::interpolate
     const volVectorField& U,
     const volVectorField& gradP,
     const volScalarField& eps,
-    std::vector<double>& Up,
-    std::vector<double>& gradPp,
-    std::vector<double>& epsCell,
-    std::vector<double>* epsField
+    double* Up,
+    double* gradPp,
+    double* epsCell,
+    double* epsField
 ) const
 {
     std::vector<double> xs(grid_.nx + 2), ys(grid_.ny + 2);
@@ -383,9 +390,6 @@ void Foam::couplingCloud::interpolate
     std::vector<double> porosity = globalPorosity(eps);
 
     const size_t n = x_.size();
-    Up.resize(3*n);
-    gradPp.resize(3*n);
-    epsCell.resize(n);
     for (size_t p = 0; p < n; ++p)
     {
         const liggfoam::BilinearWeights w = liggfoam::bilinear_weights(xs, ys, x_[p], y_[p]);
@@ -393,7 +397,7 @@ void Foam::couplingCloud::interpolate
         liggfoam::apply_weights(w, int(xs.size()), gNodes, 3, &gradPp[3*p]);
         epsCell[p] = porosity[grid_.cell_of(x_[p], y_[p])];
     }
-    if (epsField) *epsField = std::move(porosity);
+    if (epsField) std::copy(porosity.begin(), porosity.end(), epsField);
 }
 
 
@@ -405,8 +409,8 @@ void Foam::couplingCloud::writeParticleGas
     const volScalarField& eps
 ) const
 {
-    std::vector<double> Up, gradPp, epsCell;
-    interpolate(U, gradP, eps, Up, gradPp, epsCell);
+    std::vector<double> Up(3*x_.size()), gradPp(3*x_.size()), epsCell(x_.size());
+    interpolate(U, gradP, eps, Up.data(), gradPp.data(), epsCell.data());
     if (!Pstream::master()) return;
     std::ofstream out(path);
     out.precision(17);

@@ -71,13 +71,16 @@ public:
     //- Load the particles for this time (standalone); true if they changed
     bool update(scalar time);
 
-    //- Set the particles (coupled: from the DEM side's frame)
+    //- Set the particles (coupled: from the DEM side's frame, read in
+    //  place): n positions x[stride p], y[stride p], radii, forces (3 each)
     void setParticles
     (
-        const std::vector<double>& x,
-        const std::vector<double>& y,
-        const std::vector<double>& radius,
-        const std::vector<double>& force
+        size_t n,
+        const double* x,
+        const double* y,
+        size_t stride,
+        const double* radius,
+        const double* force
     );
 
     label size() const { return label(x_.size()); }
@@ -100,16 +103,17 @@ public:
 
     //- Bilinear values at the particles: velocity (boundary values at the
     //  walls, inlet and outlet) and pressure gradient [Pa/m], the porosity
-    //  of each particle's cell and (if asked) of every grid cell. Collective.
+    //  of each particle's cell and (if asked) of every grid cell, written to
+    //  arrays of 3 size(), 3 size(), size() and nx ny values. Collective.
     void interpolate
     (
         const volVectorField& U,
         const volVectorField& gradP,
         const volScalarField& eps,
-        std::vector<double>& Up,
-        std::vector<double>& gradPp,
-        std::vector<double>& epsCell,
-        std::vector<double>* epsField = nullptr
+        double* Up,
+        double* gradPp,
+        double* epsCell,
+        double* epsField = nullptr
     ) const;
 
     //- The porosity of every grid cell, x index fastest (all ranks' cells)

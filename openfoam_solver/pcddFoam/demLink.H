@@ -43,8 +43,18 @@ class demLink
     double interpolateSeconds_ = 0;
 
     // Kept between exchanges, so that an exchange allocates nothing
-    liggfoam::protocol::Frame in_, out_;
-    std::vector<double> px_, py_, radius_, force_;
+    liggfoam::protocol::FrameView in_;    // the DEM side's frame, read in place
+    std::vector<int64_t> ids_;            // its particle ids
+    std::vector<double> px_, py_, radius_, force_;  // several ranks: to scatter
+    std::vector<double> scratch_;         // ranks other than the master: the gas
+
+    static size_t frameBytes(size_t n, size_t cells)
+    {
+        return liggfoam::protocol::FrameBuilder::size_of
+        (
+            {{"id", 1, n}, {"u", 3, n}, {"gradp", 3, n}, {"eps_cell", 1, n}, {"eps_field", 1, cells}}
+        );
+    }
 
     [[noreturn]] void fail(const std::string& message)
     {
@@ -84,6 +94,7 @@ public:
         mine.capacity = capacity;
         mine.sends = p::kCfdSends;
         mine.schedule = schedule;
+        mine.transport = p::Address::parse(address).tcp ? "stream" : "shm";
         Info<< "demLink: waiting for the DEM side at " << address.c_str()
             << " (timeout " << timeout << " s)" << endl;
         if (!Pstream::master()) return;
@@ -94,13 +105,18 @@ public:
             const p::Hello theirs = p::Hello::from(channel_->receive("the DEM side's HELLO"));
             const std::string problem = p::mismatch(mine, theirs);
             if (!problem.empty()) fail("handshake refused: " + problem);
+            if (p::both_share(mine, theirs))
+            {
+                // Frames for the most particles the DEM side will send
+                channel_->share(frameBytes(theirs.capacity, g.nx*g.ny), "liggfoam-cfd-to-dem");
+            }
         }
         catch (const p::ProtocolError& e)
         {
             fail(e.what());
         }
-        Info<< "demLink: connected, " << mine.interval << " DEM steps per exchange"
-            << nl << endl;
+        Info<< "demLink: connected, " << mine.interval << " DEM steps per exchange, frames "
+            << (channel_->shared() ? "in shared memory" : "through the socket") << nl << endl;
     }
 
     //- Receive the next exchange into the cloud; false when the DEM side ended
@@ -114,8 +130,8 @@ public:
         {
             try
             {
-                channel_->receive_into(in_, "DEM_TO_CFD of step " + std::to_string(step_ + 1));
-                const p::Frame& f = in_;
+                channel_->receive_view(in_, "DEM_TO_CFD of step " + std::to_string(step_ + 1));
+                const p::FrameView& f = in_;
                 if (f.kind == p::Kind::end)
                 {
                     more = 0;
@@ -136,17 +152,27 @@ public:
                         throw p::ProtocolError("an exchange past the gas end time " + p::num(runTime.endTime().value()));
                     }
                     const uint64_t n = f.count;
-                    f.require("id", p::Type::i64, 1, n);
-                    const auto& x = f.require("x", p::Type::f64, 3, n).f64;
+                    const int64_t* id = f.require("id", p::Type::i64, 1, n).i64();
+                    ids_.assign(id, id + n);
+                    const double* x = f.require("x", p::Type::f64, 3, n).f64();
                     f.require("v", p::Type::f64, 3, n);
-                    radius_ = f.require("radius", p::Type::f64, 1, n).f64;
-                    force_ = f.require("force", p::Type::f64, 3, n).f64;
-                    px_.resize(n);
-                    py_.resize(n);
-                    for (uint64_t k = 0; k < n; ++k)
+                    const double* r = f.require("radius", p::Type::f64, 1, n).f64();
+                    const double* fo = f.require("force", p::Type::f64, 3, n).f64();
+                    if (Pstream::parRun())
                     {
-                        px_[k] = x[3*k];
-                        py_[k] = x[3*k + 1];
+                        px_.resize(n);
+                        py_.resize(n);
+                        for (uint64_t k = 0; k < n; ++k)
+                        {
+                            px_[k] = x[3*k];
+                            py_[k] = x[3*k + 1];
+                        }
+                        radius_.assign(r, r + n);
+                        force_.assign(fo, fo + 3*n);
+                    }
+                    else
+                    {
+                        cloud.setParticles(n, x, x + 1, 3, r, fo);
                     }
                 }
             }
@@ -167,8 +193,8 @@ public:
                 Pstream::scatter(list);
                 v->assign(list.begin(), list.end());
             }
+            cloud.setParticles(px_.size(), px_.data(), py_.data(), 1, radius_.data(), force_.data());
         }
-        cloud.setParticles(px_, py_, radius_, force_);
         exchangeSeconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         return true;
     }
@@ -214,32 +240,39 @@ private:
     {
         namespace p = liggfoam::protocol;
         const auto t0 = std::chrono::steady_clock::now();
-        if (out_.fields.empty())
+        // The master builds CFD_TO_DEM where it is sent from (the shared
+        // region or the channel's buffer) and interpolates straight into it.
+        const size_t n = cloud.size();
+        const size_t cells = cloud.grid().nx*cloud.grid().ny;
+        double *u, *g, *e, *field;
+        uint8_t* buffer = nullptr;
+        size_t bytes = 0;
+        std::unique_ptr<p::FrameBuilder> frame;
+        if (Pstream::master())
         {
-            out_.kind = p::Kind::cfd_to_dem;
-            out_.fields =
-            {
-                p::Field::ints("id", {}), p::Field::reals("u", {}, 3),
-                p::Field::reals("gradp", {}, 3), p::Field::reals("eps_cell", {}),
-                p::Field::reals("eps_field", {})
-            };
+            bytes = frameBytes(n, cells);
+            buffer = channel_->outgoing(step, bytes);
+            frame.reset(new p::FrameBuilder(buffer, bytes, p::Kind::cfd_to_dem, step, time, int64_t(n)));
+            std::copy(ids_.begin(), ids_.end(), frame->ints("id", 1, n));
+            u = frame->reals("u", 3, n);
+            g = frame->reals("gradp", 3, n);
+            e = frame->reals("eps_cell", 1, n);
+            field = frame->reals("eps_field", 1, cells);
         }
-        cloud.interpolate  // collective
-        (
-            U, gradP, eps, out_.fields[1].f64, out_.fields[2].f64,
-            out_.fields[3].f64, &out_.fields[4].f64
-        );
+        else
+        {
+            scratch_.resize(7*n + cells);
+            u = scratch_.data();
+            g = u + 3*n;
+            e = g + 3*n;
+            field = e + n;
+        }
+        cloud.interpolate(U, gradP, eps, u, g, e, field);  // collective
         interpolateSeconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         if (!Pstream::master()) return;
-        // The ids of the particles received with this exchange
-        const std::vector<int64_t>& ids = in_.require("id", p::Type::i64, 1, in_.count).i64;
-        out_.fields[0].i64.assign(ids.begin(), ids.end());
-        out_.step = step;
-        out_.time = time;
-        out_.count = int64_t(ids.size());
         try
         {
-            channel_->send(out_);
+            channel_->send_built(buffer, frame->finish(), nullptr, "");
         }
         catch (const p::ProtocolError& err)
         {

@@ -16,6 +16,7 @@ established code on the other.
 from __future__ import annotations
 
 import csv
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -110,14 +111,16 @@ def crosscheck(dem_address: str, cfd_address: str, hello: p.Hello, out_csv: Path
         out = csv.writer(f)
         out.writerow(["step", "time", "particles", "max_abs_eps_difference", "max_abs_eps_cell_difference"])
         try:
-            dem.send(cfd.receive("pcddFoam's HELLO"))
-            dem_hello = dem.receive("the DEM side's HELLO")
-            if p.Hello.from_frame(dem_hello).schedule != "lockstep":
+            # Frames must pass through here: no shared memory between the two.
+            cfd_hello = p.Hello.from_frame(cfd.receive("pcddFoam's HELLO"))
+            dem.send(replace(cfd_hello, transport="stream").frame())
+            dem_hello = p.Hello.from_frame(dem.receive("the DEM side's HELLO"))
+            if dem_hello.schedule != "lockstep":
                 message = "the cross-check pairs each DEM frame with pcddFoam's answer: it needs the lockstep schedule"
                 dem.send_error(0, message)
                 cfd.send_error(0, message)
                 raise p.ProtocolError(message)
-            cfd.send(dem_hello)
+            cfd.send(replace(dem_hello, transport="stream").frame())
             while True:
                 frame = dem.receive("the DEM side's next frame")
                 cfd.send(frame)

@@ -109,17 +109,21 @@ def encode(frame: Frame) -> bytes:
 def decode_header(header: bytes) -> tuple[Frame, int, int]:
     if len(header) != HEADER.size:
         raise ProtocolError("frame shorter than its header")
-    magic, version, kind, step, t, count, nfields, _reserved, size = HEADER.unpack(header)
+    magic, version, kind, step, t, count, nfields, flags, size = HEADER.unpack(header)
     if magic != MAGIC:
         raise ProtocolError("not a liggfoam frame (bad magic)")
     if version != VERSION:
         raise ProtocolError(f"protocol version {version} (or another byte order); this side speaks {VERSION}")
     if kind not in KIND_NAMES:
         raise ProtocolError(f"unknown frame kind {kind}")
+    if flags > 2:
+        raise ProtocolError(f"reserved header word {flags} (0, 1 or 2 allowed)")
     if size > MAX_PAYLOAD:
         raise ProtocolError(f"payload of {size} bytes is above the 1 GiB limit")
     if count < 0:
         raise ProtocolError("negative particle count")
+    if flags:  # this implementation never shares memory
+        raise ProtocolError("a shared-memory doorbell where a whole frame was expected")
     return Frame(kind, step, t, count), nfields, size
 
 
@@ -180,6 +184,7 @@ class Hello:
     sends: str
     units: str = "SI"
     schedule: str = "lockstep"
+    transport: str = "stream"  # this implementation never shares memory (PROTOCOL.md)
 
     def frame(self) -> Frame:
         return Frame(HELLO, fields=[
@@ -187,14 +192,16 @@ class Hello:
             Field.reals("dem_dt", [self.dem_dt]), Field.reals("cfd_dt", [self.cfd_dt]),
             Field.ints("interval", [self.interval]), Field.reals("domain", list(self.domain)),
             Field.ints("grid", list(self.grid)), Field.ints("capacity", [self.capacity]),
-            Field.text("sends", self.sends), Field.text("schedule", self.schedule)])
+            Field.text("sends", self.sends), Field.text("schedule", self.schedule),
+            Field.text("transport", self.transport)])
 
     @staticmethod
     def from_frame(f: Frame) -> "Hello":
         if f.kind != HELLO:
             raise ProtocolError(f"expected HELLO, got {KIND_NAMES[f.kind]}")
-        text = {n: f.require(n, TEXT, 1).data for n in ("side", "units", "sends", "schedule")}
+        text = {n: f.require(n, TEXT, 1).data for n in ("side", "units", "sends", "schedule", "transport")}
         return Hello(side=text["side"], units=text["units"], sends=text["sends"], schedule=text["schedule"],
+                     transport=text["transport"],
                      dem_dt=float(f.require("dem_dt", F64, 1, 1).data[0]),
                      cfd_dt=float(f.require("cfd_dt", F64, 1, 1).data[0]),
                      interval=int(f.require("interval", I64, 1, 1).data[0]),
@@ -236,6 +243,8 @@ def mismatch(mine: Hello, theirs: Hello) -> str:
                         else (theirs.capacity, mine.capacity))
     if dem_cap > cfd_cap:
         return f"DEM capacity {dem_cap} particles above the CFD's {cfd_cap}"
+    if theirs.transport not in ("stream", "shm"):
+        return f"transport '{theirs.transport}', expected 'stream' or 'shm'"
     want_sends = DEM_SENDS if theirs.side == "dem" else CFD_SENDS
     if theirs.sends != want_sends:
         return f"peer sends '{theirs.sends}', expected '{want_sends}'"
