@@ -76,7 +76,7 @@ def test_smoke_run_completes_and_conserves(smoke_run):
     # toolkit's fixes are part of its "other".
     assert abs(sum(stock.values()) - timings["dem_loop"]) <= 1e-3 * timings["dem_loop"]
     assert 0 < sum(own.values()) < stock["liggghts other (integration and all fixes)"]
-    assert set(phases["cfd"]) == {"receive", "particles", "gas solve", "writing", "interpolation and send"}
+    assert set(phases["cfd"]) == {"receive", "particles", "gas solve", "writing", "gas at the particles", "send"}
     assert 0 < sum(phases["cfd"].values()) < timings["wall"]
     # Fast gas (3 m/s): carried up and out.
     assert final["mean_vy"] > 0.3 and final["removed"] > 10

@@ -244,7 +244,9 @@ void FixCoupleSocket::pack_particles(int64_t step, double time) {
                           std::to_string(capacity_) + " announced to the CFD side");
 
   const size_t bytes = frame_bytes(n);
-  uint8_t *buffer = channel_->outgoing(step, bytes);
+  // Lockstep: the peer has read the previous frame before it answers, so one
+  // half serves (a smaller footprint in the cache); overlapped: by parity.
+  uint8_t *buffer = channel_->outgoing(overlapped_ ? step : 0, bytes);
   protocol::FrameBuilder frame(buffer, bytes, protocol::Kind::dem_to_cfd, step, time, n);
   int64_t *ids = frame.ints("id", 1, n);
   double *xs = frame.reals("x", 3, n), *vs = frame.reals("v", 3, n);

@@ -374,6 +374,7 @@ void FixPcddDrag::post_force(int vflag) {
   }
 
   const liggfoam::CallbackTimer::Scope timed(drag_timer_, update->setupflag);
+  const bool restart = drag_sum_steps_ == 0;  // the first evaluation since reset_drag_sums()
   double **v = atom->v, **f = atom->f;
   const double *radius = atom->radius;
   const int *mask = atom->mask;
@@ -386,7 +387,7 @@ void FixPcddDrag::post_force(int vflag) {
     const double volume = 4.0 / 3.0 * M_PI * radius[i] * radius[i] * radius[i];
     for (int k = 0; k < 3; ++k) {
       row[DRAG_X + k] = drag[k];
-      row[DRAG_SUM_X + k] += drag[k];
+      row[DRAG_SUM_X + k] = (restart ? 0.0 : row[DRAG_SUM_X + k]) + drag[k];
       f[i][k] += drag[k] - volume * row[GRADP_X + k];
     }
   }
@@ -411,8 +412,7 @@ void FixPcddDrag::mark_gas_updated() {
 }
 
 void FixPcddDrag::reset_drag_sums() {
-  for (int i = 0; i < atom->nlocal; ++i)
-    for (int k = 0; k < 3; ++k) per_atom_[i][DRAG_SUM_X + k] = 0.0;
+  // The next force evaluation starts the sums afresh (no pass over the atoms).
   drag_sum_steps_ = 0;
 }
 

@@ -199,8 +199,9 @@ public:
         return true;
     }
 
-    //- Send the gas at the particles and the porosity field after the step
-    void send
+    //- The gas at the particles and the porosity field after the step,
+    //  laid out for sending (collective); post() sends it
+    void prepare
     (
         const couplingCloud& cloud,
         const volVectorField& U,
@@ -208,7 +209,23 @@ public:
         const volScalarField& eps
     )
     {
-        sendGas(step_, U.time().value() - U.time().deltaTValue(), cloud, U, gradP, eps);
+        build(step_, U.time().value() - U.time().deltaTValue(), cloud, U, gradP, eps);
+    }
+
+    //- Send what prepare() laid out
+    void post()
+    {
+        if (!Pstream::master()) return;
+        const auto t0 = std::chrono::steady_clock::now();
+        try
+        {
+            channel_->send_built(pending_, pendingBytes_, nullptr, "");
+        }
+        catch (const liggfoam::protocol::ProtocolError& err)
+        {
+            fail(err.what());
+        }
+        exchangeSeconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     }
 
     //- Overlapped schedule, first exchange: the gas of the start time at
@@ -221,14 +238,19 @@ public:
         const volScalarField& eps
     )
     {
-        if (overlapped_) sendGas(0, U.time().value(), cloud, U, gradP, eps);
+        if (!overlapped_) return;
+        build(0, U.time().value(), cloud, U, gradP, eps);
+        post();
     }
 
     bool overlapped() const { return overlapped_; }
 
 private:
 
-    void sendGas
+    uint8_t* pending_ = nullptr;  // the CFD_TO_DEM frame built, not yet sent
+    size_t pendingBytes_ = 0;
+
+    void build
     (
         int64_t step,
         double time,
@@ -245,14 +267,14 @@ private:
         const size_t n = cloud.size();
         const size_t cells = cloud.grid().nx*cloud.grid().ny;
         double *u, *g, *e, *field;
-        uint8_t* buffer = nullptr;
-        size_t bytes = 0;
         std::unique_ptr<p::FrameBuilder> frame;
         if (Pstream::master())
         {
-            bytes = frameBytes(n, cells);
-            buffer = channel_->outgoing(step, bytes);
-            frame.reset(new p::FrameBuilder(buffer, bytes, p::Kind::cfd_to_dem, step, time, int64_t(n)));
+            pendingBytes_ = frameBytes(n, cells);
+            // Lockstep: one half serves (the DEM side read the last frame before
+            // sending this exchange's); overlapped: by parity
+            pending_ = channel_->outgoing(overlapped_ ? step : 0, pendingBytes_);
+            frame.reset(new p::FrameBuilder(pending_, pendingBytes_, p::Kind::cfd_to_dem, step, time, int64_t(n)));
             std::copy(ids_.begin(), ids_.end(), frame->ints("id", 1, n));
             u = frame->reals("u", 3, n);
             g = frame->reals("gradp", 3, n);
@@ -268,17 +290,8 @@ private:
             field = e + n;
         }
         cloud.interpolate(U, gradP, eps, u, g, e, field);  // collective
+        if (frame) pendingBytes_ = frame->finish();
         interpolateSeconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        if (!Pstream::master()) return;
-        try
-        {
-            channel_->send_built(buffer, frame->finish(), nullptr, "");
-        }
-        catch (const p::ProtocolError& err)
-        {
-            fail(err.what());
-        }
-        exchangeSeconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     }
 
 public:
@@ -299,7 +312,7 @@ public:
         {
             Warning << "demLink: could not answer END: " << e.what() << endl;
         }
-        Info<< "demLink: " << step_ << " exchanges, " << exchangeSeconds_
+        Info<< "demLink: " << step_ << " exchanges, " << exchangeSeconds_ + interpolateSeconds_
             << " s receiving and sending, of which " << interpolateSeconds_
             << " s interpolating to the particles" << endl;
     }

@@ -113,8 +113,11 @@ int main(int argc, char *argv[])
 
     Info<< "\nStarting time loop\n" << endl;
 
-    enum phase { receiving, particles, gasSolve, writing, sending };
-    phaseTimer timer({"receive", "particles", "gas solve", "writing", "interpolation and send"});
+    enum phase { receiving, particles, gasSolve, writing, gasAtParticles, sending };
+    phaseTimer timer
+    (
+        {"receive", "particles", "gas solve", "writing", "gas at the particles", "send"}
+    );
 
     // The receive (with the wait for the DEM side) is timed too: the timer
     // starts before the loop condition.
@@ -171,11 +174,13 @@ int main(int argc, char *argv[])
         timer.start(writing);
         runTime.write();
 
-        timer.start(sending);
+        timer.start(gasAtParticles);
         if (link)
         {
             const volVectorField gradP("gradP", rhoGas*fvc::grad(p));
-            link->send(cloud, U, gradP, eps);
+            link->prepare(cloud, U, gradP, eps);
+            timer.start(sending);
+            link->post();
         }
         else if (runTime.writeTime() && cloud.size())
         {

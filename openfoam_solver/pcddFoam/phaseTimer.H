@@ -6,7 +6,7 @@ Class
 
 Description
     Wall time of the phases of a coupled or standalone run (receive, PAF and
-    source, gas solve, interpolation and send, writing), summed over the
+    source, gas solve, writing, gas at the particles, send), summed over the
     run and printed at its end as one line
 
         pcddFoam timing: receive 1.2 s, particles 0.3 s, ... (N steps)

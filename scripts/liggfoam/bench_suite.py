@@ -174,10 +174,10 @@ def dem_profile(timings: dict) -> dict[str, float]:
 def exchange_seconds(timings: dict) -> float:
     """The exchange's own cost in a lockstep run: the DEM side's packing and
     unpacking, plus the part of its wait that is not the CFD side's work
-    (particles, gas solve, writing, interpolation), i.e. the transfer."""
+    (particles, gas solve, writing, the gas at the particles), i.e. the
+    transfer and the CFD side's reading and sending."""
     cfd = timings["phases"]["cfd"]
-    cfd_work = cfd.get("particles", 0) + cfd.get("gas solve", 0) + cfd.get("writing", 0) \
-        + (timings.get("cfd_interpolation") or 0.0)
+    cfd_work = sum(cfd.get(k, 0.0) for k in ("particles", "gas solve", "writing", "gas at the particles"))
     return timings["dem_packing"] + max(timings["dem_waiting_for_cfd"] - cfd_work, 0.0)
 
 
