@@ -218,36 +218,24 @@ class Channel {
   // `half` bytes, and maps the peer's. Unix sockets only.
   void share(size_t half, const char *name) {
     mine_ = std::make_unique<SharedRegion>(SharedRegion::create(half, name));
-    uint64_t size = half;
-    iovec io{&size, sizeof size};
-    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(int))] = {};
-    msghdr msg{};
-    msg.msg_iov = &io;
-    msg.msg_iovlen = 1;
-    msg.msg_control = control;
-    msg.msg_controllen = sizeof control;
-    cmsghdr *c = CMSG_FIRSTHDR(&msg);
+    DescriptorMessage out;
+    out.value = half;
+    cmsghdr *c = CMSG_FIRSTHDR(&out.msg);
     c->cmsg_level = SOL_SOCKET;
     c->cmsg_type = SCM_RIGHTS;
     c->cmsg_len = CMSG_LEN(sizeof(int));
     const int fd = mine_->fd();
     std::memcpy(CMSG_DATA(c), &fd, sizeof fd);
-    if (::sendmsg(fd_, &msg, MSG_NOSIGNAL) != static_cast<ssize_t>(sizeof size))
+    if (::sendmsg(fd_, &out.msg, MSG_NOSIGNAL) != static_cast<ssize_t>(sizeof out.value))
       throw ProtocolError("cannot pass the shared region to the " + peer_ + ": " + std::strerror(errno));
 
-    uint64_t theirs = 0;
-    iovec in_io{&theirs, sizeof theirs};
-    alignas(cmsghdr) char in_control[CMSG_SPACE(sizeof(int))] = {};
-    msghdr in{};
-    in.msg_iov = &in_io;
-    in.msg_iovlen = 1;
-    in.msg_control = in_control;
-    in.msg_controllen = sizeof in_control;
+    DescriptorMessage in;
     pollfd pfd{fd_, POLLIN, 0};
     if (::poll(&pfd, 1, static_cast<int>(timeout_ * 1000)) <= 0)
       throw ProtocolError("the " + peer_ + " did not pass its shared region within " + num(timeout_) + " s");
-    const ssize_t r = ::recvmsg(fd_, &in, MSG_CMSG_CLOEXEC);
-    cmsghdr *rc = CMSG_FIRSTHDR(&in);
+    const ssize_t r = ::recvmsg(fd_, &in.msg, MSG_CMSG_CLOEXEC);
+    cmsghdr *rc = CMSG_FIRSTHDR(&in.msg);
+    const uint64_t theirs = in.value;
     if (r != static_cast<ssize_t>(sizeof theirs) || !rc || rc->cmsg_type != SCM_RIGHTS || theirs == 0 ||
         theirs > kMaxPayload + kHeaderSize)
       throw ProtocolError("the " + peer_ + " passed no usable shared region");
@@ -282,6 +270,22 @@ class Channel {
   std::vector<uint8_t> payload_;      // receive buffer, kept between frames
   std::vector<uint8_t> send_buffer_;  // frames built in place without shared memory
   std::unique_ptr<SharedRegion> mine_, theirs_;
+
+  // One 8-byte message with room for a file descriptor (SCM_RIGHTS).
+  struct DescriptorMessage {
+    uint64_t value = 0;
+    iovec io{&value, sizeof value};
+    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(int))] = {};
+    msghdr msg{};
+    DescriptorMessage() {
+      msg.msg_iov = &io;
+      msg.msg_iovlen = 1;
+      msg.msg_control = control;
+      msg.msg_controllen = sizeof control;
+    }
+    DescriptorMessage(const DescriptorMessage &) = delete;
+    DescriptorMessage &operator=(const DescriptorMessage &) = delete;
+  };
 
   // Socket buffers that hold a whole exchange frame, so that a send
   // completes without waiting for the peer to read (the kernel caps the

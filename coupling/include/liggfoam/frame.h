@@ -43,6 +43,18 @@ struct ProtocolError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// Frame::require and FrameView::require: the field is there with this
+// type, components and element count, or a ProtocolError says how not.
+inline void check_field(Kind kind, const std::string &name, bool found, Type type, uint32_t ncomp, uint64_t nelem,
+                        Type want_type, uint32_t want_ncomp, uint64_t want_nelem) {
+  if (!found) throw ProtocolError(std::string(kind_name(kind)) + " frame lacks field '" + name + "'");
+  if (type != want_type || ncomp != want_ncomp || nelem != want_nelem)
+    throw ProtocolError(std::string(kind_name(kind)) + " field '" + name + "' has type " +
+                        std::to_string(int(type)) + " x " + std::to_string(ncomp) + ", " + std::to_string(nelem) +
+                        " elements; expected type " + std::to_string(int(want_type)) + " x " +
+                        std::to_string(want_ncomp) + ", " + std::to_string(want_nelem));
+}
+
 struct Field {
   std::string name;
   Type type = Type::f64;
@@ -82,13 +94,8 @@ struct Frame {
   // A field that must be there with this type, components and element count.
   const Field &require(const std::string &name, Type type, uint32_t ncomp, uint64_t nelem) const {
     const Field *f = find(name);
-    if (!f) throw ProtocolError(std::string(kind_name(kind)) + " frame lacks field '" + name + "'");
-    if (f->type != type || f->ncomp != ncomp || f->nelem() != nelem)
-      throw ProtocolError(std::string(kind_name(kind)) + " field '" + name + "' has type " +
-                          std::to_string(int(f->type)) + " x " + std::to_string(f->ncomp) + ", " +
-                          std::to_string(f->nelem()) + " elements; expected type " +
-                          std::to_string(int(type)) + " x " + std::to_string(ncomp) + ", " +
-                          std::to_string(nelem));
+    check_field(kind, name, f != nullptr, f ? f->type : type, f ? f->ncomp : 0, f ? f->nelem() : 0, type, ncomp,
+                nelem);
     return *f;
   }
 };
@@ -255,12 +262,8 @@ struct FrameView {
   }
   const FieldView &require(const std::string &name, Type type, uint32_t ncomp, uint64_t nelem) const {
     const FieldView *f = find(name);
-    if (!f) throw ProtocolError(std::string(kind_name(kind)) + " frame lacks field '" + name + "'");
-    if (f->type != type || f->ncomp != ncomp || f->nelem != nelem)
-      throw ProtocolError(std::string(kind_name(kind)) + " field '" + name + "' has type " +
-                          std::to_string(int(f->type)) + " x " + std::to_string(f->ncomp) + ", " +
-                          std::to_string(f->nelem) + " elements; expected type " + std::to_string(int(type)) +
-                          " x " + std::to_string(ncomp) + ", " + std::to_string(nelem));
+    check_field(kind, name, f != nullptr, f ? f->type : type, f ? f->ncomp : 0, f ? f->nelem : 0, type, ncomp,
+                nelem);
     return *f;
   }
 };
