@@ -318,23 +318,13 @@ void FixCoupleSocket::exchange() {
       }
       if (timed) wait_seconds_ += seconds_since(t_wait);
       const auto t_unpack = std::chrono::steady_clock::now();
-      protocol::expect(in_, protocol::Kind::cfd_to_dem, answer, "CFD side");
       // The ids it answers for: those sent with that step (step 0: with step 1).
       const std::vector<int64_t> &asked = overlapped_ && answer > 0 ? previous_ids_ : sent_ids_;
-      n = static_cast<long>(asked.size());
-      if (in_.count != n) throw protocol::ProtocolError("the CFD side answered step " + std::to_string(answer) +
-                                                        " for " + std::to_string(in_.count) + " particles, " +
-                                                        std::to_string(n) + " were sent");
-      const int64_t *rid = in_.require("id", protocol::Type::i64, 1, n).i64();
-      if (n > 0 && std::memcmp(rid, asked.data(), sizeof(int64_t) * n) != 0)
-        throw protocol::ProtocolError("the CFD side's ids differ from those sent with step " +
-                                      std::to_string(answer));
-      const double *u = in_.require("u", protocol::Type::f64, 3, n).f64();
-      const double *g = in_.require("gradp", protocol::Type::f64, 3, n).f64();
-      const double *e = in_.require("eps_cell", protocol::Type::f64, 1, n).f64();
       const uint64_t cells = static_cast<uint64_t>(grid_[0]) * grid_[1];
-      const double *field = in_.require("eps_field", protocol::Type::f64, 1, cells).f64();
-      eps_field_.assign(field, field + cells);
+      const protocol::GasFrame gas = protocol::read_gas(in_, answer, asked, cells);
+      n = static_cast<long>(gas.n);
+      const double *u = gas.u, *g = gas.gradp, *e = gas.eps_cell;
+      eps_field_.assign(gas.eps_field, gas.eps_field + cells);
       if (comm->nprocs == 1) {
         apply_gas(asked.data(), n, u, g, e);
       } else {

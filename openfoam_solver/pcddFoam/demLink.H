@@ -138,7 +138,8 @@ public:
                 }
                 else
                 {
-                    p::expect(f, p::Kind::dem_to_cfd, step_ + 1, "DEM side");
+                    const liggfoam::UniformGrid& g = cloud.grid();
+                    const p::ParticlesFrame in = p::read_particles(f, step_ + 1, {g.x0, g.x1, g.y0});
                     if (mag(f.time - runTime.value()) > 1e-6*runTime.deltaTValue())
                     {
                         throw p::ProtocolError
@@ -151,13 +152,11 @@ public:
                     {
                         throw p::ProtocolError("an exchange past the gas end time " + p::num(runTime.endTime().value()));
                     }
-                    const uint64_t n = f.count;
-                    const int64_t* id = f.require("id", p::Type::i64, 1, n).i64();
-                    ids_.assign(id, id + n);
-                    const double* x = f.require("x", p::Type::f64, 3, n).f64();
-                    f.require("v", p::Type::f64, 3, n);
-                    const double* r = f.require("radius", p::Type::f64, 1, n).f64();
-                    const double* fo = f.require("force", p::Type::f64, 3, n).f64();
+                    const uint64_t n = in.n;
+                    ids_.assign(in.id, in.id + n);
+                    const double* x = in.x;
+                    const double* r = in.radius;
+                    const double* fo = in.force;
                     if (Pstream::parRun())
                     {
                         px_.resize(n);
@@ -295,6 +294,12 @@ private:
     }
 
 public:
+
+    //- Stop the run: tell the DEM side why (ERROR frame), then FatalError
+    [[noreturn]] void abort(const std::string& message)
+    {
+        fail(message);
+    }
 
     //- Answer the DEM side's END
     void finish()

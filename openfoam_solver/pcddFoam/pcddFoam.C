@@ -29,6 +29,7 @@ Description
 #include "demLink.H"
 #include "porosityProbes.H"
 #include "phaseTimer.H"
+#include "gasFieldGuard.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
@@ -111,6 +112,26 @@ int main(int argc, char *argv[])
         );
     }
 
+    // Numerical guards: the first problem any rank found stops the run,
+    // with the time step named (the DEM side is told first).
+    auto stopIfNotFinite = [&](std::initializer_list<std::string> problems)
+    {
+        std::string bad;
+        for (const std::string& problem : problems)
+        {
+            if (bad.empty()) bad = problem;
+        }
+        label found = bad.empty() ? 0 : 1;
+        reduce(found, sumOp<label>());
+        if (!found) return;
+        if (bad.empty()) bad = "a field is not finite on another rank";
+        const std::string message =
+            "time step " + std::to_string(runTime.timeIndex()) + " (t = "
+          + std::to_string(runTime.value()) + " s): " + bad;
+        if (link) link->abort(message);
+        FatalErrorInFunction << message.c_str() << exit(FatalError);
+    };
+
     Info<< "\nStarting time loop\n" << endl;
 
     enum phase { receiving, particles, gasSolve, writing, gasAtParticles, sending };
@@ -146,6 +167,7 @@ int main(int argc, char *argv[])
             if (!link) cloud.update(runTime.value());
             cloud.setVoidage(eps2D, eps);
             cloud.setSource(Fp);
+            stopIfNotFinite({firstNotFinite(Fp, "particle momentum source Fp")});
             epsf = fvc::interpolate(eps);
             #include "setInletVelocity.H"
             // Coupled, the particles are those of the step's start (sent by
@@ -170,6 +192,12 @@ int main(int argc, char *argv[])
         }
 
         #include "massBalance.H"
+
+        stopIfNotFinite
+        ({
+            firstNotFinite(U, "gas velocity U"),
+            firstNotFinite(p, "kinematic pressure p")
+        });
 
         timer.start(writing);
         runTime.write();

@@ -7,6 +7,7 @@
 #define LIGGFOAM_PROTOCOL_H
 
 #include "liggfoam/channel.h"
+#include "liggfoam/exchange_frames.h"
 #include "liggfoam/frame.h"
 #include "liggfoam/handshake.h"
 
