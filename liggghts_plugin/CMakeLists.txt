@@ -44,3 +44,13 @@ set_target_properties(drag_law_check PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAK
 add_executable(frame_check tests/frame_check.cpp)
 target_include_directories(frame_check PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../coupling/include)
 set_target_properties(frame_check PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/../build/tests")
+
+# Fuzz harness: the C++ protocol end under AddressSanitizer and UBSan
+# (tests/test_protocol_fuzz.py feeds it malformed frames).
+add_executable(frame_fuzz tests/frame_fuzz.cpp)
+target_include_directories(frame_fuzz PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../coupling/include)
+target_compile_options(frame_fuzz PRIVATE -O1 -g -fsanitize=address,undefined -fno-sanitize-recover=undefined
+                       -fno-omit-frame-pointer)
+target_link_options(frame_fuzz PRIVATE -fsanitize=address,undefined)
+target_link_libraries(frame_fuzz PRIVATE pthread)
+set_target_properties(frame_fuzz PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/../build/tests")

@@ -64,6 +64,8 @@ def _variant(tmp_path, name, data):
     (lambda b: b[:40] + struct.pack("<Q", len(b) - 48 + 8) + b[48:], "frame length does not match"),
     (lambda b: b[:40] + struct.pack("<Q", 1 << 31) + b[48:], "above the 1 GiB limit"),
     (lambda b: b[:48 + 2] + bytes([7]) + b[48 + 3:], "unknown field type 7"),
+    (lambda b: b[:48 + 3] + bytes([9]) + b[48 + 4:], "field reserved byte 9 (must be 0)"),
+    (lambda b: b[:32] + struct.pack("<I", 1 << 30) + b[36:], "frame announces 1073741824 fields in"),
     (lambda b: b[:-16], "frame length does not match"),
 ])
 def test_both_reject_bad_frames_with_the_same_message(tmp_path, change, message):

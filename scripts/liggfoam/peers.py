@@ -86,7 +86,8 @@ class ReferenceCfd:
                     channel.send(p.Frame(p.END, step=step))
                     return step
                 step += 1
-                p.expect(frame, p.DEM_TO_CFD, step, "DEM side")
+                x0, x1, y0 = self.hello.domain[0], self.hello.domain[1], self.hello.domain[2]
+                p.read_particles(frame, step, (x0, x1, y0))
                 if step == 1 and self.hello.schedule == "overlapped":
                     channel.send(self.answer(frame, 0))
                 channel.send(self.answer(frame))
@@ -170,7 +171,7 @@ class FixedBedDem:
             for step in range(1, exchanges + 1):
                 channel.send(self.frame(step))
                 reply = channel.receive(f"CFD_TO_DEM of step {step - lag}")
-                p.expect(reply, p.CFD_TO_DEM, step - lag, "CFD side")
+                p.read_gas(reply, step - lag, self.ids, self.hello.grid[0] * self.hello.grid[1])
                 self.replies.append(reply)
             channel.send(p.Frame(p.END, step=exchanges))
             if lag:

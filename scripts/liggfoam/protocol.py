@@ -134,14 +134,18 @@ def decode_payload(frame: Frame, nfields: int, payload: bytes) -> Frame:
         if n > size - at:
             raise ProtocolError(f"frame ends inside {what}")
 
+    if nfields > size // 16:
+        raise ProtocolError(f"frame announces {nfields} fields in {size} bytes")
     for _ in range(nfields):
         need(FIELD.size, "a field header")
-        name_len, type_, _r, ncomp, nelem = FIELD.unpack_from(payload, at)
+        name_len, type_, reserved, ncomp, nelem = FIELD.unpack_from(payload, at)
         at += FIELD.size
         if not 1 <= name_len <= 64:
             raise ProtocolError(f"field name length {name_len}")
         if type_ not in (F64, I64, TEXT):
             raise ProtocolError(f"unknown field type {type_}")
+        if reserved:
+            raise ProtocolError(f"field reserved byte {reserved} (must be 0)")
         if not 1 <= ncomp <= 16:
             raise ProtocolError(f"field with {ncomp} components")
         need(_pad(name_len), "a field name")
@@ -372,3 +376,66 @@ def expect(frame: Frame, kind: int, step: int, peer: str) -> None:
         raise ProtocolError(f"expected {KIND_NAMES[kind]} for step {step} from the {peer}, got {KIND_NAMES[frame.kind]}")
     if frame.step != step:
         raise ProtocolError(f"the {peer} sent step {frame.step}, expected step {step}")
+
+
+# --- what each end requires of an exchange frame (as liggfoam/exchange_frames.h) ---
+
+def _require_finite(what: str, name: str, values: np.ndarray, ids, label: str = "particle") -> None:
+    bad = np.flatnonzero(~np.isfinite(values.ravel()))
+    if bad.size:
+        k = int(bad[0])
+        ncomp = values.shape[1] if values.ndim > 1 else 1
+        element = k // ncomp
+        where = f"{label} {int(ids[element]) if ids is not None else element}"
+        if ncomp > 1:
+            where += f" (component {k % ncomp})"
+        raise ProtocolError(f"{what}: {name} of {where} is {_num(float(values.ravel()[k]))}")
+
+
+def read_particles(frame: Frame, step: int, bounds=(-np.inf, np.inf, -np.inf)) -> dict[str, np.ndarray]:
+    """DEM_TO_CFD as a CFD side reads it: id, x, v, radius, force, each checked
+    (ids increasing, values finite, radii positive, particles inside the
+    riser's walls and bottom ``bounds`` = (x0, x1, y0))."""
+    expect(frame, DEM_TO_CFD, step, "DEM side")
+    n = frame.count
+    out = {"id": frame.require("id", I64, 1, n).data, "x": frame.array("x", 3, n), "v": frame.array("v", 3, n),
+           "radius": frame.array("radius", 1, n), "force": frame.array("force", 3, n)}
+    what = f"DEM_TO_CFD of step {step}"
+    ids = out["id"]
+    down = np.flatnonzero(np.diff(ids) <= 0)
+    if down.size:
+        k = int(down[0]) + 1
+        raise ProtocolError(f"{what}: ids not increasing ({int(ids[k - 1])} then {int(ids[k])})")
+    for key, name in (("x", "position"), ("v", "velocity"), ("radius", "radius"), ("force", "force")):
+        _require_finite(what, name, out[key], ids)
+    bad = np.flatnonzero(~(out["radius"] > 0))
+    if bad.size:
+        raise ProtocolError(f"{what}: radius of particle {int(ids[bad[0]])} is {_num(float(out['radius'][bad[0]]))}")
+    x0, x1, y0 = bounds
+    x, y = out["x"][:, 0], out["x"][:, 1]
+    outside = np.flatnonzero((x < x0) | (x > x1) | (y < y0))
+    if outside.size:
+        k = int(outside[0])
+        raise ProtocolError(f"{what}: particle {int(ids[k])} at x = {_num(float(x[k]))} m, y = {_num(float(y[k]))} m "
+                            f"left the riser (walls x = {_num(x0)}, {_num(x1)} m, bottom y = {_num(y0)} m) "
+                            "other than through the outlet")
+    return out
+
+
+def read_gas(frame: Frame, step: int, asked: np.ndarray, cells: int) -> dict[str, np.ndarray]:
+    """CFD_TO_DEM as a DEM side reads it: the answer for the particles
+    ``asked`` (the ids sent with that step) on ``cells`` cells, checked."""
+    expect(frame, CFD_TO_DEM, step, "CFD side")
+    n = len(asked)
+    if frame.count != n:
+        raise ProtocolError(f"the CFD side answered step {step} for {frame.count} particles, {n} were sent")
+    ids = frame.require("id", I64, 1, n).data
+    if not np.array_equal(ids, asked):
+        raise ProtocolError(f"the CFD side's ids differ from those sent with step {step}")
+    out = {"u": frame.array("u", 3, n), "gradp": frame.array("gradp", 3, n),
+           "eps_cell": frame.array("eps_cell", 1, n), "eps_field": frame.array("eps_field", 1, cells)}
+    what = f"CFD_TO_DEM of step {step}"
+    for key, name in (("u", "gas velocity"), ("gradp", "pressure gradient"), ("eps_cell", "cell porosity")):
+        _require_finite(what, name, out[key], ids)
+    _require_finite(what, "porosity", out["eps_field"], None, "cell")
+    return out

@@ -290,6 +290,8 @@ inline void parse_payload(const uint8_t *p, uint64_t size, uint32_t nfields, Fra
     at += 16;
     if (name_len == 0 || name_len > 64) throw ProtocolError("field name length " + std::to_string(name_len));
     if (type < 1 || type > 3) throw ProtocolError("unknown field type " + std::to_string(type));
+    const uint8_t reserved = get<uint8_t>(p + at - 13);
+    if (reserved != 0) throw ProtocolError("field reserved byte " + std::to_string(reserved) + " (must be 0)");
     f.type = static_cast<Type>(type);
     if (f.ncomp == 0 || f.ncomp > 16) throw ProtocolError("field with " + std::to_string(f.ncomp) + " components");
     need(padded(name_len), "a field name");
