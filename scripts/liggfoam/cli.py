@@ -8,7 +8,7 @@ import sys
 from dataclasses import fields
 from pathlib import Path
 
-from . import __version__, bench, foam_case, paths, vectors
+from . import __version__, bench, disk_space, foam_case, paths, vectors
 from .case import load_case
 
 
@@ -256,7 +256,7 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.handler(args)
-    except (foam_case.CaseError, FileExistsError, FileNotFoundError, RuntimeError) as error:
+    except (foam_case.CaseError, FileExistsError, FileNotFoundError, RuntimeError, disk_space.RoomError) as error:
         print(f"liggfoam: error: {error}", file=sys.stderr)
         return 2
 

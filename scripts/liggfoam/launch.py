@@ -25,7 +25,7 @@ import time
 from dataclasses import asdict
 from pathlib import Path
 
-from . import paths, run_files, vtk_output
+from . import disk_space, paths, run_files, vtk_output
 from .atomic_files import write_text
 from .case import RunCase
 from .foam_case import decompose_case, mesh_case, write_case
@@ -40,6 +40,9 @@ def prepare_run(case: RunCase, run_dir: Path, *, force: bool = False) -> Path:
         if not force:
             raise FileExistsError(f"{run_dir} already holds a run and is kept (--force replaces it)")
         shutil.rmtree(run_dir)
+    problem = disk_space.room_problem(case, run_dir)
+    if problem:
+        raise disk_space.RoomError(problem)
     (run_dir / "dem" / "dump").mkdir(parents=True)
     (run_dir / "inputs.json").write_text(json.dumps(asdict(case), indent=1) + "\n")
     write_case(run_dir / "cfd", case.gas_case())
@@ -108,6 +111,10 @@ def die_with_parent() -> None:
     import ctypes
     PR_SET_PDEATHSIG = 1
     ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
+
+
+class DiskFull(Exception):
+    """The disk fell below the reserve while the run went: stop both codes."""
 
 
 class Stopped(Exception):
@@ -208,6 +215,9 @@ def run(case: RunCase, run_dir: Path, *, force: bool = False, echo=print) -> dic
     dem_log = run_dir / "dem" / "log.liggghts"
     echo(f"run folder {run_dir}; {case.dem_ranks} DEM rank(s), {case.cfd_ranks} CFD rank(s), "
          f"each mpirun with --bind-to none (own cores)")
+    output = disk_space.expected_output(case)
+    echo(f"expected output {output['total'] / disk_space.MB:.1f} MB ({disk_space.describe(output)}); "
+         f"{disk_space.free_bytes(run_dir) / disk_space.MB:.0f} MB free")
     started = time.monotonic()
     cfd_cmd = mpirun_command(case.cfd_ranks, [str(paths.executable("pcddFoam")), "-case", str(run_dir / "cfd"),
                                               "-couple", address, "-couplingTimeout", repr(case.timeout),
@@ -228,6 +238,11 @@ def run(case: RunCase, run_dir: Path, *, force: bool = False, echo=print) -> dic
         tty = sys.stdout.isatty()
         previous = {}
         interrupted = False
+        disk_full = ""
+        reserve = disk_space.reserve_bytes(case)
+        # Room kept for the summary and the last ParaView files, freed if the
+        # disk fills (other programs may fill it faster than we look).
+        held = disk_space.hold(run_dir / ".disk_reserve")
         if threading.current_thread() is threading.main_thread():
             previous = {sig: signal.signal(sig, _raise_stopped) for sig in (signal.SIGTERM, signal.SIGINT)}
         try:
@@ -250,8 +265,15 @@ def run(case: RunCase, run_dir: Path, *, force: bool = False, echo=print) -> dic
                     line = _progress(case, dem_log, started)
                     echo(("\r" + line) if tty else line, **({"end": "", "flush": True} if tty else {}))
                     last_echo = now
+                free = disk_space.free_bytes(run_dir)  # statvfs: cheap at every look
+                if free < reserve:
+                    raise DiskFull(f"{free / disk_space.MB:.1f} MB free in {run_dir}, below the "
+                                   f"{reserve / disk_space.MB:.1f} MB reserve")
                 if now - last_vtk > 5.0:
-                    _convert_outputs(run_dir, case, echo)  # ParaView files while the run goes
+                    try:
+                        _convert_outputs(run_dir, case, echo)  # ParaView files while the run goes
+                    except OSError as e:
+                        raise DiskFull(f"writing the ParaView files failed: {e}") from None
                     last_vtk = time.monotonic()
                 time.sleep(0.2)
         except (KeyboardInterrupt, Stopped) as why:
@@ -260,6 +282,12 @@ def run(case: RunCase, run_dir: Path, *, force: bool = False, echo=print) -> dic
                 _kill_group(proc)
             codes = {side: proc.returncode for side, proc in procs.items()}
             echo(f"\ninterrupted ({why or 'SIGINT'}): both codes stopped")
+        except DiskFull as why:
+            disk_full = str(why)
+            for proc in procs.values():
+                _kill_group(proc)
+            codes = {side: proc.returncode for side, proc in procs.items()}
+            echo(f"\nstopped: {disk_full}; both codes stopped, what they wrote is kept")
         finally:
             for sig, handler in previous.items():
                 signal.signal(sig, handler)
@@ -296,7 +324,9 @@ def run(case: RunCase, run_dir: Path, *, force: bool = False, echo=print) -> dic
         "logs": {"dem": str(dem_log), "cfd": str(cfd_log)},
     }
     if not ok:
-        summary["messages"] = _error_lines(dem_log, run_dir / "dem" / "screen.txt", cfd_log)
+        summary["messages"] = ([f"disk: {disk_full}"] if disk_full else []) + _error_lines(
+            dem_log, run_dir / "dem" / "screen.txt", cfd_log)
+    held.release()
     write_text(run_dir / "summary.json", json.dumps(summary, indent=1) + "\n")  # never half a summary
     _convert_outputs(run_dir, case, echo)  # the last snapshots, now complete
     echo(f"\n{summary['status']}: DEM exit {codes['dem']}, CFD exit {codes['cfd']}; {run_dir / 'summary.json'}")

@@ -1,0 +1,94 @@
+"""What a run will write, and whether the disk has room for it (issue 9).
+
+The estimate is per kind of output, from sizes measured on the toolkit's
+own runs (smoke case, 2026-12): a particle line of the LIGGGHTS text dump
+~105 bytes and ~165 bytes of ParaView file; an OpenFOAM write ~570 bytes a
+cell (ASCII fields and boundaries) plus ~180 bytes of ParaView file; a row
+of porosity probes ~380 bytes; pcddFoam's log ~1.1 kB a CFD step (the
+solver lines), LIGGGHTS's ~160 bytes a thermo row. A run is refused before
+it starts when the free space is below 1.2 x the estimate plus the reserve,
+and stopped (both codes, cleanly) when the free space falls below the
+reserve while it goes: the reserve keeps room for the summary and the last
+ParaView files.
+"""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+MB = 1 << 20
+
+
+class RoomError(OSError):
+    """The disk has no room for the run (found before it starts)."""
+_PARTICLE_LINE, _PARTICLE_VTK = 105, 165
+_CELL_WRITE, _CELL_VTK = 570, 180
+_PROBE_ROW, _CFD_LOG_STEP, _THERMO_ROW = 380, 1100, 160
+_MESH_AND_INPUTS = 256 * 1024
+
+
+def expected_output(case) -> dict[str, int]:
+    """Bytes a run of `case` writes, by kind, and their total."""
+    cfd_steps = case.dem_steps // case.interval
+    particles = max(case.n_particles, case.feed_target if case.feed_mode == "rate" else 0)
+    dumps = case.dem_steps // case.dump_every + 1 if case.dump_every else 0
+    writes = cfd_steps // case.cfd_write_every + 1
+    parts = {
+        "particle snapshots": dumps * particles * (_PARTICLE_LINE + _PARTICLE_VTK),
+        "gas fields": writes * case.nx * case.ny * (_CELL_WRITE + _CELL_VTK),
+        "porosity probes": (cfd_steps // case.probe_every) * _PROBE_ROW if case.probe_every else 0,
+        "logs": cfd_steps * _CFD_LOG_STEP + (case.dem_steps // case.thermo_every + 1) * _THERMO_ROW,
+        "mesh and inputs": _MESH_AND_INPUTS,
+    }
+    parts["total"] = sum(parts.values())
+    return parts
+
+
+def reserve_bytes(case) -> int:
+    """Free space a running case keeps: 8 MB plus 1 % of its output."""
+    return 8 * MB + expected_output(case)["total"] // 100
+
+
+def free_bytes(path: Path) -> int:
+    """Free bytes on the file system of `path` (or of its nearest existing parent)."""
+    path = Path(path).resolve()
+    while not path.exists():
+        path = path.parent
+    return shutil.disk_usage(path).free
+
+
+def describe(parts: dict[str, int]) -> str:
+    return ", ".join(f"{k} {v / MB:.1f} MB" for k, v in parts.items() if k != "total")
+
+
+def room_problem(case, run_dir: Path) -> str:
+    """'' if the disk of `run_dir` has room for the run, else why not."""
+    parts = expected_output(case)
+    need = int(1.2 * parts["total"]) + reserve_bytes(case)
+    free = free_bytes(run_dir)
+    if free >= need:
+        return ""
+    return (f"not enough free space for {run_dir}: the run writes about {parts['total'] / MB:.1f} MB "
+            f"({describe(parts)}); with a 20 % margin and the {reserve_bytes(case) / MB:.1f} MB reserve it needs "
+            f"{need / MB:.1f} MB, {free / MB:.1f} MB are free (fewer outputs: dump_every, cfd_write_every, "
+            "probe_every)")
+
+
+class Held:
+    """A file that holds disk space for the end of a run; release() frees it."""
+
+    def __init__(self, path: Path, size: int):
+        self.path = Path(path)
+        try:
+            with open(self.path, "wb") as f:
+                f.write(b"\0" * size)  # written, not sparse: the space is taken
+        except OSError:
+            self.path.unlink(missing_ok=True)
+
+    def release(self) -> None:
+        self.path.unlink(missing_ok=True)
+
+
+def hold(path: Path, size: int = 4 * MB) -> Held:
+    return Held(path, size)
