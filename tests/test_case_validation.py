@@ -31,6 +31,8 @@ BAD = [
     ("end_time = 3.1e-6", "end_time"),                # not a whole number of CFD steps
     ('feed_mode = "drip"', "feed_mode"),
     ('coupling_schedule = "async"', "coupling_schedule"),
+    ("max_courant = 0", "max_courant"),
+    ("max_overlap = -0.1", "max_overlap"),
     ('feed_mode = "rate"\nfeed_target = 100', "feed_target"),
     ("thermo_every = 7", "thermo_every"),             # not a multiple of the interval
     ("cfd_ranks = 500", "cfd_ranks"),                 # more ranks than cell rows

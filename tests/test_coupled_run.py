@@ -296,12 +296,24 @@ def test_bad_case_values_reported_at_once(tmp_path):
     assert "cfd_dt:" in str(info.value) and "cfd_ranks:" in str(info.value)
 
 
+def _checksums(folder):
+    import hashlib
+    return {str(f.relative_to(folder)): (hashlib.sha256(f.read_bytes()).hexdigest(), f.stat().st_mtime_ns)
+            for f in sorted(folder.rglob("*")) if f.is_file()}
+
+
 def test_existing_run_folder_is_kept(tmp_path, smoke_run):
+    """Rerunning into a folder that holds a run, without --force, is refused
+    (in-process and on the command line, exit 2) and changes nothing: every
+    file's checksum and modification time are the same after."""
     out, _ = smoke_run
-    before = (out / "summary.json").read_text()
+    before = _checksums(out)
     with pytest.raises(FileExistsError, match="already holds a run"):
         run(load_case(SMOKE), out, echo=_quiet)
-    assert (out / "summary.json").read_text() == before
+    result = subprocess.run([str(paths.ROOT / ".venv" / "bin" / "liggfoam"), "run", str(SMOKE), "--out", str(out)],
+                            capture_output=True, text=True, timeout=60)
+    assert result.returncode == 2 and "--force" in result.stderr
+    assert _checksums(out) == before
 
 
 def _pcddfoam_listening(run_dir, address, timeout=10, schedule="lockstep"):

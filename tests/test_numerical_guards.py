@@ -118,3 +118,32 @@ def test_gas_that_diverges_stops_pcddfoam_at_that_step(tmp_path):
     assert raised and "time step 5" in raised
     run_dir, raised = _run_bad_bed(tmp_path / "traps", huge_force)
     assert raised  # the DEM side stopped too (ERROR or closed connection)
+
+
+# --- limits set by the case ---------------------------------------------------------
+
+def _failed_run(tmp_path, **limits):
+    from liggfoam.launch import run
+    case = load_case(SMOKE, {"end_time": 1e-3, "timeout": 10.0, **limits})
+    summary = run(case, tmp_path / "run", echo=lambda *a, **k: None)
+    assert summary["status"] == "failed"
+    return summary, " ".join(summary["messages"])
+
+
+def test_gas_courant_above_the_case_limit_stops_the_run(tmp_path):
+    summary, messages = _failed_run(tmp_path, max_courant=1e-4)
+    assert "gas Courant number" in messages and "above maxCourant 0.0001" in messages, messages
+    assert "time step 1 " in messages  # the first step already
+
+
+def test_particle_step_above_the_case_limit_stops_the_run(tmp_path):
+    # At rest nothing moves; the first exchange with |v| dt / d_p > 1e-6 stops it.
+    summary, messages = _failed_run(tmp_path, max_particle_cfl=1e-6)
+    assert "of its diameter per DEM step" in messages and "above max_particle_cfl 1e-06" in messages, messages
+    assert "DEM_TO_CFD of step " in messages and "DEM_TO_CFD of step 1:" not in messages
+
+
+def test_contact_overlap_above_the_case_limit_stops_the_run(tmp_path):
+    summary, messages = _failed_run(tmp_path, max_overlap=1e-4)
+    assert "overlap by" in messages and "above max_overlap 0.01 %" in messages, messages
+    assert summary["exit_status"]["cfd"] != 0  # pcddFoam stopped with it

@@ -1,4 +1,5 @@
 #include "fix_couple_socket.h"
+#include "stop_run.h"
 
 #include <mpi.h>
 
@@ -115,8 +116,7 @@ void FixCoupleSocket::fail(const std::string &message) {
   const std::string text = "fix couple/socket, step " + std::to_string(update->ntimestep) + ": " + message;
   if (channel_) channel_->send_error(exchanges_ + 1, text);
   channel_.reset();
-  error->one(FLERR, text.c_str());
-  std::abort();  // error->one does not return
+  stop_run_here(lmp, FLERR, text);
 }
 
 void FixCoupleSocket::init() {

@@ -1,4 +1,5 @@
 #include "fix_pcdd_drag.h"
+#include "stop_run.h"
 
 #include <mpi.h>
 
@@ -75,6 +76,10 @@ FixPcddDrag::FixPcddDrag(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg
       need(iarg, 1, key);
       every_ = force->inumeric(FLERR, arg[iarg + 1]);
       if (every_ < 1) error->all(FLERR, "fix pcdd/drag: every must be >= 1");
+      iarg += 2;
+    } else if (key == "max_overlap") {
+      need(iarg, 1, key);
+      max_overlap_ = positive(force->numeric(FLERR, arg[iarg + 1]), key);
       iarg += 2;
     } else if (key == "domain") {
       need(iarg, 2, key);
@@ -243,15 +248,19 @@ std::vector<double> FixPcddDrag::kernel_sums() {
   }
   for (int b = 0; b < nbins; ++b) start[b + 1] += start[b];
   std::vector<int> fill(start.begin(), start.end() - 1), owner(members);
-  std::vector<double> px(members), py(members), area(members), sum(members, 0.0);
+  std::vector<double> px(members), py(members), rad(members), area(members), sum(members, 0.0);
   for (int i = 0; i < nall; ++i) {
     if (bin_of[i] < 0) continue;
     const int s = fill[bin_of[i]]++;
     owner[s] = i;
     px[s] = x[i][0];
     py[s] = x[i][1];
+    rad[s] = radius[i];
     area[s] = slab_solid_area(radius[i]);
   }
+  // The deepest contact overlap seen (a numerical guard: max_overlap).
+  double worst = 0.0;
+  int worst_a = -1, worst_b = -1;
 
   const double w0 = morris_quintic_2d(0.0, h);
   auto pair_range = [&](int a_begin, int a_end, int b_begin, int b_end, bool same_bin) {
@@ -260,9 +269,16 @@ std::vector<double> FixPcddDrag::kernel_sums() {
         const double dx = px[a] - px[b], dy = py[a] - py[b];
         const double r2 = dx * dx + dy * dy;
         if (r2 >= reach2) continue;
-        const double w = morris_quintic_2d(std::sqrt(r2), h);
+        const double r = std::sqrt(r2);
+        const double w = morris_quintic_2d(r, h);
         sum[a] += w * area[b];
         sum[b] += w * area[a];
+        const double contact = rad[a] + rad[b];
+        if (r < contact && (contact - r) / contact > worst) {
+          worst = (contact - r) / contact;
+          worst_a = a;
+          worst_b = b;
+        }
       }
     }
   };
@@ -281,6 +297,16 @@ std::vector<double> FixPcddDrag::kernel_sums() {
     }
   for (int s = 0; s < members; ++s)
     if (owner[s] < nlocal) sums[owner[s]] = sum[s] + w0 * area[s];  // self term
+  // overlap / mean diameter = (r_a + r_b - r) / (r_a + r_b)
+  if (worst > max_overlap_ && (owner[worst_a] < nlocal || owner[worst_b] < nlocal)) {
+    char msg[320];
+    std::snprintf(msg, sizeof msg,
+                  "fix pcdd/drag, step " BIGINT_FORMAT ": particles %d and %d at (%.6g, %.6g) m overlap by %.3g %% of "
+                  "their mean diameter, above max_overlap %.3g %% (contacts too soft or the DEM step too long)",
+                  update->ntimestep, atom->tag[owner[worst_a]], atom->tag[owner[worst_b]], px[worst_a], py[worst_a],
+                  100.0 * worst, 100.0 * max_overlap_);
+    stop_run_here(lmp, FLERR, msg);
+  }
   return sums;
 }
 

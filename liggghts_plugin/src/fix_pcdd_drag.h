@@ -74,6 +74,7 @@ class FixPcddDrag : public LAMMPS_NS::Fix {
   bool calibrate_ = true;
   double domain_width_ = -1.0, domain_height_ = -1.0;  // < 0: box extent
   int every_ = 8;
+  double max_overlap_ = HUGE_VAL;  // contact overlap / mean diameter that stops the run (off by default)
   LAMMPS_NS::bigint last_update_ = -1;
 
   std::unique_ptr<GasField> field_;

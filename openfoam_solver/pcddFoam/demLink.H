@@ -38,6 +38,8 @@ class demLink
 {
     std::unique_ptr<liggfoam::protocol::Channel> channel_;
     bool overlapped_ = false;
+    double demDeltaT_ = 0;         // DEM step [s]
+    double maxParticleCfl_ = 0;    // the largest |v| dt_DEM / d_p accepted
     int64_t step_ = 0;
     double exchangeSeconds_ = 0;
     double interpolateSeconds_ = 0;
@@ -75,10 +77,13 @@ public:
         const Time& runTime,
         scalar demDeltaT,
         label capacity,
-        const std::string& schedule
+        const std::string& schedule,
+        scalar maxParticleCfl
     )
     :
-        overlapped_(schedule == "overlapped")
+        overlapped_(schedule == "overlapped"),
+        demDeltaT_(demDeltaT),
+        maxParticleCfl_(maxParticleCfl)
     {
         namespace p = liggfoam::protocol;
         p::Hello mine;
@@ -139,7 +144,8 @@ public:
                 else
                 {
                     const liggfoam::UniformGrid& g = cloud.grid();
-                    const p::ParticlesFrame in = p::read_particles(f, step_ + 1, {g.x0, g.x1, g.y0});
+                    const p::ParticlesFrame in =
+                        p::read_particles(f, step_ + 1, {g.x0, g.x1, g.y0, maxParticleCfl_, demDeltaT_});
                     if (mag(f.time - runTime.value()) > 1e-6*runTime.deltaTValue())
                     {
                         throw p::ProtocolError

@@ -2,10 +2,11 @@
     pcddFoam: part of liggfoam
 
 Function
-    Foam::firstNotFinite, Foam::stopIfNotFinite
+    Foam::firstNotFinite, Foam::courantAbove
 
 Description
-    Numerical guards: the first cell where a field is not finite, as
+    Numerical guards: the cell of a Courant number above the case's limit;
+    the first cell where a field is not finite, as
     "gas velocity U in cell 17 at (x y z) is (nan 0 0)", or an empty string;
     and the check of a list of those over all ranks that stops the run with
     the time step named (telling the DEM side first). Checked on the
@@ -58,6 +59,31 @@ std::string firstNotFinite
         return out.str();
     }
     return "";
+}
+
+//- The cell of the largest gas Courant number if it is above the limit, as
+//  "gas Courant number 1.3 in cell 17 at (x y z), above maxCourant 1"
+inline std::string courantAbove(const surfaceScalarField& phi, scalar deltaT, scalar limit)
+{
+    const fvMesh& mesh = phi.mesh();
+    const scalarField sumPhi(fvc::surfaceSum(mag(phi))().primitiveField());
+    label worst = -1;
+    scalar largest = 0;
+    forAll(sumPhi, celli)
+    {
+        const scalar co = 0.5*sumPhi[celli]/mesh.V()[celli]*deltaT;
+        if (co > largest)
+        {
+            largest = co;
+            worst = celli;
+        }
+    }
+    if (worst < 0 || largest <= limit) return "";
+    const vector& c = mesh.C()[worst];
+    std::ostringstream out;
+    out << "gas Courant number " << largest << " in cell " << worst << " at (" << c.x() << ' ' << c.y()
+        << ' ' << c.z() << "), above maxCourant " << limit;
+    return out.str();
 }
 
 }

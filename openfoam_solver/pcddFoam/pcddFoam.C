@@ -107,14 +107,17 @@ int main(int argc, char *argv[])
                 runTime,
                 couplingProperties.get<scalar>("demTimeStep"),
                 couplingProperties.getOrDefault<label>("capacity", 10000000),
-                schedule
+                schedule,
+                couplingProperties.getOrDefault<scalar>("maxParticleCfl", GREAT)
             )
         );
     }
 
+    const scalar maxCourant = couplingProperties.getOrDefault<scalar>("maxCourant", GREAT);
+
     // Numerical guards: the first problem any rank found stops the run,
     // with the time step named (the DEM side is told first).
-    auto stopIfNotFinite = [&](std::initializer_list<std::string> problems)
+    auto stopOnProblem = [&](std::initializer_list<std::string> problems)
     {
         std::string bad;
         for (const std::string& problem : problems)
@@ -158,6 +161,8 @@ int main(int argc, char *argv[])
         #include "CourantNo.H"
 
         ++runTime;
+        // The Courant number of the step now taken (of the fields it starts from)
+        stopOnProblem({courantAbove(phi, runTime.deltaTValue(), maxCourant)});
 
         Info<< "Time = " << runTime.timeName() << nl << endl;
 
@@ -167,7 +172,7 @@ int main(int argc, char *argv[])
             if (!link) cloud.update(runTime.value());
             cloud.setVoidage(eps2D, eps);
             cloud.setSource(Fp);
-            stopIfNotFinite({firstNotFinite(Fp, "particle momentum source Fp")});
+            stopOnProblem({firstNotFinite(Fp, "particle momentum source Fp")});
             epsf = fvc::interpolate(eps);
             #include "setInletVelocity.H"
             // Coupled, the particles are those of the step's start (sent by
@@ -193,7 +198,7 @@ int main(int argc, char *argv[])
 
         #include "massBalance.H"
 
-        stopIfNotFinite
+        stopOnProblem
         ({
             firstNotFinite(U, "gas velocity U"),
             firstNotFinite(p, "kinematic pressure p")

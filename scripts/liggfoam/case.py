@@ -68,6 +68,11 @@ class RunCase:
     # lockstep: the DEM waits for the gas of each CFD step (SPEC.md 3.5);
     # overlapped: both codes run at once, the gas lagging one CFD step
     coupling_schedule: str = "lockstep"
+    # numerical guards: the run stops when one is exceeded (naming the step,
+    # the cell or particle, and the value)
+    max_courant: float = 1.0        # gas Courant number u dt / dx of any cell
+    max_particle_cfl: float = 0.2   # |v| dem_dt / d_p of any particle at an exchange
+    max_overlap: float = 0.5        # contact overlap / mean diameter of any pair (every exchange)
 
     # --- derived ---
     @property
@@ -85,7 +90,8 @@ class RunCase:
     def problems(self) -> list[str]:
         out = []
         positive = ("width", "height", "diameter", "density", "kn", "kt", "rho_gas", "mu_gas",
-                    "dem_dt", "cfd_dt", "end_time", "smoothing_factor", "flux_window", "timeout")
+                    "dem_dt", "cfd_dt", "end_time", "smoothing_factor", "flux_window", "timeout",
+                    "max_courant", "max_particle_cfl", "max_overlap")
         for name in positive:
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
@@ -171,7 +177,8 @@ class RunCase:
                        gravity=self.gravity, delta_t=self.cfd_dt, end_time=steps * self.cfd_dt,
                        write_interval=self.cfd_write_every, dem_delta_t=self.dem_dt, eps_min=self.eps_min,
                        p_tolerance=1e-10, ranks=self.cfd_ranks, probe_height=self.probe_height,
-                       probe_every=self.probe_every)
+                       probe_every=self.probe_every, max_courant=self.max_courant,
+                       max_particle_cfl=self.max_particle_cfl)
 
     def initial_packing(self):
         fill = self.packing_height if self.packing_height > 0 else self.height
@@ -209,7 +216,8 @@ class RunCase:
                 + f"timestep        {self.dem_dt!r}\n"
                 + create_particles(x, y, mat)
                 + f"fix             drag all pcdd/drag model {self.drag_model} rho_g {self.rho_gas!r} "
-                  f"mu_g {self.mu_gas!r} h {h!r} eps_min {self.eps_min!r} every {self.interval}\n"
+                  f"mu_g {self.mu_gas!r} h {h!r} eps_min {self.eps_min!r} every {self.interval} "
+                  f"max_overlap {self.max_overlap!r}\n"
                 + f"fix             gravity all gravity {self.gravity!r} vector 0.0 -1.0 0.0\n"
                 + f"fix             feed all riser/feed zone 0.0 {zone!r} {feed} seed {self.seed} "
                   f"velocity 0.0 {float(self.feed_velocity)!r} "

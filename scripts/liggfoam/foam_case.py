@@ -48,12 +48,15 @@ class GasCase:
     probe_height: float = 0.015125  # porosity probe row (SPEC.md 4 H) [m]
     probe_bins: int = 20           # bins across: centres at r = -0.95 ... 0.95
     probe_every: int = 0           # CFD steps between probe rows; 0: off
+    max_courant: float = 1.0       # gas Courant number that stops the run
+    max_particle_cfl: float = 0.2  # particle |v| dt_DEM / d_p that stops the run
 
     def problems(self) -> list[str]:
         """Every reason this case cannot run, as 'key: reason' lines."""
         out = []
         for name in ("width", "height", "thickness", "rho_gas", "mu_gas",
-                     "delta_t", "end_time", "p_tolerance", "dem_delta_t", "eps_min"):
+                     "delta_t", "end_time", "p_tolerance", "dem_delta_t", "eps_min", "max_courant",
+                     "max_particle_cfl"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 out.append(f"{name}: must be a positive finite number, got {value!r}")
@@ -121,6 +124,8 @@ class GasCase:
             "probeHeight": self.probe_height,
             "probeBins": self.probe_bins,
             "probeEvery": self.probe_every,
+            "maxCourant": self.max_courant,
+            "maxParticleCfl": self.max_particle_cfl,
         }
         lines = [f"{key:<18}{value if isinstance(value, str) else repr(value)};"
                  for key, value in entries.items()]

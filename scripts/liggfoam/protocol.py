@@ -392,10 +392,12 @@ def _require_finite(what: str, name: str, values: np.ndarray, ids, label: str = 
         raise ProtocolError(f"{what}: {name} of {where} is {_num(float(values.ravel()[k]))}")
 
 
-def read_particles(frame: Frame, step: int, bounds=(-np.inf, np.inf, -np.inf)) -> dict[str, np.ndarray]:
+def read_particles(frame: Frame, step: int, bounds=(-np.inf, np.inf, -np.inf), max_cfl: float = np.inf,
+                   dem_dt: float = 0.0) -> dict[str, np.ndarray]:
     """DEM_TO_CFD as a CFD side reads it: id, x, v, radius, force, each checked
     (ids increasing, values finite, radii positive, particles inside the
-    riser's walls and bottom ``bounds`` = (x0, x1, y0))."""
+    riser's walls and bottom ``bounds`` = (x0, x1, y0), |v| dem_dt / d_p at
+    most ``max_cfl``)."""
     expect(frame, DEM_TO_CFD, step, "DEM side")
     n = frame.count
     out = {"id": frame.require("id", I64, 1, n).data, "x": frame.array("x", 3, n), "v": frame.array("v", 3, n),
@@ -419,6 +421,13 @@ def read_particles(frame: Frame, step: int, bounds=(-np.inf, np.inf, -np.inf)) -
         raise ProtocolError(f"{what}: particle {int(ids[k])} at x = {_num(float(x[k]))} m, y = {_num(float(y[k]))} m "
                             f"left the riser (walls x = {_num(x0)}, {_num(x1)} m, bottom y = {_num(y0)} m) "
                             "other than through the outlet")
+    speed = np.linalg.norm(out["v"], axis=1)
+    cfl = speed * dem_dt / (2 * out["radius"])
+    fast = np.flatnonzero(cfl > max_cfl)
+    if fast.size:
+        k = int(fast[0])
+        raise ProtocolError(f"{what}: particle {int(ids[k])} moves {float(cfl[k]):.6g} of its diameter per DEM "
+                            f"step (|v| = {float(speed[k]):.6g} m/s), above max_particle_cfl {max_cfl:.6g}")
     return out
 
 

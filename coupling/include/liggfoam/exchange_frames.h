@@ -8,6 +8,7 @@
 #define LIGGFOAM_EXCHANGE_FRAMES_H
 
 #include <cmath>
+#include <cstdio>
 #include <cstdint>
 #include <cstring>
 #include <string>
@@ -20,6 +21,8 @@ namespace liggfoam {
 namespace protocol {
 
 namespace detail {
+inline std::string brief(double v) { char b[32]; std::snprintf(b, sizeof b, "%.6g", v); return b; }
+
 // The first value of `n` x `ncomp` that is not finite, as "NAME of particle
 // ID (component C) is VALUE", or "" if all are.
 inline std::string first_not_finite(const char *name, const double *v, uint64_t n, uint32_t ncomp,
@@ -40,11 +43,14 @@ inline void require_finite(const std::string &frame, const char *name, const dou
 }
 }  // namespace detail
 
-// The riser's walls and bottom (x0 x1 y0): a particle centre beyond them
-// left the domain other than through the outlet (the top, where fix
-// riser/feed takes particles out at the next re-neighbouring).
-struct RiserBounds {
+// Limits on the particles a CFD side receives: the riser's walls and bottom
+// (x0 x1 y0: a particle centre beyond them left the domain other than
+// through the outlet, the top, where fix riser/feed takes particles out at
+// the next re-neighbouring), and the largest |v| dem_dt / d_p (a particle
+// that moves a large part of its diameter in one DEM step misses contacts).
+struct ParticleLimits {
   double x0 = -HUGE_VAL, x1 = HUGE_VAL, y0 = -HUGE_VAL;
+  double max_cfl = HUGE_VAL, dem_dt = 0.0;
 };
 
 // DEM_TO_CFD as the CFD side reads it.
@@ -54,7 +60,7 @@ struct ParticlesFrame {
   const double *x = nullptr, *v = nullptr, *radius = nullptr, *force = nullptr;
 };
 
-inline ParticlesFrame read_particles(const FrameView &f, int64_t step, const RiserBounds &bounds = {}) {
+inline ParticlesFrame read_particles(const FrameView &f, int64_t step, const ParticleLimits &bounds = {}) {
   expect(f, Kind::dem_to_cfd, step, "DEM side");
   ParticlesFrame p;
   p.n = static_cast<uint64_t>(f.count);
@@ -80,6 +86,13 @@ inline ParticlesFrame read_particles(const FrameView &f, int64_t step, const Ris
       throw ProtocolError(what + ": particle " + std::to_string(p.id[k]) + " at x = " + num(x) + " m, y = " +
                           num(y) + " m left the riser (walls x = " + num(bounds.x0) + ", " + num(bounds.x1) +
                           " m, bottom y = " + num(bounds.y0) + " m) other than through the outlet");
+    const double *v = p.v + 3 * k;
+    const double cfl = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) * bounds.dem_dt / (2 * p.radius[k]);
+    if (cfl > bounds.max_cfl)
+      throw ProtocolError(what + ": particle " + std::to_string(p.id[k]) + " moves " + detail::brief(cfl) +
+                          " of its diameter per DEM step (|v| = " +
+                          detail::brief(std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])) +
+                          " m/s), above max_particle_cfl " + detail::brief(bounds.max_cfl));
   }
   return p;
 }
