@@ -40,6 +40,23 @@ def test_bad_input_exits_2_with_a_message(tmp_path, args, message):
     assert result.stderr.startswith("liggfoam: error:")
 
 
+@pytest.mark.parametrize("args, message", [
+    (["batch", str(paths.ROOT / "scripts" / "examples" / "sweep_u0_hamaker.toml"), "--parallel", "0"],
+     "argument --parallel: must be a whole number >= 1, got 0"),
+    (["bench", "--repeats", "two"], "argument --repeats: must be a whole number, got 'two'"),
+    (["bench", "--scaling-steps", "-8"], "argument --scaling-steps: must be a whole number >= 0, got -8"),
+    (["run", str(paths.CASES / "smoke"), "--dem-ranks", "0"], "argument --dem-ranks: must be a whole number >= 1"),
+    (["run", str(paths.CASES / "smoke"), "--end-time", "soon"], "argument --end-time: invalid float value"),
+    (["run", str(paths.CASES / "smoke"), "--set", "coupling_schedule=async"], "coupling_schedule: must be one of"),
+])
+def test_bad_arguments_exit_2_before_anything_runs(tmp_path, args, message):
+    # (the sweep's runs would start in runs/: nothing may have started)
+    result = _call(*args)
+    assert result.returncode == 2, result.stdout + result.stderr
+    assert message in result.stderr
+    assert not (paths.ROOT / "runs" / "sweep_u0_hamaker").exists()
+
+
 def test_a_run_folder_that_holds_a_run_is_kept(tmp_path):
     out = tmp_path / "run"
     out.mkdir()

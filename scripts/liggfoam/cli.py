@@ -121,7 +121,7 @@ def _report(args: argparse.Namespace) -> int:
 def _batch(args: argparse.Namespace) -> int:
     from . import batch
     sweep = batch.load_sweep(Path(args.sweep_file))
-    if args.parallel:
+    if args.parallel is not None:
         sweep = sweep.with_parallel(args.parallel)
     if args.list:
         for item in sweep.runs():
@@ -130,6 +130,19 @@ def _batch(args: argparse.Namespace) -> int:
     table = batch.run_batch(sweep, echo=_echo)
     print(f"batch summary: {table}")
     return 0 if batch.all_complete(sweep) else 1
+
+
+def _whole(minimum: int):
+    """An argparse type: a whole number >= minimum (bad values exit 2 with the reason)."""
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be a whole number, got {text!r}") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"must be a whole number >= {minimum}, got {value}")
+        return value
+    return parse
 
 
 def _bench(args: argparse.Namespace) -> int:
@@ -172,8 +185,8 @@ def build_parser() -> argparse.ArgumentParser:
                     "Exit status 1 if either code failed.")
     runp.add_argument("case_dir")
     runp.add_argument("--out", help="run folder (default runs/<case name>)")
-    runp.add_argument("--dem-ranks", type=int)
-    runp.add_argument("--cfd-ranks", type=int)
+    runp.add_argument("--dem-ranks", type=_whole(1))
+    runp.add_argument("--cfd-ranks", type=_whole(1))
     runp.add_argument("--end-time", type=float)
     runp.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                       help="override a case.toml value, e.g. --set hamaker=0 (repeatable)")
@@ -207,7 +220,7 @@ def build_parser() -> argparse.ArgumentParser:
                     "batch table is OUT/batch_summary.csv with plots. Exit 0 when every run is complete, "
                     "1 if any failed.")
     bat.add_argument("sweep_file")
-    bat.add_argument("--parallel", type=int, help="runs at a time (overrides the sweep file)")
+    bat.add_argument("--parallel", type=_whole(1), help="runs at a time (overrides the sweep file)")
     bat.add_argument("--list", action="store_true", help="print each run and its state; run nothing")
     bat.set_defaults(handler=_batch)
 
@@ -228,10 +241,10 @@ def build_parser() -> argparse.ArgumentParser:
                     "the repeats, ratios, the exchange's share, bytes per exchange. Writes OUT/results.json "
                     "and OUT/results.md. --dem-only: the DEM variants' ms per step only.")
     ben.add_argument("--steps", type=int, default=2000, help="DEM steps (8 per CFD step)")
-    ben.add_argument("--repeats", type=int, default=3)
+    ben.add_argument("--repeats", type=_whole(1), default=3)
     ben.add_argument("--out", default=str(paths.ROOT / "bench"), help="folder for results.json and results.md")
     ben.add_argument("--no-dpmfoam", action="store_true", help="leave DPMFoam out (it is the slowest)")
-    ben.add_argument("--scaling-steps", type=int, default=800,
+    ben.add_argument("--scaling-steps", type=_whole(0), default=800,
                      help="DEM steps of the scaling runs (2k, 8k, 32k particles on 1 and 2 ranks); 0: none")
     ben.add_argument("--dem-only", action="store_true",
                      help="only the DEM variants (stock, liggghts-pcdd with contacts, + vdW, + PCDD drag)")
