@@ -1,4 +1,5 @@
 #include "fix_pcdd_drag.h"
+#include "restart_record.h"
 #include "stop_run.h"
 
 #include <mpi.h>
@@ -144,8 +145,49 @@ FixPcddDrag::FixPcddDrag(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg
 
   grow_arrays(atom->nmax);
   atom->add_callback(0);
+  atom->add_callback(1);  // per-particle columns in restart files
+  restart_global = 1;
+  restart_peratom = 1;
   for (int i = 0; i < atom->nlocal; ++i) set_arrays(i);
 }
+
+void FixPcddDrag::write_restart(FILE *fp) {
+  if (comm->me != 0) return;
+  RestartRecord()
+      .put(lambda_)
+      .put(static_cast<double>(last_update_))
+      .put(drag_sum_steps_)
+      .put(gas_from_coupling_ ? 1.0 : 0.0)
+      .write(fp);
+}
+
+void FixPcddDrag::restart(char *buf) {
+  // A continued run keeps its lambda (no recalibration on other positions)
+  // and its schedule of neighbourhood updates.
+  RestartRecord in(buf);
+  lambda_ = in.get();
+  calibrate_ = false;
+  last_update_ = static_cast<LAMMPS_NS::bigint>(in.get());
+  drag_sum_steps_ = static_cast<int>(in.get());
+  gas_from_coupling_ = in.get() != 0.0;
+}
+
+int FixPcddDrag::pack_restart(int i, double *buf) {
+  buf[0] = N_COLUMNS + 1;
+  std::memcpy(buf + 1, per_atom_[i], sizeof(double) * N_COLUMNS);
+  return N_COLUMNS + 1;
+}
+
+void FixPcddDrag::unpack_restart(int nlocal, int nth) {
+  double **extra = atom->extra;
+  int m = 0;
+  for (int k = 0; k < nth; ++k) m += static_cast<int>(extra[nlocal][m]);
+  std::memcpy(per_atom_[nlocal], &extra[nlocal][m + 1], sizeof(double) * N_COLUMNS);
+}
+
+int FixPcddDrag::size_restart(int) { return N_COLUMNS + 1; }
+
+int FixPcddDrag::maxsize_restart() { return N_COLUMNS + 1; }
 
 FixPcddDrag::~FixPcddDrag() {
   atom->delete_callback(id, 0);

@@ -41,6 +41,15 @@ class FixPcddDrag : public LAMMPS_NS::Fix {
   int unpack_exchange(int nlocal, double *buf) override;
   double memory_usage() override;
 
+  // Restart files: lambda and the update schedule (global), every
+  // per-particle column (eps_i, the gas, the drag sums).
+  void write_restart(FILE *fp) override;
+  void restart(char *buf) override;
+  int pack_restart(int i, double *buf) override;
+  void unpack_restart(int nlocal, int nth) override;
+  int size_restart(int i) override;
+  int maxsize_restart() override;
+
   // The coupling: the gas at local atom i as the CFD side computed it; the
   // fix then no longer samples its own field. Call mark_gas_updated() after
   // a batch, so that eps_i and the drag factors are renewed at the next step.

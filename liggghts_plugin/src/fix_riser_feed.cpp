@@ -1,4 +1,7 @@
 #include "fix_riser_feed.h"
+#include "restart_record.h"
+
+#include <sstream>
 
 #include <mpi.h>
 
@@ -91,14 +94,21 @@ FixRiserFeed::FixRiserFeed(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, a
       if (v != "yes" && v != "no") fail("overwrite must be yes or no");
       overwrite_ = v == "yes";
       iarg += 2;
+    } else if (key == "append") {
+      need(iarg, 1, key);
+      const std::string v = arg[iarg + 1];
+      if (v != "yes" && v != "no") fail("append must be yes or no");
+      append_ = v == "yes";
+      iarg += 2;
     } else {
       fail("unknown keyword '" + key + "' (known: outlet, zone, mode, seed, diameter, density, type, "
-           "velocity, window, flux, removals, overwrite, tries, retry)");
+           "velocity, window, flux, removals, overwrite, append, tries, retry)");
     }
   }
   if (type_ > atom->ntypes) fail("type " + std::to_string(type_) + " does not exist");
 
   rng_.seed(seed_);
+  restart_global = 1;
   force_reneighbor = 1;
   next_reneighbor = -1;
   nevery = 1;
@@ -120,6 +130,11 @@ FixRiserFeed::~FixRiserFeed() {
 
 std::FILE *FixRiserFeed::open_output(const std::string &path, const char *header) {
   struct stat info;
+  if (append_) {
+    std::FILE *file = std::fopen(path.c_str(), "a");
+    if (!file) error->one(FLERR, ("fix riser/feed: cannot append to " + path).c_str());
+    return file;
+  }
   if (!overwrite_ && stat(path.c_str(), &info) == 0)
     error->one(FLERR, ("fix riser/feed: " + path + " exists and would be overwritten; "
                        "move it away or give 'overwrite yes'").c_str());
@@ -131,6 +146,46 @@ std::FILE *FixRiserFeed::open_output(const std::string &path, const char *header
 }
 
 int FixRiserFeed::setmask() { return PRE_EXCHANGE | END_OF_STEP | POST_RUN; }
+
+void FixRiserFeed::write_restart(FILE *fp) {
+  if (comm->me != 0) return;
+  std::ostringstream state;
+  state << rng_;
+  RestartRecord()
+      .put_text(state.str())
+      .put(target_reached_ ? 1.0 : 0.0)
+      .put(static_cast<double>(removed_))
+      .put(static_cast<double>(fed_))
+      .put(static_cast<double>(pending_))
+      .put(static_cast<double>(unplaced_since_warning_))
+      .put(static_cast<double>(last_warning_step_))
+      .put(removed_mass_)
+      .put(windows_started_ ? 1.0 : 0.0)
+      .put(static_cast<double>(window_index_))
+      .put(window_mass_)
+      .put(window_count_)
+      .put(last_flux_)
+      .write(fp);
+}
+
+void FixRiserFeed::restart(char *buf) {
+  // The feed goes on with the same random sequence and counts.
+  RestartRecord in(buf);
+  std::istringstream state(in.get_text());
+  state >> rng_;
+  target_reached_ = in.get() != 0.0;
+  removed_ = static_cast<LAMMPS_NS::bigint>(in.get());
+  fed_ = static_cast<LAMMPS_NS::bigint>(in.get());
+  pending_ = static_cast<LAMMPS_NS::bigint>(in.get());
+  unplaced_since_warning_ = static_cast<LAMMPS_NS::bigint>(in.get());
+  last_warning_step_ = static_cast<LAMMPS_NS::bigint>(in.get());
+  removed_mass_ = in.get();
+  windows_started_ = in.get() != 0.0;
+  window_index_ = static_cast<long>(in.get());
+  window_mass_ = in.get();
+  window_count_ = static_cast<int>(in.get());
+  last_flux_ = in.get();
+}
 
 void FixRiserFeed::post_run() {
   liggfoam::report_timers(lmp, "riser/feed", {{"outlet and feed", &exchange_timer_}, {"end of step", &step_timer_}});

@@ -33,6 +33,10 @@ class FixRiserFeed : public LAMMPS_NS::Fix {
   void end_of_step() override;
   double compute_vector(int i) override;
 
+  // Restart files: the random generator and every counter and window.
+  void write_restart(FILE *fp) override;
+  void restart(char *buf) override;
+
  private:
   liggfoam::CallbackTimer exchange_timer_, step_timer_;
   // Settings.
@@ -48,6 +52,7 @@ class FixRiserFeed : public LAMMPS_NS::Fix {
   double window_ = 0.01;                 // G_s window [s]
   std::string flux_path_ = "outlet_flux.csv", removal_path_ = "outlet_removed.csv";
   bool overwrite_ = false;
+  bool append_ = false;                // a continued run: add to the files, no header
   int tries_ = 1000;
   int retry_every_ = 100;              // steps between tries for waiting particles
 
