@@ -58,6 +58,17 @@ Case load(const std::string &path) {
   return c;
 }
 
+// The stream's bytes as far as the receiver takes them, then end of data.
+void write_stream(int fd, const std::vector<uint8_t> &bytes) {
+  size_t sent = 0;
+  while (sent < bytes.size()) {
+    const ssize_t n = ::send(fd, bytes.data() + sent, bytes.size() - sent, MSG_NOSIGNAL);
+    if (n <= 0) break;  // the receiver rejected the frame and closed
+    sent += static_cast<size_t>(n);
+  }
+  ::shutdown(fd, SHUT_WR);
+}
+
 // The sending side: share a region (if asked) holding the case's bytes in
 // its first half, write the stream, close for writing.
 void send_case(int fd, const Case &c) {
@@ -69,26 +80,14 @@ void send_case(int fd, const Case &c) {
       std::copy(c.region.begin(), c.region.end(), half);
     } catch (const p::ProtocolError &) {
     }
-    size_t sent = 0;
-    while (sent < c.stream.size()) {
-      const ssize_t n = ::send(fd, c.stream.data() + sent, c.stream.size() - sent, MSG_NOSIGNAL);
-      if (n <= 0) break;
-      sent += static_cast<size_t>(n);
-    }
-    ::shutdown(fd, SHUT_WR);
+    write_stream(fd, c.stream);
     // Keep the region mapped until the receiver is done (it closes its end).
     char byte;
     while (::recv(fd, &byte, 1, 0) > 0) {
     }
     return;  // `mine` closes fd
   }
-  size_t sent = 0;
-  while (sent < c.stream.size()) {
-    const ssize_t n = ::send(fd, c.stream.data() + sent, c.stream.size() - sent, MSG_NOSIGNAL);
-    if (n <= 0) break;
-    sent += static_cast<size_t>(n);
-  }
-  ::shutdown(fd, SHUT_WR);
+  write_stream(fd, c.stream);
   ::close(fd);
 }
 
