@@ -46,3 +46,63 @@ def test_restart_keeps_the_fix_states(tmp_path):
     deps = np.abs(whole[:, 5] - parts[:, 5]).max()
     print(f"\n  after the restart: positions {dx:.3g} m, velocities {dv:.3g} m/s, eps_i {deps:.3g}")
     assert dx < 1e-9 and dv < 1e-5 and deps < 1e-7
+
+
+def test_a_coupled_dem_run_continues_from_its_restart_file(tmp_path):
+    """liggghts-pcdd coupled to a CFD peer whose gas changes every step:
+    1600 DEM steps in one run against 800, write_restart, and 800 more from
+    the restart file against a peer that goes on from exchange 100. The
+    continued run picks up the exchange count (its next frame is step 101,
+    which the peer checks), replays the forces of its first step and keeps
+    the drag average and the update schedule, so it follows the
+    uninterrupted run within round-off grown over 800 steps (measured:
+    positions 3.3e-11 m, velocities 3.4e-7 m/s, against gas steps of 2e-3
+    m/s between exchanges)."""
+    import threading
+
+    from liggfoam import protocol as p
+    from liggfoam.case import load_case
+    from liggfoam.launch import prepare_run
+
+    from test_coupled_run import SMOKE, _StepGas, _hello, _run_dem
+
+    case = load_case(SMOKE, {"end_time": 0.4e-3, "dump_every": 800})
+    hello = _hello(case)
+
+    def run_against(name, text, start_step=0):
+        run_dir = prepare_run(case, tmp_path / name)
+        (run_dir / "dem" / "in.liggghts").write_text(text)
+        peer = _StepGas(hello, 0)
+        address = text.split("couple/socket ", 1)[1].split()[0]
+        result = {}
+        t = threading.Thread(target=lambda: result.update(last=peer.serve(address, timeout=30, start_step=start_step)))
+        t.start()
+        dem = _run_dem(run_dir)
+        t.join(60)
+        assert dem.returncode == 0, dem.stdout[-2000:]
+        return run_dir, result.get("last")
+
+    whole_text = case.liggghts_input(f"unix:{tmp_path}/a.sock")
+    run_line = f"run             {case.dem_steps}\n"
+    assert whole_text.endswith(run_line)
+    whole, last = run_against("whole", whole_text)
+    assert last == 200
+    first_text = case.liggghts_input(f"unix:{tmp_path}/b.sock").replace(
+        run_line, f"run             800\nwrite_restart   {tmp_path}/half.restart\n")
+    first, last = run_against("first", first_text)
+    assert last == 100
+    # The continued input: the restart file, every setting that is not in it,
+    # riser/feed appending to its files.
+    keep = ("fix ", "timestep", "pair_coeff", "neighbor", "neigh_modify", "variable", "thermo", "dump", "communicate")
+    lines = [line for line in case.liggghts_input(f"unix:{tmp_path}/c.sock").splitlines() if line.startswith(keep)]
+    lines = [line + " append yes" if " riser/feed " in line else line for line in lines]
+    resumed = ("atom_style granular\natom_modify map array\nnewton off\nunits si\n"
+               f"read_restart    {tmp_path}/half.restart\n" + "\n".join(lines) + "\nrun             800\n")
+    second, last = run_against("second", resumed, start_step=100)
+    assert last == 200
+    from test_coupled_run import _dump_rows
+    a, b = _dump_rows(whole)[1600], _dump_rows(second)[1600]
+    assert np.array_equal(a[:, 0], b[:, 0])
+    dx, dv = np.abs(a[:, 1:3] - b[:, 1:3]).max(), np.abs(a[:, 3:5] - b[:, 3:5]).max()
+    print(f"\n  continued coupled run at step 1600: positions {dx:.3g} m, velocities {dv:.3g} m/s")
+    assert dx < 1e-9 and dv < 1e-4

@@ -1,4 +1,5 @@
 #include "fix_couple_socket.h"
+#include "restart_record.h"
 #include "stop_run.h"
 
 #include <mpi.h>
@@ -80,6 +81,7 @@ FixCoupleSocket::FixCoupleSocket(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, n
   }
   if (drag_id_.empty()) bad("needs 'drag ID' of the fix pcdd/drag to fill");
   if (grid_[0] == 0) bad("needs 'grid NX NY' of the CFD grid (checked against the CFD side)");
+  restart_global = 1;
   vector_flag = 1;
   size_vector = 3;
   global_freq = 1;
@@ -164,10 +166,25 @@ void FixCoupleSocket::handshake() {
     if (logfile) std::fprintf(logfile, "%s\n", line.c_str());
   }
   MPI_Bcast(&ok, 1, MPI_INT, 0, world);
+  connected_ = true;
+}
+
+void FixCoupleSocket::write_restart(FILE *fp) {
+  if (comm->me != 0) return;
+  RestartRecord().put(static_cast<double>(exchanges_)).put(static_cast<double>(last_exchange_step_)).write(fp);
+}
+
+void FixCoupleSocket::restart(char *buf) {
+  RestartRecord in(buf);
+  exchanges_ = static_cast<long>(in.get());
+  last_exchange_step_ = static_cast<LAMMPS_NS::bigint>(in.get());
 }
 
 void FixCoupleSocket::setup(int /*vflag*/) {
-  if (exchanges_ == 0 && !channel_ && last_exchange_step_ < 0) handshake();
+  if (overlapped_ && exchanges_ > 0 && !connected_)
+    error->all(FLERR, "fix couple/socket: a run continued from a restart file needs the lockstep schedule "
+                      "(the overlapped one would need the previous exchange's ids)");
+  if (!connected_) handshake();
   if (update->ntimestep % interval_ == 0 && last_exchange_step_ != update->ntimestep) exchange();
 }
 

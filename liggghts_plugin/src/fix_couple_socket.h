@@ -36,6 +36,11 @@ class FixCoupleSocket : public LAMMPS_NS::Fix {
   void end_of_step() override;
   double compute_vector(int i) override;  // exchanges, s waiting for the CFD, s packing
 
+  // Restart files: the exchange count and step (a continued run connects
+  // again and goes on from the next exchange).
+  void write_restart(FILE *fp) override;
+  void restart(char *buf) override;
+
  private:
   std::string address_, drag_id_;
   int interval_ = 8;
@@ -46,6 +51,7 @@ class FixCoupleSocket : public LAMMPS_NS::Fix {
   std::unique_ptr<protocol::Channel> channel_;  // root rank only
   LAMMPS_NS::bigint last_exchange_step_ = -1;
   long exchanges_ = 0;
+  bool connected_ = false;  // on every rank: the handshake is done
   double wait_seconds_ = 0.0, pack_seconds_ = 0.0;
   bool overlapped_ = false;
   std::vector<double> eps_field_;  // the latest cell porosity field

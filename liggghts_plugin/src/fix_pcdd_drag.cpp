@@ -155,7 +155,7 @@ void FixPcddDrag::write_restart(FILE *fp) {
   if (comm->me != 0) return;
   RestartRecord()
       .put(lambda_)
-      .put(static_cast<double>(last_update_))
+      .put(static_cast<double>(schedule_))
       .put(drag_sum_steps_)
       .put(gas_from_coupling_ ? 1.0 : 0.0)
       .write(fp);
@@ -167,9 +167,10 @@ void FixPcddDrag::restart(char *buf) {
   RestartRecord in(buf);
   lambda_ = in.get();
   calibrate_ = false;
-  last_update_ = static_cast<LAMMPS_NS::bigint>(in.get());
+  last_update_ = schedule_ = static_cast<LAMMPS_NS::bigint>(in.get());
   drag_sum_steps_ = static_cast<int>(in.get());
   gas_from_coupling_ = in.get() != 0.0;
+  restarted_ = true;
 }
 
 int FixPcddDrag::pack_restart(int i, double *buf) {
@@ -191,6 +192,7 @@ int FixPcddDrag::maxsize_restart() { return N_COLUMNS + 1; }
 
 FixPcddDrag::~FixPcddDrag() {
   atom->delete_callback(id, 0);
+  atom->delete_callback(id, 1);
   memory->destroy(per_atom_);
 }
 
@@ -239,10 +241,22 @@ void FixPcddDrag::init() {
                   reach, ghost_reach, 2.0 * reach);
     error->all(FLERR, msg);
   }
-  last_update_ = -1;
+  if (!restarted_) last_update_ = -1;  // a continued run keeps the saved schedule
 }
 
 void FixPcddDrag::setup(int vflag) {
+  if (restarted_) {
+    // A continued run: the forces of its first step are those the saved
+    // run applied at that step (the gas columns may already hold the next
+    // exchange's gas), and they are not counted again in the drag sums.
+    restarted_ = false;
+    double **f = atom->f;
+    for (int i = 0; i < atom->nlocal; ++i)
+      if (atom->mask[i] & groupbit)
+        for (int k = 0; k < 3; ++k) f[i][k] += per_atom_[i][APPLIED_X + k];
+    total_current_ = false;
+    return;
+  }
   if (calibrate_ && lambda_ < 0.0) calibrate(kernel_sums());
   post_force(vflag);
 }
@@ -426,7 +440,7 @@ void FixPcddDrag::update_neighbourhood(bool only_new) {
     row[FACTOR_A] = factors.a;
     row[FACTOR_B] = factors.b;
   }
-  if (!only_new) last_update_ = update->ntimestep;
+  if (!only_new) last_update_ = schedule_ = update->ntimestep;
 }
 
 void FixPcddDrag::post_force(int vflag) {
@@ -456,7 +470,8 @@ void FixPcddDrag::post_force(int vflag) {
     for (int k = 0; k < 3; ++k) {
       row[DRAG_X + k] = drag[k];
       row[DRAG_SUM_X + k] = (restart ? 0.0 : row[DRAG_SUM_X + k]) + drag[k];
-      f[i][k] += drag[k] - volume * row[GRADP_X + k];
+      row[APPLIED_X + k] = drag[k] - volume * row[GRADP_X + k];
+      f[i][k] += row[APPLIED_X + k];
     }
   }
   ++drag_sum_steps_;
@@ -476,7 +491,7 @@ void FixPcddDrag::set_particle_gas(int i, const double velocity[3], const double
 
 void FixPcddDrag::mark_gas_updated() {
   gas_from_coupling_ = true;
-  last_update_ = -1;  // eps_i and the drag factors at the next force evaluation
+  last_update_ = schedule_ = -1;  // eps_i and the drag factors at the next force evaluation
 }
 
 void FixPcddDrag::reset_drag_sums() {

@@ -72,7 +72,9 @@ class FixPcddDrag : public LAMMPS_NS::Fix {
   // per-atom state lives here so that it moves and sorts with the atoms.
   enum Column { EPS = 0, DRAG_X, DRAG_Y, DRAG_Z, GAS_UX, GAS_UY, GAS_UZ,
                 CELL_EPS, GRADP_X, GRADP_Y, GRADP_Z, FACTOR_A, FACTOR_B,
-                DRAG_SUM_X, DRAG_SUM_Y, DRAG_SUM_Z, N_COLUMNS };
+                DRAG_SUM_X, DRAG_SUM_Y, DRAG_SUM_Z,
+                APPLIED_X, APPLIED_Y, APPLIED_Z,  // the force last added to f (drag - V grad p)
+                N_COLUMNS };
 
   std::string model_name_ = "pcdd";
   const DragLaw *drag_law_ = nullptr;
@@ -83,8 +85,12 @@ class FixPcddDrag : public LAMMPS_NS::Fix {
   bool calibrate_ = true;
   double domain_width_ = -1.0, domain_height_ = -1.0;  // < 0: box extent
   int every_ = 8;
+  bool restarted_ = false;  // set-up of a run continued from a restart file
   double max_overlap_ = HUGE_VAL;  // contact overlap / mean diameter that stops the run (off by default)
   LAMMPS_NS::bigint last_update_ = -1;
+  // The same, but not reset by init(): what a restart file keeps (the
+  // write_restart command initialises the system before it writes).
+  LAMMPS_NS::bigint schedule_ = -1;
 
   std::unique_ptr<GasField> field_;
   bool gas_from_coupling_ = false;

@@ -74,10 +74,12 @@ class ReferenceCfd:
             p.Field.reals("u", u, 3), p.Field.reals("gradp", gradp, 3),
             p.Field.reals("eps_cell", eps_cell), p.Field.reals("eps_field", eps_field)])
 
-    def serve(self, address: str, timeout: float = 120.0) -> int:
-        """Accept the DEM side, answer every exchange until END; returns the exchange count."""
+    def serve(self, address: str, timeout: float = 120.0, start_step: int = 0) -> int:
+        """Accept the DEM side, answer every exchange until END; returns the
+        last exchange number. `start_step`: the exchanges a continued DEM run
+        (from a restart file) has done already."""
         channel = p.Channel.accept(address, "DEM side", timeout)
-        step = 0
+        step = start_step
         try:
             _handshake(channel, self.hello, "DEM side", "reference CFD peer")
             while True:
