@@ -106,3 +106,52 @@ def test_a_coupled_dem_run_continues_from_its_restart_file(tmp_path):
     dx, dv = np.abs(a[:, 1:3] - b[:, 1:3]).max(), np.abs(a[:, 3:5] - b[:, 3:5]).max()
     print(f"\n  continued coupled run at step 1600: positions {dx:.3g} m, velocities {dv:.3g} m/s")
     assert dx < 1e-9 and dv < 1e-4
+
+
+def test_pcddfoam_continues_from_a_time_folder(tmp_path):
+    """pcddFoam started from the time folder of step 10 (written in full
+    precision) goes on with exchange 11 and answers steps 11-20 as the
+    uninterrupted run did (a fixed bed from the Python DEM peer): measured
+    bit for bit, asserted to 1e-12 relative. (Found on the way: the inlet's superficial velocity was taken
+    from the start time's U, which in a later time folder holds u0/eps: now
+    from 0/U.)"""
+    import shutil
+
+    from liggfoam import kernels as k
+    from liggfoam.case import load_case
+    from liggfoam.launch import prepare_run
+    from liggfoam.peers import FixedBedDem
+
+    from test_coupled_run import SMOKE, _dem_hello, _pcddfoam_listening
+
+    case = load_case(SMOKE, {"end_time": 20 * 2e-6, "cfd_write_every": 10})
+    x, y = k.random_packing(150, case.width, case.height, case.diameter, seed=5)
+    force = np.tile([0.0, -2e-9, 0.0], (150, 1))
+
+    def serve(run_dir, address, start):
+        cfd = _pcddfoam_listening(run_dir, address)
+        replies = FixedBedDem(_dem_hello(case), x, y, case.diameter / 2, force).run(address, 20, timeout=10,
+                                                                                    start_step=start)
+        assert cfd.wait(30) == 0, (run_dir / "cfd" / "log.pcddFoam").read_text()[-2000:]
+        return replies
+
+    whole_dir = prepare_run(case, tmp_path / "whole")
+    whole = serve(whole_dir, f"unix:{tmp_path}/w.sock", 0)
+    # The continued run: the case with the time folder of step 10, started there.
+    part_dir = prepare_run(case, tmp_path / "part")
+    ten = next(d for d in (whole_dir / "cfd").iterdir() if d.is_dir() and d.name.startswith("2e-05")
+               or d.name == "2e-05")
+    shutil.copytree(ten, part_dir / "cfd" / ten.name)
+    control = part_dir / "cfd" / "system" / "controlDict"
+    text = control.read_text()
+    control.write_text(text.replace("startTime       0;", f"startTime       {ten.name};"))
+    assert f"startTime       {ten.name};" in control.read_text()
+    part = serve(part_dir, f"unix:{tmp_path}/p.sock", 10)
+    assert [r.step for r in part] == list(range(11, 21))
+    worst = 0.0
+    for a, b in zip(whole[10:], part):
+        for name in ("u", "gradp", "eps_cell", "eps_field"):
+            diff = np.abs(a.find(name).data - b.find(name).data).max()
+            worst = max(worst, diff / max(1.0, np.abs(a.find(name).data).max()))
+    print(f"\n  continued pcddFoam, steps 11-20: largest relative difference {worst:.3g}")
+    assert worst <= 1e-12

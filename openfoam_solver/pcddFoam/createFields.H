@@ -151,8 +151,17 @@ surfaceScalarField epsf("epsf", fvc::interpolate(eps));
 // The inlet value of 0/U is the superficial velocity u0 (the gas volume
 // flux per area); U itself is interstitial, so its inlet face value is
 // u0/eps of the face, reset whenever eps changes (setInletVelocity.H).
+// The superficial value comes from the initial conditions (0/U) even in a
+// run continued from a later time folder, whose U holds u0/eps there.
 const label inletPatchU = mesh.boundaryMesh().findPatchID("inlet");
-const vectorField inletSuperficial(U.boundaryField()[inletPatchU]);
+const vectorField inletSuperficial
+(
+    volVectorField
+    (
+        IOobject("U", runTime.timeName(0), mesh, IOobject::MUST_READ, IOobject::NO_WRITE, false),
+        mesh
+    ).boundaryField()[inletPatchU]
+);
 #include "setInletVelocity.H"
 
 // phi: face flux of the interstitial velocity; epsPhi = epsf*phi is the

@@ -83,7 +83,10 @@ public:
     :
         overlapped_(schedule == "overlapped"),
         demDeltaT_(demDeltaT),
-        maxParticleCfl_(maxParticleCfl)
+        maxParticleCfl_(maxParticleCfl),
+        // A run started later than 0 (continued from a time folder) has done
+        // the exchanges of the steps before it
+        step_(std::llround(runTime.value()/runTime.deltaTValue()))
     {
         namespace p = liggfoam::protocol;
         p::Hello mine;

@@ -163,14 +163,16 @@ class FixedBedDem:
             p.Field.reals("v", np.zeros((n, 3)), 3), p.Field.reals("radius", self.radius),
             p.Field.reals("force", self.force, 3)])
 
-    def run(self, address: str, exchanges: int, timeout: float = 120.0) -> list[p.Frame]:
+    def run(self, address: str, exchanges: int, timeout: float = 120.0, start_step: int = 0) -> list[p.Frame]:
         """Every reply in step order; on the overlapped schedule these are
-        steps 0 .. exchanges (the last one read after END is sent)."""
+        steps 0 .. exchanges (the last one read after END is sent).
+        `start_step`: the exchanges done before (a CFD side continued from a
+        time folder)."""
         lag = 1 if self.hello.schedule == "overlapped" else 0
         channel = p.Channel.connect(address, "CFD side", timeout)
         try:
             _handshake(channel, self.hello, "CFD side", "fixed-bed DEM peer")
-            for step in range(1, exchanges + 1):
+            for step in range(start_step + 1, exchanges + 1):
                 channel.send(self.frame(step))
                 reply = channel.receive(f"CFD_TO_DEM of step {step - lag}")
                 p.read_gas(reply, step - lag, self.ids, self.hello.grid[0] * self.hello.grid[1])
