@@ -32,6 +32,7 @@ BAD = [
     ('feed_mode = "drip"', "feed_mode"),
     ('coupling_schedule = "async"', "coupling_schedule"),
     ("max_courant = 0", "max_courant"),
+    ("checkpoint_every = 3.1e-6", "checkpoint_every"),
     ("max_overlap = -0.1", "max_overlap"),
     ('feed_mode = "rate"\nfeed_target = 100', "feed_target"),
     ("thermo_every = 7", "thermo_every"),             # not a multiple of the interval

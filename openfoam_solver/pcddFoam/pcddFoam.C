@@ -114,6 +114,7 @@ int main(int argc, char *argv[])
     }
 
     const scalar maxCourant = couplingProperties.getOrDefault<scalar>("maxCourant", GREAT);
+    const label checkpointEvery = couplingProperties.getOrDefault<label>("checkpointEvery", 0);
 
     // Numerical guards: the first problem any rank found stops the run,
     // with the time step named (the DEM side is told first).
@@ -214,6 +215,13 @@ int main(int argc, char *argv[])
             link->prepare(cloud, U, gradP, eps);
             timer.start(sending);
             link->post();
+            // A checkpoint's gas half: the time folder of the step just
+            // solved, matching the DEM's restart file written after this
+            // exchange (coupled runs, every checkpointEvery exchanges).
+            if (checkpointEvery > 0 && link->exchanges() > 1 && (link->exchanges() - 1) % checkpointEvery == 0)
+            {
+                runTime.writeNow();
+            }
         }
         else if (runTime.writeTime() && cloud.size())
         {

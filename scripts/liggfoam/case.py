@@ -62,6 +62,7 @@ class RunCase:
     cfd_write_every: int = 1000    # CFD steps between OpenFOAM writes (and cell-field VTK files)
     probe_height: float = 0.015125  # m, row of porosity probes (SPEC.md 4 H)
     probe_every: int = 10          # CFD steps between probe rows; 0: none
+    checkpoint_every: float = 0.0  # s of simulated time between checkpoints; 0: none
     dem_ranks: int = 1
     cfd_ranks: int = 1
     timeout: float = 120.0         # s, longest wait for the other code
@@ -78,6 +79,11 @@ class RunCase:
     @property
     def interval(self) -> int:
         return int(round(self.cfd_dt / self.dem_dt))
+
+    @property
+    def checkpoint_exchanges(self) -> int:
+        """Exchanges (CFD steps) between checkpoints; 0: none."""
+        return int(round(self.checkpoint_every / self.cfd_dt)) if self.checkpoint_every else 0
 
     @property
     def dem_steps(self) -> int:
@@ -105,6 +111,9 @@ class RunCase:
             v = getattr(self, name)
             if not (isinstance(v, int) and v >= 0):
                 out.append(f"{name}: must be a whole number >= 0 (0: none), got {v!r}")
+        if not (isinstance(self.checkpoint_every, (int, float)) and math.isfinite(self.checkpoint_every)
+                and self.checkpoint_every >= 0):
+            out.append(f"checkpoint_every: must be a number of seconds >= 0 (0: none), got {self.checkpoint_every!r}")
         for name in ("inlet_velocity", "gravity", "hamaker", "feed_velocity"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v)):
@@ -136,6 +145,10 @@ class RunCase:
             out.append(f"cfd_dt: {self.cfd_dt} s is not a whole multiple of dem_dt {self.dem_dt} s")
         if abs(self.end_time / self.cfd_dt - round(self.end_time / self.cfd_dt)) > 1e-6:
             out.append(f"end_time: {self.end_time} s is not a whole number of CFD steps of {self.cfd_dt} s")
+        if self.checkpoint_every and abs(self.checkpoint_every / self.cfd_dt
+                                         - round(self.checkpoint_every / self.cfd_dt)) > 1e-6:
+            out.append(f"checkpoint_every: {self.checkpoint_every} s is not a whole number of CFD steps of "
+                       f"{self.cfd_dt} s")
         for name in ("thermo_every", "dump_every"):
             if getattr(self, name) % self.interval:
                 out.append(f"{name}: {getattr(self, name)} DEM steps is not a multiple of the exchange "
@@ -178,7 +191,7 @@ class RunCase:
                        write_interval=self.cfd_write_every, dem_delta_t=self.dem_dt, eps_min=self.eps_min,
                        p_tolerance=1e-10, ranks=self.cfd_ranks, probe_height=self.probe_height,
                        probe_every=self.probe_every, max_courant=self.max_courant,
-                       max_particle_cfl=self.max_particle_cfl)
+                       max_particle_cfl=self.max_particle_cfl, checkpoint_every=self.checkpoint_exchanges)
 
     def initial_packing(self):
         fill = self.packing_height if self.packing_height > 0 else self.height
@@ -232,6 +245,10 @@ class RunCase:
                 # flush: the progress line and 'liggfoam post' read the log while the run goes
                 + f"thermo_modify   format float %.10g flush yes\nthermo          {self.thermo_every}\n"
                 + dump
+                # Checkpoints: LIGGGHTS writes after the exchange of that step;
+                # pcddFoam the time folder of the step it then solved.
+                + (f"restart         {self.checkpoint_exchanges * self.interval} checkpoints/dem.*.restart\n"
+                   if self.checkpoint_exchanges else "")
                 + f"run             {self.dem_steps}\n")
 
 

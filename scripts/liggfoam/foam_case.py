@@ -50,6 +50,7 @@ class GasCase:
     probe_every: int = 0           # CFD steps between probe rows; 0: off
     max_courant: float = 1.0       # gas Courant number that stops the run
     max_particle_cfl: float = 0.2  # particle |v| dt_DEM / d_p that stops the run
+    checkpoint_every: int = 0      # coupled: exchanges between checkpoint time folders; 0: none
 
     def problems(self) -> list[str]:
         """Every reason this case cannot run, as 'key: reason' lines."""
@@ -126,6 +127,7 @@ class GasCase:
             "probeEvery": self.probe_every,
             "maxCourant": self.max_courant,
             "maxParticleCfl": self.max_particle_cfl,
+            "checkpointEvery": self.checkpoint_every,
         }
         lines = [f"{key:<18}{value if isinstance(value, str) else repr(value)};"
                  for key, value in entries.items()]

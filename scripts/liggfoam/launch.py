@@ -25,7 +25,7 @@ import time
 from dataclasses import asdict
 from pathlib import Path
 
-from . import disk_space, paths, run_files, vtk_output
+from . import checkpoints, disk_space, paths, run_files, vtk_output
 from .atomic_files import write_text
 from .case import RunCase
 from .foam_case import decompose_case, mesh_case, write_case
@@ -44,6 +44,7 @@ def prepare_run(case: RunCase, run_dir: Path, *, force: bool = False) -> Path:
     if problem:
         raise disk_space.RoomError(problem)
     (run_dir / "dem" / "dump").mkdir(parents=True)
+    (run_dir / "dem" / "checkpoints").mkdir()
     (run_dir / "inputs.json").write_text(json.dumps(asdict(case), indent=1) + "\n")
     write_case(run_dir / "cfd", case.gas_case())
     mesh_case(run_dir / "cfd")
@@ -272,8 +273,9 @@ def run(case: RunCase, run_dir: Path, *, force: bool = False, echo=print) -> dic
                 if now - last_vtk > 5.0:
                     try:
                         _convert_outputs(run_dir, case, echo)  # ParaView files while the run goes
+                        checkpoints.write_manifests(run_dir, case, settled_only=True)
                     except OSError as e:
-                        raise DiskFull(f"writing the ParaView files failed: {e}") from None
+                        raise DiskFull(f"writing the ParaView files or a checkpoint manifest failed: {e}") from None
                     last_vtk = time.monotonic()
                 time.sleep(0.2)
         except (KeyboardInterrupt, Stopped) as why:
@@ -327,6 +329,10 @@ def run(case: RunCase, run_dir: Path, *, force: bool = False, echo=print) -> dic
         summary["messages"] = ([f"disk: {disk_full}"] if disk_full else []) + _error_lines(
             dem_log, run_dir / "dem" / "screen.txt", cfd_log)
     held.release()
+    if ok:
+        checkpoints.write_manifests(run_dir, case, settled_only=False)
+    newest, _ = checkpoints.newest_complete(run_dir)
+    summary["newest_checkpoint"] = newest and {k: newest[k] for k in ("dem_step", "cfd_time")}
     write_text(run_dir / "summary.json", json.dumps(summary, indent=1) + "\n")  # never half a summary
     _convert_outputs(run_dir, case, echo)  # the last snapshots, now complete
     echo(f"\n{summary['status']}: DEM exit {codes['dem']}, CFD exit {codes['cfd']}; {run_dir / 'summary.json'}")

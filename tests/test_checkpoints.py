@@ -1,0 +1,56 @@
+"""Checkpoints of a coupled run (issue 9): LIGGGHTS's restart file after
+the exchange of a checkpoint step and pcddFoam's time folder of the step it
+then solved, tied by a manifest of sizes and SHA-256; a checkpoint whose
+files no longer match (cut short, changed) is ignored and the one before
+is used. (Continuing a run from one: tests/test_dem_restart.py has each
+code's half; `liggfoam run --resume` is still to come.)"""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from liggfoam import checkpoints, paths
+from liggfoam.case import load_case
+from liggfoam.launch import run
+
+SMOKE = paths.CASES / "smoke"
+
+
+@pytest.fixture(scope="module")
+def checkpointed_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("ckpt") / "run"
+    case = load_case(SMOKE, {"checkpoint_every": 5e-4})
+    summary = run(case, out, echo=lambda *a, **k: None)
+    assert summary["status"] == "complete", summary.get("messages")
+    return out, case, summary
+
+
+def test_each_checkpoint_pairs_the_dem_restart_with_the_gas_of_its_step(checkpointed_run):
+    out, case, summary = checkpointed_run
+    assert "restart         2000 checkpoints/dem.*.restart" in (out / "dem" / "in.liggghts").read_text()
+    assert checkpoints.restart_steps(out) == [2000, 4000, 6000, 8000]
+    for step, time in ((2000, 251 * 2e-6), (4000, 501 * 2e-6), (6000, 751 * 2e-6), (8000, 2e-3)):
+        body = json.loads((out / "checkpoints" / f"ckpt-{step}.json").read_text())
+        assert body["dem_step"] == step and float(body["cfd_time"]) == pytest.approx(time, rel=1e-9)
+        names = {p.rsplit("/", 1)[-1] for p in body["files"]}
+        assert {f"dem.{step}.restart", "U", "p", "phi", "eps"} <= names
+        assert checkpoints.problems(out, out / "checkpoints" / f"ckpt-{step}.json") == []
+    assert summary["newest_checkpoint"] == {"dem_step": 8000, "cfd_time": "0.002"}
+
+
+def test_a_checkpoint_cut_short_or_changed_is_passed_over(checkpointed_run, tmp_path):
+    import shutil
+    out, _case, _summary = checkpointed_run
+    copy = tmp_path / "run"
+    shutil.copytree(out, copy)
+    restart = copy / "dem" / "checkpoints" / "dem.8000.restart"
+    restart.write_bytes(restart.read_bytes()[: restart.stat().st_size // 2])  # cut short, as by a kill
+    newest, passed = checkpoints.newest_complete(copy)
+    assert newest["dem_step"] == 6000
+    assert len(passed) == 1 and "ckpt-8000.json" in passed[0] and "the manifest says" in passed[0]
+    gas_u = copy / "cfd" / newest["cfd_time"] / "U"
+    gas_u.write_text(gas_u.read_text().replace("(", "( ", 1))  # one byte more: changed
+    newest, passed = checkpoints.newest_complete(copy)
+    assert newest["dem_step"] == 4000 and len(passed) == 2
