@@ -345,16 +345,12 @@ void FixCoupleSocket::exchange() {
       if (comm->nprocs == 1) {
         apply_gas(asked.data(), n, u, g, e);
       } else {
-        gas_rows_.resize(kGasRow * n);
-        for (long k = 0; k < n; ++k) {
-          double *row = &gas_rows_[kGasRow * k];
-          row[0] = static_cast<double>(asked[k]);
-          for (int c = 0; c < 3; ++c) {
-            row[1 + c] = u[3 * k + c];
-            row[4 + c] = g[3 * k + c];
-          }
-          row[7] = e[k];
-        }
+        // For every rank: the ids, then u, grad p and eps_cell one block each.
+        gas_ids_ = asked;
+        gas_values_.resize(7 * n);
+        std::copy(u, u + 3 * n, gas_values_.begin());
+        std::copy(g, g + 3 * n, gas_values_.begin() + 3 * n);
+        std::copy(e, e + n, gas_values_.begin() + 6 * n);
       }
       previous_ids_.swap(sent_ids_);
       if (timed) pack_seconds_ += seconds_since(t_unpack);
@@ -366,16 +362,12 @@ void FixCoupleSocket::exchange() {
   if (comm->nprocs > 1) {
     // Every rank gets every particle's gas and keeps its own.
     MPI_Bcast(&n, 1, MPI_LONG, 0, world);
-    gas_rows_.resize(kGasRow * n);
-    MPI_Bcast(gas_rows_.data(), static_cast<int>(kGasRow * n), MPI_DOUBLE, 0, world);
-    const int nlocal = atom->nlocal;
-    for (long k = 0; k < n; ++k) {
-      const double *row = &gas_rows_[kGasRow * k];
-      // Another rank owns it, or (overlapped) it left since it was sent.
-      const int i = atom->map(static_cast<int>(row[0]));
-      if (i < 0 || i >= nlocal) continue;
-      drag_->set_particle_gas(i, &row[1], &row[4], row[7]);
-    }
+    gas_ids_.resize(n);
+    gas_values_.resize(7 * n);
+    MPI_Bcast(gas_ids_.data(), static_cast<int>(n), MPI_INT64_T, 0, world);
+    MPI_Bcast(gas_values_.data(), static_cast<int>(7 * n), MPI_DOUBLE, 0, world);
+    const double *v = gas_values_.data();
+    apply_gas(gas_ids_.data(), n, v, v + 3 * n, v + 6 * n);
   }
   drag_->mark_gas_updated();
   if (comm->me == 0 && timed) pack_seconds_ += seconds_since(t_scatter);
@@ -388,7 +380,8 @@ void FixCoupleSocket::apply_gas(const int64_t *ids, long n, const double *u, con
   const int nlocal = atom->nlocal;
   for (long k = 0; k < n; ++k) {
     const int i = atom->map(static_cast<int>(ids[k]));
-    if (i < 0 || i >= nlocal) continue;  // (overlapped) it left since it was sent
+    // Another rank owns it, or (overlapped) it left since it was sent.
+    if (i < 0 || i >= nlocal) continue;
     drag_->set_particle_gas(i, &u[3 * k], &gradp[3 * k], eps_cell[k]);
   }
 }

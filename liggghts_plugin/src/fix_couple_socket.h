@@ -57,8 +57,10 @@ class FixCoupleSocket : public LAMMPS_NS::Fix {
   std::vector<double> eps_field_;  // the latest cell porosity field
 
   // Kept between exchanges, so that an exchange allocates nothing.
-  static constexpr int kRow = 11, kGasRow = 8;  // doubles per particle out / in (several ranks)
-  std::vector<double> local_rows_, all_rows_, gas_rows_;
+  static constexpr int kRow = 11;  // doubles per particle gathered from several ranks
+  std::vector<double> local_rows_, all_rows_;
+  std::vector<int64_t> gas_ids_;    // several ranks: the gas broadcast to all
+  std::vector<double> gas_values_;
   std::vector<int64_t> local_ids_;
   std::vector<long> place_, rank_of_id_;
   std::vector<int> atom_at_;  // one rank: the local atom at each place of the frame
@@ -71,7 +73,7 @@ class FixCoupleSocket : public LAMMPS_NS::Fix {
   static size_t frame_bytes(long n);  // DEM_TO_CFD for n particles
   void rank_by_id(const int64_t *ids, long n);  // place_: the id order
   void pack_particles(int64_t step, double time);  // root: the group's particles, in id order
-  // One rank: the gas of the CFD frame straight to fix pcdd/drag.
+  // The gas of n particles (by id) to fix pcdd/drag, for those this rank owns.
   void apply_gas(const int64_t *ids, long n, const double *u, const double *gradp, const double *eps_cell);
   void exchange();
   [[noreturn]] void fail(const std::string &message);

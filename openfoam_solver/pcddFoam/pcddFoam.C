@@ -128,7 +128,7 @@ int main(int argc, char *argv[])
         label found = bad.empty() ? 0 : 1;
         reduce(found, sumOp<label>());
         if (!found) return;
-        if (bad.empty()) bad = "a field is not finite on another rank";
+        if (bad.empty()) bad = "a numerical guard stopped another rank";
         const std::string message =
             "time step " + std::to_string(runTime.timeIndex()) + " (t = "
           + std::to_string(runTime.value()) + " s): " + bad;
@@ -162,8 +162,12 @@ int main(int argc, char *argv[])
         #include "CourantNo.H"
 
         ++runTime;
-        // The Courant number of the step now taken (of the fields it starts from)
-        stopOnProblem({courantAbove(phi, runTime.deltaTValue(), maxCourant)});
+        // The Courant number of the step now taken (CourantNo.H's CoNum is
+        // its global maximum: the cell is looked for only above the limit)
+        if (CoNum > maxCourant)
+        {
+            stopOnProblem({courantAbove(phi, runTime.deltaTValue(), maxCourant)});
+        }
 
         Info<< "Time = " << runTime.timeName() << nl << endl;
 

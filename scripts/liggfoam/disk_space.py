@@ -78,7 +78,7 @@ def room_problem(case, run_dir: Path) -> str:
 class Held:
     """A file that holds disk space for the end of a run; release() frees it."""
 
-    def __init__(self, path: Path, size: int):
+    def __init__(self, path: Path, size: int = 4 * MB):
         self.path = Path(path)
         try:
             with open(self.path, "wb") as f:
@@ -88,7 +88,3 @@ class Held:
 
     def release(self) -> None:
         self.path.unlink(missing_ok=True)
-
-
-def hold(path: Path, size: int = 4 * MB) -> Held:
-    return Held(path, size)

@@ -243,7 +243,7 @@ def run(case: RunCase, run_dir: Path, *, force: bool = False, echo=print) -> dic
         reserve = disk_space.reserve_bytes(case)
         # Room kept for the summary and the last ParaView files, freed if the
         # disk fills (other programs may fill it faster than we look).
-        held = disk_space.hold(run_dir / ".disk_reserve")
+        held = disk_space.Held(run_dir / ".disk_reserve")
         if threading.current_thread() is threading.main_thread():
             previous = {sig: signal.signal(sig, _raise_stopped) for sig in (signal.SIGTERM, signal.SIGINT)}
         try:

@@ -171,19 +171,6 @@ class Channel {
     locate(in, view, waiting_for);
   }
 
-  // Send `frame` while receiving the peer's next one: both sides may send
-  // at once (the overlapped schedule) with frames larger than the socket
-  // buffer, and neither blocks the other.
-  void send_and_receive(const Frame &frame, Frame &reply, const std::string &waiting_for) {
-    const FrameBytes bytes(frame);
-    FrameWriter out(bytes.segments(), frame.kind);
-    FrameReader in(payload_);
-    transfer(&out, &in, waiting_for);
-    FrameView view;
-    locate(in, view, waiting_for);
-    copy_fields(view, reply);
-  }
-
   // --- frames laid out in place (FrameBuilder) -------------------------------
 
   // Where to build the frame of this exchange step: a half of this side's
@@ -195,8 +182,10 @@ class Channel {
   }
 
   // Send a frame built at `bytes` (from outgoing()): a doorbell if it lies
-  // in the shared region, else the bytes themselves; with `reply`, receive
-  // the peer's next frame at the same time (as send_and_receive).
+  // in the shared region, else the bytes themselves. With `reply`, receive
+  // the peer's next frame at the same time: both sides may send at once
+  // (the overlapped schedule) with frames larger than the socket buffer,
+  // and neither blocks the other.
   void send_built(const uint8_t *bytes, size_t size, FrameView *reply, const std::string &waiting_for) {
     uint8_t bell[kHeaderSize];
     iovec segment{const_cast<uint8_t *>(bytes), size};
