@@ -170,7 +170,7 @@ void FixPcddDrag::restart(char *buf) {
   last_update_ = schedule_ = static_cast<LAMMPS_NS::bigint>(in.get());
   drag_sum_steps_ = static_cast<int>(in.get());
   gas_from_coupling_ = in.get() != 0.0;
-  restarted_ = true;
+  continuing_ = true;
 }
 
 int FixPcddDrag::pack_restart(int i, double *buf) {
@@ -241,15 +241,13 @@ void FixPcddDrag::init() {
                   reach, ghost_reach, 2.0 * reach);
     error->all(FLERR, msg);
   }
-  if (!restarted_) last_update_ = -1;  // a continued run keeps the saved schedule
+  if (!continuing_) last_update_ = -1;  // a continued run keeps its schedule
 }
 
 void FixPcddDrag::setup(int vflag) {
-  if (restarted_) {
-    // A continued run: the forces of its first step are those the saved
-    // run applied at that step (the gas columns may already hold the next
-    // exchange's gas), and they are not counted again in the drag sums.
-    restarted_ = false;
+  if (continuing_) {
+    // A continued run: the forces of its first step are those applied at
+    // that step, not counted again in the drag sums.
     double **f = atom->f;
     for (int i = 0; i < atom->nlocal; ++i)
       if (atom->mask[i] & groupbit)
@@ -476,6 +474,7 @@ void FixPcddDrag::post_force(int vflag) {
   }
   ++drag_sum_steps_;
   total_current_ = false;
+  continuing_ = true;
 }
 
 void FixPcddDrag::set_particle_gas(int i, const double velocity[3], const double pressure_gradient[3],

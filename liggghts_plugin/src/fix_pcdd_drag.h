@@ -85,7 +85,12 @@ class FixPcddDrag : public LAMMPS_NS::Fix {
   bool calibrate_ = true;
   double domain_width_ = -1.0, domain_height_ = -1.0;  // < 0: box extent
   int every_ = 8;
-  bool restarted_ = false;  // set-up of a run continued from a restart file
+  // The APPLIED columns hold the force added at the current step: after a
+  // run of this input or read from a restart file. A later run's set-up then
+  // adds that force again instead of recomputing it (the gas columns may
+  // already hold the next exchange's gas), so that a run continued from a
+  // restart file and one continued in the same process take the same steps.
+  bool continuing_ = false;
   double max_overlap_ = HUGE_VAL;  // contact overlap / mean diameter that stops the run (off by default)
   LAMMPS_NS::bigint last_update_ = -1;
   // The same, but not reset by init(): what a restart file keeps (the

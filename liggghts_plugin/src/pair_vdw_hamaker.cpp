@@ -4,10 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <string>
 
 #include "atom.h"
+#include "comm.h"
 #include "error.h"
 #include "force.h"
 #include "memory.h"
@@ -22,7 +24,7 @@ namespace liggfoam {
 
 PairVdwHamaker::PairVdwHamaker(LAMMPS *lmp) : Pair(lmp) {
   single_enable = 0;
-  restartinfo = 0;
+  restartinfo = 1;
 }
 
 PairVdwHamaker::~PairVdwHamaker() {
@@ -63,6 +65,23 @@ void PairVdwHamaker::settings(int narg, char **arg) {
                          "' (known: h0, cutgap)").c_str());
     }
   }
+}
+
+void PairVdwHamaker::write_restart_settings(FILE *fp) {
+  const double values[4] = {hamaker_, h0_, cut_gap_, cut_gap_given_ ? 1.0 : 0.0};
+  std::fwrite(values, sizeof(double), 4, fp);
+}
+
+void PairVdwHamaker::read_restart_settings(FILE *fp, int, int) {
+  // Without them a run continued from a restart file would have H_a = 0.
+  double values[4] = {0.0, 0.0, 0.0, 0.0};
+  if (comm->me == 0 && std::fread(values, sizeof(double), 4, fp) != 4)
+    error->one(FLERR, "pair vdw/hamaker: restart file cut short");
+  MPI_Bcast(values, 4, MPI_DOUBLE, 0, world);
+  hamaker_ = values[0];
+  h0_ = values[1];
+  cut_gap_ = values[2];
+  cut_gap_given_ = values[3] != 0.0;
 }
 
 void PairVdwHamaker::coeff(int narg, char **arg) {

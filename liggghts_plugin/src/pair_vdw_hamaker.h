@@ -26,6 +26,9 @@ class PairVdwHamaker : public LAMMPS_NS::Pair {
   void coeff(int narg, char **arg) override;
   void init_style() override;
   double init_one(int i, int j) override;
+  // Restart files keep the constants (pair_coeff is given again).
+  void write_restart_settings(FILE *fp) override;
+  void read_restart_settings(FILE *fp, int major, int minor) override;
 
  private:
   double hamaker_ = 0.0;       // [J]
