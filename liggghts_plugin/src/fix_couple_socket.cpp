@@ -3,6 +3,7 @@
 #include "stop_run.h"
 
 #include <mpi.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -15,7 +16,10 @@
 #include "error.h"
 #include "force.h"
 #include "modify.h"
+#include "output.h"
+#include "signal_handling.h"
 #include "update.h"
+#include "write_restart.h"
 
 #include "fix_pcdd_drag.h"
 #include "mpi_gather.h"
@@ -75,11 +79,21 @@ FixCoupleSocket::FixCoupleSocket(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, n
       capacity_ = static_cast<long>(force->numeric(FLERR, arg[iarg + 1]));
       if (capacity_ < 1) bad("capacity must be >= 1");
       iarg += 2;
+    } else if (key == "stop") {
+      need(2);
+      stop_file_ = arg[iarg + 1];
+      stop_restart_ = arg[iarg + 2];
+      if (stop_restart_.find('*') == std::string::npos) bad("the stop restart file name needs a '*' for the step");
+      iarg += 3;
     } else {
-      bad("unknown keyword '" + key + "' (known: drag, grid, interval, timeout, capacity, schedule)");
+      bad("unknown keyword '" + key + "' (known: drag, grid, interval, timeout, capacity, schedule, stop)");
     }
   }
   if (drag_id_.empty()) bad("needs 'drag ID' of the fix pcdd/drag to fill");
+  if (!stop_file_.empty()) {
+    force_reneighbor = 1;  // the stop's restart file needs a reneighbouring step (contact histories packed)
+    next_reneighbor = -1;
+  }
   if (grid_[0] == 0) bad("needs 'grid NX NY' of the CFD grid (checked against the CFD side)");
   restart_global = 1;
   vector_flag = 1;
@@ -89,7 +103,9 @@ FixCoupleSocket::FixCoupleSocket(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, n
   nevery = 1;
 }
 
-FixCoupleSocket::~FixCoupleSocket() {
+FixCoupleSocket::~FixCoupleSocket() { say_end(); }
+
+void FixCoupleSocket::say_end() {
   // The run is over: tell the CFD side and wait for its END (it writes its
   // final state first).
   if (channel_) {
@@ -108,6 +124,7 @@ FixCoupleSocket::~FixCoupleSocket() {
     } catch (const protocol::ProtocolError &e) {
       if (screen) std::fprintf(screen, "fix couple/socket: at the end of the run: %s\n", e.what());
     }
+    channel_.reset();
   }
 }
 
@@ -122,6 +139,14 @@ void FixCoupleSocket::fail(const std::string &message) {
 }
 
 void FixCoupleSocket::init() {
+  if (stop_step_ >= 0) {
+    // A stopped run has no next run: end the coupling and the process here.
+    say_end();
+    if (logfile) std::fflush(logfile);
+    MPI_Barrier(world);
+    MPI_Finalize();
+    std::exit(0);
+  }
   const int ifix = modify->find_fix(drag_id_.c_str());
   if (ifix < 0) error->all(FLERR, ("fix couple/socket: no fix with ID '" + drag_id_ + "'").c_str());
   drag_ = dynamic_cast<FixPcddDrag *>(modify->fix[ifix]);
@@ -191,7 +216,41 @@ void FixCoupleSocket::setup(int /*vflag*/) {
 void FixCoupleSocket::end_of_step() {
   // Exchange at every multiple of the interval except the run's last step:
   // the gas is then advanced exactly to the end of the DEM run.
-  if (update->ntimestep % interval_ == 0 && update->ntimestep != update->laststep) exchange();
+  const bigint step = update->ntimestep;
+  const bool exchange_step = step % interval_ == 0 && step != update->laststep;
+  if (exchange_step && stop_step_ < 0 && stop_requested() && step + 1 < update->laststep) {
+    // Stop at the next step, which is made a reneighbouring one so that
+    // the restart file holds the contact histories of that step.
+    stop_step_ = next_reneighbor = step + 1;
+    output->next_thermo = stop_step_;  // the log's last row is the stop's step
+    output->next = std::min(output->next, stop_step_);
+  }
+  if (exchange_step) exchange();
+  if (step == stop_step_) stop_with_restart_file();
+}
+
+bool FixCoupleSocket::stop_requested() {
+  // The root looks (one access() per exchange), every rank follows.
+  int requested = 0;
+  if (comm->me == 0 && !stop_file_.empty()) requested = access(stop_file_.c_str(), F_OK) == 0;
+  if (comm->nprocs > 1) MPI_Bcast(&requested, 1, MPI_INT, 0, world);
+  return requested != 0;
+}
+
+void FixCoupleSocket::stop_with_restart_file() {
+  // A checkpoint like the periodic ones (after this step's exchange, if it
+  // has one): the CFD side writes its time folder when it gets END.
+  std::string name = stop_restart_;
+  name.replace(name.find('*'), 1, std::to_string(update->ntimestep));
+  WriteRestart writer(lmp);
+  writer.write(&name[0]);
+  const std::string line = "fix couple/socket: stopped on request (" + stop_file_ + ") at step " +
+                           std::to_string(update->ntimestep) + ", restart file " + name;
+  if (comm->me == 0) {
+    if (screen) std::fprintf(screen, "%s\n", line.c_str());
+    if (logfile) std::fprintf(logfile, "%s\n", line.c_str());
+  }
+  SignalHandler::request_quit = true;  // LIGGGHTS ends the run after this step's output
 }
 
 size_t FixCoupleSocket::frame_bytes(long n) {

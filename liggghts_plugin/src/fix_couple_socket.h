@@ -10,6 +10,12 @@
 //
 // Syntax: fix ID group couple/socket ADDRESS drag PCDD_FIX_ID grid NX NY
 //             [interval N] [timeout T] [capacity C] [schedule lockstep|overlapped]
+//             [stop FILE RESTART]
+//
+// `stop FILE RESTART`: when FILE exists at an exchange, the run stops at
+// the next step with a restart file RESTART ('*' the step) and tells the
+// CFD side END (which writes its time folder): a clean stop that can be
+// continued, as from a periodic restart file.
 #ifndef LIGGFOAM_FIX_COUPLE_SOCKET_H
 #define LIGGFOAM_FIX_COUPLE_SOCKET_H
 
@@ -55,6 +61,8 @@ class FixCoupleSocket : public LAMMPS_NS::Fix {
   double wait_seconds_ = 0.0, pack_seconds_ = 0.0;
   bool overlapped_ = false;
   std::vector<double> eps_field_;  // the latest cell porosity field
+  std::string stop_file_, stop_restart_;
+  LAMMPS_NS::bigint stop_step_ = -1;  // the step a requested stop ends at
 
   // Kept between exchanges, so that an exchange allocates nothing.
   static constexpr int kRow = 11;  // doubles per particle gathered from several ranks
@@ -76,6 +84,9 @@ class FixCoupleSocket : public LAMMPS_NS::Fix {
   // The gas of n particles (by id) to fix pcdd/drag, for those this rank owns.
   void apply_gas(const int64_t *ids, long n, const double *u, const double *gradp, const double *eps_cell);
   void exchange();
+  bool stop_requested();  // collective: does the stop file exist?
+  void stop_with_restart_file();
+  void say_end();  // root: END to the CFD side and its END back
   [[noreturn]] void fail(const std::string &message);
 };
 

@@ -158,6 +158,7 @@ void FixPcddDrag::write_restart(FILE *fp) {
       .put(static_cast<double>(schedule_))
       .put(drag_sum_steps_)
       .put(gas_from_coupling_ ? 1.0 : 0.0)
+      .put(update->atime + (update->ntimestep - update->atimestep) * update->dt)
       .write(fp);
 }
 
@@ -170,6 +171,11 @@ void FixPcddDrag::restart(char *buf) {
   last_update_ = schedule_ = static_cast<LAMMPS_NS::bigint>(in.get());
   drag_sum_steps_ = static_cast<int>(in.get());
   gas_from_coupling_ = in.get() != 0.0;
+  // LIGGGHTS's restart files keep the step but not the simulated time
+  // (read_restart starts it at 0), which the coupling and the feed's flux
+  // windows go by.
+  update->atime = in.get();
+  update->atimestep = update->ntimestep;
   continuing_ = true;
 }
 

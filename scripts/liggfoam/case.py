@@ -237,7 +237,7 @@ class RunCase:
                   f"window {self.flux_window!r} flux outlet_flux.csv removals outlet_removed.csv\n"
                 + f"fix             couple all couple/socket {address} drag drag grid {self.nx} {self.ny} "
                   f"interval {self.interval} timeout {self.timeout!r} capacity {max(self.n_particles, self.feed_target) * 2} "
-                  f"schedule {self.coupling_schedule}\n"
+                  f"schedule {self.coupling_schedule} stop ../STOP {CHECKPOINT_RESTARTS}\n"
                 + "fix             integrate all nve/sphere\n" + pseudo_2d()
                 + "variable        vym equal vcm(all,y)\n"
                 + "thermo_style    custom step time atoms f_feed[1] f_feed[2] f_feed[4] f_feed[5] v_vym f_drag "
@@ -247,9 +247,30 @@ class RunCase:
                 + dump
                 # Checkpoints: LIGGGHTS writes after the exchange of that step;
                 # pcddFoam the time folder of the step it then solved.
-                + (f"restart         {self.checkpoint_exchanges * self.interval} checkpoints/dem.*.restart\n"
+                + (f"restart         {self.checkpoint_exchanges * self.interval} {CHECKPOINT_RESTARTS}\n"
                    if self.checkpoint_exchanges else "")
                 + f"run             {self.dem_steps}\n")
+
+
+    def resumed_liggghts_input(self, address: str, restart_file: str) -> str:
+        """The LIGGGHTS input that continues a run from a restart file: the
+        restart holds the box, the particles, the pair style and the fixes'
+        saved states; every setting it does not hold is given again, as in
+        the original input, and fix riser/feed appends to its files."""
+        lines = self.liggghts_input(address).splitlines()
+        before = [line for line in lines if line.startswith(("atom_style", "atom_modify", "newton", "units"))]
+        after = [line + " append yes" if " riser/feed " in line else line for line in lines
+                 if line.startswith(_NOT_IN_RESTART_FILES)]
+        return (f"# liggfoam run of case {self.name} continued from {restart_file}: generated, do not edit\n"
+                "log             log.liggghts append\n" + "\n".join(before)
+                + f"\nread_restart    {restart_file}\n" + "\n".join(after)
+                + f"\nrun             {self.dem_steps} upto\n")
+
+
+# Settings a LIGGGHTS restart file does not keep: given again when a run continues.
+_NOT_IN_RESTART_FILES = ("communicate", "neighbor", "neigh_modify", "pair_coeff", "fix ", "timestep", "variable",
+                         "thermo", "dump", "restart ")
+CHECKPOINT_RESTARTS = "checkpoints/dem.*.restart"  # relative to RUN_DIR/dem
 
 
 def load_case(path: Path, overrides: dict | None = None) -> RunCase:

@@ -16,6 +16,7 @@ import re
 from pathlib import Path
 
 from .atomic_files import write_text
+from .foam_io import time_folders
 
 _RESTART = re.compile(r"dem\.(\d+)\.restart$")
 
@@ -28,18 +29,22 @@ def _sha256(path: Path) -> str:
     return h.hexdigest()
 
 
-def _gas_folder(run_dir: Path, case, step: int) -> Path | None:
-    """The time folder that goes with the DEM restart of `step`, if written."""
+def gas_time_folders(run_dir: Path) -> list[tuple[float, Path]]:
+    """(time, folder) of every gas time folder, those of a decomposed case
+    (cfd/processorK/TIME) included."""
+    cfd = Path(run_dir) / "cfd"
+    cases = [cfd] + sorted(p for p in cfd.glob("processor*") if p.is_dir())
+    return [(float(folder.name), folder) for case_dir in cases for folder in time_folders(case_dir)]
+
+
+def _gas_folders(run_dir: Path, case, step: int) -> list[Path]:
+    """The time folder(s) that go with the DEM restart of `step` ([] until
+    written; one per rank for a decomposed case)."""
     exchanges = step // case.interval + (0 if step >= case.dem_steps else 1)
     time = exchanges * case.cfd_dt
-    for folder in (Path(run_dir) / "cfd").iterdir():
-        try:
-            value = float(folder.name)
-        except ValueError:
-            continue
-        if folder.is_dir() and abs(value - time) <= 1e-9 * max(time, case.cfd_dt):
-            return folder
-    return None
+    found = [folder for value, folder in gas_time_folders(run_dir)
+             if abs(value - time) <= 1e-9 * max(time, case.cfd_dt)]
+    return found if len(found) == (case.cfd_ranks if case.cfd_ranks > 1 else 1) else []
 
 
 def restart_steps(run_dir: Path) -> list[int]:
@@ -48,23 +53,48 @@ def restart_steps(run_dir: Path) -> list[int]:
     return sorted(steps)
 
 
-def write_manifests(run_dir: Path, case, *, settled_only: bool) -> list[Path]:
+def _tail(path: Path, size: int = 1 << 16) -> str:
+    try:
+        with open(path, "rb") as f:
+            f.seek(max(0, f.seek(0, 2) - size))
+            return f.read().decode(errors="replace")
+    except OSError:
+        return ""
+
+
+def _went_past(run_dir: Path, case, step: int) -> bool:
+    """Both codes' logs show they went on after the checkpoint of `step`:
+    LIGGGHTS printed a later thermo row (it writes the restart file before
+    that step's output ends), pcddFoam began a later time step (it writes
+    the time folder before it waits for the next exchange)."""
+    rows = re.findall(r"^\s*(\d+)\s+\S+\s+\d+\s", _tail(Path(run_dir) / "dem" / "log.liggghts"), re.MULTILINE)
+    times = re.findall(r"^Time = (\S+)$", _tail(Path(run_dir) / "cfd" / "log.pcddFoam"), re.MULTILINE)
+    gas_time = (step // case.interval + 1) * case.cfd_dt
+    try:
+        return bool(rows and times) and int(rows[-1]) > step and float(times[-1]) > gas_time * (1 + 1e-9)
+    except ValueError:
+        return False
+
+
+def write_manifests(run_dir: Path, case, *, settled_only: bool, ended: bool = False) -> list[Path]:
     """Manifests for the checkpoints both codes have finished writing: while
     the run goes (`settled_only`), every one but the newest (which LIGGGHTS
-    or pcddFoam may still be writing); after it, all. Returns those written."""
+    or pcddFoam may still be writing); after a run both codes ended well,
+    all; after one they did not (`ended`, e.g. killed), the newest too if
+    both logs show they went past it. Returns those written."""
     run_dir = Path(run_dir)
     steps = restart_steps(run_dir)
-    if settled_only:
+    if settled_only and steps and not (ended and _went_past(run_dir, case, steps[-1])):
         steps = steps[:-1]
     written = []
     for step in steps:
         manifest = run_dir / "checkpoints" / f"ckpt-{step}.json"
-        gas = _gas_folder(run_dir, case, step)
-        if manifest.exists() or gas is None:
+        gas = _gas_folders(run_dir, case, step)
+        if manifest.exists() or not gas:
             continue
         files = [run_dir / "dem" / "checkpoints" / f"dem.{step}.restart"]
-        files += sorted(p for p in gas.rglob("*") if p.is_file())
-        body = {"dem_step": step, "cfd_time": gas.name,
+        files += sorted(p for folder in gas for p in folder.rglob("*") if p.is_file())
+        body = {"dem_step": step, "cfd_time": gas[0].name,
                 "files": {str(p.relative_to(run_dir)): {"bytes": p.stat().st_size, "sha256": _sha256(p)}
                           for p in files}}
         manifest.parent.mkdir(exist_ok=True)

@@ -60,6 +60,16 @@ def _vectors(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
+    if args.resume:
+        if args.case_dir or args.out or args.force or args.if_needed or args.set or args.end_time \
+                or args.dem_ranks or args.cfd_ranks:
+            raise SystemExit("liggfoam run --resume RUN_DIR takes no case and no other option "
+                             "(a resumed run keeps the inputs it was made with)")
+        from .resume import resume
+        summary = resume(Path(args.resume), echo=_echo)
+        return 0 if summary["status"] == "complete" else 1
+    if not args.case_dir:
+        raise SystemExit("liggfoam run: give CASE_DIR (or --resume RUN_DIR)")
     overrides = {}
     if args.dem_ranks:
         overrides["dem_ranks"] = args.dem_ranks
@@ -182,9 +192,13 @@ def build_parser() -> argparse.ArgumentParser:
         "run", help="run a coupled case (LIGGGHTS + pcddFoam over a socket)",
         description="Create the run folder from CASE_DIR/case.toml (LIGGGHTS input, OpenFOAM case, "
                     "initial random packing), start both codes, show progress, write summary.json. "
-                    "Exit status 1 if either code failed.")
-    runp.add_argument("case_dir")
+                    "SIGINT/SIGTERM stop it at the next exchange with a checkpoint (status 'stopped'); "
+                    "--resume continues it. Exit status 1 unless the run completed.")
+    runp.add_argument("case_dir", nargs="?")
     runp.add_argument("--out", help="run folder (default runs/<case name>)")
+    runp.add_argument("--resume", metavar="RUN_DIR",
+                      help="continue the stopped, killed or failed run in RUN_DIR from its newest complete "
+                           "checkpoint (what it wrote after that is moved to RUN_DIR/superseded-K)")
     runp.add_argument("--dem-ranks", type=_whole(1))
     runp.add_argument("--cfd-ranks", type=_whole(1))
     runp.add_argument("--end-time", type=float)

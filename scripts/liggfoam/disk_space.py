@@ -7,8 +7,9 @@ cell (ASCII fields and boundaries) plus ~180 bytes of ParaView file; a row
 of porosity probes ~380 bytes; pcddFoam's log ~1.1 kB a CFD step (the
 solver lines), LIGGGHTS's ~160 bytes a thermo row. A run is refused before
 it starts when the free space is below 1.2 x the estimate plus the reserve,
-and stopped (both codes, cleanly) when the free space falls below the
-reserve while it goes: the reserve keeps room for the summary and the last
+and stopped (both codes, cleanly, with a checkpoint) when the free space
+falls below the reserve while it goes: the reserve and a held file (freed
+then) keep room for the stop's checkpoint, the summary and the last
 ParaView files.
 """
 
@@ -26,6 +27,18 @@ _PARTICLE_LINE, _PARTICLE_VTK = 105, 165
 _CELL_WRITE, _CELL_VTK = 570, 180
 _PROBE_ROW, _CFD_LOG_STEP, _THERMO_ROW = 380, 1100, 160
 _MESH_AND_INPUTS = 256 * 1024
+_RESTART_PARTICLE, _CHECKPOINT_CELL = 520, 260  # a checkpoint: LIGGGHTS restart file + full-precision time folder
+
+
+def checkpoint_bytes(case) -> int:
+    """One checkpoint: the DEM restart file and the gas time folder."""
+    particles = max(case.n_particles, case.feed_target if case.feed_mode == "rate" else 0)
+    return particles * _RESTART_PARTICLE + case.nx * case.ny * _CHECKPOINT_CELL + 64 * 1024
+
+
+def held_bytes(case) -> int:
+    """The reserve file held while a case runs: room for a stop's checkpoint."""
+    return max(4 * MB, 2 * checkpoint_bytes(case))
 
 
 def expected_output(case) -> dict[str, int]:
@@ -40,6 +53,8 @@ def expected_output(case) -> dict[str, int]:
         "porosity probes": (cfd_steps // case.probe_every) * _PROBE_ROW if case.probe_every else 0,
         "logs": cfd_steps * _CFD_LOG_STEP + (case.dem_steps // case.thermo_every + 1) * _THERMO_ROW,
         "mesh and inputs": _MESH_AND_INPUTS,
+        "checkpoints": (cfd_steps // case.checkpoint_exchanges + 1 if case.checkpoint_exchanges else 1)
+                       * checkpoint_bytes(case),
     }
     parts["total"] = sum(parts.values())
     return parts
@@ -78,7 +93,7 @@ def room_problem(case, run_dir: Path) -> str:
 class Held:
     """A file that holds disk space for the end of a run; release() frees it."""
 
-    def __init__(self, path: Path, size: int = 4 * MB):
+    def __init__(self, path: Path, size: int):
         self.path = Path(path)
         try:
             with open(self.path, "wb") as f:

@@ -12,6 +12,8 @@ summary.json says "status": "failed" and both exit codes.
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import json
 import os
 import re
@@ -114,12 +116,31 @@ def die_with_parent() -> None:
     ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
 
 
-class DiskFull(Exception):
-    """The disk fell below the reserve while the run went: stop both codes."""
-
-
 class Stopped(Exception):
     """SIGTERM or SIGINT arrived: stop both codes, keep what they wrote."""
+
+
+class RunBusy(RuntimeError):
+    """Another launcher is running in this run folder."""
+
+
+@contextlib.contextmanager
+def run_lock(run_dir: Path):
+    """Held while a launcher runs in `run_dir` (released by the kernel if it dies)."""
+    with open(Path(run_dir) / ".lock", "w") as lock:
+        try:
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise RunBusy(f"{run_dir}: another liggfoam run is going on in it") from None
+        yield
+
+
+def _resume_history(resume_from: dict | None) -> list[dict]:
+    """Every resume of this run folder so far, oldest first."""
+    if not resume_from:
+        return []
+    this = {k: resume_from[k] for k in ("dem_step", "cfd_time", "superseded", "passed_over")}
+    return list(resume_from.get("history", [])) + [this]
 
 
 def _raise_stopped(signum, _frame):
@@ -154,9 +175,9 @@ def parse_dem_log(text: str) -> dict:
     lam = re.search(r"fix pcdd/drag: lambda = (\S+)", text)
     if lam:
         out["lambda"] = float(lam.group(1))
-    loop = re.search(r"Loop time of (\S+) on \d+ procs for (\d+) steps", text)
-    if loop:
-        out["dem_loop_s"] = float(loop.group(1))
+    loops = re.findall(r"Loop time of (\S+) on \d+ procs for \d+ steps", text)
+    if loops:
+        out["dem_loop_s"] = float(loops[-1])
     return out
 
 
@@ -190,7 +211,7 @@ def parse_phases(dem_text: str, cfd_text: str) -> dict:
     return {"dem": dem, "cfd": parse(cfd[-1]) if cfd else {}}
 
 
-def _progress(case: RunCase, dem_log: Path, started: float) -> str:
+def _progress(case: RunCase, dem_log: Path, started: float, start_step: int = 0) -> str:
     try:
         info = parse_dem_log(dem_log.read_text(errors="replace"))
     except FileNotFoundError:
@@ -199,23 +220,48 @@ def _progress(case: RunCase, dem_log: Path, started: float) -> str:
         return "starting (handshake, set-up)"
     elapsed = time.monotonic() - started
     frac = info["time"] / case.end_time
-    rate = info["step"] / elapsed if elapsed > 0 else 0.0
+    rate = (info["step"] - start_step) / elapsed if elapsed > 0 else 0.0
     eta = (case.dem_steps - info["step"]) / rate if rate > 0 else float("inf")
     bar = "#" * int(30 * frac) + "-" * (30 - int(30 * frac))
     return (f"[{bar}] t = {info['time']:.4g}/{case.end_time:.4g} s, {rate:.0f} DEM steps/s, "
             f"ETA {eta:.0f} s, {info['particles']} particles, last G_s {info['last_G_s']:.3g} kg/m2s")
 
 
+STOP_FILE = "STOP"  # in the run folder: fix couple/socket stops at the next exchange with a checkpoint
+
+
 def run(case: RunCase, run_dir: Path, *, force: bool = False, echo=print) -> dict:
     """Prepare and run a coupled case; returns the summary (also in summary.json)."""
     run_dir = prepare_run(case, run_dir, force=force)
+    return execute(case, run_dir, echo=echo)
+
+
+def execute(case: RunCase, run_dir: Path, *, resume_from: dict | None = None, echo=print) -> dict:
+    """Run both codes in a prepared run folder, from the start or (resume_from:
+    a checkpoint's manifest) from a checkpoint; write summary.json.
+
+    SIGTERM or SIGINT asks for a clean stop: the DEM stops at its next
+    exchange with a checkpoint (the STOP file), a second one kills both.
+    A disk filling up does the same after freeing the held reserve."""
+    run_dir = Path(run_dir)
+    with run_lock(run_dir):
+        return _execute(case, run_dir, resume_from, echo)
+
+
+def _execute(case: RunCase, run_dir: Path, resume_from: dict | None, echo) -> dict:
     address = _socket_address(run_dir)
-    (run_dir / "dem" / "in.liggghts").write_text(case.liggghts_input(address))
+    stop_file = run_dir / STOP_FILE
+    stop_file.unlink(missing_ok=True)  # a request already honoured
+    dem_input = (case.liggghts_input(address) if resume_from is None else
+                 case.resumed_liggghts_input(address, f"checkpoints/dem.{resume_from['dem_step']}.restart"))
+    (run_dir / "dem" / "in.liggghts").write_text(dem_input)
     env = paths.openfoam_env(mpi_env())
     cfd_log = run_dir / "cfd" / "log.pcddFoam"
     dem_log = run_dir / "dem" / "log.liggghts"
     echo(f"run folder {run_dir}; {case.dem_ranks} DEM rank(s), {case.cfd_ranks} CFD rank(s), "
-         f"each mpirun with --bind-to none (own cores)")
+         f"each mpirun with --bind-to none (own cores)"
+         + (f"; resumed from the checkpoint of DEM step {resume_from['dem_step']} (t = {resume_from['cfd_time']} s)"
+            if resume_from else ""))
     output = disk_space.expected_output(case)
     echo(f"expected output {output['total'] / disk_space.MB:.1f} MB ({disk_space.describe(output)}); "
          f"{disk_space.free_bytes(run_dir) / disk_space.MB:.0f} MB free")
@@ -224,9 +270,12 @@ def run(case: RunCase, run_dir: Path, *, force: bool = False, echo=print) -> dic
                                               "-couple", address, "-couplingTimeout", repr(case.timeout),
                                               "-couplingSchedule", case.coupling_schedule]
                              + (["-parallel"] if case.cfd_ranks > 1 else []))
+    # A resumed run appends to the log (its input's first line opens it).
     dem_cmd = mpirun_command(case.dem_ranks, [str(paths.executable("liggghts-pcdd")), "-in", "in.liggghts",
-                                              "-log", "log.liggghts", "-screen", "none"])
-    with open(cfd_log, "w") as cfd_out, open(run_dir / "dem" / "screen.txt", "w") as dem_out:
+                                              "-log", "none" if resume_from else "log.liggghts",
+                                              "-screen", "none"])
+    mode = "a" if resume_from else "w"
+    with open(cfd_log, mode) as cfd_out, open(run_dir / "dem" / "screen.txt", mode) as dem_out:
         cfd = subprocess.Popen(cfd_cmd, stdin=subprocess.DEVNULL, stdout=cfd_out, stderr=subprocess.STDOUT,
                                env=env, start_new_session=True, preexec_fn=die_with_parent)
         dem = subprocess.Popen(dem_cmd, cwd=run_dir / "dem", stdin=subprocess.DEVNULL, stdout=dem_out,
@@ -238,104 +287,128 @@ def run(case: RunCase, run_dir: Path, *, force: bool = False, echo=print) -> dic
         last_echo = last_vtk = 0.0
         tty = sys.stdout.isatty()
         previous = {}
-        interrupted = False
-        disk_full = ""
+        stop_reason = ""   # why a clean stop was asked for
+        stop_deadline = None
+        killed = ""        # why both codes were killed
         reserve = disk_space.reserve_bytes(case)
-        # Room kept for the summary and the last ParaView files, freed if the
-        # disk fills (other programs may fill it faster than we look).
-        held = disk_space.Held(run_dir / ".disk_reserve")
+        # Room kept for the summary, the stop's checkpoint and the last
+        # ParaView files, freed if the disk fills (other programs may fill
+        # it faster than we look).
+        held = disk_space.Held(run_dir / ".disk_reserve", disk_space.held_bytes(case))
+
+        def ask_to_stop(reason):
+            nonlocal stop_reason, stop_deadline
+            stop_reason = reason
+            stop_file.touch()
+            stop_deadline = time.monotonic() + case.timeout + 30
+            echo(f"\n{reason}: stopping at the next exchange with a checkpoint"
+                 + (" (again to stop at once)" if "SIG" in reason else ""))
+
         if threading.current_thread() is threading.main_thread():
             previous = {sig: signal.signal(sig, _raise_stopped) for sig in (signal.SIGTERM, signal.SIGINT)}
         try:
             while any(c is None for c in codes.values()):
-                for side, proc in procs.items():
-                    if codes[side] is None and proc.poll() is not None:
-                        codes[side] = proc.returncode
-                        if proc.returncode != 0 and first_failure is None:
-                            first_failure = time.monotonic()
-                            echo(f"\n{side} exited with status {proc.returncode}; waiting up to "
-                                 f"{case.timeout + 5:.0f} s for the other side to stop")
-                if first_failure is not None and time.monotonic() - first_failure > case.timeout + 5:
+                try:
                     for side, proc in procs.items():
-                        if codes[side] is None:
-                            echo(f"{side} did not stop: killed")
-                            _kill_group(proc)
-                            codes[side] = proc.returncode if proc.returncode is not None else -9
-                now = time.monotonic()
-                if now - last_echo > (1.0 if tty else 10.0):
-                    line = _progress(case, dem_log, started)
-                    echo(("\r" + line) if tty else line, **({"end": "", "flush": True} if tty else {}))
-                    last_echo = now
-                free = disk_space.free_bytes(run_dir)  # statvfs: cheap at every look
-                if free < reserve:
-                    raise DiskFull(f"{free / disk_space.MB:.1f} MB free in {run_dir}, below the "
-                                   f"{reserve / disk_space.MB:.1f} MB reserve")
-                if now - last_vtk > 5.0:
-                    try:
-                        _convert_outputs(run_dir, case, echo)  # ParaView files while the run goes
-                        checkpoints.write_manifests(run_dir, case, settled_only=True)
-                    except OSError as e:
-                        raise DiskFull(f"writing the ParaView files or a checkpoint manifest failed: {e}") from None
-                    last_vtk = time.monotonic()
-                time.sleep(0.2)
-        except (KeyboardInterrupt, Stopped) as why:
-            interrupted = True
-            for proc in procs.values():
-                _kill_group(proc)
-            codes = {side: proc.returncode for side, proc in procs.items()}
-            echo(f"\ninterrupted ({why or 'SIGINT'}): both codes stopped")
-        except DiskFull as why:
-            disk_full = str(why)
-            for proc in procs.values():
-                _kill_group(proc)
-            codes = {side: proc.returncode for side, proc in procs.items()}
-            echo(f"\nstopped: {disk_full}; both codes stopped, what they wrote is kept")
+                        if codes[side] is None and proc.poll() is not None:
+                            codes[side] = proc.returncode
+                            if proc.returncode != 0 and first_failure is None:
+                                first_failure = time.monotonic()
+                                echo(f"\n{side} exited with status {proc.returncode}; waiting up to "
+                                     f"{case.timeout + 5:.0f} s for the other side to stop")
+                    now = time.monotonic()
+                    late = ((first_failure is not None and now - first_failure > case.timeout + 5)
+                            or (stop_deadline is not None and now > stop_deadline))
+                    if late:
+                        for side, proc in procs.items():
+                            if codes[side] is None:
+                                echo(f"{side} did not stop: killed")
+                                _kill_group(proc)
+                                codes[side] = proc.returncode if proc.returncode is not None else -9
+                        continue
+                    if now - last_echo > (1.0 if tty else 10.0):
+                        line = _progress(case, dem_log, started, resume_from["dem_step"] if resume_from else 0)
+                        echo(("\r" + line) if tty else line, **({"end": "", "flush": True} if tty else {}))
+                        last_echo = now
+                    free = disk_space.free_bytes(run_dir)  # statvfs: cheap at every look
+                    if free < reserve and not stop_reason:
+                        held.release()
+                        ask_to_stop(f"disk: {free / disk_space.MB:.1f} MB free in {run_dir}, below the "
+                                    f"{reserve / disk_space.MB:.1f} MB reserve")
+                    if now - last_vtk > 5.0 and not stop_reason:
+                        try:
+                            _convert_outputs(run_dir, case, echo)  # ParaView files while the run goes
+                            checkpoints.write_manifests(run_dir, case, settled_only=True)
+                        except OSError as e:
+                            held.release()
+                            ask_to_stop(f"disk: writing the ParaView files or a checkpoint manifest failed: {e}")
+                        last_vtk = time.monotonic()
+                    time.sleep(0.2)
+                except (KeyboardInterrupt, Stopped) as why:
+                    if stop_reason and "SIG" in stop_reason:
+                        killed = f"{why or 'SIGINT'} while stopping"
+                        break
+                    ask_to_stop(str(why) or "SIGINT")
         finally:
             for sig, handler in previous.items():
                 signal.signal(sig, handler)
             for proc in procs.values():
                 if proc.poll() is None:
                     _kill_group(proc)
+            codes = {side: proc.returncode for side, proc in procs.items()}
+            if killed:
+                echo(f"\n{killed}: both codes killed")
+    stop_file.unlink(missing_ok=True)
     if address.startswith("unix:") and Path(address[5:]).exists():
         Path(address[5:]).unlink()
     wall = time.monotonic() - started
-    dem_info = parse_dem_log(dem_log.read_text(errors="replace")) if dem_log.exists() else {}
+    dem_text = dem_log.read_text(errors="replace") if dem_log.exists() else ""
+    dem_info = parse_dem_log(dem_text)
     cfd_text = cfd_log.read_text(errors="replace")
     cfd_exec = re.findall(r"ExecutionTime = (\S+) s", cfd_text)
-    exchange_cfd = re.search(r"demLink: (\d+) exchanges, (\S+) s receiving and sending, of which (\S+) s "
-                             r"interpolating", cfd_text)
+    exchange_cfd = re.findall(r"demLink: (\d+) exchanges, (\S+) s receiving and sending, of which (\S+) s "
+                              r"interpolating", cfd_text)
+    exchange_cfd = exchange_cfd[-1] if exchange_cfd else None
     ok = codes["dem"] == 0 and codes["cfd"] == 0
+    stopped = ok and dem_info.get("step") != case.dem_steps
+    status = ("stopped" if stopped else "complete") if ok else ("interrupted" if killed else "failed")
     summary = {
-        "status": "complete" if ok else ("interrupted" if interrupted else "failed"),
+        "status": status,
         "case": case.name,
         "exit_status": codes,
         "inputs": asdict(case),
         "lambda": dem_info.get("lambda"),
         "final": {k: dem_info.get(k) for k in ("step", "time", "particles", "removed", "fed", "waiting", "mean_vy",
                                                "last_G_s", "exchanges")},
+        # Timings are those of this process pair (a resumed run: since the resume).
         "timings_s": {
             "wall": wall,
             "dem_loop": dem_info.get("dem_loop_s"),
             "dem_waiting_for_cfd": dem_info.get("exchange_wait_s"),
             "dem_packing": dem_info.get("exchange_pack_s"),
             "cfd_execution": float(cfd_exec[-1]) if cfd_exec else None,
-            "cfd_exchange_io": float(exchange_cfd.group(2)) if exchange_cfd else None,
-            "cfd_interpolation": float(exchange_cfd.group(3)) if exchange_cfd else None,
-            "phases": parse_phases(dem_log.read_text(errors="replace") if dem_log.exists() else "", cfd_text),
+            "cfd_exchange_io": float(exchange_cfd[1]) if exchange_cfd else None,
+            "cfd_interpolation": float(exchange_cfd[2]) if exchange_cfd else None,
+            "phases": parse_phases(dem_text, cfd_text),
         },
         "logs": {"dem": str(dem_log), "cfd": str(cfd_log)},
     }
-    if not ok:
-        summary["messages"] = ([f"disk: {disk_full}"] if disk_full else []) + _error_lines(
+    if stop_reason:
+        summary["stop_reason"] = stop_reason
+    if not ok or stopped:
+        summary["messages"] = ([stop_reason] if stop_reason else []) + _error_lines(
             dem_log, run_dir / "dem" / "screen.txt", cfd_log)
     held.release()
-    if ok:
-        checkpoints.write_manifests(run_dir, case, settled_only=False)
+    checkpoints.write_manifests(run_dir, case, settled_only=not ok, ended=True)
     newest, _ = checkpoints.newest_complete(run_dir)
     summary["newest_checkpoint"] = newest and {k: newest[k] for k in ("dem_step", "cfd_time")}
+    summary["resumed"] = _resume_history(resume_from)
+    if status != "complete" and newest:
+        summary["resume_with"] = f"liggfoam run --resume {run_dir}"
     write_text(run_dir / "summary.json", json.dumps(summary, indent=1) + "\n")  # never half a summary
     _convert_outputs(run_dir, case, echo)  # the last snapshots, now complete
-    echo(f"\n{summary['status']}: DEM exit {codes['dem']}, CFD exit {codes['cfd']}; {run_dir / 'summary.json'}")
+    echo(f"\n{summary['status']}: DEM exit {codes['dem']}, CFD exit {codes['cfd']}; {run_dir / 'summary.json'}"
+         + (f"\ncontinue with: {summary['resume_with']}" if "resume_with" in summary else ""))
     return summary
 
 

@@ -156,18 +156,25 @@ THERMO_NAMES = {"Step": "step", "Time": "time", "Atoms": "particles", "feed[1]":
 
 def thermo_table(log_text: str) -> dict[str, np.ndarray]:
     """Every thermo row of a run's LIGGGHTS log as columns named by THERMO_NAMES
-    (rows of the last header; warnings between rows are skipped)."""
+    (warnings between rows are skipped). Several runs in one log (a resumed
+    run appends to it): the rows of the last header's columns, a later run's
+    rows replacing those of the same and later steps."""
     names, rows = None, []
     for line in log_text.splitlines():
         words = line.split()
         if words[:1] == ["Step"]:
-            names, rows = [THERMO_NAMES.get(w, w) for w in words], []
+            header = [THERMO_NAMES.get(w, w) for w in words]
+            if header != names:
+                names, rows = header, []
             continue
         if names and len(words) == len(names) and words[0].isdigit():
             try:
-                rows.append([float(w) for w in words])
+                row = [float(w) for w in words]
             except ValueError:
                 continue
+            while rows and rows[-1][0] >= row[0]:
+                rows.pop()
+            rows.append(row)
     if not names:
         return {}
     data = np.array(rows, float).reshape(-1, len(names))

@@ -1,0 +1,188 @@
+"""`liggfoam run --resume RUN_DIR` (issue 9): continue a run that was
+stopped, killed or failed from its newest complete checkpoint.
+
+What the stopped run wrote after the checkpoint is moved, not deleted, into
+RUN_DIR/superseded-K/ (same layout): particle snapshots and ParaView files
+of the checkpoint's step and later (the continued run writes them again),
+gas time folders after the checkpoint's time, restart files and manifests
+after it, summary.json, and a copy of each log, series file and probe file
+as it was. The live series files are cut to the rows the checkpoint holds:
+outlet_flux.csv to the windows ended by its time, outlet_removed.csv to
+its step, the porosity probes to the gas steps it solved; the continued
+codes append to them (and to both logs).
+"""
+
+from __future__ import annotations
+
+import csv
+import re
+import shutil
+from pathlib import Path
+
+from . import checkpoints, run_files
+from .launch import RunBusy, execute, run_lock
+
+
+class ResumeError(RuntimeError):
+    """The run folder cannot be continued (the message says why)."""
+
+
+def resume(run_dir: Path, *, echo=print) -> dict:
+    """Continue the run in `run_dir` from its newest complete checkpoint;
+    returns the new summary."""
+    run_dir = Path(run_dir).resolve()
+    case = run_files.load_inputs(run_dir)
+    case.validate()
+    summary = run_files.load_summary(run_dir) or {}
+    if summary.get("status") == "complete":
+        raise ResumeError(f"{run_dir}: the run is complete, nothing to resume")
+    if case.coupling_schedule != "lockstep":
+        raise ResumeError(f"{run_dir}: a run on the {case.coupling_schedule} schedule cannot be resumed (the "
+                          "DEM would need the ids of the exchange before the checkpoint); rerun it with --force")
+    with run_lock(run_dir):  # not while another launcher runs there
+        pass
+    checkpoints.write_manifests(run_dir, case, settled_only=True, ended=True)  # those a kill left without one
+    newest, passed_over = checkpoints.newest_complete(run_dir)
+    if newest is None:
+        hint = ("the case writes none (checkpoint_every = 0)" if not case.checkpoint_exchanges
+                else "none was complete" + (": " + "; ".join(passed_over) if passed_over else ""))
+        raise ResumeError(f"{run_dir}: no checkpoint to resume from ({hint})")
+    for why in passed_over:
+        echo(f"checkpoint passed over: {why}")
+    superseded = set_aside_after(run_dir, case, newest["dem_step"], float(newest["cfd_time"]))
+    echo(f"outputs after the checkpoint moved to {superseded}")
+    start_gas_at(run_dir, newest["cfd_time"])
+    resume_from = dict(newest, superseded=superseded.name, passed_over=passed_over,
+                       history=summary.get("resumed", []))
+    return execute(case, run_dir, resume_from=resume_from, echo=echo)
+
+
+def _new_superseded(run_dir: Path) -> Path:
+    k = 1
+    while (run_dir / f"superseded-{k}").exists():
+        k += 1
+    folder = run_dir / f"superseded-{k}"
+    folder.mkdir()
+    return folder
+
+
+def _move(run_dir: Path, path: Path, into: Path) -> None:
+    target = into / path.relative_to(run_dir)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    shutil.move(str(path), str(target))
+
+
+def _copy(run_dir: Path, path: Path, into: Path) -> None:
+    if path.is_file():
+        target = into / path.relative_to(run_dir)
+        target.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(path, target)
+
+
+def set_aside_after(run_dir: Path, case, step: int, gas_time: float) -> Path:
+    """Move what was written after the checkpoint (DEM step `step`, gas time
+    `gas_time`) into a new superseded-K folder; cut the series files."""
+    into = _new_superseded(run_dir)
+    t_dem = step * case.dem_dt
+    tol = 1e-9 * case.dem_dt
+    for path in ("summary.json",):
+        if (run_dir / path).exists():
+            _move(run_dir, run_dir / path, into)
+    for snap_step, path in run_files.snapshot_files(run_dir):
+        if snap_step >= step:
+            _move(run_dir, path, into)
+    for path in (run_dir / "vtk").glob("particles_*.vtu"):
+        m = re.fullmatch(r"particles_(\d+)\.vtu", path.name)
+        if m and int(m.group(1)) >= step:
+            _move(run_dir, path, into)
+    for path in (run_dir / "vtk").glob("gas_*.vtu"):
+        try:
+            later = float(path.name[4:-4]) > gas_time * (1 + 1e-9)
+        except ValueError:
+            continue
+        if later:
+            _move(run_dir, path, into)
+    for time, folder in checkpoints.gas_time_folders(run_dir):
+        if time > gas_time * (1 + 1e-9):
+            _move(run_dir, folder, into)
+    for later in [s for s in checkpoints.restart_steps(run_dir) if s > step]:
+        _move(run_dir, run_dir / "dem" / "checkpoints" / f"dem.{later}.restart", into)
+        manifest = run_dir / "checkpoints" / f"ckpt-{later}.json"
+        if manifest.exists():
+            _move(run_dir, manifest, into)
+    dem, cfd = run_dir / "dem", run_dir / "cfd"
+    probes = cfd / "postProcessing" / "porosityProbes.csv"
+    for path in (dem / "log.liggghts", dem / "screen.txt", cfd / "log.pcddFoam", dem / "outlet_flux.csv",
+                 dem / "outlet_removed.csv", probes):
+        _copy(run_dir, path, into)
+    _keep_rows(dem / "outlet_flux.csv", lambda row: float(row["window_end"]) <= t_dem + tol)
+    _keep_rows(dem / "outlet_removed.csv", lambda row: int(row["step"]) <= step)
+    # A gas step's probe row carries the time of its start: the checkpoint
+    # holds the steps up to gas_time.
+    _keep_lines(probes, lambda values: float(values[0]) < gas_time - 0.5 * case.cfd_dt)
+    note = f"[liggfoam: the stopped run's log went on from here; its copy is in {into.name}]\n"
+    _cut_log(dem / "log.liggghts", note, lambda words: len(words) > 1 and words[0].isdigit() and int(words[0]) > step
+             and _is_number(words[1]))
+    _cut_log(cfd / "log.pcddFoam", note, lambda words: words[:2] == ["Time", "="] and _is_number(words[2:3])
+             and float(words[2]) > gas_time * (1 + 1e-9))
+    return into
+
+
+def _is_number(words) -> bool:
+    words = [words] if isinstance(words, str) else words
+    try:
+        return bool(words) and all(float(w) == float(w) for w in words)
+    except ValueError:
+        return False
+
+
+def _keep_rows(path: Path, keep) -> None:
+    """Keep the header and the CSV rows `keep` accepts."""
+    if not path.is_file():
+        return
+    with open(path, newline="") as f:
+        lines = f.read().splitlines(keepends=True)
+    if not lines:
+        return
+    names = next(csv.reader([lines[0]]))
+    kept = [lines[0]] + [line for line in lines[1:]
+                         if line.strip() and keep(dict(zip(names, next(csv.reader([line])))))]
+    path.write_text("".join(kept))
+
+
+def _keep_lines(path: Path, keep) -> None:
+    """Keep comment and header lines and the rows `keep` accepts (by
+    comma-separated values)."""
+    if not path.is_file():
+        return
+    kept = []
+    for line in path.read_text().splitlines(keepends=True):
+        words = line.strip().split(",")
+        if not words or not _is_number(words[0]) or keep(words):
+            kept.append(line)
+    path.write_text("".join(kept))
+
+
+def _cut_log(path: Path, note: str, is_after) -> None:
+    """Cut a log before its first line of a step after the checkpoint."""
+    if not path.is_file():
+        return
+    lines = path.read_text(errors="replace").splitlines(keepends=True)
+    for n, line in enumerate(lines):
+        if is_after(line.split()):
+            lines = lines[:n] + [note]
+            break
+    path.write_text("".join(lines))
+
+
+def start_gas_at(run_dir: Path, time_name: str) -> None:
+    """pcddFoam continues from the checkpoint's time folder."""
+    control = Path(run_dir) / "cfd" / "system" / "controlDict"
+    text = control.read_text()
+    new, n = re.subn(r"^startTime\s+[^;]*;", f"startTime       {time_name};", text, count=1, flags=re.MULTILINE)
+    if n != 1:
+        raise ResumeError(f"{control}: no startTime entry")
+    control.write_text(new)
+
+
+__all__ = ["ResumeError", "RunBusy", "resume"]

@@ -1,0 +1,224 @@
+"""Continuing a coupled run from its newest checkpoint (issue 9):
+`liggfoam run --resume RUN_DIR` after kill -9 of the launcher, of
+liggghts-pcdd and of pcddFoam at random steps of the smoke case, and after
+a clean stop (SIGTERM), against the same case run without interruption.
+
+What equals what: the particle state of the checkpoint is the uninterrupted
+run's bit for bit (its snapshot is written again by the continued run and
+compared), and so are the G_s windows that ended before it (the series file
+is cut there). After it the continued run is not bit for bit: LIGGGHTS
+evaluates a pair that barely touches at the checkpoint (gap ~ 1e-11 m)
+differently after read_restart than in the running process (2 pairs of
+~1700 in a dense test bed, 1.6e-10 N, not in its restart file; measured
+with the contact history off too), and the granular flow amplifies that.
+Measured at the end of the smoke case (up to 6000 steps later): the same
+particle count and removal count, G_s windows equal, mean v_y within
+1e-4 relative. Asserted: G_s windows within 10 % + 1 particle, mean v_y
+within 1 %, the particle count equal.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import random
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from liggfoam import checkpoints, paths, run_files
+
+SMOKE = paths.CASES / "smoke"
+CLI = [sys.executable, "-m", "liggfoam.cli"]
+SETTINGS = ["--set", "checkpoint_every=5e-4"]  # checkpoints at DEM steps 2000, 4000, 6000 (and the end, 8000)
+END_STEP = 8000
+
+
+def _cli(*args, **kwargs):
+    return subprocess.run(CLI + list(args), capture_output=True, text=True, timeout=300, **kwargs)
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    out = tmp_path_factory.mktemp("resume") / "whole"
+    done = _cli("run", str(SMOKE), "--out", str(out), *SETTINGS)
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+    return out
+
+
+def _thermo_step(run_dir: Path) -> int:
+    try:
+        rows = re.findall(r"^\s*(\d+)\s+\S+\s+\d+\s", (run_dir / "dem" / "log.liggghts").read_text(), re.MULTILINE)
+    except FileNotFoundError:
+        return -1
+    return int(rows[-1]) if rows else -1
+
+
+def _code_pids(run_dir: Path) -> dict[str, list[int]]:
+    """liggghts-pcdd (by its working folder) and pcddFoam (by its -case) of a run."""
+    found = {"dem": [], "cfd": []}
+    for proc in Path("/proc").iterdir():
+        if not proc.name.isdigit():
+            continue
+        try:
+            cmd = (proc / "cmdline").read_bytes().split(b"\0")
+            cwd = os.readlink(proc / "cwd")
+        except OSError:
+            continue
+        exe = Path(cmd[0].decode(errors="replace")).name
+        if exe == "liggghts-pcdd" and cwd == str(run_dir / "dem"):
+            found["dem"].append(int(proc.name))
+        elif exe == "pcddFoam" and str(run_dir / "cfd").encode() in cmd:
+            found["cfd"].append(int(proc.name))
+    return found
+
+
+def _start_and_wait_for(run_dir: Path, step: int) -> subprocess.Popen:
+    launcher = subprocess.Popen(CLI + ["run", str(SMOKE), "--out", str(run_dir), *SETTINGS],
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 120
+    while _thermo_step(run_dir) < step:
+        assert launcher.poll() is None, "the run ended before the step to stop it at"
+        assert time.monotonic() < deadline
+        time.sleep(0.003)
+    return launcher
+
+
+def _wait_until_no_code_runs(run_dir: Path) -> None:
+    deadline = time.monotonic() + 60
+    while any(_code_pids(run_dir).values()):
+        assert time.monotonic() < deadline, f"a code of the killed run is still running: {_code_pids(run_dir)}"
+        time.sleep(0.1)
+
+
+def _compare_with_reference(reference: Path, resumed: Path, checkpoint_step: int) -> dict:
+    case = run_files.load_inputs(resumed)
+    summary = json.loads((resumed / "summary.json").read_text())
+    whole = json.loads((reference / "summary.json").read_text())
+    assert summary["status"] == "complete" and summary["final"]["step"] == END_STEP
+    assert summary["resumed"][-1]["dem_step"] == checkpoint_step
+    # The checkpoint's state, written again by the continued run, is the
+    # uninterrupted run's.
+    if checkpoint_step % case.dump_every == 0:
+        name = f"dem/dump/particles_{checkpoint_step}.txt"
+        assert (resumed / name).read_bytes() == (reference / name).read_bytes()
+    a, b = run_files.flux_series(reference), run_files.flux_series(resumed)
+    assert np.array_equal(a["window_end"], b["window_end"])
+    before = a["window_end"] <= checkpoint_step * case.dem_dt + 1e-12
+    assert np.array_equal(a["particles_removed"][before], b["particles_removed"][before])
+    assert np.all(np.abs(a["particles_removed"] - b["particles_removed"]) <= 0.1 * a["particles_removed"] + 1)
+    assert summary["final"]["particles"] == whole["final"]["particles"]
+    vy = (summary["final"]["mean_vy"], whole["final"]["mean_vy"])
+    assert vy[0] == pytest.approx(vy[1], rel=1e-2)
+    # One series each, in step order, with no gap or repeat at the resume.
+    table = run_files.thermo_table((resumed / "dem" / "log.liggghts").read_text())
+    rows = sorted(set(range(0, END_STEP + 1, case.thermo_every)) | {checkpoint_step})  # a row where it resumed
+    assert np.array_equal(table["step"], rows)
+    probe_times = run_files.probe_series(resumed)[0]
+    assert np.array_equal(probe_times, run_files.probe_series(reference)[0])
+    return {"G_s": b["particles_removed"].tolist(), "mean_vy": vy}
+
+
+# Five kills at steps drawn once (seeded), cycling through what is killed.
+_RANDOM = random.Random(20261214)
+KILLS = [(who, _RANDOM.randrange(2100, 7600)) for who in ("launcher", "dem", "cfd", "launcher", "dem")]
+
+
+@pytest.mark.parametrize("who,step", KILLS, ids=[f"{w}-at-{s}" for w, s in KILLS])
+def test_kill_9_then_resume(reference, tmp_path, who, step):
+    run_dir = tmp_path / "run"
+    launcher = _start_and_wait_for(run_dir, step)
+    killed_at = _thermo_step(run_dir)
+    if who == "launcher":
+        os.kill(launcher.pid, signal.SIGKILL)
+    else:
+        for pid in _code_pids(run_dir)[who]:
+            os.kill(pid, signal.SIGKILL)
+    launcher.wait(120)
+    assert launcher.returncode != 0
+    _wait_until_no_code_runs(run_dir)
+    if who != "launcher":  # the launcher saw the failure and says how to go on
+        summary = json.loads((run_dir / "summary.json").read_text())
+        assert summary["status"] == "failed" and "resume_with" in summary
+    # The newest checkpoint both codes had written by the kill.
+    expected = max((s for s in (2000, 4000, 6000) if s < killed_at), default=None)
+    done = _cli("run", "--resume", str(run_dir))
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-2000:]
+    got = json.loads((run_dir / "summary.json").read_text())["resumed"][-1]["dem_step"]
+    assert got in (expected, killed_at // 2000 * 2000)  # the newest at the kill, or the one before it
+    result = _compare_with_reference(reference, run_dir, got)
+    # What the killed run wrote after the checkpoint is kept aside.
+    superseded = run_dir / "superseded-1"
+    assert (superseded / "dem" / "log.liggghts").is_file()
+    later = [s for s, _ in run_files.snapshot_files(superseded)]
+    assert all(s >= got for s in later)
+    print(f"\n  {who} killed at step {killed_at}: resumed from {got}; G_s windows {result['G_s']}, "
+          f"mean v_y {result['mean_vy'][0]:.6g} (uninterrupted {result['mean_vy'][1]:.6g})")
+
+
+def test_sigterm_stops_with_a_checkpoint_that_resumes(reference, tmp_path):
+    run_dir = tmp_path / "run"
+    launcher = _start_and_wait_for(run_dir, 3000)
+    launcher.send_signal(signal.SIGTERM)
+    assert launcher.wait(120) == 1
+    summary = json.loads((run_dir / "summary.json").read_text())
+    assert summary["status"] == "stopped" and summary["exit_status"] == {"dem": 0, "cfd": 0}
+    stop_step = summary["final"]["step"]
+    assert 3000 < stop_step < END_STEP and stop_step % 8 == 1  # the step after the exchange it saw the request at
+    assert summary["newest_checkpoint"]["dem_step"] == stop_step
+    assert checkpoints.problems(run_dir, run_dir / "checkpoints" / f"ckpt-{stop_step}.json") == []
+    assert not (run_dir / "STOP").exists()
+    done = _cli("run", "--resume", str(run_dir))
+    assert done.returncode == 0, done.stdout[-3000:]
+    _compare_with_reference(reference, run_dir, stop_step)
+
+
+def test_a_truncated_newest_checkpoint_falls_back_to_the_one_before(reference, tmp_path):
+    run_dir = tmp_path / "run"
+    launcher = _start_and_wait_for(run_dir, 6800)
+    os.kill(launcher.pid, signal.SIGKILL)
+    launcher.wait(60)
+    _wait_until_no_code_runs(run_dir)
+    newest = checkpoints.restart_steps(run_dir)[-1]
+    assert newest == 6000
+    # Its manifest, as the launcher of a longer run writes it while it goes
+    # (every 5 s), then the file cut short.
+    checkpoints.write_manifests(run_dir, run_files.load_inputs(run_dir), settled_only=True, ended=True)
+    assert (run_dir / "checkpoints" / "ckpt-6000.json").is_file()
+    restart = run_dir / "dem" / "checkpoints" / f"dem.{newest}.restart"
+    restart.write_bytes(restart.read_bytes()[: restart.stat().st_size // 3])
+    done = _cli("run", "--resume", str(run_dir))
+    assert done.returncode == 0, done.stdout[-3000:]
+    assert "checkpoint passed over: ckpt-6000.json: dem/checkpoints/dem.6000.restart" in done.stdout
+    summary = json.loads((run_dir / "summary.json").read_text())
+    assert "the manifest says" in summary["resumed"][-1]["passed_over"][0]
+    _compare_with_reference(reference, run_dir, 4000)
+    # The cut file is kept aside with what came after the checkpoint used.
+    assert (run_dir / "superseded-1" / "dem" / "checkpoints" / "dem.6000.restart").is_file()
+
+
+def test_resume_refuses_with_a_reason(reference, tmp_path):
+    done = _cli("run", "--resume", str(reference))
+    assert done.returncode == 2 and "the run is complete, nothing to resume" in done.stderr + done.stdout
+    plain = tmp_path / "plain"
+    launcher = subprocess.Popen(CLI + ["run", str(SMOKE), "--out", str(plain)], stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL)
+    while _thermo_step(plain) < 2400:
+        time.sleep(0.003)
+    os.kill(launcher.pid, signal.SIGKILL)
+    launcher.wait(60)
+    _wait_until_no_code_runs(plain)
+    done = _cli("run", "--resume", str(plain))
+    assert done.returncode == 2 and "no checkpoint to resume from (the case writes none" in done.stderr + done.stdout
+    shutil.rmtree(plain)
+    done = _cli("run", "--resume", str(tmp_path / "nothing"))
+    assert done.returncode == 2 and "not a liggfoam run folder" in done.stderr + done.stdout
+    done = _cli("run", str(SMOKE), "--resume", str(reference))
+    assert done.returncode != 0 and "takes no case" in done.stderr + done.stdout
