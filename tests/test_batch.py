@@ -7,6 +7,7 @@ files are refused before anything runs."""
 from __future__ import annotations
 
 import csv
+import json
 import os
 import signal
 import subprocess
@@ -92,9 +93,13 @@ def test_killed_batch_resumes_with_the_unfinished_run(tmp_path):
     assert "start inlet_velocity=3 (resuming after an unfinished run)" in again.stdout
     assert again.stdout.count("done ") == 1
     assert _fingerprint(runs / "inlet_velocity=2.5") == first
-    # the unfinished run is kept beside the new one, not deleted
-    assert (runs / "inlet_velocity=3.incomplete-1" / "inputs.json").is_file()
-    assert '"status": "complete"' in (runs / "inlet_velocity=3" / "summary.json").read_text()
+    # The killed batch's launcher of that run got SIGTERM (it dies with its
+    # parent) and stopped it cleanly with a checkpoint: the run goes on from
+    # there, what it wrote after the checkpoint kept in superseded-1.
+    summary = json.loads((runs / "inlet_velocity=3" / "summary.json").read_text())
+    assert summary["status"] == "complete" and summary["resumed"][0]["superseded"] == "superseded-1"
+    assert (runs / "inlet_velocity=3" / "superseded-1" / "dem" / "log.liggghts").is_file()
+    assert not (runs / "inlet_velocity=3.incomplete-1").exists()
 
 
 @pytest.mark.parametrize("text, key", [

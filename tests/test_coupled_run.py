@@ -409,10 +409,12 @@ def test_two_cfd_ranks_same_trajectories(tmp_path, smoke_run):
         assert dx < 1e-9 and dv < 1e-5
 
 
-@pytest.mark.parametrize("how", [signal.SIGTERM, signal.SIGKILL])
+@pytest.mark.parametrize("how", ["SIGTERM", "SIGINT twice", "SIGKILL"])
 def test_stopping_liggfoam_run_stops_both_codes(tmp_path, how):
-    # SIGTERM: both codes stopped, summary.json says "interrupted", exit 1.
-    # SIGKILL (no chance to clean up): the codes still die with it.
+    # SIGTERM: a clean stop at the next exchange, with a checkpoint
+    # ("stopped", exit 1). A second signal while it stops: both codes
+    # killed ("interrupted"). SIGKILL (no chance to clean up): the codes
+    # still die with it.
     out = tmp_path / "run"
     proc = subprocess.Popen([str(paths.ROOT / ".venv" / "bin" / "liggfoam"), "run", str(SMOKE), "--out", str(out),
                              "--end-time", "0.2"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
@@ -421,15 +423,27 @@ def test_stopping_liggfoam_run_stops_both_codes(tmp_path, how):
     while not (log.exists() and len(run_files.thermo_table(log.read_text(errors="replace")).get("step", [])) >= 2):
         assert time.monotonic() < deadline and proc.poll() is None
         time.sleep(0.2)
-    proc.send_signal(how)
+    if how == "SIGINT twice":
+        proc.send_signal(signal.SIGINT)
+        time.sleep(0.05)
+        proc.send_signal(signal.SIGINT)
+    else:
+        proc.send_signal(getattr(signal, how))
     assert proc.wait(30) != 0
     deadline = time.monotonic() + 20
     while processes_of(out):
         assert time.monotonic() < deadline, "a code of the stopped run is still running"
         time.sleep(0.2)
-    if how == signal.SIGTERM:
+    text = proc.stdout.read()
+    if how == "SIGTERM":
+        summary = json.loads((out / "summary.json").read_text())
+        assert summary["status"] == "stopped" and summary["exit_status"] == {"dem": 0, "cfd": 0}
+        assert summary["newest_checkpoint"]["dem_step"] == summary["final"]["step"]
+        assert "SIGTERM: stopping at the next exchange with a checkpoint" in text
+        assert f"continue with: liggfoam run --resume {out}" in text
+    elif how == "SIGINT twice":
         assert json.loads((out / "summary.json").read_text())["status"] == "interrupted"
-        assert "interrupted (SIGTERM): both codes stopped" in proc.stdout.read()
+        assert "SIGINT while stopping: both codes killed" in text
 
 
 # --- the overlapped schedule (coupling/PROTOCOL.md, Schedules) -------------------------

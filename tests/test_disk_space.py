@@ -12,7 +12,7 @@ import time
 
 import pytest
 
-from liggfoam import disk_space, paths, run_files
+from liggfoam import checkpoints, disk_space, paths, run_files
 from liggfoam.case import load_case
 from liggfoam.launch import run
 
@@ -82,9 +82,12 @@ def test_a_disk_that_fills_stops_the_run_cleanly(small_disk):
     t.join(60)
     assert not t.is_alive()
     summary = box["summary"]
-    assert summary["status"] == "failed"
-    assert any("below the" in m and "reserve" in m for m in summary["messages"]), summary["messages"]
-    assert json.loads((out / "summary.json").read_text())["status"] == "failed"
+    # A clean stop with a checkpoint in the room the held file kept.
+    assert summary["status"] == "stopped", summary.get("messages")
+    assert "below the" in summary["stop_reason"] and "reserve" in summary["stop_reason"]
+    assert json.loads((out / "summary.json").read_text())["status"] == "stopped"
+    assert summary["newest_checkpoint"]["dem_step"] == summary["final"]["step"]
+    assert checkpoints.problems(out, out / "checkpoints" / f"ckpt-{summary['final']['step']}.json") == []
     assert not processes_of(out)
     # What was written is kept: the snapshots so far, readable.
     snaps = run_files.snapshot_files(out)

@@ -222,3 +222,19 @@ def test_resume_refuses_with_a_reason(reference, tmp_path):
     assert done.returncode == 2 and "not a liggfoam run folder" in done.stderr + done.stdout
     done = _cli("run", str(SMOKE), "--resume", str(reference))
     assert done.returncode != 0 and "takes no case" in done.stderr + done.stdout
+
+
+def test_if_needed_resumes_an_unfinished_run_from_its_checkpoint(reference, tmp_path):
+    """`liggfoam run --if-needed` (and so `liggfoam batch`) goes on from the
+    newest checkpoint of an unfinished run of the same inputs instead of
+    running it again."""
+    run_dir = tmp_path / "run"
+    launcher = _start_and_wait_for(run_dir, 4500)
+    os.kill(launcher.pid, signal.SIGKILL)
+    launcher.wait(60)
+    _wait_until_no_code_runs(run_dir)
+    done = _cli("run", str(SMOKE), "--out", str(run_dir), *SETTINGS, "--if-needed")
+    assert done.returncode == 0, done.stdout[-3000:]
+    assert "unfinished run, resumed from its newest checkpoint" in done.stdout
+    _compare_with_reference(reference, run_dir, 4000)
+    assert not list(tmp_path.glob("run.incomplete-*"))  # not set aside and rerun

@@ -132,6 +132,10 @@ int main(int argc, char *argv[])
         const std::string message =
             "time step " + std::to_string(runTime.timeIndex()) + " (t = "
           + std::to_string(runTime.value()) + " s): " + bad;
+        // The fields as the guard found them, for inspection (the run is
+        // continued from the newest checkpoint before the fault).
+        runTime.writeNow();
+        Info<< "pcddFoam: the fields at the fault are in " << runTime.timePath() << endl;
         if (link) link->abort(message);
         FatalErrorInFunction << message.c_str() << exit(FatalError);
     };

@@ -41,6 +41,7 @@ def prepare_run(case: RunCase, run_dir: Path, *, force: bool = False) -> Path:
     if run_dir.exists() and any(run_dir.iterdir()):
         if not force:
             raise FileExistsError(f"{run_dir} already holds a run and is kept (--force replaces it)")
+        ensure_idle(run_dir)
         shutil.rmtree(run_dir)
     problem = disk_space.room_problem(case, run_dir)
     if problem:
@@ -87,12 +88,22 @@ def set_aside(run_dir: Path, label: str = "incomplete") -> Path:
 
 def run_if_needed(case: RunCase, run_dir: Path, *, echo=print) -> dict | None:
     """Run unless a complete run of the same inputs is there (then None). An
-    unfinished run of the same inputs, or a run of other inputs (an older
-    case file or toolkit), is set aside first; nothing is deleted."""
+    unfinished run of the same inputs goes on from its newest complete
+    checkpoint if it has one (liggfoam.resume); otherwise it, or a run of
+    other inputs (an older case file or toolkit), is set aside first and
+    the case run again; nothing is deleted."""
     state = run_state(case, run_dir)
     if state == "complete":
         echo(f"{run_dir}: complete run of these inputs, skipped")
         return None
+    if state != "new":
+        ensure_idle(run_dir)
+    if state == "incomplete" and case.coupling_schedule == "lockstep":
+        from .resume import resume  # resume builds on this module
+        checkpoints.write_manifests(run_dir, case, settled_only=True, ended=True)
+        if checkpoints.newest_complete(run_dir)[0]:
+            echo(f"{run_dir}: unfinished run, resumed from its newest checkpoint")
+            return resume(run_dir, echo=echo)
     if state == "different":
         echo(f"{run_dir}: a run of other inputs, kept as {set_aside(run_dir, 'other-inputs')}; running")
     elif state == "incomplete":
@@ -127,12 +138,19 @@ class RunBusy(RuntimeError):
 @contextlib.contextmanager
 def run_lock(run_dir: Path):
     """Held while a launcher runs in `run_dir` (released by the kernel if it dies)."""
-    with open(Path(run_dir) / ".lock", "w") as lock:
+    with open(Path(run_dir) / ".lock", "a") as lock:
         try:
             fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
             raise RunBusy(f"{run_dir}: another liggfoam run is going on in it") from None
         yield
+
+
+def ensure_idle(run_dir: Path) -> None:
+    """RunBusy if a launcher is running in `run_dir` (nothing may move it)."""
+    if (Path(run_dir) / ".lock").exists():
+        with run_lock(run_dir):
+            pass
 
 
 def _resume_history(resume_from: dict | None) -> list[dict]:
@@ -236,14 +254,18 @@ def run(case: RunCase, run_dir: Path, *, force: bool = False, echo=print) -> dic
     return execute(case, run_dir, echo=echo)
 
 
-def execute(case: RunCase, run_dir: Path, *, resume_from: dict | None = None, echo=print) -> dict:
+def execute(case: RunCase, run_dir: Path, *, resume_from: dict | None = None, echo=print,
+            locked: bool = False) -> dict:
     """Run both codes in a prepared run folder, from the start or (resume_from:
     a checkpoint's manifest) from a checkpoint; write summary.json.
 
     SIGTERM or SIGINT asks for a clean stop: the DEM stops at its next
     exchange with a checkpoint (the STOP file), a second one kills both.
-    A disk filling up does the same after freeing the held reserve."""
+    A disk filling up does the same after freeing the held reserve.
+    `locked`: the caller holds run_lock(run_dir)."""
     run_dir = Path(run_dir)
+    if locked:
+        return _execute(case, run_dir, resume_from, echo)
     with run_lock(run_dir):
         return _execute(case, run_dir, resume_from, echo)
 

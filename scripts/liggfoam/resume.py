@@ -39,22 +39,21 @@ def resume(run_dir: Path, *, echo=print) -> dict:
     if case.coupling_schedule != "lockstep":
         raise ResumeError(f"{run_dir}: a run on the {case.coupling_schedule} schedule cannot be resumed (the "
                           "DEM would need the ids of the exchange before the checkpoint); rerun it with --force")
-    with run_lock(run_dir):  # not while another launcher runs there
-        pass
-    checkpoints.write_manifests(run_dir, case, settled_only=True, ended=True)  # those a kill left without one
-    newest, passed_over = checkpoints.newest_complete(run_dir)
-    if newest is None:
-        hint = ("the case writes none (checkpoint_every = 0)" if not case.checkpoint_exchanges
-                else "none was complete" + (": " + "; ".join(passed_over) if passed_over else ""))
-        raise ResumeError(f"{run_dir}: no checkpoint to resume from ({hint})")
-    for why in passed_over:
-        echo(f"checkpoint passed over: {why}")
-    superseded = set_aside_after(run_dir, case, newest["dem_step"], float(newest["cfd_time"]))
-    echo(f"outputs after the checkpoint moved to {superseded}")
-    start_gas_at(run_dir, newest["cfd_time"])
-    resume_from = dict(newest, superseded=superseded.name, passed_over=passed_over,
-                       history=summary.get("resumed", []))
-    return execute(case, run_dir, resume_from=resume_from, echo=echo)
+    with run_lock(run_dir):  # held from the first file moved: no other launcher meanwhile
+        checkpoints.write_manifests(run_dir, case, settled_only=True, ended=True)  # those a kill left without one
+        newest, passed_over = checkpoints.newest_complete(run_dir)
+        if newest is None:
+            hint = ("the case writes none (checkpoint_every = 0)" if not case.checkpoint_exchanges
+                    else "none was complete" + (": " + "; ".join(passed_over) if passed_over else ""))
+            raise ResumeError(f"{run_dir}: no checkpoint to resume from ({hint})")
+        for why in passed_over:
+            echo(f"checkpoint passed over: {why}")
+        superseded = set_aside_after(run_dir, case, newest["dem_step"], float(newest["cfd_time"]))
+        echo(f"outputs after the checkpoint moved to {superseded}")
+        start_gas_at(run_dir, newest["cfd_time"])
+        resume_from = dict(newest, superseded=superseded.name, passed_over=passed_over,
+                           history=summary.get("resumed", []))
+        return execute(case, run_dir, resume_from=resume_from, echo=echo, locked=True)
 
 
 def _new_superseded(run_dir: Path) -> Path:
