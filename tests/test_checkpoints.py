@@ -1,9 +1,8 @@
-"""Checkpoints of a coupled run (issue 9): LIGGGHTS's restart file after
-the exchange of a checkpoint step and pcddFoam's time folder of the step it
-then solved, tied by a manifest of sizes and SHA-256; a checkpoint whose
-files no longer match (cut short, changed) is ignored and the one before
-is used. (Continuing a run from one: tests/test_dem_restart.py has each
-code's half; `liggfoam run --resume` is still to come.)"""
+"""Checkpoints of a coupled run (issue 9): LIGGGHTS's restart file written
+between runs at a checkpoint step and pcddFoam's time folder of the same
+time, tied by a manifest of sizes and SHA-256; a checkpoint whose files no
+longer match (cut short, changed) is ignored and the one before is used.
+(Continuing a run from one: tests/test_resume.py.)"""
 
 from __future__ import annotations
 
@@ -29,9 +28,14 @@ def checkpointed_run(tmp_path_factory):
 
 def test_each_checkpoint_pairs_the_dem_restart_with_the_gas_of_its_step(checkpointed_run):
     out, case, summary = checkpointed_run
-    assert "restart         2000 checkpoints/dem.*.restart" in (out / "dem" / "in.liggghts").read_text()
+    text = (out / "dem" / "in.liggghts").read_text()
+    assert text.endswith("run             2000\nwrite_restart   checkpoints/dem.2000.restart\n"
+                         "run             4000 upto\nwrite_restart   checkpoints/dem.4000.restart\n"
+                         "run             6000 upto\nwrite_restart   checkpoints/dem.6000.restart\n"
+                         "run             8000 upto\nwrite_restart   checkpoints/dem.8000.restart\n")
     assert checkpoints.restart_steps(out) == [2000, 4000, 6000, 8000]
-    for step, time in ((2000, 251 * 2e-6), (4000, 501 * 2e-6), (6000, 751 * 2e-6), (8000, 2e-3)):
+    # Written between runs, before the exchange of the step: the gas of the same time.
+    for step, time in ((2000, 250 * 2e-6), (4000, 500 * 2e-6), (6000, 750 * 2e-6), (8000, 2e-3)):
         body = json.loads((out / "checkpoints" / f"ckpt-{step}.json").read_text())
         assert body["dem_step"] == step and float(body["cfd_time"]) == pytest.approx(time, rel=1e-9)
         names = {p.rsplit("/", 1)[-1] for p in body["files"]}

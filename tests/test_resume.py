@@ -3,18 +3,19 @@
 liggghts-pcdd and of pcddFoam at random steps of the smoke case, and after
 a clean stop (SIGTERM), against the same case run without interruption.
 
-What equals what: the particle state of the checkpoint is the uninterrupted
-run's bit for bit (its snapshot is written again by the continued run and
-compared), and so are the G_s windows that ended before it (the series file
-is cut there). After it the continued run is not bit for bit: LIGGGHTS
-evaluates a pair that barely touches at the checkpoint (gap ~ 1e-11 m)
-differently after read_restart than in the running process (2 pairs of
-~1700 in a dense test bed, 1.6e-10 N, not in its restart file; measured
-with the contact history off too), and the granular flow amplifies that.
-Measured at the end of the smoke case (up to 6000 steps later): the same
-particle count and removal count, G_s windows equal, mean v_y within
-1e-4 relative. Asserted: G_s windows within 10 % + 1 particle, mean v_y
-within 1 %, the particle count equal.
+From a periodic checkpoint the continued run equals the uninterrupted one
+bit for bit: its final particle snapshot (in id order), G_s windows,
+removals, porosity probes and final gas fields are the same bytes. (A checkpointed run is a
+chain of LIGGGHTS runs with a write_restart between them, so that a
+continued run's set-up is the one the uninterrupted run does; restart
+files keep every state the toolkit's styles have, the simulated time, and
+the run gives pair_style again, whose model settings LIGGGHTS's restart
+files do not all keep.) From a clean stop, between two periodic
+checkpoints, the continued run has one LIGGGHTS run boundary more than
+the uninterrupted one (a set-up recomputes the tangential contact forces
+of that step: a real but tiny perturbation that the granular flow then
+amplifies): asserted within G_s windows 10 % + 1 particle, mean v_y 1 %,
+the particle count equal.
 """
 
 from __future__ import annotations
@@ -98,7 +99,19 @@ def _wait_until_no_code_runs(run_dir: Path) -> None:
         time.sleep(0.1)
 
 
-def _compare_with_reference(reference: Path, resumed: Path, checkpoint_step: int) -> dict:
+_SAME_BYTES = ("dem/outlet_flux.csv", "dem/outlet_removed.csv", "cfd/postProcessing/porosityProbes.csv",
+               "cfd/0.002/U", "cfd/0.002/p", "cfd/0.002/eps")
+
+
+def _snapshot_rows(path: Path) -> list[str]:
+    """A snapshot's particle lines in id order (LIGGGHTS writes them in
+    memory order, which a restart's set-up sorts differently)."""
+    lines = path.read_text().splitlines()
+    head = next(i for i, line in enumerate(lines) if line.startswith("ITEM: ATOMS"))
+    return lines[:head + 1] + sorted(lines[head + 1:], key=lambda line: int(line.split()[0]))
+
+
+def _compare_with_reference(reference: Path, resumed: Path, checkpoint_step: int, exact: bool = True) -> dict:
     case = run_files.load_inputs(resumed)
     summary = json.loads((resumed / "summary.json").read_text())
     whole = json.loads((reference / "summary.json").read_text())
@@ -108,7 +121,12 @@ def _compare_with_reference(reference: Path, resumed: Path, checkpoint_step: int
     # uninterrupted run's.
     if checkpoint_step % case.dump_every == 0:
         name = f"dem/dump/particles_{checkpoint_step}.txt"
-        assert (resumed / name).read_bytes() == (reference / name).read_bytes()
+        assert _snapshot_rows(resumed / name) == _snapshot_rows(reference / name)
+    if exact:
+        final = f"dem/dump/particles_{END_STEP}.txt"
+        assert _snapshot_rows(resumed / final) == _snapshot_rows(reference / final)
+        for name in _SAME_BYTES:
+            assert (resumed / name).read_bytes() == (reference / name).read_bytes(), name
     a, b = run_files.flux_series(reference), run_files.flux_series(resumed)
     assert np.array_equal(a["window_end"], b["window_end"])
     before = a["window_end"] <= checkpoint_step * case.dem_dt + 1e-12
@@ -177,7 +195,9 @@ def test_sigterm_stops_with_a_checkpoint_that_resumes(reference, tmp_path):
     assert not (run_dir / "STOP").exists()
     done = _cli("run", "--resume", str(run_dir))
     assert done.returncode == 0, done.stdout[-3000:]
-    _compare_with_reference(reference, run_dir, stop_step)
+    result = _compare_with_reference(reference, run_dir, stop_step, exact=False)
+    print(f"\n  stopped at step {stop_step}: G_s windows {result['G_s']}, mean v_y {result['mean_vy'][0]:.6g} "
+          f"(uninterrupted {result['mean_vy'][1]:.6g})")
 
 
 def test_a_truncated_newest_checkpoint_falls_back_to_the_one_before(reference, tmp_path):

@@ -19,7 +19,6 @@
 #include "output.h"
 #include "signal_handling.h"
 #include "update.h"
-#include "write_restart.h"
 
 #include "fix_pcdd_drag.h"
 #include "mpi_gather.h"
@@ -90,10 +89,6 @@ FixCoupleSocket::FixCoupleSocket(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, n
     }
   }
   if (drag_id_.empty()) bad("needs 'drag ID' of the fix pcdd/drag to fill");
-  if (!stop_file_.empty()) {
-    force_reneighbor = 1;  // the stop's restart file needs a reneighbouring step (contact histories packed)
-    next_reneighbor = -1;
-  }
   if (grid_[0] == 0) bad("needs 'grid NX NY' of the CFD grid (checked against the CFD side)");
   restart_global = 1;
   vector_flag = 1;
@@ -139,14 +134,13 @@ void FixCoupleSocket::fail(const std::string &message) {
 }
 
 void FixCoupleSocket::init() {
-  if (stop_step_ >= 0) {
-    // A stopped run has no next run: end the coupling and the process here.
-    say_end();
-    if (logfile) std::fflush(logfile);
-    MPI_Barrier(world);
-    MPI_Finalize();
-    std::exit(0);
-  }
+  // After a requested stop the next command that initialises (the
+  // periodic write_restart or run) ends the input instead; the driver
+  // then writes the stop's restart file (liggfoam::RequestedStop).
+  // A SIGINT/SIGTERM to LIGGGHTS (stock handling: the run ends after the
+  // step) ends the input the same way, without a restart file: the next
+  // commands' checkpoints would be named for steps the run did not reach.
+  if ((stop_step_ >= 0 || SignalHandler::request_quit) && !requested_stop().writing) throw RunStopped();
   const int ifix = modify->find_fix(drag_id_.c_str());
   if (ifix < 0) error->all(FLERR, ("fix couple/socket: no fix with ID '" + drag_id_ + "'").c_str());
   drag_ = dynamic_cast<FixPcddDrag *>(modify->fix[ifix]);
@@ -219,14 +213,16 @@ void FixCoupleSocket::end_of_step() {
   const bigint step = update->ntimestep;
   const bool exchange_step = step % interval_ == 0 && step != update->laststep;
   if (exchange_step && stop_step_ < 0 && stop_requested() && step + 1 < update->laststep) {
-    // Stop at the next step, which is made a reneighbouring one so that
-    // the restart file holds the contact histories of that step.
-    stop_step_ = next_reneighbor = step + 1;
+    // Stop at the next step (after its output), before any exchange there.
+    stop_step_ = step + 1;
     output->next_thermo = stop_step_;  // the log's last row is the stop's step
     output->next = std::min(output->next, stop_step_);
   }
+  if (step == stop_step_) {
+    stop_after_this_step();
+    return;
+  }
   if (exchange_step) exchange();
-  if (step == stop_step_) stop_with_restart_file();
 }
 
 bool FixCoupleSocket::stop_requested() {
@@ -237,19 +233,15 @@ bool FixCoupleSocket::stop_requested() {
   return requested != 0;
 }
 
-void FixCoupleSocket::stop_with_restart_file() {
-  // A checkpoint like the periodic ones (after this step's exchange, if it
-  // has one): the CFD side writes its time folder when it gets END.
+void FixCoupleSocket::stop_after_this_step() {
+  // The restart file is written once the run has ended (by the driver,
+  // with write_restart: between runs LIGGGHTS packs the contact histories
+  // of this step). The CFD side writes its time folder when it gets END.
   std::string name = stop_restart_;
   name.replace(name.find('*'), 1, std::to_string(update->ntimestep));
-  WriteRestart writer(lmp);
-  writer.write(&name[0]);
-  const std::string line = "fix couple/socket: stopped on request (" + stop_file_ + ") at step " +
-                           std::to_string(update->ntimestep) + ", restart file " + name;
-  if (comm->me == 0) {
-    if (screen) std::fprintf(screen, "%s\n", line.c_str());
-    if (logfile) std::fprintf(logfile, "%s\n", line.c_str());
-  }
+  requested_stop().restart_file = name;
+  requested_stop().message = "fix couple/socket: stopped on request (" + stop_file_ + ") at step " +
+                             std::to_string(update->ntimestep) + ", restart file " + name;
   SignalHandler::request_quit = true;  // LIGGGHTS ends the run after this step's output
 }
 

@@ -12,10 +12,10 @@
 //             [interval N] [timeout T] [capacity C] [schedule lockstep|overlapped]
 //             [stop FILE RESTART]
 //
-// `stop FILE RESTART`: when FILE exists at an exchange, the run stops at
-// the next step with a restart file RESTART ('*' the step) and tells the
-// CFD side END (which writes its time folder): a clean stop that can be
-// continued, as from a periodic restart file.
+// `stop FILE RESTART`: when FILE exists at an exchange, the run stops after
+// the next step, the input ends there, the driver (main.cpp) writes the
+// restart file RESTART ('*' the step) and the CFD side, told END, its time
+// folder: a clean stop that can be continued like a periodic checkpoint.
 #ifndef LIGGFOAM_FIX_COUPLE_SOCKET_H
 #define LIGGFOAM_FIX_COUPLE_SOCKET_H
 
@@ -85,7 +85,7 @@ class FixCoupleSocket : public LAMMPS_NS::Fix {
   void apply_gas(const int64_t *ids, long n, const double *u, const double *gradp, const double *eps_cell);
   void exchange();
   bool stop_requested();  // collective: does the stop file exist?
-  void stop_with_restart_file();
+  void stop_after_this_step();
   void say_end();  // root: END to the CFD side and its END back
   [[noreturn]] void fail(const std::string &message);
 };

@@ -4,7 +4,9 @@
 #include <mpi.h>
 #include <signal.h>
 
+#include <cstdio>
 #include <cstring>
+#include <string>
 #include <vector>
 
 #include "input.h"
@@ -12,6 +14,7 @@
 #include "signal_handling.h"
 
 #include "private_access.h"
+#include "stop_run.h"
 #include "style_registry.h"
 
 using LAMMPS_NS::LAMMPS;
@@ -67,7 +70,21 @@ int main(int argc, char **argv) {
       liggfoam::print_toolkit_styles(lammps->screen);
     }
   } else {
-    lammps->input->file();
+    try {
+      lammps->input->file();
+    } catch (const liggfoam::RunStopped &) {
+      // the rest of the input is not run
+    }
+    liggfoam::RequestedStop &stop = liggfoam::requested_stop();
+    if (!stop.restart_file.empty()) {
+      stop.writing = true;
+      const std::string command = "write_restart " + stop.restart_file;
+      lammps->input->one(command.c_str());
+      int rank = 0;
+      MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+      if (rank == 0 && lammps->logfile) std::fprintf(lammps->logfile, "%s\n", stop.message.c_str());
+      if (rank == 0 && lammps->screen) std::fprintf(lammps->screen, "%s\n", stop.message.c_str());
+    }
   }
 
   delete lammps;

@@ -8,6 +8,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <exception>
 #include <string>
 
 #include "error.h"
@@ -25,6 +26,24 @@ namespace liggfoam {
   lmp->error->one(file, line, message.c_str());
   std::abort();  // error->one does not return
 }
+
+// A clean stop asked for while a run goes (fix couple/socket's stop file):
+// the run ends after the step, the next command that initialises throws
+// RunStopped, and the driver writes the restart file between runs.
+struct RequestedStop {
+  std::string restart_file;  // empty: no stop asked for
+  std::string message;       // for the log once the file is written
+  bool writing = false;      // the driver's write_restart is under way
+};
+
+inline RequestedStop &requested_stop() {
+  static RequestedStop stop;
+  return stop;
+}
+
+struct RunStopped : std::exception {
+  const char *what() const noexcept override { return "the run was stopped on request"; }
+};
 
 }  // namespace liggfoam
 

@@ -224,9 +224,9 @@ int main(int argc, char *argv[])
             timer.start(sending);
             link->post();
             // A checkpoint's gas half: the time folder of the step just
-            // solved, matching the DEM's restart file written after this
-            // exchange (coupled runs, every checkpointEvery exchanges).
-            if (checkpointEvery > 0 && link->exchanges() > 1 && (link->exchanges() - 1) % checkpointEvery == 0)
+            // solved, matching the DEM's restart file written at the same
+            // time, before its next exchange (every checkpointEvery steps).
+            if (checkpointEvery > 0 && link->exchanges() % checkpointEvery == 0)
             {
                 runTime.writeNow();
             }

@@ -5,6 +5,7 @@ turned into the LIGGGHTS input and the OpenFOAM case of a coupled run."""
 from __future__ import annotations
 
 import math
+import re
 import tomllib
 from dataclasses import dataclass, fields
 from pathlib import Path
@@ -245,11 +246,26 @@ class RunCase:
                 # flush: the progress line and 'liggfoam post' read the log while the run goes
                 + f"thermo_modify   format float %.10g flush yes\nthermo          {self.thermo_every}\n"
                 + dump
-                # Checkpoints: LIGGGHTS writes after the exchange of that step;
-                # pcddFoam the time folder of the step it then solved.
-                + (f"restart         {self.checkpoint_exchanges * self.interval} {CHECKPOINT_RESTARTS}\n"
-                   if self.checkpoint_exchanges else "")
-                + f"run             {self.dem_steps}\n")
+                + self._runs(0))
+
+    def checkpoint_steps(self) -> list[int]:
+        """DEM steps of the periodic checkpoints (the run's end included)."""
+        every = self.checkpoint_exchanges * self.interval
+        return list(range(every, self.dem_steps, every)) + [self.dem_steps] if every else []
+
+    def _runs(self, start: int) -> str:
+        """The run commands from DEM step `start` on. With checkpoints, one
+        run per checkpoint interval and a write_restart after each: between
+        runs LIGGGHTS packs the contact histories up to date (a restart file
+        written inside a run holds those of the step before), and the
+        continued run's set-up is then the one the uninterrupted run does.
+        A restart file of step S is written before the exchange of S; it goes
+        with pcddFoam's time folder of the same time."""
+        ends = [s for s in self.checkpoint_steps() if s > start] or [self.dem_steps]
+        lines = [f"run             {end}{' upto' if start or n else ''}\n"
+                 + (f"write_restart   {CHECKPOINT_RESTARTS.replace('*', str(end))}\n"
+                    if self.checkpoint_exchanges else "") for n, end in enumerate(ends)]
+        return "".join(lines)
 
 
     def resumed_liggghts_input(self, address: str, restart_file: str) -> str:
@@ -261,15 +277,17 @@ class RunCase:
         before = [line for line in lines if line.startswith(("atom_style", "atom_modify", "newton", "units"))]
         after = [line + " append yes" if " riser/feed " in line else line for line in lines
                  if line.startswith(_NOT_IN_RESTART_FILES)]
+        step = int(re.search(r"dem\.(\d+)\.restart$", restart_file).group(1))
         return (f"# liggfoam run of case {self.name} continued from {restart_file}: generated, do not edit\n"
                 "log             log.liggghts append\n" + "\n".join(before)
-                + f"\nread_restart    {restart_file}\n" + "\n".join(after)
-                + f"\nrun             {self.dem_steps} upto\n")
+                + f"\nread_restart    {restart_file}\n" + "\n".join(after) + "\n" + self._runs(step))
 
 
-# Settings a LIGGGHTS restart file does not keep: given again when a run continues.
-_NOT_IN_RESTART_FILES = ("communicate", "neighbor", "neigh_modify", "pair_coeff", "fix ", "timestep", "variable",
-                         "thermo", "dump", "restart ")
+# Settings a LIGGGHTS restart file does not keep (or not all of: pair gran
+# loses some of its model settings, measured): given again when a run
+# continues. The contact histories survive a pair_style given again.
+_NOT_IN_RESTART_FILES = ("communicate", "neighbor", "neigh_modify", "pair_style", "pair_coeff", "fix ", "timestep",
+                         "variable", "thermo", "dump")
 CHECKPOINT_RESTARTS = "checkpoints/dem.*.restart"  # relative to RUN_DIR/dem
 
 

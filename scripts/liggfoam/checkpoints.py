@@ -1,8 +1,9 @@
 """Checkpoints of a coupled run (issue 9): the DEM half is LIGGGHTS's
-restart file `dem/checkpoints/dem.STEP.restart`, written after the exchange
-of DEM step STEP; the gas half is pcddFoam's time folder of the CFD step it
-then solved, t = (STEP / interval + 1) cfd_dt (at the run's last step, where
-no exchange happens, its final time). A checkpoint counts once its manifest
+restart file `dem/checkpoints/dem.STEP.restart`, written between runs at a
+periodic checkpoint (before the exchange of STEP) or at a clean stop (one
+step after an exchange); the gas half is pcddFoam's time folder of the time
+it had solved to then, t = ceil(STEP / interval) cfd_dt (the same time at a
+periodic checkpoint). A checkpoint counts once its manifest
 `checkpoints/ckpt-STEP.json` (every file's size and SHA-256, written beside
 and renamed) is there and every file still matches it: a file cut short or
 changed makes it ignored, and the one before is used.
@@ -29,6 +30,14 @@ def _sha256(path: Path) -> str:
     return h.hexdigest()
 
 
+def gas_step(case, dem_step: int) -> int:
+    """The CFD step whose time folder goes with a DEM restart file of
+    `dem_step`: the restart is written before the exchange of its step (a
+    periodic one, between runs) or between exchanges (a stop), when the gas
+    has been solved up to the next exchange's time."""
+    return -(-dem_step // case.interval)
+
+
 def gas_time_folders(run_dir: Path) -> list[tuple[float, Path]]:
     """(time, folder) of every gas time folder, those of a decomposed case
     (cfd/processorK/TIME) included."""
@@ -40,8 +49,7 @@ def gas_time_folders(run_dir: Path) -> list[tuple[float, Path]]:
 def _gas_folders(run_dir: Path, case, step: int) -> list[Path]:
     """The time folder(s) that go with the DEM restart of `step` ([] until
     written; one per rank for a decomposed case)."""
-    exchanges = step // case.interval + (0 if step >= case.dem_steps else 1)
-    time = exchanges * case.cfd_dt
+    time = gas_step(case, step) * case.cfd_dt
     found = [folder for value, folder in gas_time_folders(run_dir)
              if abs(value - time) <= 1e-9 * max(time, case.cfd_dt)]
     return found if len(found) == (case.cfd_ranks if case.cfd_ranks > 1 else 1) else []
@@ -69,7 +77,7 @@ def _went_past(run_dir: Path, case, step: int) -> bool:
     the time folder before it waits for the next exchange)."""
     rows = re.findall(r"^\s*(\d+)\s+\S+\s+\d+\s", _tail(Path(run_dir) / "dem" / "log.liggghts"), re.MULTILINE)
     times = re.findall(r"^Time = (\S+)$", _tail(Path(run_dir) / "cfd" / "log.pcddFoam"), re.MULTILINE)
-    gas_time = (step // case.interval + 1) * case.cfd_dt
+    gas_time = gas_step(case, step) * case.cfd_dt
     try:
         return bool(rows and times) and int(rows[-1]) > step and float(times[-1]) > gas_time * (1 + 1e-9)
     except ValueError:
