@@ -9,7 +9,7 @@ import os
 
 import numpy as np
 
-from liggfoam import kernels
+from liggfoam import foam_io, kernels
 from liggfoam import protocol as p
 from liggfoam.case import load_case
 from liggfoam.launch import prepare_run
@@ -116,6 +116,11 @@ def test_gas_that_diverges_stops_pcddfoam_at_that_step(tmp_path):
     log = _cfd_log(run_dir)
     assert "time step 5 (t = " in log and "particle momentum source Fp in cell 23" in log and "inf" in log, log[-2000:]
     assert raised and "time step 5" in raised
+    # The fields as the guard found them, for inspection: the source with
+    # the infinite value in cell 23.
+    fault = run_dir / "cfd" / "1e-05"
+    assert "pcddFoam: the fields at the fault are in" in log and (fault / "Fp").is_file()
+    assert not np.isfinite(foam_io.read_internal_field(fault / "Fp")[23]).all()
     run_dir, raised = _run_bad_bed(tmp_path / "traps", huge_force)
     assert raised  # the DEM side stopped too (ERROR or closed connection)
 
