@@ -58,3 +58,16 @@ def test_a_checkpoint_cut_short_or_changed_is_passed_over(checkpointed_run, tmp_
     gas_u.write_text(gas_u.read_text().replace("(", "( ", 1))  # one byte more: changed
     newest, passed = checkpoints.newest_complete(copy)
     assert newest["dem_step"] == 4000 and len(passed) == 2
+
+
+def test_the_summary_times_every_run_of_a_checkpointed_input(checkpointed_run):
+    """A checkpointed run is four LIGGGHTS runs: the DEM loop time in
+    summary.json is the sum of their "Loop time" lines, not the last."""
+    import re
+    out, _case, summary = checkpointed_run
+    loops = [float(v) for v in re.findall(r"^Loop time of (\S+) on", (out / "dem" / "log.liggghts").read_text(),
+                                          re.MULTILINE)]
+    assert len(loops) == 4
+    assert summary["timings_s"]["dem_loop"] == pytest.approx(sum(loops), rel=1e-12)
+    pair = summary["timings_s"]["phases"]["dem"]["liggghts pair forces"]
+    assert 0 < pair < sum(loops)

@@ -227,8 +227,9 @@ void FixCoupleSocket::end_of_step() {
 
 bool FixCoupleSocket::stop_requested() {
   // The root looks (one access() per exchange), every rank follows.
+  if (stop_file_.empty()) return false;
   int requested = 0;
-  if (comm->me == 0 && !stop_file_.empty()) requested = access(stop_file_.c_str(), F_OK) == 0;
+  if (comm->me == 0) requested = access(stop_file_.c_str(), F_OK) == 0;
   if (comm->nprocs > 1) MPI_Bcast(&requested, 1, MPI_INT, 0, world);
   return requested != 0;
 }

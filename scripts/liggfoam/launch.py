@@ -179,7 +179,8 @@ def _kill_group(proc: subprocess.Popen) -> None:
 
 
 def parse_dem_log(text: str) -> dict:
-    """The last thermo row of a run's LIGGGHTS log and lambda."""
+    """The last thermo row of a run's LIGGGHTS log, lambda, and the loop
+    time summed over the log's runs (a checkpointed run is several)."""
     out = {}
     table = run_files.thermo_table(text)
     if table and len(table["step"]):
@@ -195,7 +196,7 @@ def parse_dem_log(text: str) -> dict:
         out["lambda"] = float(lam.group(1))
     loops = re.findall(r"Loop time of (\S+) on \d+ procs for \d+ steps", text)
     if loops:
-        out["dem_loop_s"] = float(loops[-1])
+        out["dem_loop_s"] = sum(map(float, loops))
     return out
 
 
@@ -212,7 +213,8 @@ _PHASE = re.compile(r"\s*([^,]+?) (\S+) s(?: \(\d+ calls\))?$")
 def parse_phases(dem_text: str, cfd_text: str) -> dict:
     """Seconds per phase of both codes, from their timing lines: DEM keys are
     'FIX PHASE' (the toolkit's fixes) and 'liggghts PART' (LIGGGHTS's own
-    loop breakdown), CFD keys pcddFoam's phases."""
+    loop breakdown), summed over the log's runs; CFD keys pcddFoam's
+    phases (its last timing line: one per process)."""
     def parse(body):
         out = {}
         for part in body.split(","):
@@ -220,11 +222,13 @@ def parse_phases(dem_text: str, cfd_text: str) -> dict:
             if m:
                 out[m.group(1).strip()] = float(m.group(2))
         return out
-    dem = {}
+    dem: dict[str, float] = {}
     for fix, body in _DEM_PHASES.findall(dem_text):
-        dem.update({f"{fix} {k}": v for k, v in parse(body).items()})
-    for name, seconds in _LIGGGHTS_PHASES.findall(dem_text):  # the last run's rows win
-        dem[f"liggghts {_LIGGGHTS_NAMES[name]}"] = float(seconds)
+        for k, v in parse(body).items():
+            dem[f"{fix} {k}"] = dem.get(f"{fix} {k}", 0.0) + v
+    for name, seconds in _LIGGGHTS_PHASES.findall(dem_text):
+        key = f"liggghts {_LIGGGHTS_NAMES[name]}"
+        dem[key] = dem.get(key, 0.0) + float(seconds)
     cfd = _CFD_PHASES.findall(cfd_text)
     return {"dem": dem, "cfd": parse(cfd[-1]) if cfd else {}}
 
