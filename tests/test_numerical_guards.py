@@ -9,7 +9,7 @@ import os
 
 import numpy as np
 
-from liggfoam import foam_io, kernels
+from liggfoam import foam_io, kernels, run_files
 from liggfoam import protocol as p
 from liggfoam.case import load_case
 from liggfoam.launch import prepare_run
@@ -41,6 +41,12 @@ def test_nan_in_the_gas_stops_the_dem_at_that_exchange(tmp_path):
     # ids are 1.. in order at the start: index 12 is particle 13
     assert "CFD_TO_DEM of step 7: gas velocity of particle 13 (component 1) is nan" in dem.stdout, dem.stdout[-1500:]
     assert "error" in result  # the peer was told (ERROR frame) and stopped too
+    # The particles as the guard found them: a snapshot of that step (the
+    # seventh exchange, DEM step 48), before the bad gas was applied.
+    log = (run_dir / "dem" / "log.liggghts").read_text()
+    assert "the particles at the stop are in the snapshot of step 48" in log
+    snapshot = run_files.read_particles(run_dir / "dem" / "dump" / "particles_48.txt", case.dem_dt)
+    assert len(snapshot) == 200 and np.isfinite(snapshot["vx"]).all()
 
 
 def _fixed_bed(case, n=150):

@@ -13,12 +13,23 @@
 
 #include "error.h"
 #include "lammps.h"
+#include "output.h"
+#include "update.h"
 
 namespace liggfoam {
 
 [[noreturn]] inline void stop_run_here(LAMMPS_NS::LAMMPS *lmp, const char *file, int line, const std::string &message) {
-  int rank = 0;
+  int rank = 0, ranks = 1;
   MPI_Comm_rank(lmp->world, &rank);
+  MPI_Comm_size(lmp->world, &ranks);
+  // The particles as the stop found them, for inspection (writing a
+  // snapshot is collective: one rank only, as the others are not here).
+  if (ranks == 1 && lmp->output->ndump > 0) {
+    lmp->output->write_dump(lmp->update->ntimestep);
+    if (lmp->logfile)
+      std::fprintf(lmp->logfile, "the particles at the stop are in the snapshot of step " BIGINT_FORMAT "\n",
+                   lmp->update->ntimestep);
+  }
   if (lmp->logfile) {
     std::fprintf(lmp->logfile, "ERROR on proc %d: %s\n", rank, message.c_str());
     std::fflush(lmp->logfile);
