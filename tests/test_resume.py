@@ -144,9 +144,10 @@ def _compare_with_reference(reference: Path, resumed: Path, checkpoint_step: int
     return {"G_s": b["particles_removed"].tolist(), "mean_vy": vy}
 
 
-# Five kills at steps drawn once (seeded), cycling through what is killed.
+# Five kills of each (the launcher, liggghts-pcdd, pcddFoam) at steps drawn
+# once (seeded) between the first checkpoint and the end.
 _RANDOM = random.Random(20261214)
-KILLS = [(who, _RANDOM.randrange(2100, 7600)) for who in ("launcher", "dem", "cfd", "launcher", "dem")]
+KILLS = [(who, _RANDOM.randrange(2100, 7600)) for who in ("launcher", "dem", "cfd") for _ in range(5)]
 
 
 @pytest.mark.parametrize("who,step", KILLS, ids=[f"{w}-at-{s}" for w, s in KILLS])
