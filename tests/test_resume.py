@@ -81,9 +81,9 @@ def _code_pids(run_dir: Path) -> dict[str, list[int]]:
     return found
 
 
-def _start_and_wait_for(run_dir: Path, step: int) -> subprocess.Popen:
-    launcher = subprocess.Popen(CLI + ["run", str(SMOKE), "--out", str(run_dir), *SETTINGS],
-                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+def _start_and_wait_for(run_dir: Path, step: int, resume: bool = False) -> subprocess.Popen:
+    args = ["run", "--resume", str(run_dir)] if resume else ["run", str(SMOKE), "--out", str(run_dir), *SETTINGS]
+    launcher = subprocess.Popen(CLI + args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 120
     while _thermo_step(run_dir) < step:
         assert launcher.poll() is None, "the run ended before the step to stop it at"
@@ -259,3 +259,17 @@ def test_if_needed_resumes_an_unfinished_run_from_its_checkpoint(reference, tmp_
     assert "unfinished run, resumed from its newest checkpoint" in done.stdout
     _compare_with_reference(reference, run_dir, 4000)
     assert not list(tmp_path.glob("run.incomplete-*"))  # not set aside and rerun
+
+
+def test_a_resumed_run_killed_in_turn_resumes_again(reference, tmp_path):
+    run_dir = tmp_path / "run"
+    for resume, step in ((False, 2500), (True, 5000)):
+        launcher = _start_and_wait_for(run_dir, step, resume=resume)
+        os.kill(launcher.pid, signal.SIGKILL)
+        launcher.wait(60)
+        _wait_until_no_code_runs(run_dir)
+    done = _cli("run", "--resume", str(run_dir))
+    assert done.returncode == 0, done.stdout[-3000:]
+    _compare_with_reference(reference, run_dir, 4000)
+    resumed = json.loads((run_dir / "summary.json").read_text())["resumed"]
+    assert [(r["dem_step"], r["superseded"]) for r in resumed] == [(2000, "superseded-1"), (4000, "superseded-2")]

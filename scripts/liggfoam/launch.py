@@ -153,12 +153,16 @@ def ensure_idle(run_dir: Path) -> None:
             pass
 
 
-def _resume_history(resume_from: dict | None) -> list[dict]:
-    """Every resume of this run folder so far, oldest first."""
-    if not resume_from:
+RESUMES_FILE = "resumes.json"  # every resume of a run folder, oldest first (liggfoam.resume)
+
+
+def resume_history(run_dir: Path) -> list[dict]:
+    """Every resume of this run folder so far, oldest first (written when
+    each began, so that a resumed run killed in turn still counts)."""
+    try:
+        return json.loads((Path(run_dir) / RESUMES_FILE).read_text())
+    except (OSError, ValueError):
         return []
-    this = {k: resume_from[k] for k in ("dem_step", "cfd_time", "superseded", "passed_over")}
-    return list(resume_from.get("history", [])) + [this]
 
 
 def _raise_stopped(signum, _frame):
@@ -428,7 +432,7 @@ def _execute(case: RunCase, run_dir: Path, resume_from: dict | None, echo) -> di
     checkpoints.write_manifests(run_dir, case, settled_only=not ok, ended=True)
     newest, _ = checkpoints.newest_complete(run_dir)
     summary["newest_checkpoint"] = newest and {k: newest[k] for k in ("dem_step", "cfd_time")}
-    summary["resumed"] = _resume_history(resume_from)
+    summary["resumed"] = resume_history(run_dir)
     if status != "complete" and newest:
         summary["resume_with"] = f"liggfoam run --resume {run_dir}"
     write_text(run_dir / "summary.json", json.dumps(summary, indent=1) + "\n")  # never half a summary

@@ -9,18 +9,21 @@ after it, summary.json, and a copy of each log, series file and probe file
 as it was. The live series files are cut to the rows the checkpoint holds:
 outlet_flux.csv to the windows ended by its time, outlet_removed.csv to
 its step, the porosity probes to the gas steps it solved; the continued
-codes append to them (and to both logs).
+codes append to them (and to both logs). Each resume is recorded in
+RUN_DIR/resumes.json when it begins (summary.json's `resumed`).
 """
 
 from __future__ import annotations
 
 import csv
+import json
 import re
 import shutil
 from pathlib import Path
 
 from . import checkpoints, run_files
-from .launch import RunBusy, execute, run_lock
+from .atomic_files import write_text
+from .launch import RESUMES_FILE, RunBusy, execute, resume_history, run_lock
 
 
 class ResumeError(RuntimeError):
@@ -51,9 +54,10 @@ def resume(run_dir: Path, *, echo=print) -> dict:
         superseded = set_aside_after(run_dir, case, newest["dem_step"], float(newest["cfd_time"]))
         echo(f"outputs after the checkpoint moved to {superseded}")
         start_gas_at(run_dir, newest["cfd_time"])
-        resume_from = dict(newest, superseded=superseded.name, passed_over=passed_over,
-                           history=summary.get("resumed", []))
-        return execute(case, run_dir, resume_from=resume_from, echo=echo, locked=True)
+        this = {"dem_step": newest["dem_step"], "cfd_time": newest["cfd_time"], "superseded": superseded.name,
+                "passed_over": passed_over}
+        write_text(run_dir / RESUMES_FILE, json.dumps(resume_history(run_dir) + [this], indent=1) + "\n")
+        return execute(case, run_dir, resume_from=newest, echo=echo, locked=True)
 
 
 def _new_superseded(run_dir: Path) -> Path:
