@@ -15,7 +15,11 @@ checkpoints, the continued run has one LIGGGHTS run boundary more than
 the uninterrupted one (a set-up recomputes the tangential contact forces
 of that step: a real but tiny perturbation that the granular flow then
 amplifies): asserted within G_s windows 10 % + 1 particle, mean v_y 1 %,
-the particle count equal.
+the particle count equal. The same holds on the overlapped schedule,
+where pcddFoam, continued from its time folder, answers the first exchange
+with the gas at the particles of that exchange instead of the one before
+(which it does not have): one exchange of gas at positions 8 DEM steps
+later.
 """
 
 from __future__ import annotations
@@ -81,8 +85,8 @@ def _code_pids(run_dir: Path) -> dict[str, list[int]]:
     return found
 
 
-def _start_and_wait_for(run_dir: Path, step: int, resume: bool = False) -> subprocess.Popen:
-    args = ["run", "--resume", str(run_dir)] if resume else ["run", str(SMOKE), "--out", str(run_dir), *SETTINGS]
+def _start_and_wait_for(run_dir: Path, step: int, resume: bool = False, settings=SETTINGS) -> subprocess.Popen:
+    args = ["run", "--resume", str(run_dir)] if resume else ["run", str(SMOKE), "--out", str(run_dir), *settings]
     launcher = subprocess.Popen(CLI + args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 120
     while _thermo_step(run_dir) < step:
@@ -273,3 +277,20 @@ def test_a_resumed_run_killed_in_turn_resumes_again(reference, tmp_path):
     _compare_with_reference(reference, run_dir, 4000)
     resumed = json.loads((run_dir / "summary.json").read_text())["resumed"]
     assert [(r["dem_step"], r["superseded"]) for r in resumed] == [(2000, "superseded-1"), (4000, "superseded-2")]
+
+
+def test_an_overlapped_run_resumes_within_one_exchange_of_lag(tmp_path):
+    settings = SETTINGS + ["--set", "coupling_schedule=overlapped"]
+    whole = tmp_path / "whole"
+    done = _cli("run", str(SMOKE), "--out", str(whole), *settings)
+    assert done.returncode == 0, done.stdout[-2000:]
+    run_dir = tmp_path / "run"
+    launcher = _start_and_wait_for(run_dir, 4500, settings=settings)
+    os.kill(launcher.pid, signal.SIGKILL)
+    launcher.wait(60)
+    _wait_until_no_code_runs(run_dir)
+    done = _cli("run", "--resume", str(run_dir))
+    assert done.returncode == 0, done.stdout[-3000:]
+    result = _compare_with_reference(whole, run_dir, 4000, exact=False)
+    print(f"\n  overlapped, resumed from 4000: G_s windows {result['G_s']}, mean v_y {result['mean_vy'][0]:.6g} "
+          f"(uninterrupted {result['mean_vy'][1]:.6g})")

@@ -186,6 +186,10 @@ void FixCoupleSocket::handshake() {
   }
   MPI_Bcast(&ok, 1, MPI_INT, 0, world);
   connected_ = true;
+  // A run continued from a restart file, overlapped: the CFD side, started
+  // from its time folder, answers the first exchange at the particles it
+  // gets with it (it has not those of the exchange before).
+  answer_for_sent_ = overlapped_ && exchanges_ > 0;
 }
 
 void FixCoupleSocket::write_restart(FILE *fp) {
@@ -200,9 +204,6 @@ void FixCoupleSocket::restart(char *buf) {
 }
 
 void FixCoupleSocket::setup(int /*vflag*/) {
-  if (overlapped_ && exchanges_ > 0 && !connected_)
-    error->all(FLERR, "fix couple/socket: a run continued from a restart file needs the lockstep schedule "
-                      "(the overlapped one would need the previous exchange's ids)");
   if (!connected_) handshake();
   if (update->ntimestep % interval_ == 0 && last_exchange_step_ != update->ntimestep) exchange();
 }
@@ -387,8 +388,11 @@ void FixCoupleSocket::exchange() {
       }
       if (timed) wait_seconds_ += seconds_since(t_wait);
       const auto t_unpack = std::chrono::steady_clock::now();
-      // The ids it answers for: those sent with that step (step 0: with step 1).
-      const std::vector<int64_t> &asked = overlapped_ && answer > 0 ? previous_ids_ : sent_ids_;
+      // The ids it answers for: those sent with that step (step 0, or the
+      // first exchange of a continued run: those sent now).
+      const bool for_previous = overlapped_ && answer > 0 && !answer_for_sent_;
+      const std::vector<int64_t> &asked = for_previous ? previous_ids_ : sent_ids_;
+      answer_for_sent_ = false;
       const uint64_t cells = static_cast<uint64_t>(grid_[0]) * grid_[1];
       const protocol::GasFrame gas = protocol::read_gas(in_, answer, asked, cells);
       n = static_cast<long>(gas.n);

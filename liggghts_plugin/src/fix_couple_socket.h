@@ -60,6 +60,7 @@ class FixCoupleSocket : public LAMMPS_NS::Fix {
   bool connected_ = false;  // on every rank: the handshake is done
   double wait_seconds_ = 0.0, pack_seconds_ = 0.0;
   bool overlapped_ = false;
+  bool answer_for_sent_ = false;  // overlapped, continued run: the first answer is for the ids sent with it
   std::vector<double> eps_field_;  // the latest cell porosity field
   std::string stop_file_, stop_restart_;
   LAMMPS_NS::bigint stop_step_ = -1;  // the step a requested stop ends at

@@ -41,6 +41,7 @@ class demLink
     double demDeltaT_ = 0;         // DEM step [s]
     double maxParticleCfl_ = 0;    // the largest |v| dt_DEM / d_p accepted
     int64_t step_ = 0;
+    int64_t startStep_ = 0;  // the exchanges done before this run (a continued one: > 0)
     double exchangeSeconds_ = 0;
     double interpolateSeconds_ = 0;
 
@@ -86,7 +87,8 @@ public:
         maxParticleCfl_(maxParticleCfl),
         // A run started later than 0 (continued from a time folder) has done
         // the exchanges of the steps before it
-        step_(std::llround(runTime.value()/runTime.deltaTValue()))
+        step_(std::llround(runTime.value()/runTime.deltaTValue())),
+        startStep_(step_)
     {
         namespace p = liggfoam::protocol;
         p::Hello mine;
@@ -236,8 +238,13 @@ public:
         exchangeSeconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     }
 
+    //- The first exchange of this run (of a continued run too)
+    bool firstExchange() const { return step_ == startStep_ + 1; }
+
     //- Overlapped schedule, first exchange: the gas of the start time at
-    //  the first particles (step 0), before the first step is solved
+    //  the first particles (step 0; a continued run: the start time's step,
+    //  at the particles just received, as the DEM side then expects), before
+    //  the first step is solved
     void sendInitial
     (
         const couplingCloud& cloud,
@@ -247,7 +254,7 @@ public:
     )
     {
         if (!overlapped_) return;
-        build(0, U.time().value(), cloud, U, gradP, eps);
+        build(startStep_, U.time().value(), cloud, U, gradP, eps);
         post();
     }
 

@@ -153,12 +153,13 @@ int main(int argc, char *argv[])
     while ((timer.start(receiving), link ? link->receive(cloud, runTime) : runTime.run()))
     {
         timer.start(particles);
-        if (link && link->exchanges() == 1)
+        if (link && link->firstExchange())
         {
             // The first particles also define the porosity of the start
             // time, so that d(eps)/dt of the first step is their motion,
-            // not their appearance.
-            cloud.setVoidage(eps2D, eps);
+            // not their appearance (a continued run has it from its time
+            // folder).
+            if (link->exchanges() == 1) cloud.setVoidage(eps2D, eps);
             const volVectorField gradP("gradP", rhoGas*fvc::grad(p));
             link->sendInitial(cloud, U, gradP, eps);
         }

@@ -98,7 +98,7 @@ def run_if_needed(case: RunCase, run_dir: Path, *, echo=print) -> dict | None:
         return None
     if state != "new":
         ensure_idle(run_dir)
-    if state == "incomplete" and case.coupling_schedule == "lockstep":
+    if state == "incomplete":
         from .resume import resume  # resume builds on this module
         checkpoints.write_manifests(run_dir, case, settled_only=True, ended=True)
         if checkpoints.newest_complete(run_dir)[0]:

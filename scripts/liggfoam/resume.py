@@ -39,9 +39,6 @@ def resume(run_dir: Path, *, echo=print) -> dict:
     summary = run_files.load_summary(run_dir) or {}
     if summary.get("status") == "complete":
         raise ResumeError(f"{run_dir}: the run is complete, nothing to resume")
-    if case.coupling_schedule != "lockstep":
-        raise ResumeError(f"{run_dir}: a run on the {case.coupling_schedule} schedule cannot be resumed (the "
-                          "DEM would need the ids of the exchange before the checkpoint); rerun it with --force")
     with run_lock(run_dir):  # held from the first file moved: no other launcher meanwhile
         checkpoints.write_manifests(run_dir, case, settled_only=True, ended=True)  # those a kill left without one
         newest, passed_over = checkpoints.newest_complete(run_dir)
