@@ -6,7 +6,8 @@ established code on the other.
   a prescribed gas (uniform velocity and pressure gradient). A user's own
   gas solver plugs in the same way (override :meth:`gas_at`). It follows
   the schedule of its HELLO: on the overlapped one it also answers the first
-  exchange with step 0, as pcddFoam does (coupling/PROTOCOL.md).
+  exchange with step 0 (a continued run: the step it continues from), as
+  pcddFoam does (coupling/PROTOCOL.md).
 - :func:`crosscheck` sits between the DEM side and pcddFoam: it forwards
   every frame both ways unchanged and writes, per exchange, how far
   pcddFoam's cell porosity is from the reference kernels' PAF for the same
@@ -90,8 +91,9 @@ class ReferenceCfd:
                 step += 1
                 x0, x1, y0 = self.hello.domain[0], self.hello.domain[1], self.hello.domain[2]
                 p.read_particles(frame, step, (x0, x1, y0))
-                if step == 1 and self.hello.schedule == "overlapped":
-                    channel.send(self.answer(frame, 0))
+                if step == start_step + 1 and self.hello.schedule == "overlapped":
+                    # the gas of the start (or of the step continued from) at these particles
+                    channel.send(self.answer(frame, start_step))
                 channel.send(self.answer(frame))
         except p.ProtocolError as e:
             channel.send_error(step, f"reference CFD peer: {e}")
