@@ -155,7 +155,7 @@ void FixPcddDrag::write_restart(FILE *fp) {
   if (comm->me != 0) return;
   RestartRecord()
       .put(lambda_)
-      .put(static_cast<double>(schedule_))
+      .put(static_cast<double>(last_update_))
       .put(drag_sum_steps_)
       .put(gas_from_coupling_ ? 1.0 : 0.0)
       .put(update->atime + (update->ntimestep - update->atimestep) * update->dt)
@@ -168,7 +168,7 @@ void FixPcddDrag::restart(char *buf) {
   RestartRecord in(buf);
   lambda_ = in.get();
   calibrate_ = false;
-  last_update_ = schedule_ = static_cast<LAMMPS_NS::bigint>(in.get());
+  last_update_ = static_cast<LAMMPS_NS::bigint>(in.get());
   drag_sum_steps_ = static_cast<int>(in.get());
   gas_from_coupling_ = in.get() != 0.0;
   // LIGGGHTS's restart files keep the step but not the simulated time
@@ -247,7 +247,6 @@ void FixPcddDrag::init() {
                   reach, ghost_reach, 2.0 * reach);
     error->all(FLERR, msg);
   }
-  if (!continuing_) last_update_ = -1;  // a continued run keeps its schedule
 }
 
 void FixPcddDrag::setup(int vflag) {
@@ -444,7 +443,7 @@ void FixPcddDrag::update_neighbourhood(bool only_new) {
     row[FACTOR_A] = factors.a;
     row[FACTOR_B] = factors.b;
   }
-  if (!only_new) last_update_ = schedule_ = update->ntimestep;
+  if (!only_new) last_update_ = update->ntimestep;
 }
 
 void FixPcddDrag::post_force(int vflag) {
@@ -496,7 +495,7 @@ void FixPcddDrag::set_particle_gas(int i, const double velocity[3], const double
 
 void FixPcddDrag::mark_gas_updated() {
   gas_from_coupling_ = true;
-  last_update_ = schedule_ = -1;  // eps_i and the drag factors at the next force evaluation
+  last_update_ = -1;  // eps_i and the drag factors at the next force evaluation
 }
 
 void FixPcddDrag::reset_drag_sums() {

@@ -92,10 +92,7 @@ class FixPcddDrag : public LAMMPS_NS::Fix {
   // restart file and one continued in the same process take the same steps.
   bool continuing_ = false;
   double max_overlap_ = HUGE_VAL;  // contact overlap / mean diameter that stops the run (off by default)
-  LAMMPS_NS::bigint last_update_ = -1;
-  // The same, but not reset by init(): what a restart file keeps (the
-  // write_restart command initialises the system before it writes).
-  LAMMPS_NS::bigint schedule_ = -1;
+  LAMMPS_NS::bigint last_update_ = -1;  // step of the last whole-neighbourhood update; < 0: at the next force evaluation
 
   std::unique_ptr<GasField> field_;
   bool gas_from_coupling_ = false;
