@@ -238,7 +238,7 @@ class RunCase:
                   f"window {self.flux_window!r} flux outlet_flux.csv removals outlet_removed.csv\n"
                 + f"fix             couple all couple/socket {address} drag drag grid {self.nx} {self.ny} "
                   f"interval {self.interval} timeout {self.timeout!r} capacity {max(self.n_particles, self.feed_target) * 2} "
-                  f"schedule {self.coupling_schedule} stop ../STOP {CHECKPOINT_RESTARTS}\n"
+                  f"schedule {self.coupling_schedule} stop ../{STOP_FILE} {CHECKPOINT_RESTARTS}\n"
                 + "fix             integrate all nve/sphere\n" + pseudo_2d()
                 + "variable        vym equal vcm(all,y)\n"
                 + "thermo_style    custom step time atoms f_feed[1] f_feed[2] f_feed[4] f_feed[5] v_vym f_drag "
@@ -289,6 +289,7 @@ class RunCase:
 _NOT_IN_RESTART_FILES = ("communicate", "neighbor", "neigh_modify", "pair_style", "pair_coeff", "fix ", "timestep",
                          "variable", "thermo", "dump")
 CHECKPOINT_RESTARTS = "checkpoints/dem.*.restart"  # relative to RUN_DIR/dem
+STOP_FILE = "STOP"  # in RUN_DIR: fix couple/socket stops at its next exchange with a checkpoint
 
 
 def load_case(path: Path, overrides: dict | None = None) -> RunCase:

@@ -29,7 +29,7 @@ from pathlib import Path
 
 from . import checkpoints, disk_space, paths, run_files, vtk_output
 from .atomic_files import write_text
-from .case import RunCase
+from .case import STOP_FILE, RunCase
 from .foam_case import decompose_case, mesh_case, write_case
 from .mpi import mpi_env, mpirun_command
 
@@ -253,9 +253,6 @@ def _progress(case: RunCase, dem_log: Path, started: float, start_step: int = 0)
             f"ETA {eta:.0f} s, {info['particles']} particles, last G_s {info['last_G_s']:.3g} kg/m2s")
 
 
-STOP_FILE = "STOP"  # in the run folder: fix couple/socket stops at the next exchange with a checkpoint
-
-
 def run(case: RunCase, run_dir: Path, *, force: bool = False, echo=print) -> dict:
     """Prepare and run a coupled case; returns the summary (also in summary.json)."""
     run_dir = prepare_run(case, run_dir, force=force)
@@ -318,6 +315,7 @@ def _execute(case: RunCase, run_dir: Path, resume_from: dict | None, echo) -> di
         tty = sys.stdout.isatty()
         previous = {}
         stop_reason = ""   # why a clean stop was asked for
+        stopping_on_signal = False  # then a second signal kills both codes
         stop_deadline = None
         killed = ""        # why both codes were killed
         reserve = disk_space.reserve_bytes(case)
@@ -326,13 +324,16 @@ def _execute(case: RunCase, run_dir: Path, resume_from: dict | None, echo) -> di
         # it faster than we look).
         held = disk_space.Held(run_dir / ".disk_reserve", disk_space.held_bytes(case))
 
-        def ask_to_stop(reason):
-            nonlocal stop_reason, stop_deadline
-            stop_reason = reason
+        def ask_to_stop(reason, *, disk=False):
+            # disk: the held file's room is for the stop's checkpoint
+            nonlocal stop_reason, stopping_on_signal, stop_deadline
+            if disk:
+                held.release()
+            stop_reason, stopping_on_signal = reason, not disk
             stop_file.touch()
             stop_deadline = time.monotonic() + case.timeout + 30
             echo(f"\n{reason}: stopping at the next exchange with a checkpoint"
-                 + (" (again to stop at once)" if "SIG" in reason else ""))
+                 + (" (again to stop at once)" if stopping_on_signal else ""))
 
         if threading.current_thread() is threading.main_thread():
             previous = {sig: signal.signal(sig, _raise_stopped) for sig in (signal.SIGTERM, signal.SIGINT)}
@@ -362,20 +363,19 @@ def _execute(case: RunCase, run_dir: Path, resume_from: dict | None, echo) -> di
                         last_echo = now
                     free = disk_space.free_bytes(run_dir)  # statvfs: cheap at every look
                     if free < reserve and not stop_reason:
-                        held.release()
                         ask_to_stop(f"disk: {free / disk_space.MB:.1f} MB free in {run_dir}, below the "
-                                    f"{reserve / disk_space.MB:.1f} MB reserve")
+                                    f"{reserve / disk_space.MB:.1f} MB reserve", disk=True)
                     if now - last_vtk > 5.0 and not stop_reason:
                         try:
                             _convert_outputs(run_dir, case, echo)  # ParaView files while the run goes
                             checkpoints.write_manifests(run_dir, case, settled_only=True)
                         except OSError as e:
-                            held.release()
-                            ask_to_stop(f"disk: writing the ParaView files or a checkpoint manifest failed: {e}")
+                            ask_to_stop(f"disk: writing the ParaView files or a checkpoint manifest failed: {e}",
+                                        disk=True)
                         last_vtk = time.monotonic()
                     time.sleep(0.2)
                 except (KeyboardInterrupt, Stopped) as why:
-                    if stop_reason and "SIG" in stop_reason:
+                    if stopping_on_signal:
                         killed = f"{why or 'SIGINT'} while stopping"
                         break
                     ask_to_stop(str(why) or "SIGINT")
