@@ -23,7 +23,7 @@ from pathlib import Path
 
 from . import checkpoints, run_files
 from .atomic_files import write_text
-from .launch import RESUMES_FILE, RunBusy, execute, resume_history, run_lock
+from .launch import RESUMES_FILE, execute, resume_history, run_lock
 
 
 class ResumeError(RuntimeError):
@@ -85,9 +85,12 @@ def set_aside_after(run_dir: Path, case, step: int, gas_time: float) -> Path:
     into = _new_superseded(run_dir)
     t_dem = step * case.dem_dt
     tol = 1e-9 * case.dem_dt
-    for path in ("summary.json",):
-        if (run_dir / path).exists():
-            _move(run_dir, run_dir / path, into)
+
+    def after_gas_time(t: float) -> bool:
+        return t > gas_time * (1 + 1e-9)
+
+    if (run_dir / "summary.json").exists():
+        _move(run_dir, run_dir / "summary.json", into)
     for snap_step, path in run_files.snapshot_files(run_dir):
         if snap_step >= step:
             _move(run_dir, path, into)
@@ -96,14 +99,10 @@ def set_aside_after(run_dir: Path, case, step: int, gas_time: float) -> Path:
         if m and int(m.group(1)) >= step:
             _move(run_dir, path, into)
     for path in (run_dir / "vtk").glob("gas_*.vtu"):
-        try:
-            later = float(path.name[4:-4]) > gas_time * (1 + 1e-9)
-        except ValueError:
-            continue
-        if later:
+        if _is_number(path.name[4:-4]) and after_gas_time(float(path.name[4:-4])):
             _move(run_dir, path, into)
     for time, folder in checkpoints.gas_time_folders(run_dir):
-        if time > gas_time * (1 + 1e-9):
+        if after_gas_time(time):
             _move(run_dir, folder, into)
     for later in [s for s in checkpoints.restart_steps(run_dir) if s > step]:
         _move(run_dir, run_dir / "dem" / "checkpoints" / f"dem.{later}.restart", into)
@@ -123,17 +122,17 @@ def set_aside_after(run_dir: Path, case, step: int, gas_time: float) -> Path:
     note = f"[liggfoam: the stopped run's log went on from here; its copy is in {into.name}]\n"
     _cut_log(dem / "log.liggghts", note, lambda words: len(words) > 1 and words[0].isdigit() and int(words[0]) > step
              and _is_number(words[1]))
-    _cut_log(cfd / "log.pcddFoam", note, lambda words: words[:2] == ["Time", "="] and _is_number(words[2:3])
-             and float(words[2]) > gas_time * (1 + 1e-9))
+    _cut_log(cfd / "log.pcddFoam", note, lambda words: len(words) > 2 and words[:2] == ["Time", "="]
+             and _is_number(words[2]) and after_gas_time(float(words[2])))
     return into
 
 
-def _is_number(words) -> bool:
-    words = [words] if isinstance(words, str) else words
+def _is_number(text: str) -> bool:
     try:
-        return bool(words) and all(float(w) == float(w) for w in words)
+        value = float(text)
     except ValueError:
         return False
+    return value == value  # not NaN
 
 
 def _keep_rows(path: Path, keep) -> None:
@@ -158,7 +157,7 @@ def _keep_lines(path: Path, keep) -> None:
     kept = []
     for line in path.read_text().splitlines(keepends=True):
         words = line.strip().split(",")
-        if not words or not _is_number(words[0]) or keep(words):
+        if not _is_number(words[0]) or keep(words):
             kept.append(line)
     path.write_text("".join(kept))
 
@@ -184,5 +183,3 @@ def start_gas_at(run_dir: Path, time_name: str) -> None:
         raise ResumeError(f"{control}: no startTime entry")
     control.write_text(new)
 
-
-__all__ = ["ResumeError", "RunBusy", "resume"]
