@@ -88,17 +88,11 @@ FixRiserFeed::FixRiserFeed(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, a
       need(iarg, 1, key);
       (key == "flux" ? flux_path_ : removal_path_) = arg[iarg + 1];
       iarg += 2;
-    } else if (key == "overwrite") {
+    } else if (key == "overwrite" || key == "append") {
       need(iarg, 1, key);
       const std::string v = arg[iarg + 1];
-      if (v != "yes" && v != "no") fail("overwrite must be yes or no");
-      overwrite_ = v == "yes";
-      iarg += 2;
-    } else if (key == "append") {
-      need(iarg, 1, key);
-      const std::string v = arg[iarg + 1];
-      if (v != "yes" && v != "no") fail("append must be yes or no");
-      append_ = v == "yes";
+      if (v != "yes" && v != "no") fail(key + " must be yes or no");
+      (key == "overwrite" ? overwrite_ : append_) = v == "yes";
       iarg += 2;
     } else {
       fail("unknown keyword '" + key + "' (known: outlet, zone, mode, seed, diameter, density, type, "
