@@ -61,9 +61,13 @@ def test_smoke_run_completes_and_conserves(smoke_run):
     assert summary["_seconds"] < 60
     table = run_files.thermo_table((out / "dem" / "log.liggghts").read_text())
     assert len(table["step"]) == 8000 // 400 + 1
-    # refill: particles in the riser stay 200 (removed = fed, none waiting)
+    # refill: particles in the riser stay 200 (removed = fed), fed at the
+    # lowest free places (the bottom rows of the riser, not higher)
     assert (table["particles"] == 200).all() and (table["removed"] == table["fed"]).all()
-    assert (table["waiting"] == 0).all()
+    assert table["feed_top"].max() < 0.25 * 4e-3
+    # virtual particles: images of those within 3h = 405 um of a side wall
+    # of the 1 mm riser, at most one each (no particle is within 3h of both)
+    assert (table["virtual"] > 0).all() and (table["virtual"] <= 200).all()
     final = summary["final"]
     assert final["exchanges"] == 1000
     # Where the time went: the toolkit's fixes and pcddFoam's phases, each

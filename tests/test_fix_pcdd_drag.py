@@ -34,27 +34,73 @@ def _porosity_input(state: dict, extra: str, ranks: int) -> str:
             + "thermo_style    custom step atoms f_drag\nthermo_modify   format float %.17g\n"
             + "run             0\n"
             + "variable        lam equal f_drag\n"
-            + 'print           "LAMBDA ${lam}"\n')
+            + "variable        virtual equal f_drag[4]\n"
+            + 'print           "LAMBDA ${lam}"\n'
+            + 'print           "VIRTUAL ${virtual}"\n')
 
 
 @pytest.mark.parametrize("ranks", [1, 2])
-def test_porosity_and_lambda_match_reference_vectors(tmp_path, ranks):
+@pytest.mark.parametrize("mirror", ["none", "walls", "walls+bottom"])
+def test_porosity_and_lambda_match_reference_vectors(tmp_path, ranks, mirror):
+    """eps_i and lambda with each choice of virtual particles against the
+    reference kernels' vectors (1e-10), and the number of virtual particles
+    (the mirror images within 3h of the walls) exactly."""
     state = json.loads((VECTORS_DIR / "porosity.json").read_text())
-    text = run_liggghts(tmp_path, _porosity_input(state, "", ranks), ranks=ranks)
-    assert printed(text, "LAMBDA")[0] == pytest.approx(state["lambda"], rel=1e-10)
+    want = state if mirror == "none" else state["mirror"][mirror]
+    text = run_liggghts(tmp_path, _porosity_input(state, f"mirror {mirror}", ranks), ranks=ranks)
+    assert printed(text, "LAMBDA")[0] == pytest.approx(want["lambda"], rel=1e-10)
+    assert printed(text, "VIRTUAL")[0] == want.get("virtual_particles", 0)
     assert "fix pcdd/drag: lambda = " in text
+    plain = float(text.split("fix pcdd/drag: without virtual particles lambda = ")[1].split()[0])
+    assert plain == pytest.approx(state["lambda"], rel=1e-10)
     eps = dump_per_atom(tmp_path, "eps.dump")[:, 1]
-    np.testing.assert_allclose(eps, state["eps"], rtol=1e-10, atol=0)
+    np.testing.assert_allclose(eps, want["eps"], rtol=1e-10, atol=0)
     # The set has particles at the walls and a close-packed cluster: eps_i
     # from about 0.52 in the cluster to 0.91.
-    assert min(state["eps"]) < 0.6 and np.ptp(state["eps"]) > 0.3
+    assert min(want["eps"]) < 0.6 and np.ptp(want["eps"]) > 0.3
+
+
+def test_mirror_particles_are_the_default(tmp_path):
+    state = json.loads((VECTORS_DIR / "porosity.json").read_text())
+    text = run_liggghts(tmp_path, _porosity_input(state, "", 1))
+    assert printed(text, "LAMBDA")[0] == pytest.approx(state["mirror"]["walls"]["lambda"], rel=1e-10)
+
+
+def test_a_particle_at_a_wall_sees_the_bulk_porosity_with_mirrors(tmp_path):
+    """A uniform square lattice filling the riser (spacing 1.5 d_p, a row of
+    centres at x = s/2 from each wall): with mirror images of the side walls
+    every particle of a row sees the same neighbourhood as one in the middle
+    (its mirror images continue the lattice), so eps_i at the walls equals the
+    bulk value to 1 %; without them the wall particles miss part of their
+    kernel and see a higher porosity (more than 1 % off)."""
+    spacing = 1.5 * MAT.diameter
+    width, height = 20 * spacing, 60 * spacing
+    xs = (np.arange(20) + 0.5) * spacing
+    ys = (np.arange(60) + 0.5) * spacing
+    X, Y = np.meshgrid(xs, ys, indexing="ij")
+    state = {"h": 2.5 * MAT.diameter, "domain_width": width, "domain_height": height,
+             "x": X.ravel().tolist(), "y": Y.ravel().tolist()}
+    middle_rows = (Y.ravel() > 15 * spacing) & (Y.ravel() < 45 * spacing)  # away from the top and bottom
+    at_wall = middle_rows & ((X.ravel() < spacing) | (X.ravel() > width - spacing))
+    bulk = middle_rows & (np.abs(X.ravel() - width / 2) < spacing)
+    for mirror, close in (("walls", True), ("none", False)):
+        folder = tmp_path / mirror.replace("+", "_")
+        folder.mkdir()
+        run_liggghts(folder, _porosity_input(state, f"mirror {mirror} lambda 1.0", 1))
+        eps = dump_per_atom(folder, "eps.dump")[:, 1]
+        off = np.abs(eps[at_wall] / eps[bulk].mean() - 1).max()
+        assert (off < 0.01) == close, f"mirror {mirror}: wall eps off the bulk by {off:.3%}"
+        reference = k.pcdd_porosity(state["x"], state["y"], MAT.diameter, state["h"], 1.0,
+                                    width=width, mirror=mirror)
+        np.testing.assert_allclose(eps, reference, rtol=1e-10)
 
 
 def test_given_lambda_is_used(tmp_path):
     state = json.loads((VECTORS_DIR / "porosity.json").read_text())
     run_liggghts(tmp_path, _porosity_input(state, "lambda 0.8", 1))
     eps = dump_per_atom(tmp_path, "eps.dump")[:, 1]
-    want = k.pcdd_porosity(state["x"], state["y"], MAT.diameter, state["h"], 0.8)
+    want = k.pcdd_porosity(state["x"], state["y"], MAT.diameter, state["h"], 0.8,
+                           width=state["domain_width"], mirror="walls")
     np.testing.assert_allclose(eps, want, rtol=1e-10)
 
 

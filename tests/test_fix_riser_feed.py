@@ -2,9 +2,9 @@
 outlet and are fed back at the bottom. Conservation law checked at every
 thermo step: particles in the riser + removed - fed = initial count; the
 removed mass in the G_s file equals the mass of the removed particles (to
-round-off); refill keeps the count constant, rate reaches its target and
-holds it. "Constant" counts the particles waiting for room when a burst of
-removals fills the feed zone (f_feed[4], announced by a warning)."""
+round-off); refill keeps the count constant at every thermo step, rate
+reaches its target and holds it; fed particles take the lowest free places
+(no overlap), and a feed zone without room stops the run with the reason."""
 
 from __future__ import annotations
 
@@ -32,7 +32,7 @@ def _riser(feed_args: str, ranks: int) -> str:
             + create_particles(x, y, MAT)
             + "fix             drag all pcdd/drag gas uniform 0.0 1.5 0.0 0.0\n"
             + "fix             gravity all gravity 9.81 vector 0.0 -1.0 0.0\n"
-            + f"fix             feed all riser/feed seed 7 window {WINDOW!r} zone 0.0 2.5e-4 {feed_args}\n"
+            + f"fix             feed all riser/feed seed 7 window {WINDOW!r} {feed_args}\n"
             + "fix             integrate all nve/sphere\n" + pseudo_2d()
             + "variable        zlo equal bound(all,zmin)\nvariable        zhi equal bound(all,zmax)\n"
             + "thermo_style    custom step atoms f_feed[1] f_feed[2] f_feed[3] f_feed[4] v_zlo v_zhi\n"
@@ -43,7 +43,7 @@ def _riser(feed_args: str, ranks: int) -> str:
 def _check_run(folder, text):
     rows = [[float(v) for v in r] for r in thermo_rows(text)]
     assert len(rows) == STEPS // 500 + 1
-    for step, atoms, removed, fed, _mass, pending, zlo, zhi in rows:
+    for step, atoms, removed, fed, _mass, _feed_top, zlo, zhi in rows:
         assert atoms + removed - fed == N0, f"step {step:.0f}: {atoms} + {removed} - {fed} != {N0}"
         # pseudo-2D: every centre, fed ones included, stays in the slab's mid-plane
         assert zlo == pytest.approx(MAT.diameter / 2, rel=1e-14) and zhi == pytest.approx(MAT.diameter / 2, rel=1e-14)
@@ -70,14 +70,17 @@ def _check_run(folder, text):
 def test_refill_keeps_the_count(tmp_path, ranks):
     text = run_liggghts(tmp_path, _riser("", ranks), ranks=ranks)
     rows = _check_run(tmp_path, text)
-    assert all(r[1] + r[5] == N0 for r in rows), "one-for-one feeding keeps the count constant"
+    assert all(r[1] == N0 for r in rows), "one-for-one feeding keeps the count constant"
+    # the lowest free places (f_feed[4]: the highest centre a particle was
+    # fed at): the bottom of the riser, far below its top
+    assert MAT.diameter / 2 < rows[-1][5] < L / 4
 
 
 def test_rate_reaches_target_and_holds(tmp_path):
     target = N0 + 30
     text = run_liggghts(tmp_path, _riser(f"mode rate 1 8 {target}", 1))
     rows = _check_run(tmp_path, text)
-    counts = [r[1] + r[5] for r in rows]  # in the riser + waiting for room
+    counts = [r[1] for r in rows]
     reached = counts.index(target)
     assert all(c == target for c in counts[reached:]), "after the target the count holds"
     assert reached * 500 >= 30 * 8, "one particle per 8 steps cannot reach the target sooner"
@@ -90,20 +93,40 @@ def test_existing_output_is_not_overwritten(tmp_path):
     assert (tmp_path / "outlet_flux.csv").read_text() == "an earlier run\n"
 
 
-def test_a_crowded_zone_keeps_particles_waiting_and_warns_once(tmp_path):
+def test_a_full_zone_stops_the_run_with_the_reason(tmp_path):
     # A zone one particle high (about 18 places across 1 mm) fed 5 particles
-    # every 8 steps: it fills, the rest wait (never dropped, never above the
-    # target), and the warning is written once, not at every try.
+    # every 8 steps: it fills, and the feed stops the run (no queue).
     target = N0 + 400
-    text = run_liggghts(tmp_path, _riser(f"mode rate 5 8 {target}", 1).replace(
-        "zone 0.0 2.5e-4", f"zone 0.0 {1.05 * MAT.diameter!r}"))
-    rows = [[float(v) for v in r] for r in thermo_rows(text)]
-    waiting = [r[5] for r in rows]
-    assert max(waiting) > 0, "the zone should have filled"
-    for step, atoms, removed, fed, _mass, pending, _zlo, _zhi in rows:
-        assert atoms + removed - fed == N0
-        assert atoms + pending <= target, f"step {step:.0f}: more asked for than the target"
-    assert text.count("feed zone full") == 1
+    text = run_liggghts(tmp_path, _riser(f"mode rate 5 8 {target} zone 0.0 {1.05 * MAT.diameter!r}", 1),
+                        expect_failure=True)
+    assert "no free place for fed particle" in text and "the zone is full" in text
+
+
+def test_fed_particles_take_the_lowest_free_places(tmp_path):
+    """60 particles fed at once into an empty bottom (the bed starts above
+    1 mm): they fill the lowest band of one diameter first, then the next
+    (band index never decreasing in feed order), none overlaps another
+    particle, and the whole zone (the riser) is searched from the bottom."""
+    x, y = k.random_packing(N0, D, L - 1.0e-3, MAT.diameter, seed=8)
+    script = _riser(f"mode rate 60 1 {N0 + 60}", 1).replace(
+        create_particles(*k.random_packing(N0, D, L, MAT.diameter, seed=8), MAT),
+        create_particles(x, y + 1.0e-3, MAT)).replace(
+        f"run             {STEPS}\n",
+        "dump            all_atoms all custom 1 atoms.dump id x y\n"
+        'dump_modify     all_atoms format "%d %.17g %.17g"\nrun             2\n')
+    run_liggghts(tmp_path, script)
+    block = (tmp_path / "atoms.dump").read_text().split("ITEM: TIMESTEP")[-1]
+    rows = np.array([l.split() for l in block.split("ITEM: ATOMS id x y")[1].strip().splitlines()], dtype=float)
+    rows = rows[np.argsort(rows[:, 0])]
+    fed = rows[rows[:, 0] > N0]
+    assert len(fed) == 60
+    r = MAT.diameter / 2
+    band = np.floor((fed[:, 2] - r) / MAT.diameter)
+    assert band.min() == 0 and np.all(np.diff(band) >= 0), "lowest band first, then upwards"
+    assert band.max() <= 6, "60 discs fill the lowest few bands of a 1 mm riser (about 12-18 each)"
+    gaps = np.hypot(*(rows[:, None, 1:3] - rows[None, :, 1:3]).transpose(2, 0, 1))
+    np.fill_diagonal(gaps, np.inf)
+    assert gaps[rows[:, 0] > N0].min() >= MAT.diameter * (1 - 1e-12), "no overlap"
 
 
 def test_fed_particles_start_with_the_feed_velocity(tmp_path):
@@ -141,7 +164,8 @@ def test_inserted_particles_get_the_porosity_of_their_neighbourhood(tmp_path):
         rows = np.array([l.split() for l in block.split("ITEM: ATOMS id x y f_drag[1]")[1].strip().splitlines()],
                         dtype=float)
         ids = rows[:, 0].astype(int)
-        reference = k.pcdd_porosity(rows[:, 1], rows[:, 2], MAT.diameter, 2.5 * MAT.diameter, lam)
+        reference = k.pcdd_porosity(rows[:, 1], rows[:, 2], MAT.diameter, 2.5 * MAT.diameter, lam,
+                                    width=D, mirror="walls")
         for n in np.flatnonzero(ids > N0):
             if ids[n] in seen:
                 continue

@@ -1,6 +1,6 @@
 """fix wall/vdw: one particle near each wall feels twice the pair value of
 liggfoam.kernels.vdw_force (wall=True), towards the wall; walls not named
-(the top by default) exert nothing. Tolerance 1e-10 relative, plus the
+(the inlet plane y = 0 and the top, by default) exert nothing. Tolerance 1e-10 relative, plus the
 round-off of a gap taken from positions near x = D: 2 * 2.2e-16 * D / s
 relative in s, twice that in the force."""
 
@@ -34,7 +34,8 @@ def _wall_forces(folder, x, y, fix_args: str) -> np.ndarray:
 
 @pytest.mark.parametrize("gap", [0.5 * k.H0, k.H0, 10 * k.H0, 1e-7, 0.9 * R, 1.1 * R])
 def test_wall_force_is_twice_the_pair_value(tmp_path, gap):
-    # Near x = 0, near x = D, near y = 0, near y = L (top: not a vdW wall by default).
+    # Near x = 0, near x = D, near y = 0, near y = L (by default only the
+    # side walls attract: the inlet plane is no sticky wall, nor the top).
     x = np.array([R + gap, D - R - gap, 1.25e-3, 0.6e-3])
     y = np.array([1.0e-3, 2.0e-3, R + gap, L - R - gap])
     f = _wall_forces(tmp_path, x, y, repr(HAMAKER))
@@ -42,10 +43,15 @@ def test_wall_force_is_twice_the_pair_value(tmp_path, gap):
     far_wall_tol = 1e-10 + 4 * 2.2e-16 * D / max(gap, k.H0)
     assert f[0, 1] == pytest.approx(-want, rel=1e-10, abs=0)   # pulled to x = 0
     assert f[1, 1] == pytest.approx(want, rel=far_wall_tol, abs=0)  # pulled to x = D
-    assert f[2, 2] == pytest.approx(-want, rel=1e-10, abs=0)   # pulled to y = 0
-    assert f[3, 2] == 0.0 and f[0, 2] == 0.0 and f[2, 1] == 0.0
+    assert f[2, 2] == 0.0 and f[3, 2] == 0.0 and f[0, 2] == 0.0 and f[2, 1] == 0.0
     if gap < R:
         assert want == pytest.approx(2 * float(k.vdw_force(gap, HAMAKER, MAT.diameter)), rel=1e-14)
+
+
+def test_the_inlet_plane_attracts_when_named(tmp_path):
+    gap = 10 * k.H0
+    f = _wall_forces(tmp_path, np.array([1.25e-3]), np.array([R + gap]), f"{HAMAKER!r} walls xlo xhi ylo")
+    assert f[0, 2] == pytest.approx(-float(k.vdw_force(gap, HAMAKER, MAT.diameter, wall=True)), rel=1e-10)
 
 
 def test_named_walls_only(tmp_path):

@@ -133,7 +133,8 @@ def test_summary_numbers_are_finite_and_bounded(reported_run):
     assert back["particles_sampled"] > 0 and 0 <= back["fraction_down"] <= 1
     assert back["downward_flux"] >= 0 and math.isfinite(back["net_flux"])
     assert s["clusters"]["times"] == 4 and s["clusters"]["mean_clusters"] >= 0
-    inv = s["inventory"]  # refill, 3 m/s, a 4 x 16 riser: room enough, the count stays
-    assert inv["initial"] == 200 and inv["final_in_riser"] == 200 and inv["max_waiting"] == 0
+    inv = s["inventory"]  # refill: the count stays
+    assert inv["initial"] == 200 and inv["final_in_riser"] == 200 and inv["min_in_riser"] == 200
+    assert 0 < inv["virtual_mean"] <= inv["virtual_max"] <= 200
     for row in np.loadtxt(out / "post" / "radial_profile.csv", delimiter=",", skiprows=1):
         assert 0 < row[1] <= 1

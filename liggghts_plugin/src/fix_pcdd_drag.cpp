@@ -78,6 +78,14 @@ FixPcddDrag::FixPcddDrag(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg
       every_ = force->inumeric(FLERR, arg[iarg + 1]);
       if (every_ < 1) error->all(FLERR, "fix pcdd/drag: every must be >= 1");
       iarg += 2;
+    } else if (key == "mirror") {
+      need(iarg, 1, key);
+      const std::string value = arg[iarg + 1];
+      if (value == "walls") mirror_ = Mirror::walls;
+      else if (value == "walls+bottom") mirror_ = Mirror::walls_bottom;
+      else if (value == "none") mirror_ = Mirror::none;
+      else error->all(FLERR, (style + ": mirror must be walls, walls+bottom or none, got '" + value + "'").c_str());
+      iarg += 2;
     } else if (key == "max_overlap") {
       need(iarg, 1, key);
       max_overlap_ = positive(force->numeric(FLERR, arg[iarg + 1]), key);
@@ -114,7 +122,8 @@ FixPcddDrag::FixPcddDrag(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg
       }
     } else {
       error->all(FLERR, (style + ": unknown keyword '" + key +
-                         "' (known: model, rho_g, mu_g, h, lambda, eps_min, every, domain, gas)").c_str());
+                         "' (known: model, rho_g, mu_g, h, lambda, eps_min, every, mirror, max_overlap, domain, "
+                         "gas)").c_str());
     }
   }
 
@@ -134,7 +143,7 @@ FixPcddDrag::FixPcddDrag(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg
 
   scalar_flag = 1;
   vector_flag = 1;
-  size_vector = 3;
+  size_vector = 4;
   global_freq = 1;
   extscalar = 0;
   extvector = 1;
@@ -159,6 +168,7 @@ void FixPcddDrag::write_restart(FILE *fp) {
       .put(drag_sum_steps_)
       .put(gas_from_coupling_ ? 1.0 : 0.0)
       .put(update->atime + (update->ntimestep - update->atimestep) * update->dt)
+      .put(virtual_count_)
       .write(fp);
 }
 
@@ -176,6 +186,7 @@ void FixPcddDrag::restart(char *buf) {
   // windows go by.
   update->atime = in.get();
   update->atimestep = update->ntimestep;
+  virtual_count_ = in.get();
   continuing_ = true;
 }
 
@@ -260,7 +271,7 @@ void FixPcddDrag::setup(int vflag) {
     total_current_ = false;
     return;
   }
-  if (calibrate_ && lambda_ < 0.0) calibrate(kernel_sums());
+  if (calibrate_ && lambda_ < 0.0) calibrate(kernel_sums(mirror_));
   post_force(vflag);
 }
 
@@ -269,62 +280,102 @@ namespace {
 inline double slab_solid_area(double radius) { return M_PI * 4.0 * radius * radius / 6.0; }
 }  // namespace
 
-std::vector<double> FixPcddDrag::kernel_sums() {
-  // Own binning of local + ghost atoms in x-y with bins of the kernel's
-  // reach, so that pair gran's contact list stays tight (DESIGN.md). The
-  // particles are sorted into contiguous bin order (cache-friendly), and
-  // each pair within reach is evaluated once and added to both sides.
+template <class Add>
+int FixPcddDrag::for_each_image(Mirror mirror, double x, double y, double reach, Add add) const {
+  if (mirror == Mirror::none) return 0;
+  const double xlo = domain->boxlo[0], xhi = domain->boxhi[0], ylo = domain->boxlo[1];
+  const bool left = x - xlo < reach, right = xhi - x < reach;
+  const bool bottom = mirror == Mirror::walls_bottom && y - ylo < reach;
+  int n = 0;
+  if (left) add(2.0 * xlo - x, y), ++n;
+  if (right) add(2.0 * xhi - x, y), ++n;
+  if (bottom) {
+    add(x, 2.0 * ylo - y), ++n;
+    // The corner: the image of the image, so that a corner is a wall on both sides.
+    if (left) add(2.0 * xlo - x, 2.0 * ylo - y), ++n;
+    if (right) add(2.0 * xhi - x, 2.0 * ylo - y), ++n;
+  }
+  return n;
+}
+
+std::vector<double> FixPcddDrag::kernel_sums(Mirror mirror) {
+  // Own binning of local + ghost atoms and their mirror images in x-y with
+  // bins of the kernel's reach, so that pair gran's contact list stays
+  // tight (DESIGN.md). The particles are sorted into contiguous bin order
+  // (cache-friendly), and each pair within reach is evaluated once and
+  // added to both sides; images only give (their sums are not kept).
   double **x = atom->x;
   const double *radius = atom->radius;
   const int *mask = atom->mask;
   const int nlocal = atom->nlocal, nall = atom->nlocal + atom->nghost;
   const double h = smoothing_length_, reach = 3.0 * h, reach2 = reach * reach;
 
-  std::vector<double> sums(nlocal, 0.0);
-  double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
-  int members = 0;
+  // Sources: x, y, radius, owner (the atom index; -1 for an image).
+  std::vector<double> sx, sy, sr;
+  std::vector<int> sowner;
+  int local_images = 0;
   for (int i = 0; i < nall; ++i) {
     if (!(mask[i] & groupbit)) continue;
-    ++members;
-    for (int k = 0; k < 2; ++k) {
-      lo[k] = std::min(lo[k], x[i][k]);
-      hi[k] = std::max(hi[k], x[i][k]);
-    }
+    sx.push_back(x[i][0]);
+    sy.push_back(x[i][1]);
+    sr.push_back(radius[i]);
+    sowner.push_back(i);
+    const int made = for_each_image(mirror, x[i][0], x[i][1], reach, [&](double ix, double iy) {
+      sx.push_back(ix);
+      sy.push_back(iy);
+      sr.push_back(radius[i]);
+      sowner.push_back(-1);
+    });
+    if (i < nlocal) local_images += made;
   }
+  double images = local_images;
+  MPI_Allreduce(&images, &virtual_count_, 1, MPI_DOUBLE, MPI_SUM, world);
+
+  std::vector<double> sums(nlocal, 0.0);
+  const int members = static_cast<int>(sx.size());
   if (members == 0) return sums;
+  double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+  for (int m = 0; m < members; ++m) {
+    lo[0] = std::min(lo[0], sx[m]);
+    hi[0] = std::max(hi[0], sx[m]);
+    lo[1] = std::min(lo[1], sy[m]);
+    hi[1] = std::max(hi[1], sy[m]);
+  }
   const int nbx = std::max(1, static_cast<int>((hi[0] - lo[0]) / reach) + 1);
   const int nby = std::max(1, static_cast<int>((hi[1] - lo[1]) / reach) + 1);
   const int nbins = nbx * nby;
 
   // Counting sort by bin.
-  std::vector<int> bin_of(nall, -1), start(nbins + 1, 0);
-  for (int i = 0; i < nall; ++i) {
-    if (!(mask[i] & groupbit)) continue;
-    const int bx = std::min(nbx - 1, static_cast<int>((x[i][0] - lo[0]) / reach));
-    const int by = std::min(nby - 1, static_cast<int>((x[i][1] - lo[1]) / reach));
-    bin_of[i] = bx + nbx * by;
-    ++start[bin_of[i] + 1];
+  std::vector<int> bin_of(members), start(nbins + 1, 0);
+  for (int m = 0; m < members; ++m) {
+    const int bx = std::min(nbx - 1, static_cast<int>((sx[m] - lo[0]) / reach));
+    const int by = std::min(nby - 1, static_cast<int>((sy[m] - lo[1]) / reach));
+    bin_of[m] = bx + nbx * by;
+    ++start[bin_of[m] + 1];
   }
   for (int b = 0; b < nbins; ++b) start[b + 1] += start[b];
   std::vector<int> fill(start.begin(), start.end() - 1), owner(members);
   std::vector<double> px(members), py(members), rad(members), area(members), sum(members, 0.0);
-  for (int i = 0; i < nall; ++i) {
-    if (bin_of[i] < 0) continue;
-    const int s = fill[bin_of[i]]++;
-    owner[s] = i;
-    px[s] = x[i][0];
-    py[s] = x[i][1];
-    rad[s] = radius[i];
-    area[s] = slab_solid_area(radius[i]);
+  for (int m = 0; m < members; ++m) {
+    const int s = fill[bin_of[m]]++;
+    owner[s] = sowner[m];
+    px[s] = sx[m];
+    py[s] = sy[m];
+    rad[s] = sr[m];
+    area[s] = slab_solid_area(sr[m]);
   }
-  // The deepest contact overlap seen (a numerical guard: max_overlap).
+  // The deepest contact overlap seen between real particles (a numerical
+  // guard: max_overlap).
   double worst = 0.0;
   int worst_a = -1, worst_b = -1;
 
   const double w0 = morris_quintic_2d(0.0, h);
   auto pair_range = [&](int a_begin, int a_end, int b_begin, int b_end, bool same_bin) {
     for (int a = a_begin; a < a_end; ++a) {
+      const bool a_real = owner[a] >= 0;
       for (int b = same_bin ? a + 1 : b_begin; b < b_end; ++b) {
+        const bool b_real = owner[b] >= 0;
+        if (!a_real && !b_real) continue;  // two images: nobody keeps the sum
         const double dx = px[a] - px[b], dy = py[a] - py[b];
         const double r2 = dx * dx + dy * dy;
         if (r2 >= reach2) continue;
@@ -333,7 +384,7 @@ std::vector<double> FixPcddDrag::kernel_sums() {
         sum[a] += w * area[b];
         sum[b] += w * area[a];
         const double contact = rad[a] + rad[b];
-        if (r < contact && (contact - r) / contact > worst) {
+        if (a_real && b_real && r < contact && (contact - r) / contact > worst) {
           worst = (contact - r) / contact;
           worst_a = a;
           worst_b = b;
@@ -355,7 +406,7 @@ std::vector<double> FixPcddDrag::kernel_sums() {
       }
     }
   for (int s = 0; s < members; ++s)
-    if (owner[s] < nlocal) sums[owner[s]] = sum[s] + w0 * area[s];  // self term
+    if (owner[s] >= 0 && owner[s] < nlocal) sums[owner[s]] = sum[s] + w0 * area[s];  // self term
   // overlap / mean diameter = (r_a + r_b - r) / (r_a + r_b)
   if (worst > max_overlap_ && (owner[worst_a] < nlocal || owner[worst_b] < nlocal)) {
     char msg[320];
@@ -373,24 +424,33 @@ void FixPcddDrag::calibrate(const std::vector<double> &sums) {
   // SPEC.md 3.2: mean over the N particles of lambda * sum_j W pi d_j^2 / 6
   // equals eps_ts = (sum_j pi d_j^2 / 6) / (D L), the bed's solid fraction.
   const int *mask = atom->mask;
-  double local[3] = {0, 0, 0};  // sum of sums, count, solid area / d_p
+  const double images = virtual_count_;
+  // Without the mirror images too, for the log (one more sum, once).
+  const std::vector<double> plain = mirror_ == Mirror::none ? sums : kernel_sums(Mirror::none);
+  virtual_count_ = images;
+  double local[4] = {0, 0, 0, 0};  // sum of sums, count, solid area / d_p, sum of sums without images
   for (int i = 0; i < atom->nlocal; ++i) {
     if (!(mask[i] & groupbit)) continue;
     local[0] += sums[i];
     local[1] += 1.0;
     local[2] += slab_solid_area(atom->radius[i]);
+    local[3] += plain[i];
   }
-  double global[3];
-  MPI_Allreduce(local, global, 3, MPI_DOUBLE, MPI_SUM, world);
+  double global[4];
+  MPI_Allreduce(local, global, 4, MPI_DOUBLE, MPI_SUM, world);
   if (global[1] == 0.0 || global[0] == 0.0)
     error->all(FLERR, "fix pcdd/drag: cannot calibrate lambda with no particles in the group; give 'lambda VALUE'");
   const double eps_ts = global[2] / (domain_width_ * domain_height_);
   lambda_ = eps_ts * global[1] / global[0];
   if (comm->me == 0) {
-    char msg[256];
+    const char *names[] = {"none", "walls", "walls+bottom"};
+    char msg[400];
     std::snprintf(msg, sizeof msg,
-                  "fix pcdd/drag: lambda = %.15g (calibrated on %.0f particles, eps_ts = %.15g, h = %g m)\n",
-                  lambda_, global[1], eps_ts, smoothing_length_);
+                  "fix pcdd/drag: lambda = %.15g (calibrated on %.0f particles, eps_ts = %.15g, h = %g m, "
+                  "mirror %s: %.0f virtual particles)\n"
+                  "fix pcdd/drag: without virtual particles lambda = %.15g\n",
+                  lambda_, global[1], eps_ts, smoothing_length_, names[static_cast<int>(mirror_)], images,
+                  eps_ts * global[1] / global[3]);
     if (screen) std::fputs(msg, screen);
     if (logfile) std::fputs(msg, logfile);
   }
@@ -404,17 +464,21 @@ std::vector<double> FixPcddDrag::kernel_sums_of_new() {
   const double *radius = atom->radius;
   const int *mask = atom->mask;
   const int nlocal = atom->nlocal, nall = atom->nlocal + atom->nghost;
-  const double h = smoothing_length_, reach2 = 9.0 * h * h;
+  const double h = smoothing_length_, reach = 3.0 * h, reach2 = reach * reach;
   std::vector<double> sums(nlocal, 0.0);
   for (int i = 0; i < nlocal; ++i) {
     if (!(mask[i] & groupbit) || per_atom_[i][EPS] >= 0.0) continue;
     double sum = morris_quintic_2d(0.0, h) * slab_solid_area(radius[i]);  // self term
     for (int j = 0; j < nall; ++j) {
-      if (j == i || !(mask[j] & groupbit)) continue;
-      const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1];
-      const double r2 = dx * dx + dy * dy;
-      if (r2 >= reach2) continue;
-      sum += morris_quintic_2d(std::sqrt(r2), h) * slab_solid_area(radius[j]);
+      if (!(mask[j] & groupbit)) continue;
+      const double area = slab_solid_area(radius[j]);
+      auto add = [&](double sx, double sy) {
+        const double dx = x[i][0] - sx, dy = x[i][1] - sy;
+        const double r2 = dx * dx + dy * dy;
+        if (r2 < reach2) sum += morris_quintic_2d(std::sqrt(r2), h) * area;
+      };
+      if (j != i) add(x[j][0], x[j][1]);
+      for_each_image(mirror_, x[j][0], x[j][1], reach, add);
     }
     sums[i] = sum;
   }
@@ -423,7 +487,7 @@ std::vector<double> FixPcddDrag::kernel_sums_of_new() {
 
 void FixPcddDrag::update_neighbourhood(bool only_new) {
   const liggfoam::CallbackTimer::Scope timed(neighbourhood_timer_, update->setupflag);
-  const std::vector<double> sums = only_new ? kernel_sums_of_new() : kernel_sums();
+  const std::vector<double> sums = only_new ? kernel_sums_of_new() : kernel_sums(mirror_);
   double **x = atom->x;
   const int *mask = atom->mask;
   for (int i = 0; i < atom->nlocal; ++i) {
@@ -506,6 +570,7 @@ void FixPcddDrag::reset_drag_sums() {
 double FixPcddDrag::compute_scalar() { return lambda_; }
 
 double FixPcddDrag::compute_vector(int n) {
+  if (n == 3) return virtual_count_;
   if (!total_current_) {
     double local[3] = {0, 0, 0};
     for (int i = 0; i < atom->nlocal; ++i)

@@ -32,7 +32,7 @@ class FixPcddDrag : public LAMMPS_NS::Fix {
   void post_force(int vflag) override;
 
   double compute_scalar() override;     // lambda
-  double compute_vector(int i) override; // total drag on the group, x y z [N]
+  double compute_vector(int i) override; // total drag on the group, x y z [N]; virtual particles
 
   void grow_arrays(int nmax) override;
   void copy_arrays(int i, int j, int delflag) override;
@@ -83,6 +83,11 @@ class FixPcddDrag : public LAMMPS_NS::Fix {
   double eps_min_ = 0.45;
   double lambda_ = -1.0;            // < 0 until calibrated
   bool calibrate_ = true;
+  // Virtual particles of the kernel sums: the mirror image across each side
+  // wall (and the bottom, if asked) of every particle within 3h of it.
+  enum class Mirror { none, walls, walls_bottom };
+  Mirror mirror_ = Mirror::walls;
+  double virtual_count_ = 0.0;      // global number of images at the last full update
   double domain_width_ = -1.0, domain_height_ = -1.0;  // < 0: box extent
   int every_ = 8;
   // The APPLIED columns hold the force added at the current step: after a
@@ -101,7 +106,10 @@ class FixPcddDrag : public LAMMPS_NS::Fix {
   double total_drag_[3] = {0, 0, 0};
   bool total_current_ = false;
 
-  std::vector<double> kernel_sums();  // lambda-free solid fraction per local atom
+  std::vector<double> kernel_sums(Mirror mirror);  // lambda-free solid fraction per local atom
+  // Calls add(x, y) for every mirror image of a particle at (x, y) within
+  // `reach` of a mirroring wall; returns their number.
+  template <class Add> int for_each_image(Mirror mirror, double x, double y, double reach, Add add) const;
   std::vector<double> kernel_sums_of_new();  // the same for atoms inserted since the last update
   void calibrate(const std::vector<double> &sums);
   void update_neighbourhood(bool only_new);  // eps_i and gas at the local atoms

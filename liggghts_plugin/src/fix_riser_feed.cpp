@@ -6,6 +6,7 @@
 #include <mpi.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
 #include <sys/stat.h>
@@ -20,6 +21,7 @@
 #include "update.h"
 
 #include "mpi_gather.h"
+#include "stop_run.h"
 
 using namespace LAMMPS_NS;
 using namespace LAMMPS_NS::FixConst;
@@ -73,11 +75,11 @@ FixRiserFeed::FixRiserFeed(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, a
       if (!(v > 0.0)) fail(key + " must be > 0");
       (key == "diameter" ? diameter_ : key == "density" ? density_ : window_) = v;
       iarg += 2;
-    } else if (key == "type" || key == "tries" || key == "retry") {
+    } else if (key == "type" || key == "tries") {
       need(iarg, 1, key);
       const int v = force->inumeric(FLERR, arg[iarg + 1]);
       if (v < 1) fail(key + " must be >= 1");
-      (key == "type" ? type_ : key == "tries" ? tries_ : retry_every_) = v;
+      (key == "type" ? type_ : tries_) = v;
       iarg += 2;
     } else if (key == "velocity") {
       need(iarg, 2, key);
@@ -96,7 +98,7 @@ FixRiserFeed::FixRiserFeed(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, a
       iarg += 2;
     } else {
       fail("unknown keyword '" + key + "' (known: outlet, zone, mode, seed, diameter, density, type, "
-           "velocity, window, flux, removals, overwrite, append, tries, retry)");
+           "velocity, window, flux, removals, overwrite, append, tries)");
     }
   }
   if (type_ > atom->ntypes) fail("type " + std::to_string(type_) + " does not exist");
@@ -150,9 +152,7 @@ void FixRiserFeed::write_restart(FILE *fp) {
       .put(target_reached_ ? 1.0 : 0.0)
       .put(static_cast<double>(removed_))
       .put(static_cast<double>(fed_))
-      .put(static_cast<double>(pending_))
-      .put(static_cast<double>(unplaced_since_warning_))
-      .put(static_cast<double>(last_warning_step_))
+      .put(feed_top_)
       .put(removed_mass_)
       .put(windows_started_ ? 1.0 : 0.0)
       .put(static_cast<double>(window_index_))
@@ -170,9 +170,7 @@ void FixRiserFeed::restart(char *buf) {
   target_reached_ = in.get() != 0.0;
   removed_ = static_cast<LAMMPS_NS::bigint>(in.get());
   fed_ = static_cast<LAMMPS_NS::bigint>(in.get());
-  pending_ = static_cast<LAMMPS_NS::bigint>(in.get());
-  unplaced_since_warning_ = static_cast<LAMMPS_NS::bigint>(in.get());
-  last_warning_step_ = static_cast<LAMMPS_NS::bigint>(in.get());
+  feed_top_ = in.get();
   removed_mass_ = in.get();
   windows_started_ = in.get() != 0.0;
   window_index_ = static_cast<long>(in.get());
@@ -193,7 +191,7 @@ void FixRiserFeed::init() {
   if (outlet_ < 0.0) outlet_ = domain->boxhi[1];
   if (zone_lo_ < 0.0) {
     zone_lo_ = domain->boxlo[1];
-    zone_hi_ = domain->boxlo[1] + (domain->boxhi[1] - domain->boxlo[1]) / 160.0;
+    zone_hi_ = outlet_;
   }
   // Size of fed particles: the group's largest, unless given.
   double local[2] = {0.0, 0.0};
@@ -231,18 +229,15 @@ void FixRiserFeed::setup_pre_exchange() {
 void FixRiserFeed::end_of_step() {
   const liggfoam::CallbackTimer::Scope timed(step_timer_, update->setupflag);
   // Ask for a reneighbouring step (where atoms may be removed and added) at
-  // the next step if a particle has crossed, an insertion is due, or
-  // particles are still waiting for room. Every rank must agree.
+  // the next step if a particle has crossed or an insertion is due. Every
+  // rank must agree.
   int local = 0;
   for (int i = 0; i < atom->nlocal && !local; ++i)
     if ((atom->mask[i] & groupbit) && atom->x[i][1] > outlet_) local = 1;
   int any = 0;
   MPI_Allreduce(&local, &any, 1, MPI_INT, MPI_MAX, world);
   const bool due = rate_mode_ && !target_reached_ && (update->ntimestep + 1) % rate_every_ == 0;
-  // Particles waiting for room are retried every `retry` steps, not every
-  // step: each try forces a neighbour-list rebuild.
-  const bool retry = pending_ > 0 && (update->ntimestep + 1) % retry_every_ == 0;
-  if (any || due || retry) next_reneighbor = update->ntimestep + 1;
+  if (any || due) next_reneighbor = update->ntimestep + 1;
   close_windows_until(now());
 }
 
@@ -309,38 +304,73 @@ void FixRiserFeed::feed(bigint count) {
   const double ylo = zone_lo_ + radius, yhi = zone_hi_ - radius;
   const double zmid = 0.5 * (domain->boxlo[2] + domain->boxhi[2]);
 
-  // Every particle near the zone, from all ranks (the zone is one cell row).
+  // Every particle of the zone, from all ranks, as (y, x, radius) rows.
   std::vector<double> near;
   double **x = atom->x;
+  double rmax = radius;
   for (int i = 0; i < atom->nlocal; ++i)
-    if (x[i][1] > zone_lo_ - 2.0 * radius - atom->radius[i] && x[i][1] < zone_hi_ + 2.0 * radius + atom->radius[i])
-      near.insert(near.end(), {x[i][0], x[i][1], atom->radius[i]});
-  std::vector<double> occupied = gather_on_all(near, world);
+    if (x[i][1] > zone_lo_ - 2.0 * radius - atom->radius[i] && x[i][1] < zone_hi_ + 2.0 * radius + atom->radius[i]) {
+      near.insert(near.end(), {x[i][1], x[i][0], atom->radius[i]});
+      rmax = std::max(rmax, atom->radius[i]);
+    }
+  const std::vector<double> all = gather_on_all(near, world);
+  double rmax_all = rmax;
+  MPI_Allreduce(&rmax, &rmax_all, 1, MPI_DOUBLE, MPI_MAX, world);
 
   // Rank 0 draws the positions, so the result does not depend on the ranks.
+  // The zone is searched in bands of one diameter from the bottom up: a
+  // particle goes to a random free position of the lowest band where one
+  // of `tries` random positions is free (the bands below it had none).
   std::vector<double> placed;
+  std::string failure;
   if (comm->me == 0) {
-    std::uniform_real_distribution<double> ux(xlo, xhi), uy(ylo, yhi);
+    // Occupied places sorted by height: a band tests only its neighbours.
+    std::vector<std::array<double, 3>> occupied(all.size() / 3);
+    for (size_t k = 0; k < occupied.size(); ++k) occupied[k] = {all[3 * k], all[3 * k + 1], all[3 * k + 2]};
+    std::sort(occupied.begin(), occupied.end());
+    const double reach_max = radius + rmax_all;
+    std::uniform_real_distribution<double> ux(xlo, xhi), unit(0.0, 1.0);
     auto is_free = [&](double px, double py) {
-      for (size_t k = 0; k < occupied.size(); k += 3) {
-        const double dx = px - occupied[k], dy = py - occupied[k + 1], reach = radius + occupied[k + 2];
+      auto it = std::lower_bound(occupied.begin(), occupied.end(), std::array<double, 3>{py - reach_max, -1e300, 0.0});
+      for (; it != occupied.end() && (*it)[0] < py + reach_max; ++it) {
+        const double dx = px - (*it)[1], dy = py - (*it)[0], reach = radius + (*it)[2];
         if (dx * dx + dy * dy < reach * reach) return false;
       }
       return true;
     };
-    // A particle that finds no room in `tries` attempts means the zone is
-    // full: the rest wait too (trying them all would cost count x tries).
+    double band = ylo;  // bottom of the lowest band that may have room
     for (bigint n = 0; n < count; ++n) {
       bool found = false;
-      for (int t = 0; t < tries_ && !found; ++t) {
-        const double px = ux(rng_), py = uy(rng_);
-        if (!is_free(px, py)) continue;
-        placed.insert(placed.end(), {px, py});
-        occupied.insert(occupied.end(), {px, py, radius});
-        found = true;
+      while (!found && band <= yhi) {
+        const double top = std::min(band + diameter_, yhi);
+        for (int t = 0; t < tries_ && !found; ++t) {
+          const double px = ux(rng_), py = band + (top - band) * unit(rng_);
+          if (!is_free(px, py)) continue;
+          placed.insert(placed.end(), {px, py});
+          const std::array<double, 3> row{py, px, radius};
+          occupied.insert(std::upper_bound(occupied.begin(), occupied.end(), row), row);
+          found = true;
+        }
+        if (!found) band += diameter_;
       }
-      if (!found) break;
+      if (!found) {
+        char msg[400];
+        std::snprintf(msg, sizeof msg,
+                      "fix riser/feed, step " BIGINT_FORMAT ": no free place for fed particle %lld of %lld in the "
+                      "feed zone y = %g to %g m (%d random positions tried in each band of one diameter, %zu "
+                      "particles there): the zone is full; give a taller 'zone' or fewer particles",
+                      update->ntimestep, static_cast<long long>(n + 1), static_cast<long long>(count), zone_lo_,
+                      zone_hi_, tries_, occupied.size());
+        failure = msg;
+        break;
+      }
     }
+  }
+  int failed = failure.empty() ? 0 : 1;
+  MPI_Bcast(&failed, 1, MPI_INT, 0, world);
+  if (failed) {
+    if (comm->me == 0) stop_run_here(lmp, FLERR, failure);
+    MPI_Barrier(world);  // rank 0 aborts
   }
   int nplaced = static_cast<int>(placed.size() / 2);
   MPI_Bcast(&nplaced, 1, MPI_INT, 0, world);
@@ -350,6 +380,7 @@ void FixRiserFeed::feed(bigint count) {
   for (int f = 0; f < modify->nfix; ++f) modify->fix[f]->pre_set_arrays();
   for (int n = 0; n < nplaced; ++n) {
     double pos[3] = {placed[2 * n], placed[2 * n + 1], zmid};
+    feed_top_ = std::max(feed_top_, pos[1]);
     if (pos[0] < domain->sublo[0] || pos[0] >= domain->subhi[0] || pos[1] < domain->sublo[1] ||
         pos[1] >= domain->subhi[1] || pos[2] < domain->sublo[2] || pos[2] >= domain->subhi[2])
       continue;  // another rank owns this position
@@ -367,24 +398,6 @@ void FixRiserFeed::feed(bigint count) {
       if (modify->fix[f]->create_attribute) modify->fix[f]->set_arrays(m);
   }
   fed_ += nplaced;
-  pending_ = count - nplaced;
-  if (pending_ > 0) {
-    unplaced_since_warning_ += pending_;
-    const bool first = last_warning_step_ < 0;
-    const bool report = first || update->ntimestep - last_warning_step_ >= kWarningEvery;
-    if (report && comm->me == 0)
-      error->warning(FLERR, (first ? "fix riser/feed: feed zone full, placed " + std::to_string(nplaced) + " of " +
-                                         std::to_string(count) + " particles; the rest wait (reported again at most "
-                                         "every " + std::to_string(kWarningEvery) + " steps)"
-                                   : "fix riser/feed: feed zone full at " + std::to_string(unplaced_since_warning_) +
-                                         " tries since the last report; " + std::to_string(pending_) +
-                                         " particles waiting").c_str());
-    if (report) {
-      last_warning_step_ = update->ntimestep;
-      unplaced_since_warning_ = 0;
-    }
-  }
-
   if (nplaced > 0) {
     atom->natoms += nplaced;
     atom->tag_extend();
@@ -399,17 +412,15 @@ void FixRiserFeed::pre_exchange() {
   const int nremoved = remove_crossed();
   if (nremoved > 0) atom->natoms -= nremoved;
 
-  // Particles that found no room earlier stay due (pending_); in rate mode
-  // the count never asks for more than the target.
-  bigint count = pending_;
-  if (rate_mode_ && !target_reached_) {
-    if (update->ntimestep % rate_every_ == 0 && atom->natoms + pending_ < target_)
-      count += std::min<bigint>(rate_count_, target_ - atom->natoms - pending_);
-  } else {
-    count += nremoved;  // one for one
+  // Every particle removed is fed back (the count holds); in rate mode N
+  // more every M steps until the target, never past it.
+  bigint count = nremoved;
+  if (rate_mode_ && !target_reached_ && update->ntimestep % rate_every_ == 0) {
+    const bigint after = atom->natoms + nremoved;
+    if (after < target_) count += std::min<bigint>(rate_count_, target_ - after);
   }
   if (count > 0) feed(count);
-  // From the target on, as in refill mode (SPEC.md 2); reached means placed.
+  // From the target on, as in refill mode (SPEC.md 2).
   if (rate_mode_ && !target_reached_ && atom->natoms >= target_) target_reached_ = true;
   if (nremoved > 0 || count > 0) {
     atom->nghost = 0;
@@ -423,7 +434,7 @@ double FixRiserFeed::compute_vector(int i) {
     case 0: return static_cast<double>(removed_);
     case 1: return static_cast<double>(fed_);
     case 2: return removed_mass_;
-    case 3: return static_cast<double>(pending_);
+    case 3: return feed_top_;
     default: return last_flux_;
   }
 }

@@ -1,10 +1,13 @@
 // fix riser/feed: the outlet and the feed of the riser (SPEC.md 2).
 // Particles whose centre crosses the outlet plane are removed, each removal
 // recorded (step, time, id, mass) and the outlet solid flux G_s written per
-// time window; particles are fed at random free positions in the feed zone,
-// one for each removed ("refill") or at a rate until a target count and then
-// one for one ("rate"). Deterministic for a given seed whatever the rank
-// count: rank 0 draws every position against all particles in the zone.
+// time window; particles are fed at the lowest free places of the feed zone
+// (random positions in the lowest band of one diameter with room, no
+// overlap), one for each removed ("refill") or at a rate until a target
+// count and then one for one ("rate"), so that the count holds after every
+// step; a particle that finds no place stops the run. Deterministic for a
+// given seed whatever the rank count: rank 0 draws every position against
+// all particles in the zone.
 // Syntax and keywords: liggghts_plugin/README.md.
 #ifndef LIGGFOAM_FIX_RISER_FEED_H
 #define LIGGFOAM_FIX_RISER_FEED_H
@@ -41,7 +44,7 @@ class FixRiserFeed : public LAMMPS_NS::Fix {
   liggfoam::CallbackTimer exchange_timer_, step_timer_;
   // Settings.
   double outlet_ = -1.0;                 // removal plane y [m]; < 0: box top
-  double zone_lo_ = -1.0, zone_hi_ = -1.0;  // feed zone in y; < 0: bottom 1/160 of the box
+  double zone_lo_ = -1.0, zone_hi_ = -1.0;  // feed zone in y; < 0: from the box bottom to the outlet
   bool rate_mode_ = false;
   int rate_count_ = 0, rate_every_ = 1;
   LAMMPS_NS::bigint target_ = 0;
@@ -53,17 +56,13 @@ class FixRiserFeed : public LAMMPS_NS::Fix {
   std::string flux_path_ = "outlet_flux.csv", removal_path_ = "outlet_removed.csv";
   bool overwrite_ = false;
   bool append_ = false;                // a continued run: add to the files, no header
-  int tries_ = 1000;
-  int retry_every_ = 100;              // steps between tries for waiting particles
+  int tries_ = 1000;                   // random positions tried per band of one diameter
 
   // State.
   std::mt19937_64 rng_;
   bool target_reached_ = false;
-  LAMMPS_NS::bigint removed_ = 0, fed_ = 0, pending_ = 0;
-  // A full zone is reported once, then summed up at most every kWarningEvery
-  // steps (a crowded zone would otherwise write a warning at every try).
-  static constexpr LAMMPS_NS::bigint kWarningEvery = 100000;
-  LAMMPS_NS::bigint unplaced_since_warning_ = 0, last_warning_step_ = -1;
+  LAMMPS_NS::bigint removed_ = 0, fed_ = 0;
+  double feed_top_ = 0.0;                // highest centre a particle was fed at [m]
   double removed_mass_ = 0.0;
   bool windows_started_ = false;
   long window_index_ = 0;                // the window being filled

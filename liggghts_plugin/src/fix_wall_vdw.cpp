@@ -46,7 +46,8 @@ FixWallVdw::FixWallVdw(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg) 
       error->all(FLERR, ("fix wall/vdw: unknown keyword '" + key + "' (known: h0, cutgap, walls)").c_str());
     }
   }
-  if (!walls_given) walls_ = {{0, -1}, {0, +1}, {1, -1}};
+  // The side walls by default: the inlet plane (ylo) is not a solid wall.
+  if (!walls_given) walls_ = {{0, -1}, {0, +1}};
   vector_flag = 1;
   size_vector = 3;
   global_freq = 1;

@@ -19,7 +19,10 @@ Foam::couplingCloud::couplingCloud(const fvMesh& mesh, const dictionary& dict)
     thickness_(dict.get<scalar>("thickness")),
     epsMin_(dict.get<scalar>("epsMin")),
     mode_(sourceMode::none),
-    loaded_(-1)
+    loaded_(-1),
+    weights_(weightScheme::cell),
+    rampSteps_(dict.getOrDefault<label>("volumeRampSteps", 50)),
+    haveIds_(false)
 {
     const dictionary& g = dict.subDict("grid");
     grid_ = liggfoam::UniformGrid
@@ -40,6 +43,23 @@ Foam::couplingCloud::couplingCloud(const fvMesh& mesh, const dictionary& dict)
             << thickness_ << ", epsMin " << epsMin_ << exit(FatalIOError);
     }
     checkMesh();
+
+    const word weights = dict.getOrDefault<word>("couplingWeights", "cell");
+    if (weights == "cell") weights_ = weightScheme::cell;
+    else if (weights == "bilinear") weights_ = weightScheme::bilinear;
+    else if (weights == "wallNodes") weights_ = weightScheme::wallNodes;
+    else
+    {
+        FatalIOErrorInFunction(dict)
+            << "couplingWeights must be cell, bilinear or wallNodes, got " << weights
+            << exit(FatalIOError);
+    }
+    if (rampSteps_ < 0)
+    {
+        FatalIOErrorInFunction(dict)
+            << "volumeRampSteps must be >= 0 (0: a volume comes and goes at once), got "
+            << rampSteps_ << exit(FatalIOError);
+    }
 
     const dictionary& p = dict.subDict("particles");
     const word source = p.get<word>("source");
@@ -93,7 +113,8 @@ Foam::couplingCloud::couplingCloud(const fvMesh& mesh, const dictionary& dict)
 
     Info<< "couplingCloud: grid " << grid_.nx << " x " << grid_.ny
         << ", thickness " << thickness_ << ", epsMin " << epsMin_
-        << ", particles from " << source << nl << endl;
+        << ", particles from " << source << ", couplingWeights " << weights
+        << ", volumeRampSteps " << rampSteps_ << nl << endl;
 }
 
 
@@ -164,6 +185,7 @@ void Foam::couplingCloud::readParticles(const fileName& path)
         radius_.push_back(v[2]);
         for (int c = 0; c < 3; ++c) force_.push_back(n == 6 ? v[3 + c] : 0.0);
     }
+    setStencils();
 }
 
 
@@ -197,9 +219,13 @@ void Foam::couplingCloud::setParticles
     const double* y,
     size_t stride,
     const double* radius,
-    const double* force
+    const double* force,
+    const int64_t* ids
 )
 {
+    // The previous exchange's particles, before they are replaced: those
+    // gone from this one start fading out where they were.
+    if (ids) trackIds(n, ids);
     // Sizes kept from the previous exchange: no allocation
     x_.resize(n);
     y_.resize(n);
@@ -210,15 +236,201 @@ void Foam::couplingCloud::setParticles
     }
     radius_.assign(radius, radius + n);
     force_.assign(force, force + 3*n);
+    setStencils();
+}
+
+
+Foam::scalar Foam::couplingCloud::rampIn(label age) const
+{
+    if (age >= rampSteps_) return 1.0;
+    return 0.5*(1.0 - std::cos(constant::mathematical::pi*scalar(age)/scalar(rampSteps_)));
+}
+
+
+void Foam::couplingCloud::trackIds(size_t n, const int64_t* ids)
+{
+    // Ids increase in every frame (PROTOCOL.md): one merge walk pairs this
+    // exchange's particles with the previous one's.
+    std::vector<label> age(n, rampSteps_);
+    // Fading particles age by one exchange; gone once faded out.
+    size_t kept = 0;
+    for (size_t k = 0; k < fadingAge_.size(); ++k)
+    {
+        if (fadingAge_[k] + 1 >= rampSteps_) continue;
+        fadingAge_[kept] = fadingAge_[k] + 1;
+        for (int c = 0; c < 3; ++c) fading_[3*kept + c] = fading_[3*k + c];
+        ++kept;
+    }
+    fadingAge_.resize(kept);
+    fading_.resize(3*kept);
+    if (haveIds_)
+    {
+        size_t old = 0;
+        for (size_t p = 0; p < n; ++p)
+        {
+            while (old < ids_.size() && ids_[old] < ids[p])
+            {
+                if (rampSteps_ > 1)
+                {
+                    fading_.insert(fading_.end(), {x_[old], y_[old], radius_[old]});
+                    fadingAge_.push_back(1);
+                }
+                ++old;
+            }
+            if (old < ids_.size() && ids_[old] == ids[p])
+            {
+                age[p] = std::min(age_[old] + 1, rampSteps_);
+                ++old;
+            }
+            else
+            {
+                age[p] = 0;  // new: its volume comes in from zero
+            }
+        }
+        for (; old < ids_.size(); ++old)
+        {
+            if (rampSteps_ > 1)
+            {
+                fading_.insert(fading_.end(), {x_[old], y_[old], radius_[old]});
+                fadingAge_.push_back(1);
+            }
+        }
+    }
+    ids_.assign(ids, ids + n);
+    age_.swap(age);
+    haveIds_ = true;
+}
+
+
+Foam::label Foam::couplingCloud::rampingIn() const
+{
+    label n = 0;
+    for (const label a : age_) n += a < rampSteps_;
+    return n;
+}
+
+
+void Foam::couplingCloud::writeRampState(const fileName& timePath) const
+{
+    // Every particle of the exchange (those removed before the next one
+    // start fading from where they are) and every fading one.
+    if (!haveIds_) return;
+    mkDir(timePath);
+    std::ofstream out(timePath/"couplingRamp");
+    out.precision(17);
+    out << "# pcddFoam volume ramps after this time's exchange: volumeRampSteps, particles, fading;"
+        << " then 'id age x y radius' per particle and 'x y radius age' per fading one\n"
+        << rampSteps_ << ' ' << ids_.size() << ' ' << fadingAge_.size() << '\n';
+    for (size_t p = 0; p < ids_.size(); ++p)
+    {
+        out << ids_[p] << ' ' << age_[p] << ' ' << x_[p] << ' ' << y_[p] << ' ' << radius_[p] << '\n';
+    }
+    for (size_t k = 0; k < fadingAge_.size(); ++k)
+    {
+        out << fading_[3*k] << ' ' << fading_[3*k + 1] << ' ' << fading_[3*k + 2]
+            << ' ' << fadingAge_[k] << '\n';
+    }
+    if (!out)
+    {
+        FatalErrorInFunction << "cannot write " << timePath/"couplingRamp" << exit(FatalError);
+    }
+}
+
+
+bool Foam::couplingCloud::readRampState(const fileName& timePath)
+{
+    // A run continued from a time folder: its particles and ramps as the
+    // uninterrupted run had them after that time's exchange.
+    const fileName path(timePath/"couplingRamp");
+    std::ifstream in(path);
+    if (!in) return false;
+    std::string line;
+    std::getline(in, line);
+    label steps = -1;
+    size_t n = 0, nFading = 0;
+    in >> steps >> n >> nFading;
+    if (!in || steps != rampSteps_)
+    {
+        FatalErrorInFunction
+            << path << " was written with volumeRampSteps " << steps
+            << ", this run has " << rampSteps_ << exit(FatalError);
+    }
+    ids_.resize(n);
+    age_.resize(n);
+    x_.resize(n);
+    y_.resize(n);
+    radius_.resize(n);
+    for (size_t p = 0; p < n; ++p)
+    {
+        in >> ids_[p] >> age_[p] >> x_[p] >> y_[p] >> radius_[p];
+    }
+    fading_.resize(3*nFading);
+    fadingAge_.resize(nFading);
+    for (size_t k = 0; k < nFading; ++k)
+    {
+        in >> fading_[3*k] >> fading_[3*k + 1] >> fading_[3*k + 2] >> fadingAge_[k];
+    }
+    if (!in)
+    {
+        FatalErrorInFunction << "cannot read " << path << ": cut short?" << exit(FatalError);
+    }
+    force_.assign(3*n, 0.0);
+    haveIds_ = true;
+    setStencils();
+    return true;
+}
+
+
+void Foam::couplingCloud::setStencils()
+{
+    // The cells each particle exchanges with and their weights, once per
+    // exchange: the source and the gas at the particle use the same ones.
+    const size_t n = x_.size();
+    stencilCell_.assign(kStencil*n, 0);
+    stencilWeight_.assign(kStencil*n, 0.0);
+    if (weights_ != weightScheme::bilinear)
+    {
+        for (size_t p = 0; p < n; ++p)
+        {
+            stencilCell_[kStencil*p] = grid_.cell_of(x_[p], y_[p]);
+            stencilWeight_[kStencil*p] = 1.0;
+        }
+        return;
+    }
+    std::vector<double> xs(grid_.nx), ys(grid_.ny);
+    for (label i = 0; i < grid_.nx; ++i) xs[i] = grid_.x0 + (i + 0.5)*grid_.dx();
+    for (label j = 0; j < grid_.ny; ++j) ys[j] = grid_.y0 + (j + 0.5)*grid_.dy();
+    for (size_t p = 0; p < n; ++p)
+    {
+        const liggfoam::BilinearWeights w = liggfoam::bilinear_weights(xs, ys, x_[p], y_[p]);
+        const label cells[kStencil] =
+            {w.i0 + grid_.nx*w.j0, w.i1 + grid_.nx*w.j0, w.i0 + grid_.nx*w.j1, w.i1 + grid_.nx*w.j1};
+        const double weights[kStencil] = {w.w00, w.w10, w.w01, w.w11};
+        for (int k = 0; k < kStencil; ++k)
+        {
+            stencilCell_[kStencil*p + k] = cells[k];
+            stencilWeight_[kStencil*p + k] = weights[k];
+        }
+    }
 }
 
 
 void Foam::couplingCloud::setVoidage(volScalarField& eps2D, volScalarField& eps) const
 {
     std::vector<double> solid(grid_.nx*grid_.ny, 0.0);
+    const bool ramps = haveIds_ && rampSteps_ > 0;
     for (size_t p = 0; p < x_.size(); ++p)
     {
-        liggfoam::add_disc(grid_, x_[p], y_[p], radius_[p], solid);
+        const scalar weight = ramps ? rampIn(age_[p]) : 1.0;
+        if (weight > 0) liggfoam::add_disc(grid_, x_[p], y_[p], radius_[p], solid, weight);
+    }
+    for (size_t k = 0; k < fadingAge_.size(); ++k)
+    {
+        liggfoam::add_disc
+        (
+            grid_, fading_[3*k], fading_[3*k + 1], fading_[3*k + 2], solid,
+            rampIn(rampSteps_ - fadingAge_[k])
+        );
     }
     scalarField& e2 = eps2D.primitiveFieldRef();
     scalarField& e3 = eps.primitiveFieldRef();
@@ -238,8 +450,12 @@ void Foam::couplingCloud::setSource(volVectorField& Fp) const
     const scalar perVolume = 1.0/cellVolume();
     for (size_t p = 0; p < x_.size(); ++p)
     {
-        global[grid_.cell_of(x_[p], y_[p])] +=
-            perVolume*vector(force_[3*p], force_[3*p + 1], force_[3*p + 2]);
+        const vector f(force_[3*p], force_[3*p + 1], force_[3*p + 2]);
+        for (int k = 0; k < kStencil; ++k)
+        {
+            const double w = stencilWeight_[kStencil*p + k];
+            if (w != 0) global[stencilCell_[kStencil*p + k]] += (w*perVolume)*f;
+        }
     }
     vectorField& f = Fp.primitiveFieldRef();
     forAll(f, celli)
@@ -376,28 +592,71 @@ void Foam::couplingCloud::interpolate
     double* epsField
 ) const
 {
-    std::vector<double> xs(grid_.nx + 2), ys(grid_.ny + 2);
-    xs.front() = grid_.x0;
-    xs.back() = grid_.x1;
-    ys.front() = grid_.y0;
-    ys.back() = grid_.y1;
-    for (label i = 0; i < grid_.nx; ++i) xs[i + 1] = grid_.x0 + (i + 0.5)*grid_.dx();
-    for (label j = 0; j < grid_.ny; ++j) ys[j + 1] = grid_.y0 + (j + 0.5)*grid_.dy();
-
-    std::vector<double> uNodes, gNodes;
-    nodeValues(U, grid_, globalCell_, true, uNodes);
-    nodeValues(gradP, grid_, globalCell_, false, gNodes);
-    std::vector<double> porosity = globalPorosity(eps);
-
+    const std::vector<double> porosity = globalPorosity(eps);
     const size_t n = x_.size();
-    for (size_t p = 0; p < n; ++p)
+    if (weights_ == weightScheme::wallNodes)
     {
-        const liggfoam::BilinearWeights w = liggfoam::bilinear_weights(xs, ys, x_[p], y_[p]);
-        liggfoam::apply_weights(w, int(xs.size()), uNodes, 3, &Up[3*p]);
-        liggfoam::apply_weights(w, int(xs.size()), gNodes, 3, &gradPp[3*p]);
-        epsCell[p] = porosity[grid_.cell_of(x_[p], y_[p])];
+        std::vector<double> xs(grid_.nx + 2), ys(grid_.ny + 2);
+        xs.front() = grid_.x0;
+        xs.back() = grid_.x1;
+        ys.front() = grid_.y0;
+        ys.back() = grid_.y1;
+        for (label i = 0; i < grid_.nx; ++i) xs[i + 1] = grid_.x0 + (i + 0.5)*grid_.dx();
+        for (label j = 0; j < grid_.ny; ++j) ys[j + 1] = grid_.y0 + (j + 0.5)*grid_.dy();
+
+        std::vector<double> uNodes, gNodes;
+        nodeValues(U, grid_, globalCell_, true, uNodes);
+        nodeValues(gradP, grid_, globalCell_, false, gNodes);
+        for (size_t p = 0; p < n; ++p)
+        {
+            const liggfoam::BilinearWeights w = liggfoam::bilinear_weights(xs, ys, x_[p], y_[p]);
+            liggfoam::apply_weights(w, int(xs.size()), uNodes, 3, &Up[3*p]);
+            liggfoam::apply_weights(w, int(xs.size()), gNodes, 3, &gradPp[3*p]);
+            epsCell[p] = porosity[grid_.cell_of(x_[p], y_[p])];
+        }
+    }
+    else
+    {
+        // The transpose of setSource: the same cells, the same weights.
+        const vectorField uCells(globalCells(U)), gCells(globalCells(gradP));
+        for (size_t p = 0; p < n; ++p)
+        {
+            vector u(Zero), g(Zero);
+            scalar e = 0;
+            for (int k = 0; k < kStencil; ++k)
+            {
+                const double w = stencilWeight_[kStencil*p + k];
+                if (w == 0) continue;
+                const label c = stencilCell_[kStencil*p + k];
+                u += w*uCells[c];
+                g += w*gCells[c];
+                e += w*porosity[c];
+            }
+            for (direction c = 0; c < 3; ++c)
+            {
+                Up[3*p + c] = u[c];
+                gradPp[3*p + c] = g[c];
+            }
+            epsCell[p] = e;
+        }
     }
     if (epsField) std::copy(porosity.begin(), porosity.end(), epsField);
+}
+
+
+Foam::vectorField Foam::couplingCloud::globalCells(const volVectorField& field) const
+{
+    vectorField global(grid_.nx*grid_.ny, Zero);
+    forAll(field, celli)
+    {
+        global[globalCell_[celli]] = field[celli];
+    }
+    if (Pstream::parRun())
+    {
+        Pstream::listCombineGather(global, plusEqOp<vector>());
+        Pstream::listCombineScatter(global);
+    }
+    return global;
 }
 
 

@@ -11,11 +11,19 @@ Description
 
     - the PAF voidage of every cell (SPEC.md 3.1): exact disc-cell areas,
       eps2D = 1 - solid area fraction, eps = eps3D bounded below by epsMin;
-    - the momentum source Fp [N/m3]: each particle's force into the cell
-      holding its centre, divided by the cell volume dx dy thickness;
-    - the gas velocity and pressure gradient at every particle, bilinear in
-      the nodes formed by the cell centres and the boundary faces (so the
-      wall's no-slip value holds at the wall), and the cell porosity.
+    - the momentum source Fp [N/m3] and the gas at every particle (velocity,
+      pressure gradient, porosity), with the same cell weights both ways
+      (couplingWeights): "cell" (default) the particle's own cell, whole;
+      "bilinear" the four nearest cell centres, bilinear weights (constant
+      beyond the outermost centres); "wallNodes" (kept only to reproduce
+      older runs, inconsistent) U bilinear in nodes that include the no-slip
+      wall faces, grad(p) in the cell centres, while the reaction goes whole
+      into the particle's cell: the wall cells' gas then loses part of its
+      particle sink and runs ahead of the core;
+    - a particle that appears (fed) or disappears (removed at the outlet)
+      brings its volume into the voidage, or takes it out, over
+      volumeRampSteps exchanges (a half cosine), so that it is no volume
+      pulse in the continuity equation; its force acts whole at once.
 
     Standalone, the particles come from files named in
     constant/couplingProperties: one fixed file, or a series of files named
@@ -29,6 +37,7 @@ Description
 
 #include "fvCFD.H"
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -43,6 +52,9 @@ public:
 
     enum class sourceMode { none, file, series };
 
+    //- Which cells a particle exchanges momentum with, and their weights
+    enum class weightScheme { cell, bilinear, wallNodes };
+
 private:
 
     const fvMesh& mesh_;
@@ -55,14 +67,36 @@ private:
     List<fileName> seriesFiles_;
     label loaded_;              // index of the series file in use, -1 none
 
+    weightScheme weights_;
+    label rampSteps_;           // exchanges over which a volume comes or goes
+
     // Per particle: x, y, radius, force (fx fy fz); the same on every rank
     std::vector<double> x_, y_, radius_, force_;
+
+    // Coupled runs: the ids of the particles (increasing), the exchanges
+    // since each appeared (capped at rampSteps_) and the particles removed
+    // whose volume is still going out (x y radius and exchanges since).
+    std::vector<int64_t> ids_;
+    std::vector<label> age_;
+    std::vector<double> fading_;      // x, y, radius per fading particle
+    std::vector<label> fadingAge_;
+    bool haveIds_;                    // ids_ holds the previous exchange's
+
+    // Cells and weights of every particle, kStencil each (unused: weight 0)
+    static constexpr int kStencil = 4;
+    std::vector<label> stencilCell_;
+    std::vector<double> stencilWeight_;
 
     //- Grid index (i + nx j) of every local cell (the mesh may be decomposed)
     labelList globalCell_;
 
     void checkMesh();
     void readParticles(const fileName& path);
+    void setStencils();
+    void trackIds(size_t n, const int64_t* ids);
+
+    //- Volume weight of a particle that appeared `age` exchanges ago
+    scalar rampIn(label age) const;
 
 public:
 
@@ -72,7 +106,8 @@ public:
     bool update(scalar time);
 
     //- Set the particles (coupled: from the DEM side's frame, read in
-    //  place): n positions x[stride p], y[stride p], radii, forces (3 each)
+    //  place): n positions x[stride p], y[stride p], radii, forces (3 each),
+    //  and their ids (increasing; nullptr: every volume counts whole)
     void setParticles
     (
         size_t n,
@@ -80,8 +115,21 @@ public:
         const double* y,
         size_t stride,
         const double* radius,
-        const double* force
+        const double* force,
+        const int64_t* ids = nullptr
     );
+
+    //- The volume ramps (every particle's id, age and place, the fading
+    //  ones) in a time folder (couplingRamp), so that a run continued from
+    //  it goes on with them; read: false if the folder has none
+    void writeRampState(const fileName& timePath) const;
+    bool readRampState(const fileName& timePath);
+
+    //- Particles whose volume is still coming in, and going out
+    label rampingIn() const;
+    label fadingOut() const { return label(fadingAge_.size()); }
+
+    weightScheme weights() const { return weights_; }
 
     label size() const { return label(x_.size()); }
     const std::vector<double>& x() const { return x_; }
@@ -101,10 +149,10 @@ public:
     //- Sum of the particle forces [N]
     vector totalForce() const;
 
-    //- Bilinear values at the particles: velocity (boundary values at the
-    //  walls, inlet and outlet) and pressure gradient [Pa/m], the porosity
-    //  of each particle's cell and (if asked) of every grid cell, written to
-    //  arrays of 3 size(), 3 size(), size() and nx ny values. Collective.
+    //- The gas at the particles with the weights of the source: velocity,
+    //  pressure gradient [Pa/m] and porosity, and (if asked) the porosity of
+    //  every grid cell, written to arrays of 3 size(), 3 size(), size() and
+    //  nx ny values. Collective.
     void interpolate
     (
         const volVectorField& U,
@@ -115,6 +163,9 @@ public:
         double* epsCell,
         double* epsField = nullptr
     ) const;
+
+    //- The cell values of a field on the whole grid, x index fastest
+    vectorField globalCells(const volVectorField& field) const;
 
     //- The porosity of every grid cell, x index fastest (all ranks' cells)
     std::vector<double> globalPorosity(const volScalarField& eps) const;

@@ -106,6 +106,13 @@ IOdictionary couplingProperties
 }
 
 couplingCloud cloud(mesh, couplingProperties);
+// A run continued from a checkpoint's time folder goes on with its volume
+// ramps (fed and removed particles); none in 0/.
+if (cloud.readRampState(runTime.timePath()))
+{
+    Info<< "couplingCloud: volume ramps of " << cloud.rampingIn() << " particles coming in and "
+        << cloud.fadingOut() << " going out, from " << runTime.timePath()/"couplingRamp" << nl << endl;
+}
 porosityProbes probes(runTime, couplingProperties, cloud);
 
 volScalarField eps2D

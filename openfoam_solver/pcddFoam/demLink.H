@@ -182,7 +182,7 @@ public:
                     }
                     else
                     {
-                        cloud.setParticles(n, x, x + 1, 3, r, fo);
+                        cloud.setParticles(n, x, x + 1, 3, r, fo, ids_.data());
                     }
                 }
             }
@@ -203,7 +203,15 @@ public:
                 Pstream::scatter(list);
                 v->assign(list.begin(), list.end());
             }
-            cloud.setParticles(px_.size(), px_.data(), py_.data(), 1, radius_.data(), force_.data());
+            // Ids as doubles (exact below 2^53; LIGGGHTS's are ints)
+            List<scalar> ids(ids_.begin(), ids_.end());
+            Pstream::scatter(ids);
+            ids_.resize(ids.size());
+            for (label k = 0; k < ids.size(); ++k) ids_[k] = int64_t(ids[k]);
+            cloud.setParticles
+            (
+                px_.size(), px_.data(), py_.data(), 1, radius_.data(), force_.data(), ids_.data()
+            );
         }
         exchangeSeconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         return true;

@@ -13,12 +13,22 @@
     const scalar continuityError =
         gSum(mag(fvc::ddt(eps) + fvc::div(epsPhi))().primitiveField()*mesh.V());
 
+    // Pressure drop over the riser: area-weighted mean pressure of the
+    // inlet face minus that of the outlet [Pa].
+    const scalar inletArea = gSum(mesh.magSf().boundaryField()[inletPatch]);
+    const scalar outletArea = gSum(mesh.magSf().boundaryField()[outletPatch]);
+    const scalar pressureDrop = rhoGas.value()*
+    (
+        gSum(p.boundaryField()[inletPatch]*mesh.magSf().boundaryField()[inletPatch])/inletArea
+      - gSum(p.boundaryField()[outletPatch]*mesh.magSf().boundaryField()[outletPatch])/outletArea
+    );
+
     Info<< "massBalance: inlet = " << inflow
         << " outlet = " << outflow
         << " dVgas/dt = " << gasVolumeRate
         << " imbalance = " << inflow - outflow - gasVolumeRate
         << " sumLocalError = " << continuityError
-        << " [m3/s]" << endl;
+        << " [m3/s] pressureDrop = " << pressureDrop << " [Pa]" << endl;
 
     if (cloud.size())
     {
@@ -27,6 +37,8 @@
         const vector onGas = -gSum(Fp.primitiveField()*mesh.V());
         Info<< "momentumExchange: particles = " << cloud.size()
             << " onParticles = " << cloud.totalForce()
-            << " onGas = " << onGas << " [N]" << endl;
+            << " onGas = " << onGas << " [N]"
+            << " volumeRampingIn = " << cloud.rampingIn()
+            << " volumeFadingOut = " << cloud.fadingOut() << endl;
     }
 }

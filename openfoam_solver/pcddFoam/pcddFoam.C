@@ -45,7 +45,8 @@ int main(int argc, char *argv[])
     (
         "particleGasOnly",
         "write <startTime>/particleGas (the gas at the particles from the fields"
-        " of the start time) and stop, without solving"
+        " of the start time) and the cell fields gradP, Fp and eps it comes"
+        " from, and stop, without solving"
     );
 
     argList::addOption
@@ -78,10 +79,15 @@ int main(int argc, char *argv[])
 
     if (args.found("particleGasOnly"))
     {
-        const volVectorField gradP("gradP", rhoGas*fvc::grad(p));
+        // The gas at the particles and the cell fields it comes from (and
+        // the source the particles' forces make), as the solver has them.
+        volVectorField gradP("gradP", rhoGas*fvc::grad(p));
         cloud.writeParticleGas(runTime.timePath()/"particleGas", U, gradP, eps);
+        gradP.write();
+        Fp.write();
+        eps.write();
         Info<< "Wrote " << runTime.timePath()/"particleGas" << " for "
-            << cloud.size() << " particles\nEnd\n" << endl;
+            << cloud.size() << " particles, and gradP, Fp, eps\nEnd\n" << endl;
         return 0;
     }
 
@@ -135,6 +141,7 @@ int main(int argc, char *argv[])
         // The fields as the guard found them, for inspection (the run is
         // continued from the newest checkpoint before the fault).
         runTime.writeNow();
+        cloud.writeRampState(runTime.timePath());
         Info<< "pcddFoam: the fields at the fault are in " << runTime.timePath() << endl;
         if (link) link->abort(message);
         FatalErrorInFunction << message.c_str() << exit(FatalError);
@@ -230,6 +237,7 @@ int main(int argc, char *argv[])
             if (checkpointEvery > 0 && link->exchanges() % checkpointEvery == 0)
             {
                 runTime.writeNow();
+                cloud.writeRampState(runTime.timePath());
             }
         }
         else if (runTime.writeTime() && cloud.size())
@@ -248,6 +256,7 @@ int main(int argc, char *argv[])
     if (link)
     {
         runTime.writeNow();
+        cloud.writeRampState(runTime.timePath());
         link->finish();
     }
 

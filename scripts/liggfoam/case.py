@@ -11,7 +11,7 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 
 from . import contact, kernels, protocol
-from .foam_case import CaseError, GasCase
+from .foam_case import COUPLING_WEIGHTS, CaseError, GasCase
 from .liggghts_input import Material, create_particles, header, pseudo_2d, walls
 
 
@@ -40,6 +40,16 @@ class RunCase:
     vdw_cutgap: float = -1.0      # m; < 0: d_p / 2
     drag_model: str = "pcdd"
     smoothing_factor: float = 2.5  # h = factor * d_p
+    # virtual particles of the PCDD sums: mirror images across the side
+    # walls (default), also the bottom (walls+bottom), or none
+    mirror: str = "walls"
+    inlet_vdw: bool = False        # van der Waals attraction from the inlet plane y = 0 too
+    # how a particle exchanges momentum with the gas cells: cell (its own
+    # cell both ways), bilinear (four cell centres, the same weights both
+    # ways), wallNodes (older runs only: U towards zero at the walls while
+    # the reaction goes whole into the cell: the wall gas runs ahead)
+    coupling_weights: str = "cell"
+    volume_ramp_steps: int = 50    # CFD steps over which a fed or removed particle's volume comes or goes
     eps_min: float = 0.45
     # gas
     inlet_velocity: float = 1.7
@@ -51,10 +61,12 @@ class RunCase:
     cfd_dt: float = 2.0e-6
     end_time: float = 0.625
     # outlet and feed (SPEC.md 2)
-    feed_mode: str = "refill"      # refill | rate
+    # refill: every particle leaving is fed back; rate: also feed_rate more
+    # per CFD step until feed_target; closed: a top wall, nothing leaves
+    feed_mode: str = "refill"
     feed_rate: int = 1             # particles per CFD step (rate mode)
     feed_target: int = 9600        # rate mode: particles to reach
-    feed_zone_height: float = -1.0  # m; < 0: the lowest CFD cell row
+    feed_zone_height: float = -1.0  # m; fed particles take the lowest free places below it; < 0: the whole riser
     feed_velocity: float = 0.0     # m/s, vertical velocity of fed particles (SPEC.md 2: at rest)
     flux_window: float = 0.01      # s, G_s window
     # output and running
@@ -134,8 +146,18 @@ class RunCase:
                 out.append(f"{name}: must be a number (negative: the default), got {getattr(self, name)!r}")
         if self.drag_model not in kernels.DRAG_MODELS:
             out.append(f"drag_model: must be one of {', '.join(kernels.DRAG_MODELS)}, got {self.drag_model!r}")
-        if self.feed_mode not in ("refill", "rate"):
-            out.append(f"feed_mode: must be refill or rate, got {self.feed_mode!r}")
+        if self.feed_mode not in FEED_MODES:
+            out.append(f"feed_mode: must be one of {', '.join(FEED_MODES)}, got {self.feed_mode!r}")
+        if self.mirror not in MIRRORS:
+            out.append(f"mirror: must be one of {', '.join(MIRRORS)}, got {self.mirror!r}")
+        if not isinstance(self.inlet_vdw, bool):
+            out.append(f"inlet_vdw: must be true or false, got {self.inlet_vdw!r}")
+        if self.coupling_weights not in COUPLING_WEIGHTS:
+            out.append(f"coupling_weights: must be one of {', '.join(COUPLING_WEIGHTS)}, "
+                       f"got {self.coupling_weights!r}")
+        if not (isinstance(self.volume_ramp_steps, int) and not isinstance(self.volume_ramp_steps, bool)
+                and self.volume_ramp_steps >= 0):
+            out.append(f"volume_ramp_steps: must be a whole number >= 0 (0: at once), got {self.volume_ramp_steps!r}")
         if self.coupling_schedule not in protocol.SCHEDULES:
             out.append(f"coupling_schedule: must be one of {', '.join(protocol.SCHEDULES)}, "
                        f"got {self.coupling_schedule!r}")
@@ -192,7 +214,8 @@ class RunCase:
                        write_interval=self.cfd_write_every, dem_delta_t=self.dem_dt, eps_min=self.eps_min,
                        p_tolerance=1e-10, ranks=self.cfd_ranks, probe_height=self.probe_height,
                        probe_every=self.probe_every, max_courant=self.max_courant,
-                       max_particle_cfl=self.max_particle_cfl, checkpoint_every=self.checkpoint_exchanges)
+                       max_particle_cfl=self.max_particle_cfl, checkpoint_every=self.checkpoint_exchanges,
+                       coupling_weights=self.coupling_weights, volume_ramp_steps=self.volume_ramp_steps)
 
     def initial_packing(self):
         fill = self.packing_height if self.packing_height > 0 else self.height
@@ -202,18 +225,21 @@ class RunCase:
         mat = self.material
         h = self.smoothing_factor * self.diameter
         cut = self.vdw_cutgap if self.vdw_cutgap > 0 else self.diameter / 2
-        zone = self.feed_zone_height if self.feed_zone_height > 0 else self.height / self.ny
+        zone = self.feed_zone_height if self.feed_zone_height > 0 else self.height
         x, y = self.initial_packing()
         if self.hamaker > 0:
             pair = ("pair_style      hybrid/overlay gran model hooke/stiffness tangential history "
                     f"vdw/hamaker {self.hamaker!r} cutgap {cut!r}\n"
                     "pair_coeff      * * gran\npair_coeff      * * vdw/hamaker\n")
-            wall_vdw = f"fix             wallvdw all wall/vdw {self.hamaker!r} cutgap {cut!r}\n"
+            faces = "xlo xhi ylo" if self.inlet_vdw else "xlo xhi"
+            wall_vdw = f"fix             wallvdw all wall/vdw {self.hamaker!r} cutgap {cut!r} walls {faces}\n"
         else:
             pair = "pair_style      gran model hooke/stiffness tangential history\npair_coeff      * *\n"
             wall_vdw = ""
         feed = (f"mode rate {self.feed_rate} {self.interval} {self.feed_target}"
                 if self.feed_mode == "rate" else "mode refill")
+        # closed: the top is a wall below the removal plane, so nothing leaves
+        outlet = f" outlet {2 * self.height!r}" if self.feed_mode == "closed" else ""
         # No 'dump_modify sort id': LIGGGHTS 3.8 sizes its sort buffer by the
         # ids of the first dump and writes past it once fed particles get
         # larger ids (seen under valgrind). Readers sort by id themselves.
@@ -226,14 +252,14 @@ class RunCase:
                 if self.dump_every else "")
         return (f"# liggfoam run of case {self.name}: generated, do not edit (edit case.toml)\n"
                 + header(self.width, self.height, mat, ghost_reach=3 * h if self.dem_ranks > 1 else None)
-                + pair + walls(self.width, self.height, mat, top=False) + wall_vdw
+                + pair + walls(self.width, self.height, mat, top=self.feed_mode == "closed") + wall_vdw
                 + f"timestep        {self.dem_dt!r}\n"
                 + create_particles(x, y, mat)
                 + f"fix             drag all pcdd/drag model {self.drag_model} rho_g {self.rho_gas!r} "
                   f"mu_g {self.mu_gas!r} h {h!r} eps_min {self.eps_min!r} every {self.interval} "
-                  f"max_overlap {self.max_overlap!r}\n"
+                  f"mirror {self.mirror} max_overlap {self.max_overlap!r}\n"
                 + f"fix             gravity all gravity {self.gravity!r} vector 0.0 -1.0 0.0\n"
-                + f"fix             feed all riser/feed zone 0.0 {zone!r} {feed} seed {self.seed} "
+                + f"fix             feed all riser/feed{outlet} zone 0.0 {zone!r} {feed} seed {self.seed} "
                   f"velocity 0.0 {float(self.feed_velocity)!r} "
                   f"window {self.flux_window!r} flux outlet_flux.csv removals outlet_removed.csv\n"
                 + f"fix             couple all couple/socket {address} drag drag grid {self.nx} {self.ny} "
@@ -242,7 +268,7 @@ class RunCase:
                 + "fix             integrate all nve/sphere\n" + pseudo_2d()
                 + "variable        vym equal vcm(all,y)\n"
                 + "thermo_style    custom step time atoms f_feed[1] f_feed[2] f_feed[4] f_feed[5] v_vym f_drag "
-                  "f_couple[1] f_couple[2] f_couple[3] cpu\n"
+                  "f_drag[4] f_couple[1] f_couple[2] f_couple[3] cpu\n"
                 # flush: the progress line and 'liggfoam post' read the log while the run goes
                 + f"thermo_modify   format float %.10g flush yes\nthermo          {self.thermo_every}\n"
                 + dump
@@ -289,6 +315,8 @@ class RunCase:
 _NOT_IN_RESTART_FILES = ("communicate", "neighbor", "neigh_modify", "pair_style", "pair_coeff", "fix ", "timestep",
                          "variable", "thermo", "dump")
 CHECKPOINT_RESTARTS = "checkpoints/dem.*.restart"  # relative to RUN_DIR/dem
+FEED_MODES = ("refill", "rate", "closed")
+MIRRORS = ("walls", "walls+bottom", "none")
 STOP_FILE = "STOP"  # in RUN_DIR: fix couple/socket stops at its next exchange with a checkpoint
 
 

@@ -21,6 +21,10 @@ class CaseError(ValueError):
     """A case parameter set that cannot run; the message lists every problem."""
 
 
+#: How a particle exchanges momentum with the gas cells (pcddFoam's couplingWeights).
+COUPLING_WEIGHTS = ("cell", "bilinear", "wallNodes")
+
+
 @dataclass(frozen=True)
 class GasCase:
     """Gas-side inputs of a pseudo-2D riser run (SPEC.md 1 and 3.3), SI units."""
@@ -51,6 +55,12 @@ class GasCase:
     max_courant: float = 1.0       # gas Courant number that stops the run
     max_particle_cfl: float = 0.2  # particle |v| dt_DEM / d_p that stops the run
     checkpoint_every: int = 0      # coupled: exchanges between checkpoint time folders; 0: none
+    # cell: a particle's own cell gives its gas and takes its reaction;
+    # bilinear: the four nearest cell centres, the same weights both ways;
+    # wallNodes: the older inconsistent scheme (U towards zero at the walls,
+    # reaction whole into the cell), only to reproduce older runs
+    coupling_weights: str = "cell"
+    volume_ramp_steps: int = 50    # exchanges over which a fed or removed particle's volume comes or goes
 
     def problems(self) -> list[str]:
         """Every reason this case cannot run, as 'key: reason' lines."""
@@ -76,6 +86,10 @@ class GasCase:
         half = self.height / self.ny / 2 if isinstance(self.ny, int) and self.ny > 0 else 0
         if self.probe_every and isinstance(self.probe_height, (int, float)) and not (half <= self.probe_height <= self.height - half):
             out.append(f"probe_height: {self.probe_height} m must lie in the riser, one half cell from its ends")
+        if self.coupling_weights not in COUPLING_WEIGHTS:
+            out.append(f"coupling_weights: must be one of {', '.join(COUPLING_WEIGHTS)}, got {self.coupling_weights!r}")
+        if not (isinstance(self.volume_ramp_steps, int) and self.volume_ramp_steps >= 0):
+            out.append(f"volume_ramp_steps: must be a whole number >= 0 (0: at once), got {self.volume_ramp_steps!r}")
         if self.particle_source not in ("none", "file", "series"):
             out.append(f"particle_source: must be none, file or series, got {self.particle_source!r}")
         if not out:
@@ -128,6 +142,8 @@ class GasCase:
             "maxCourant": self.max_courant,
             "maxParticleCfl": self.max_particle_cfl,
             "checkpointEvery": self.checkpoint_every,
+            "couplingWeights": self.coupling_weights,
+            "volumeRampSteps": self.volume_ramp_steps,
         }
         lines = [f"{key:<18}{value if isinstance(value, str) else repr(value)};"
                  for key, value in entries.items()]

@@ -137,8 +137,35 @@ def morris_quintic_2d(r, h, derivative=0):
     return 7.0 / (478.0 * np.pi * h * h) * coeff * total / h**derivative
 
 
-def _kernel_sums(x, y, h):
-    """sum_j W(|r_i - r_j|, h) for every particle i, the self term included."""
+MIRRORS = ("walls", "walls+bottom", "none")
+
+
+def mirror_images(x, y, h, width, mirror="walls"):
+    """The virtual particles of SPEC.md 3.2: the mirror image across each side
+    wall (x = 0, x = width) of every particle within the kernel's reach 3h of
+    it; with ``walls+bottom`` also across y = 0 (and, at the corners, the
+    image of that image). Returns (ix, iy, source index)."""
+    if mirror not in MIRRORS:
+        raise ValueError(f"unknown mirror {mirror!r}; known: {', '.join(MIRRORS)}")
+    x = np.asarray(x, float)
+    y = np.asarray(y, float)
+    index = np.arange(x.size)
+    reach = 3.0 * h
+    if mirror == "none":
+        return np.zeros(0), np.zeros(0), np.zeros(0, int)
+    left, right = x < reach, width - x < reach
+    parts = [(-x[left], y[left], index[left]), (2 * width - x[right], y[right], index[right])]
+    if mirror == "walls+bottom":
+        bottom = y < reach
+        parts += [(x[bottom], -y[bottom], index[bottom]),
+                  (-x[bottom & left], -y[bottom & left], index[bottom & left]),
+                  (2 * width - x[bottom & right], -y[bottom & right], index[bottom & right])]
+    return tuple(np.concatenate(c) for c in zip(*parts))
+
+
+def _kernel_sums(x, y, h, width=None, mirror="none"):
+    """sum_j W(|r_i - r_j|, h) for every particle i, the self term included,
+    and (``mirror``, needs ``width``) the virtual particles' terms."""
     points = np.column_stack([np.asarray(x, float), np.asarray(y, float)])
     n = len(points)
     sums = np.full(n, float(morris_quintic_2d(0.0, h)))
@@ -149,6 +176,14 @@ def _kernel_sums(x, y, h):
             w = morris_quintic_2d(r, h)
             sums += np.bincount(pairs[:, 0], weights=w, minlength=n)
             sums += np.bincount(pairs[:, 1], weights=w, minlength=n)
+    if mirror != "none" and n:
+        ix, iy, _ = mirror_images(points[:, 0], points[:, 1], h, width, mirror)
+        if ix.size:
+            near = cKDTree(np.column_stack([ix, iy])).query_ball_point(points, 3.0 * h)
+            for i, images in enumerate(near):  # few images per particle, only near the walls
+                if images:
+                    r = np.hypot(ix[images] - points[i, 0], iy[images] - points[i, 1])
+                    sums[i] += morris_quintic_2d(r, h).sum()
     return sums
 
 
@@ -157,18 +192,63 @@ def total_solid_fraction(n, d_p, domain_width, domain_height):
     return n * (np.pi * d_p**3 / 6.0) / (domain_width * domain_height * d_p)
 
 
-def pcdd_lambda(x, y, d_p, h, domain_width, domain_height):
+def pcdd_lambda(x, y, d_p, h, domain_width, domain_height, mirror="none"):
     """Calibration of SPEC.md 3.2: lambda such that the mean over the N particles
-    of lambda sum_j W pi d_p^2 / 6 is the bed's total solid fraction eps_ts."""
+    of lambda sum_j W pi d_p^2 / 6 is the bed's total solid fraction eps_ts
+    (the sums with the virtual particles of ``mirror``)."""
     n = np.asarray(x).size
     eps_ts = total_solid_fraction(n, d_p, domain_width, domain_height)
-    return 6.0 * n * eps_ts / (np.pi * d_p * d_p * _kernel_sums(x, y, h).sum())
+    sums = _kernel_sums(x, y, h, domain_width, mirror)
+    return 6.0 * n * eps_ts / (np.pi * d_p * d_p * sums.sum())
 
 
-def pcdd_porosity(x, y, d_p, h, lam, eps_min=EPS_MIN):
-    """eps_i = 1 - lambda sum_j W(r_ij, h) pi d_p^2 / 6, bounded to [eps_min, 1]."""
-    solid = lam * _kernel_sums(x, y, h) * np.pi * d_p * d_p / 6.0
+def pcdd_porosity(x, y, d_p, h, lam, eps_min=EPS_MIN, width=None, mirror="none"):
+    """eps_i = 1 - lambda sum_j W(r_ij, h) pi d_p^2 / 6, bounded to [eps_min, 1];
+    the sum over the real particles and the virtual ones of ``mirror``
+    (across the walls x = 0 and x = ``width``)."""
+    solid = lam * _kernel_sums(x, y, h, width, mirror) * np.pi * d_p * d_p / 6.0
     return np.clip(1.0 - solid, eps_min, 1.0)
+
+
+# --- Particle-gas coupling weights (SPEC.md 3.3) ------------------------------
+
+COUPLING_WEIGHTS = ("cell", "bilinear")
+
+
+def coupling_weights(x, y, x_edges, y_edges, scheme="cell"):
+    """The cells a particle exchanges momentum with and their weights, shape
+    (n, 4) each: ``cell`` the cell holding the centre, weight 1 (the other
+    three weights 0); ``bilinear`` the four cell centres around the particle,
+    bilinear weights, constant beyond the outermost centres. The gas value
+    at a particle is sum_k w_k value[cell_k]; its reaction goes to the same
+    cells, w_k F / V_cell each. Cells are numbered i + nx j."""
+    if scheme not in COUPLING_WEIGHTS:
+        raise ValueError(f"unknown scheme {scheme!r}; known: {', '.join(COUPLING_WEIGHTS)}")
+    x = np.asarray(x, float).ravel()
+    y = np.asarray(y, float).ravel()
+    xe, ye = np.asarray(x_edges, float), np.asarray(y_edges, float)
+    nx, ny = xe.size - 1, ye.size - 1
+    cells = np.zeros((x.size, 4), int)
+    weights = np.zeros((x.size, 4))
+    if scheme == "cell":
+        i = np.clip(np.searchsorted(xe, x, side="right") - 1, 0, nx - 1)
+        j = np.clip(np.searchsorted(ye, y, side="right") - 1, 0, ny - 1)
+        cells[:, 0], weights[:, 0] = i + nx * j, 1.0
+        return cells, weights
+    xc, yc = 0.5 * (xe[1:] + xe[:-1]), 0.5 * (ye[1:] + ye[:-1])
+
+    def bracket(centres, v):
+        k = np.clip(np.searchsorted(centres, v, side="right") - 1, 0, max(centres.size - 2, 0))
+        k1 = np.minimum(k + 1, centres.size - 1)
+        span = np.where(k1 > k, centres[k1] - centres[k], 1.0)
+        t = np.where(k1 > k, np.clip((v - centres[k]) / span, 0.0, 1.0), 0.0)
+        return k, k1, t
+
+    i0, i1, tx = bracket(xc, x)
+    j0, j1, ty = bracket(yc, y)
+    cells[:] = np.column_stack([i0 + nx * j0, i1 + nx * j0, i0 + nx * j1, i1 + nx * j1])
+    weights[:] = np.column_stack([(1 - tx) * (1 - ty), tx * (1 - ty), (1 - tx) * ty, tx * ty])
+    return cells, weights
 
 
 # --- Drag (SPEC.md 3.2) -------------------------------------------------------

@@ -193,11 +193,15 @@ def parse_dem_log(text: str) -> dict:
                    removed=int(last["removed"]), fed=int(last["fed"]), last_G_s=last["last_G_s"],
                    mean_vy=last["mean_vy"], exchanges=int(last["exchanges"]), exchange_wait_s=last["wait_s"],
                    exchange_pack_s=last["pack_s"], dem_cpu_s=last["cpu_s"])
-        if "waiting" in last:
-            out["waiting"] = int(last["waiting"])
+        if "virtual" in table:
+            out["virtual_mean"] = float(table["virtual"].mean())
+            out["virtual_max"] = int(table["virtual"].max())
     lam = re.search(r"fix pcdd/drag: lambda = (\S+)", text)
     if lam:
         out["lambda"] = float(lam.group(1))
+    plain = re.search(r"fix pcdd/drag: without virtual particles lambda = (\S+)", text)
+    if plain:
+        out["lambda_without_virtual"] = float(plain.group(1))
     loops = re.findall(r"Loop time of (\S+) on \d+ procs for \d+ steps", text)
     if loops:
         out["dem_loop_s"] = sum(map(float, loops))
@@ -408,7 +412,9 @@ def _execute(case: RunCase, run_dir: Path, resume_from: dict | None, echo) -> di
         "exit_status": codes,
         "inputs": asdict(case),
         "lambda": dem_info.get("lambda"),
-        "final": {k: dem_info.get(k) for k in ("step", "time", "particles", "removed", "fed", "waiting", "mean_vy",
+        "lambda_without_virtual": dem_info.get("lambda_without_virtual"),
+        "virtual_particles": {"mean": dem_info.get("virtual_mean"), "max": dem_info.get("virtual_max")},
+        "final": {k: dem_info.get(k) for k in ("step", "time", "particles", "removed", "fed", "mean_vy",
                                                "last_G_s", "exchanges")},
         # Timings are those of this process pair (a resumed run: since the resume).
         "timings_s": {

@@ -147,9 +147,9 @@ def plot_inventory(post_dir: Path) -> Path:
     data = _table(post_dir / "inventory.csv")
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
     if data["time"].size:
-        ax.plot(data["time"], data["particles"], label="in the riser")
-        if not np.isnan(data["waiting"]).all():
-            ax.plot(data["time"], data["waiting"], label="waiting for room in the feed zone")
+        ax.plot(data["time"], data["particles"], label="real particles in the riser")
+        if "virtual" in data and not np.isnan(data["virtual"]).all():
+            ax.plot(data["time"], data["virtual"], label="virtual (mirror) particles of the PCDD sums")
     ax.set_xlabel("t [s]")
     ax.set_ylabel("particles")
     ax.set_title("inventory")

@@ -11,7 +11,7 @@ RUN_DIR/post/summary.json and one CSV per quantity:
     clusters.csv           per gas output time: clusters, slugs, dense cells, per half
                            and the feed layer (dense cells touching the feed zone)
     cluster_list.csv       every cluster: time, cells, area, extents, centroid, slug
-    inventory.csv          particles in the riser, removed, fed, waiting for room (thermo rows)
+    inventory.csv          particles in the riser, removed, fed, highest feed place, virtual particles (thermo rows)
 
 Averages are over t > 0.2 s (SPEC.md 4); a run that did not reach 0.25 s is
 averaged over its second half, and summary.json says which.
@@ -287,19 +287,25 @@ def post_run(run_dir: Path) -> dict:
                                 "over all gas output times (None: fewer than 3 times or a constant count)",
     }
 
-    # inventory: the feed zone (one cell row by default) holds only so many
-    # particles at rest, so a burst of removals can leave some waiting.
+    # inventory: the feed holds the count (each particle that leaves is fed
+    # back at the lowest free place); the virtual particles are the mirror
+    # images of the PCDD sums.
     inv = run_files.inventory_series(run_dir)
-    _write_csv(out / "inventory.csv", ["time", "particles", "removed", "fed", "waiting"],
-               zip(*(inv[k] for k in ("time", "particles", "removed", "fed", "waiting"))))
+    columns = ["time", "particles", "removed", "fed", "feed_top", "virtual"]
+    _write_csv(out / "inventory.csv", columns, zip(*(inv[k] for k in columns)))
+
+    def late_stat(key, reduce):
+        values = inv[key][late_inv]
+        return _finite_or_none(float(reduce(values))) if values.size and not np.isnan(values).all() else None
     late_inv = inv["time"] >= t_from - 1e-12
     inventory = {
         "initial": int(inv["particles"][0]) if len(inv["time"]) else None,
         "mean_in_riser": float(inv["particles"][late_inv].mean()) if late_inv.any() else None,
         "min_in_riser": int(inv["particles"][late_inv].min()) if late_inv.any() else None,
         "final_in_riser": int(inv["particles"][-1]) if len(inv["time"]) else None,
-        "max_waiting": _finite_or_none(float(np.nanmax(inv["waiting"]))) if len(inv["time"])
-        and not np.isnan(inv["waiting"]).all() else None,
+        "highest_feed_place_m": late_stat("feed_top", np.nanmax),
+        "virtual_mean": late_stat("virtual", np.nanmean),
+        "virtual_max": late_stat("virtual", np.nanmax),
     }
 
     summary = {

@@ -50,13 +50,16 @@ def make_report(run_dir: Path) -> Path:
         ("cluster-count correlation, lower vs upper half", clu["synchronisation_lower_upper"]),
         ("particles in the riser: initial, mean, final", "{}, {}, {}".format(
             *(_fmt(summary["inventory"][k]) for k in ("initial", "mean_in_riser", "final_in_riser")))),
-        ("most particles waiting for room in the feed zone", summary["inventory"]["max_waiting"]),
+        ("virtual (mirror) particles: mean, max", "{}, {}".format(
+            *(_fmt(summary["inventory"].get(k)) for k in ("virtual_mean", "virtual_max")))),
+        ("highest place a particle was fed at [m]", summary["inventory"].get("highest_feed_place_m")),
     ]
     probes = [(f"eps at H, {k} (mean, std)", f"{_fmt(v['mean'])} ± {_fmt(v['std'])}")
               for k, v in por["probes"].items()]
     run_rows = [("status", run_summary.get("status", "running or cut short")),
                 ("exit status", run_summary.get("exit_status")),
                 ("lambda (PCDD)", run_summary.get("lambda")),
+                ("lambda without virtual particles", run_summary.get("lambda_without_virtual")),
                 ("wall time [s]", timings.get("wall")),
                 ("DEM loop [s]", timings.get("dem_loop")),
                 ("DEM waiting for the CFD [s]", timings.get("dem_waiting_for_cfd")),

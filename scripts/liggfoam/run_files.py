@@ -150,7 +150,7 @@ def read_cells(folder: Path, nx: int, ny: int) -> CellFields:
 #: The thermo columns of a run's LIGGGHTS log (liggfoam.case writes them),
 #: by their header names.
 THERMO_NAMES = {"Step": "step", "Time": "time", "Atoms": "particles", "feed[1]": "removed", "feed[2]": "fed",
-                "feed[4]": "waiting", "feed[5]": "last_G_s", "vym": "mean_vy", "drag": "lambda",
+                "feed[4]": "feed_top", "feed[5]": "last_G_s", "vym": "mean_vy", "drag": "lambda", "drag[4]": "virtual",
                 "couple[1": "exchanges", "couple[2": "wait_s", "couple[3": "pack_s", "CPU": "cpu_s"}
 
 
@@ -182,11 +182,12 @@ def thermo_table(log_text: str) -> dict[str, np.ndarray]:
 
 
 def inventory_series(run_dir: Path) -> dict[str, np.ndarray]:
-    """Particles in the riser, removed, fed and waiting for room in the feed
-    zone over time (the thermo rows; logs without the waiting column: NaN)."""
+    """Particles in the riser, removed, fed, the highest place a particle was
+    fed at [m] and the virtual (mirror) particles of the PCDD sums over time
+    (the thermo rows; a log without a column: NaN)."""
     log = Path(run_dir) / "dem" / "log.liggghts"
     table = thermo_table(log.read_text(errors="replace")) if log.is_file() else {}
-    keys = ("time", "particles", "removed", "fed", "waiting")
+    keys = ("time", "particles", "removed", "fed", "feed_top", "virtual")
     n = len(table.get("time", ()))
     return {k: table.get(k, np.full(n, np.nan)) for k in keys}
 

@@ -104,12 +104,20 @@ def porosity_vectors() -> dict:
     x = np.concatenate([x[outside], cluster[:, 0]])
     y = np.concatenate([y[outside], cluster[:, 1]])
     lam = k.pcdd_lambda(x, y, D_P, H, width, height)
-    return {"description": "PCDD (SPEC.md 3.2): random discs with a close-packed cluster; lambda "
-                           "calibrated on this state, eps_i bounded to [0.45, 1], quintic kernel "
-                           "with h = 2.5 d_p",
-            "d_p": D_P, "h": H, "domain_width": width, "domain_height": height,
-            "x": _floats(x), "y": _floats(y), "lambda": float(lam),
-            "eps": _floats(k.pcdd_porosity(x, y, D_P, H, lam))}
+    out = {"description": "PCDD (SPEC.md 3.2): random discs with a close-packed cluster; lambda "
+                          "calibrated on this state, eps_i bounded to [0.45, 1], quintic kernel "
+                          "with h = 2.5 d_p; 'mirror' holds the same with the virtual particles "
+                          "(mirror images within 3h) of the side walls, and of the bottom too",
+           "d_p": D_P, "h": H, "domain_width": width, "domain_height": height,
+           "x": _floats(x), "y": _floats(y), "lambda": float(lam),
+           "eps": _floats(k.pcdd_porosity(x, y, D_P, H, lam)), "mirror": {}}
+    for mirror in ("walls", "walls+bottom"):
+        lam_m = k.pcdd_lambda(x, y, D_P, H, width, height, mirror)
+        out["mirror"][mirror] = {
+            "lambda": float(lam_m),
+            "virtual_particles": int(k.mirror_images(x, y, H, width, mirror)[0].size),
+            "eps": _floats(k.pcdd_porosity(x, y, D_P, H, lam_m, width=width, mirror=mirror))}
+    return out
 
 
 def kernel_vectors() -> dict:
@@ -198,12 +206,37 @@ def write_vectors(out_dir: Path = VECTORS_DIR) -> list[Path]:
     return written
 
 
+#: Regenerated vectors may differ from the committed ones in the last bits:
+#: numpy's vectorised pow, sin and sqrt round differently on different CPUs
+#: (measured: 1-4 ulp between two x86-64 machines with the same wheels).
+RELATIVE_TOLERANCE = 1e-13
+
+
+def same_values(a, b, rtol: float = RELATIVE_TOLERANCE) -> bool:
+    """Two parsed vector files hold the same structure and text, and numbers
+    within rtol of the largest magnitude of their list."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(same_values(a[k], b[k], rtol) for k in a)
+    if isinstance(a, list) and isinstance(b, list):
+        if len(a) != len(b):
+            return False
+        if a and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in a + b):
+            x, y = np.asarray(a, float), np.asarray(b, float)
+            scale = max(np.abs(x).max(), np.abs(y).max())
+            return bool(np.all(np.abs(x - y) <= rtol * scale))
+        return all(same_values(u, v, rtol) for u, v in zip(a, b))
+    if isinstance(a, float) or isinstance(b, float):
+        return isinstance(a, (int, float)) and isinstance(b, (int, float)) and abs(a - b) <= rtol * max(abs(a), abs(b))
+    return a == b
+
+
 def stale_vectors(out_dir: Path = VECTORS_DIR) -> list[str]:
-    """Names of the vector files that differ from what the kernels give now."""
+    """Names of the vector files that differ from what the kernels give now
+    (numbers beyond RELATIVE_TOLERANCE, frames in any byte)."""
     out_dir = Path(out_dir)
     stale = [name for name in VECTOR_SETS
              if not (out_dir / f"{name}.json").is_file()
-             or (out_dir / f"{name}.json").read_text() != render(name)]
+             or not same_values(json.loads((out_dir / f"{name}.json").read_text()), json.loads(render(name)))]
     for name, data in frame_vectors().items():
         path = out_dir / "frames" / f"{name}.bin"
         if not path.is_file() or path.read_bytes() != data:

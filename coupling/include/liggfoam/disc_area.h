@@ -54,8 +54,10 @@ struct UniformGrid {
 
 // Add the solid area fraction of one disc to `solid` (size nx ny): the exact
 // area of the disc in every cell it touches over the cell area. A disc that
-// crosses the domain boundary adds only its part inside.
-inline void add_disc(const UniformGrid &g, double cx, double cy, double r, std::vector<double> &solid) {
+// crosses the domain boundary adds only its part inside. `scale` weighs the
+// disc (a particle whose volume is brought in or out over several steps).
+inline void add_disc(const UniformGrid &g, double cx, double cy, double r, std::vector<double> &solid,
+                     double scale = 1.0) {
   const double dx = g.dx(), dy = g.dy(), cell_area = dx * dy;
   const int i0 = std::max(0, static_cast<int>(std::floor((cx - r - g.x0) / dx)));
   const int i1 = std::min(g.nx - 1, static_cast<int>(std::floor((cx + r - g.x0) / dx)));
@@ -65,7 +67,7 @@ inline void add_disc(const UniformGrid &g, double cx, double cy, double r, std::
     const double ylo = g.y0 + j * dy, yhi = g.y0 + (j + 1) * dy;
     for (int i = i0; i <= i1; ++i) {
       const double xlo = g.x0 + i * dx, xhi = g.x0 + (i + 1) * dx;
-      solid[i + g.nx * j] += disc_rectangle_area(cx, cy, r, xlo, xhi, ylo, yhi) / cell_area;
+      solid[i + g.nx * j] += disc_rectangle_area(cx, cy, r, xlo, xhi, ylo, yhi) / cell_area * scale;
     }
   }
 }
