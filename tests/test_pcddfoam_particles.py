@@ -37,6 +37,31 @@ def read_particle_gas(folder):
     return np.loadtxt(folder / "particleGas", comments="#", ndmin=2)
 
 
+def set_cell_velocity(case_dir, values):
+    """0/U with the given cell values (n x 2 or n x 3, OpenFOAM cell order)."""
+    u_file = case_dir / "0" / "U"
+    values = np.asarray(values, float)
+    rows = [(float(v[0]), float(v[1]), float(v[2]) if len(v) > 2 else 0.0) for v in values]
+    body = "nonuniform List<vector> %d\n(\n%s\n)" % (len(rows), "\n".join(f"({a!r} {b!r} {c!r})" for a, b, c in rows))
+    text = u_file.read_text()
+    u_file.write_text(text.replace("uniform (0 0 0);\n\nboundaryField", body + ";\n\nboundaryField", 1))
+
+
+def set_cell_pressure(case_dir, values):
+    p_file = case_dir / "0" / "p"
+    body = "nonuniform List<scalar> %d\n(\n%s\n)" % (len(values), "\n".join(repr(float(v)) for v in values))
+    text = p_file.read_text()
+    assert "internalField   uniform 0;" in text, "the template's 0/p"
+    p_file.write_text(text.replace("internalField   uniform 0;", f"internalField   {body};", 1))
+
+
+def gas_at_particles(case_dir):
+    """pcddFoam -particleGasOnly: 0/particleGas and the cell fields gradP, Fp, eps."""
+    result = subprocess.run([str(paths.executable("pcddFoam")), "-case", str(case_dir), "-particleGasOnly"],
+                            capture_output=True, text=True, env=paths.openfoam_env())
+    assert result.returncode == 0, result.stdout[-2000:]
+
+
 def _paf_case(tmp_path, case, x, y, radius):
     case_dir = write_case(tmp_path / "case", case)
     write_particles(case_dir / "constant" / "particles", x, y, radius)
@@ -169,11 +194,12 @@ def test_fixed_bed_momentum_balance_and_interstitial_velocity(tmp_path, pcdd_foa
     assert -phi_in.sum() == pytest.approx(case.inlet_velocity * area, rel=1e-12)
 
 
-def test_interpolation_linear_field_and_no_slip(tmp_path, pcdd_foam):
-    """U set to a linear field inside (walls no-slip): the bilinear values at
-    particles within the cell-centre hull are the field's (1e-10); at a wall
-    they are zero; between the wall and the first centre they are linear."""
-    case = GasCase(particle_source="file")
+def test_wall_nodes_interpolation_linear_field_and_no_slip(tmp_path, pcdd_foam):
+    """The older scheme (couplingWeights wallNodes), U set to a linear field
+    inside (walls no-slip): the bilinear values at particles within the
+    cell-centre hull are the field's (1e-10); at a wall they are zero;
+    between the wall and the first centre they are linear."""
+    case = GasCase(particle_source="file", coupling_weights="wallNodes")
     dx, dy = case.width / case.nx, case.height / case.ny
     xc = (np.arange(case.nx) + 0.5) * dx
     yc = (np.arange(case.ny) + 0.5) * dy
@@ -191,17 +217,102 @@ def test_interpolation_linear_field_and_no_slip(tmp_path, pcdd_foam):
     case_dir = write_case(tmp_path / "case", case)
     write_particles(case_dir / "constant" / "particles", px, py, 1e-7)  # tiny discs
     values = field(X.ravel(), Y.ravel())
-    u_file = case_dir / "0" / "U"
-    text = u_file.read_text()
-    body = "nonuniform List<vector> %d\n(\n%s\n)" % (len(values), "\n".join(
-        f"({a!r} {b!r} 0)" for a, b in values.tolist()))
-    u_file.write_text(text.replace("uniform (0 0 0);\n\nboundaryField", body + ";\n\nboundaryField", 1))
+    set_cell_velocity(case_dir, values)
     mesh_case(case_dir)
-    result = subprocess.run([str(paths.executable("pcddFoam")), "-case", str(case_dir), "-particleGasOnly"],
-                            capture_output=True, text=True, env=paths.openfoam_env())
-    assert result.returncode == 0, result.stdout[-2000:]
+    gas_at_particles(case_dir)
     gas = read_particle_gas(case_dir / "0")
     np.testing.assert_allclose(gas[:40, 2:4], field(inner_x, inner_y), rtol=1e-10, atol=1e-12)
     assert np.all(gas[40:44, 2:5] == 0.0), "no-slip at the walls"
     first_cell = field(xc[0], yc[40])
     np.testing.assert_allclose(gas[44, 2:4], 0.5 * first_cell, rtol=1e-10)
+
+
+def _riser_particles_in_every_edge_cell(case: GasCase, rng):
+    """Random particles in every wall, inlet, outlet and corner cell, some at
+    a wall exactly, and random ones inside."""
+    dx, dy = case.width / case.nx, case.height / case.ny
+    i, j = np.meshgrid(np.arange(case.nx), np.arange(case.ny), indexing="ij")
+    edge = (i == 0) | (i == case.nx - 1) | (j == 0) | (j == case.ny - 1)
+    ci, cj = i[edge], j[edge]
+    x = (ci + rng.uniform(0, 1, ci.size)) * dx
+    y = (cj + rng.uniform(0, 1, cj.size)) * dy
+    x = np.concatenate([x, [R, case.width - R, R, case.width - R], rng.uniform(0, case.width, 60)])
+    y = np.concatenate([y, [R, R, case.height - R, case.height - R], rng.uniform(0, case.height, 60)])
+    return x, y
+
+
+@pytest.mark.parametrize("scheme", ["cell", "bilinear", "wallNodes"])
+def test_the_gas_a_particle_feels_and_its_reaction_use_the_same_cells(tmp_path, pcdd_foam, scheme):
+    """Random gas velocity and pressure per cell, random particle forces, a
+    particle in every wall and corner cell. Consistency (SPEC.md 3.3): for
+    each cell, sum over particles of weight x force = the cell's momentum
+    source x its volume, and the gas at each particle = sum of weight x cell
+    value, for U, grad(p) and the porosity, with the reference weights of
+    liggfoam.kernels.coupling_weights (1e-12 of the largest value); so the
+    power the gas gives the particles, sum_p F_p . U_p, equals what it loses,
+    sum_c V_c Fp_c . U_c, to round-off. The older wallNodes scheme breaks the
+    power identity (its wall-cell particles feel less than their cells'
+    gas): the test shows it by more than 1 %."""
+    case = GasCase(particle_source="file", nx=10, ny=12, height=3e-3, coupling_weights=scheme)
+    rng = np.random.default_rng(21)
+    x, y = _riser_particles_in_every_edge_cell(case, rng)
+    force = rng.normal(0, 1e-8, (x.size, 3))
+    force[:, 2] = 0.0
+    case_dir = write_case(tmp_path / "case", case)
+    write_particles(case_dir / "constant" / "particles", x, y, R, force)
+    n_cells = case.nx * case.ny
+    u_cells = np.column_stack([rng.uniform(-0.5, 0.5, n_cells), rng.uniform(0.5, 2.5, n_cells), np.zeros(n_cells)])
+    set_cell_velocity(case_dir, u_cells)
+    set_cell_pressure(case_dir, rng.uniform(-50, 50, n_cells))  # kinematic [m2/s2]
+    mesh_case(case_dir)
+    gas_at_particles(case_dir)
+    gas = read_particle_gas(case_dir / "0")
+    fp = np.atleast_2d(read_internal_field(case_dir / "0" / "Fp"))
+    grad_p = np.atleast_2d(read_internal_field(case_dir / "0" / "gradP"))
+    eps = read_internal_field(case_dir / "0" / "eps")
+    volume = (case.width / case.nx) * (case.height / case.ny) * case.thickness
+    power_particles = float((force * gas[:, 2:5]).sum())
+    power_gas = float((fp * u_cells).sum() * volume)
+    if scheme == "wallNodes":
+        assert abs(power_particles / power_gas - 1) > 0.01, "the older scheme is not its own transpose"
+        return
+    cells, weights = k.coupling_weights(x, y, np.linspace(0, case.width, case.nx + 1),
+                                        np.linspace(0, case.height, case.ny + 1), scheme)
+    deposit = np.zeros((n_cells, 3))
+    for c in range(4):
+        np.add.at(deposit, cells[:, c], weights[:, c, None] * force)
+    np.testing.assert_allclose(fp * volume, deposit, rtol=0, atol=1e-12 * np.abs(force).max())
+
+    def at_particles(cell_values):
+        return sum(weights[:, c, None] * np.atleast_2d(cell_values.T).T[cells[:, c]] for c in range(4))
+
+    np.testing.assert_allclose(gas[:, 2:5], at_particles(u_cells), rtol=0, atol=1e-12 * np.abs(u_cells).max())
+    np.testing.assert_allclose(gas[:, 5:8], at_particles(grad_p), rtol=0, atol=1e-12 * np.abs(grad_p).max())
+    np.testing.assert_allclose(gas[:, 8], at_particles(eps[:, None])[:, 0], rtol=0, atol=1e-12)
+    assert power_particles == pytest.approx(power_gas, rel=1e-12)
+    assert np.abs(grad_p).max() > 1e3, "a pressure gradient to carry"
+
+
+def test_bilinear_weights_reproduce_a_linear_field_inside_the_centres(tmp_path, pcdd_foam):
+    """couplingWeights bilinear: a linear U is met at particles within the
+    hull of the cell centres (1e-10), and held at the outermost centres' value
+    beyond them (no wall value)."""
+    case = GasCase(particle_source="file", coupling_weights="bilinear")
+    dx, dy = case.width / case.nx, case.height / case.ny
+    xc, yc = (np.arange(case.nx) + 0.5) * dx, (np.arange(case.ny) + 0.5) * dy
+    X, Y = np.meshgrid(xc, yc)
+
+    def field(x, y):
+        return np.stack([0.2 + 300.0 * x - 4.0 * y, 1.0 - 100.0 * x + 25.0 * y], axis=-1)
+
+    rng = np.random.default_rng(5)
+    px = np.concatenate([rng.uniform(xc[0], xc[-1], 40), [dx / 4]])
+    py = np.concatenate([rng.uniform(yc[0], yc[-1], 40), [yc[40]]])
+    case_dir = write_case(tmp_path / "case", case)
+    write_particles(case_dir / "constant" / "particles", px, py, 1e-7)
+    set_cell_velocity(case_dir, field(X.ravel(), Y.ravel()))
+    mesh_case(case_dir)
+    gas_at_particles(case_dir)
+    gas = read_particle_gas(case_dir / "0")
+    np.testing.assert_allclose(gas[:40, 2:4], field(px[:40], py[:40]), rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(gas[40, 2:4], field(xc[0], yc[40]), rtol=1e-10)
