@@ -195,6 +195,9 @@ def test_crosscheck_paf_against_pcddfoam(tmp_path):
     assert len(rows) == 1 + 250
     print(f"\n  largest PAF difference pcddFoam vs reference kernels over 250 exchanges: {result['worst']:.3g}")
     assert result["worst"] < 1e-12
+    # fed and removed particles were part of it (their volumes ramping in and out)
+    ramps = read_log_records(run_dir / "cfd" / "log.pcddFoam", "momentumExchange")
+    assert max(r["volumeRampingIn"] for r in ramps) > 0 and max(r["volumeFadingOut"] for r in ramps) > 0
 
 
 def _code_pid(exe, run_dir, timeout=60):

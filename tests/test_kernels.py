@@ -257,3 +257,35 @@ def test_random_packing():
     assert np.array_equal(x, x2) and np.array_equal(y, y2)
     x3, _ = k.random_packing(8230, D, L, D_P, seed=4)
     assert not np.array_equal(x, x3)
+
+
+def test_volume_ramps_bring_a_fed_particle_in_and_a_removed_one_out():
+    """SPEC.md 3.3, the toolkit's ramp over N exchanges: a particle present
+    from the start counts whole; one that appears counts
+    (1 - cos(pi k / N)) / 2 at its k-th exchange; one removed fades from its
+    last place with the same weights backwards and is gone after N - 1
+    exchanges. The solid volume seen moves by at most pi / (2 N) of one
+    particle per exchange (the largest slope of the half cosine)."""
+    n_steps = 10
+    ramps = k.VolumeRamps(n_steps)
+    discs, weights = ramps.update([1, 2], [0.1, 0.2], [0.5, 0.5], 0.01)
+    assert np.array_equal(weights, [1.0, 1.0])
+    seen = [weights.sum()]
+    for step in range(1, 16):
+        if step >= 3:  # 2 leaves (last at 0.2, 0.5) and 3 comes in at exchange 3
+            discs, weights = ramps.update([1, 3], [0.1, 0.3], [0.5, 0.6], 0.01)
+        else:
+            discs, weights = ramps.update([1, 2], [0.1, 0.2], [0.5, 0.5], 0.01)
+        seen.append(weights.sum())
+        if step >= 3:
+            k_in = step - 3
+            assert weights[1] == pytest.approx(0.5 * (1 - np.cos(np.pi * min(k_in, n_steps) / n_steps)), abs=1e-15)
+            fading = weights[2:]
+            if k_in + 1 < n_steps:
+                assert len(fading) == 1 and fading[0] == pytest.approx(k.ramp_weight(n_steps - k_in - 1, n_steps))
+                assert np.allclose(discs[2], [0.2, 0.5, 0.01])  # where it was last
+            else:
+                assert len(fading) == 0
+    assert np.abs(np.diff(seen)).max() <= np.pi / (2 * n_steps) + 1e-12
+    assert seen[-1] == 2.0
+    assert np.array_equal(k.ramp_weight([0, 3], 0), [1.0, 1.0])  # no ramp: at once

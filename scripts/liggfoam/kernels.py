@@ -66,12 +66,14 @@ def disc_rectangle_area(cx, cy, radius, x0, x1, y0, y1):
     return q(x1, y1) - q(x0, y1) - q(x1, y0) + q(x0, y0)
 
 
-def paf_solid_fraction(x, y, radius, x_edges, y_edges):
+def paf_solid_fraction(x, y, radius, x_edges, y_edges, weights=None):
     """Solid area fraction of every cell of a rectilinear grid, shape (nx, ny).
 
     SPEC.md 3.1: the sum over particles of the exact area of each disc inside
     the cell, divided by the cell area. Discs crossing the domain boundary
-    count only their part inside it. ``radius`` is a scalar or per particle.
+    count only their part inside it. ``radius`` is a scalar or per particle;
+    ``weights`` (per particle, default 1) scale each disc's area (a volume
+    coming in or going out: :class:`VolumeRamps`).
     """
     x = np.asarray(x, float).ravel()
     y = np.asarray(y, float).ravel()
@@ -106,10 +108,60 @@ def paf_solid_fraction(x, y, radius, x_edges, y_edges):
                               radius[:, None, None])
     area = quad[:, 1:, 1:] - quad[:, :-1, 1:] - quad[:, 1:, :-1] + quad[:, :-1, :-1]
 
+    if weights is not None:
+        area = area * np.broadcast_to(np.asarray(weights, float), x.shape)[:, None, None]
     flat = (np.minimum(ix, nx - 1)[:, :, None] * ny + np.minimum(iy, ny - 1)[:, None, :])[mask]
     solid_area = np.bincount(flat, weights=area[mask], minlength=nx * ny).reshape(nx, ny)
     cell_area = np.diff(xe)[:, None] * np.diff(ye)[None, :]
     return solid_area / cell_area
+
+
+def ramp_weight(age, steps):
+    """Volume weight of a particle `age` exchanges after it appeared, brought
+    in over `steps` exchanges: (1 - cos(pi age / steps)) / 2, 1 from `steps`
+    on (and always with steps = 0). A removed particle fades with
+    ramp_weight(steps - k) at the k-th exchange after it left."""
+    age = np.asarray(age, float)
+    if steps <= 0:
+        return np.ones_like(age)
+    return np.where(age >= steps, 1.0, 0.5 * (1.0 - np.cos(np.pi * np.minimum(age, steps) / steps)))
+
+
+class VolumeRamps:
+    """The fed and removed particles' volumes as the gas sees them (SPEC.md
+    3.3: no volume pulse in the continuity equation), the reference of
+    pcddFoam's volumeRampSteps. Call :meth:`update` once per exchange with
+    that exchange's particles (ids increasing); it returns the discs of the
+    voidage: the particles and the removed ones still fading out, and the
+    weight of each."""
+
+    def __init__(self, steps: int = 50):
+        self.steps = int(steps)
+        self.ids = None                     # the previous exchange's
+        self.age = np.zeros(0, int)
+        self.last = np.zeros((0, 3))        # x, y, radius of the previous exchange's particles
+        self.fading = np.zeros((0, 3))
+        self.fading_age = np.zeros(0, int)
+
+    def update(self, ids, x, y, radius):
+        ids = np.asarray(ids, np.int64)
+        discs = np.column_stack([np.asarray(x, float), np.asarray(y, float),
+                                 np.broadcast_to(np.asarray(radius, float), ids.shape)])
+        keep = self.fading_age + 1 < self.steps
+        self.fading, self.fading_age = self.fading[keep], self.fading_age[keep] + 1
+        if self.ids is None:
+            age = np.full(ids.size, self.steps)
+        else:
+            old = np.searchsorted(self.ids, ids)
+            found = (old < self.ids.size) & (self.ids[np.minimum(old, self.ids.size - 1)] == ids)
+            age = np.where(found, np.minimum(self.age[np.minimum(old, self.ids.size - 1)] + 1, self.steps), 0)
+            gone = ~np.isin(self.ids, ids)
+            if self.steps > 1 and gone.any():
+                self.fading = np.vstack([self.fading, self.last[gone]])
+                self.fading_age = np.concatenate([self.fading_age, np.ones(gone.sum(), int)])
+        self.ids, self.age, self.last = ids, age, discs
+        weights = np.concatenate([ramp_weight(age, self.steps), ramp_weight(self.steps - self.fading_age, self.steps)])
+        return np.vstack([discs, self.fading]), weights
 
 
 def eps3d_from_eps2d(eps2d, eps_min=EPS_MIN):

@@ -39,8 +39,11 @@ class ReferenceCfd:
     """The CFD side with the reference kernels and a prescribed gas."""
 
     def __init__(self, hello: p.Hello, gas_velocity=(0.0, 0.0, 0.0), pressure_gradient=(0.0, 0.0, 0.0),
-                 eps_min: float = kernels.EPS_MIN):
+                 eps_min: float = kernels.EPS_MIN, volume_ramp_steps: int = 50):
         self.hello = hello
+        # fed and removed particles' volumes, as pcddFoam brings them in and out
+        self.ramps = kernels.VolumeRamps(volume_ramp_steps)
+        self._discs = None
         self.gas_velocity = np.asarray(gas_velocity, float)
         self.pressure_gradient = np.asarray(pressure_gradient, float)
         self.eps_min = eps_min
@@ -48,12 +51,23 @@ class ReferenceCfd:
         self.x_edges = np.linspace(x0, x1, hello.grid[0] + 1)
         self.y_edges = np.linspace(y0, y1, hello.grid[1] + 1)
 
+    def receive_particles(self, frame: p.Frame) -> None:
+        """Once per exchange, before its answers: the particles of `frame`
+        (fed and removed ones tracked by id)."""
+        n = frame.count
+        x = frame.array("x", 3, n)
+        self._discs = self.ramps.update(frame.require("id", p.I64, 1, n).data, x[:, 0], x[:, 1],
+                                        frame.array("radius", 1, n))
+
     def porosity(self, frame: p.Frame) -> tuple[np.ndarray, np.ndarray]:
         """(eps3d per cell in x-fastest order, eps of each particle's cell)."""
         n = frame.count
         x = frame.array("x", 3, n)
-        radius = frame.array("radius", 1, n)
-        solid = kernels.paf_solid_fraction(x[:, 0], x[:, 1], radius, self.x_edges, self.y_edges)
+        if self._discs is None:
+            self.receive_particles(frame)
+        discs, weights = self._discs
+        solid = kernels.paf_solid_fraction(discs[:, 0], discs[:, 1], discs[:, 2], self.x_edges, self.y_edges,
+                                           weights)
         eps = kernels.eps3d_from_eps2d(1.0 - solid, self.eps_min)  # (nx, ny)
         nx, ny = self.hello.grid
         i = np.clip(np.searchsorted(self.x_edges, x[:, 0], side="right") - 1, 0, nx - 1)
@@ -91,6 +105,7 @@ class ReferenceCfd:
                 step += 1
                 x0, x1, y0 = self.hello.domain[0], self.hello.domain[1], self.hello.domain[2]
                 p.read_particles(frame, step, (x0, x1, y0))
+                self.receive_particles(frame)
                 if step == start_step + 1 and self.hello.schedule == "overlapped":
                     # the gas of the start (or of the step continued from) at these particles
                     channel.send(self.answer(frame, start_step))
@@ -103,12 +118,13 @@ class ReferenceCfd:
 
 
 def crosscheck(dem_address: str, cfd_address: str, hello: p.Hello, out_csv: Path,
-               timeout: float = 120.0) -> float:
+               timeout: float = 120.0, volume_ramp_steps: int = 50) -> float:
     """Forward frames between the DEM side (which connects to ``dem_address``)
     and pcddFoam (listening on ``cfd_address``); write per exchange the largest
     difference between pcddFoam's cell porosity and the reference PAF. Returns
-    the largest difference of the run."""
-    reference = ReferenceCfd(hello)
+    the largest difference of the run. ``volume_ramp_steps``: pcddFoam's
+    (the case's), so that fed and removed particles count as there."""
+    reference = ReferenceCfd(hello, volume_ramp_steps=volume_ramp_steps)
     cfd = p.Channel.connect(cfd_address, "CFD side", timeout)
     dem = p.Channel.accept(dem_address, "DEM side", timeout)
     worst = 0.0
@@ -133,6 +149,7 @@ def crosscheck(dem_address: str, cfd_address: str, hello: p.Hello, out_csv: Path
                 dem.send(reply)
                 if frame.kind == p.END:
                     break
+                reference.receive_particles(frame)
                 eps_ref, cell_ref = reference.porosity(frame)
                 diff = float(np.abs(reply.array("eps_field", 1) - eps_ref).max())
                 cell = float(np.abs(reply.array("eps_cell", 1, frame.count) - cell_ref).max()) if frame.count else 0.0
