@@ -418,7 +418,7 @@ void Foam::couplingCloud::setStencils()
 void Foam::couplingCloud::setVoidage(volScalarField& eps2D, volScalarField& eps) const
 {
     std::vector<double> solid(grid_.nx*grid_.ny, 0.0);
-    const bool ramps = haveIds_ && rampSteps_ > 0;
+    const bool ramps = haveIds_ && rampSteps_ > 0 && age_.size() == x_.size();
     for (size_t p = 0; p < x_.size(); ++p)
     {
         const scalar weight = ramps ? rampIn(age_[p]) : 1.0;

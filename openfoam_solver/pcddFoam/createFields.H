@@ -106,9 +106,9 @@ IOdictionary couplingProperties
 }
 
 couplingCloud cloud(mesh, couplingProperties);
-// A run continued from a checkpoint's time folder goes on with its volume
-// ramps (fed and removed particles); none in 0/.
-if (cloud.readRampState(runTime.timePath()))
+// A coupled run continued from a checkpoint's time folder goes on with its
+// volume ramps (fed and removed particles); none in 0/.
+if (args.found("couple") && cloud.readRampState(runTime.timePath()))
 {
     Info<< "couplingCloud: volume ramps of " << cloud.rampingIn() << " particles coming in and "
         << cloud.fadingOut() << " going out, from " << runTime.timePath()/"couplingRamp" << nl << endl;

@@ -9,7 +9,7 @@ RUN_DIR/post/summary.json and one CSV per quantity:
     probes.csv             eps_3D(t) at r = -0.95, -0.05, 0.05, 0.95 at H
     velocity_histogram.csv vertical particle velocity below y = 0.01 m
     clusters.csv           per gas output time: clusters, slugs, dense cells, per half
-                           and the feed layer (dense cells touching the feed zone)
+                           and the feed layer (dense cells touching the lowest cell row)
     cluster_list.csv       every cluster: time, cells, area, extents, centroid, slug
     inventory.csv          particles in the riser, removed, fed, highest feed place, virtual particles (thermo rows)
 
@@ -249,11 +249,10 @@ def post_run(run_dir: Path) -> dict:
     }
 
     # clusters and slugs on the gas fields
-    # Dense cells connected to the feed zone are the feed layer, not clusters:
-    # fed particles start there at rest, dense by the inlet treatment.
+    # Dense cells connected to the lowest cell row are the feed layer, not
+    # clusters: fed particles start there (the lowest free places) at rest.
     dx, dy = case.width / case.nx, case.height / case.ny
-    zone = case.feed_zone_height if case.feed_zone_height > 0 else dy
-    feed_rows = min(case.ny, int(math.ceil(zone / dy - 1e-9)))
+    feed_rows = 1
     census_rows, cluster_rows = [], []
     for time, folder in fields:
         cells = run_files.read_cells(folder, case.nx, case.ny)
@@ -273,8 +272,9 @@ def post_run(run_dir: Path) -> dict:
     clusters = {
         "dense_eps": DENSE_EPS, "slug_extent_of_D": SLUG_EXTENT,
         "feed_zone_rows": feed_rows,
-        "feed_layer_note": "dense regions touching the feed zone (fed particles start at rest) are not "
-                           "counted as clusters; their cells are the feed_layer_cells column of clusters.csv",
+        "feed_layer_note": "dense regions touching the lowest cell row (fed particles start there at rest) "
+                           "are not counted as clusters; their cells are the feed_layer_cells column of "
+                           "clusters.csv",
         "mean_feed_layer_cells": float(np.mean([c["feed_layer_cells"] for c in late])) if late else None,
         "times": len(census_rows), "times_averaged": len(late),
         "mean_clusters": float(np.mean([c["clusters"] for c in late])) if late else None,
