@@ -271,7 +271,7 @@ void FixPcddDrag::setup(int vflag) {
     total_current_ = false;
     return;
   }
-  if (calibrate_ && lambda_ < 0.0) calibrate(kernel_sums(mirror_));
+  if (calibrate_ && lambda_ < 0.0) calibrate(kernel_sums(mirror_, &virtual_count_));
   post_force(vflag);
 }
 
@@ -298,7 +298,7 @@ int FixPcddDrag::for_each_image(Mirror mirror, double x, double y, double reach,
   return n;
 }
 
-std::vector<double> FixPcddDrag::kernel_sums(Mirror mirror) {
+std::vector<double> FixPcddDrag::kernel_sums(Mirror mirror, double *virtual_count) {
   // Own binning of local + ghost atoms and their mirror images in x-y with
   // bins of the kernel's reach, so that pair gran's contact list stays
   // tight (DESIGN.md). The particles are sorted into contiguous bin order
@@ -313,6 +313,8 @@ std::vector<double> FixPcddDrag::kernel_sums(Mirror mirror) {
   // Sources: x, y, radius, owner (the atom index; -1 for an image).
   std::vector<double> sx, sy, sr;
   std::vector<int> sowner;
+  for (auto *v : {&sx, &sy, &sr}) v->reserve(nall);
+  sowner.reserve(nall);
   int local_images = 0;
   for (int i = 0; i < nall; ++i) {
     if (!(mask[i] & groupbit)) continue;
@@ -328,8 +330,10 @@ std::vector<double> FixPcddDrag::kernel_sums(Mirror mirror) {
     });
     if (i < nlocal) local_images += made;
   }
-  double images = local_images;
-  MPI_Allreduce(&images, &virtual_count_, 1, MPI_DOUBLE, MPI_SUM, world);
+  if (virtual_count) {
+    double images = local_images;
+    MPI_Allreduce(&images, virtual_count, 1, MPI_DOUBLE, MPI_SUM, world);
+  }
 
   std::vector<double> sums(nlocal, 0.0);
   const int members = static_cast<int>(sx.size());
@@ -424,10 +428,8 @@ void FixPcddDrag::calibrate(const std::vector<double> &sums) {
   // SPEC.md 3.2: mean over the N particles of lambda * sum_j W pi d_j^2 / 6
   // equals eps_ts = (sum_j pi d_j^2 / 6) / (D L), the bed's solid fraction.
   const int *mask = atom->mask;
-  const double images = virtual_count_;
   // Without the mirror images too, for the log (one more sum, once).
   const std::vector<double> plain = mirror_ == Mirror::none ? sums : kernel_sums(Mirror::none);
-  virtual_count_ = images;
   double local[4] = {0, 0, 0, 0};  // sum of sums, count, solid area / d_p, sum of sums without images
   for (int i = 0; i < atom->nlocal; ++i) {
     if (!(mask[i] & groupbit)) continue;
@@ -449,7 +451,7 @@ void FixPcddDrag::calibrate(const std::vector<double> &sums) {
                   "fix pcdd/drag: lambda = %.15g (calibrated on %.0f particles, eps_ts = %.15g, h = %g m, "
                   "mirror %s: %.0f virtual particles)\n"
                   "fix pcdd/drag: without virtual particles lambda = %.15g\n",
-                  lambda_, global[1], eps_ts, smoothing_length_, names[static_cast<int>(mirror_)], images,
+                  lambda_, global[1], eps_ts, smoothing_length_, names[static_cast<int>(mirror_)], virtual_count_,
                   eps_ts * global[1] / global[3]);
     if (screen) std::fputs(msg, screen);
     if (logfile) std::fputs(msg, logfile);
@@ -487,7 +489,7 @@ std::vector<double> FixPcddDrag::kernel_sums_of_new() {
 
 void FixPcddDrag::update_neighbourhood(bool only_new) {
   const liggfoam::CallbackTimer::Scope timed(neighbourhood_timer_, update->setupflag);
-  const std::vector<double> sums = only_new ? kernel_sums_of_new() : kernel_sums(mirror_);
+  const std::vector<double> sums = only_new ? kernel_sums_of_new() : kernel_sums(mirror_, &virtual_count_);
   double **x = atom->x;
   const int *mask = atom->mask;
   for (int i = 0; i < atom->nlocal; ++i) {

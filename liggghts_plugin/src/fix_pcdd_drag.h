@@ -106,7 +106,9 @@ class FixPcddDrag : public LAMMPS_NS::Fix {
   double total_drag_[3] = {0, 0, 0};
   bool total_current_ = false;
 
-  std::vector<double> kernel_sums(Mirror mirror);  // lambda-free solid fraction per local atom
+  // Lambda-free solid fraction per local atom; `virtual_count`, if given,
+  // gets the global number of mirror images of the local atoms.
+  std::vector<double> kernel_sums(Mirror mirror, double *virtual_count = nullptr);
   // Calls add(x, y) for every mirror image of a particle at (x, y) within
   // `reach` of a mirroring wall; returns their number.
   template <class Add> int for_each_image(Mirror mirror, double x, double y, double reach, Add add) const;

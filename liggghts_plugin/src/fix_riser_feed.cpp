@@ -307,15 +307,10 @@ void FixRiserFeed::feed(bigint count) {
   // Every particle of the zone, from all ranks, as (y, x, radius) rows.
   std::vector<double> near;
   double **x = atom->x;
-  double rmax = radius;
   for (int i = 0; i < atom->nlocal; ++i)
-    if (x[i][1] > zone_lo_ - 2.0 * radius - atom->radius[i] && x[i][1] < zone_hi_ + 2.0 * radius + atom->radius[i]) {
+    if (x[i][1] > zone_lo_ - 2.0 * radius - atom->radius[i] && x[i][1] < zone_hi_ + 2.0 * radius + atom->radius[i])
       near.insert(near.end(), {x[i][1], x[i][0], atom->radius[i]});
-      rmax = std::max(rmax, atom->radius[i]);
-    }
   const std::vector<double> all = gather_on_all(near, world);
-  double rmax_all = rmax;
-  MPI_Allreduce(&rmax, &rmax_all, 1, MPI_DOUBLE, MPI_MAX, world);
 
   // Rank 0 draws the positions, so the result does not depend on the ranks.
   // The zone is searched in bands of one diameter from the bottom up: a
@@ -326,9 +321,13 @@ void FixRiserFeed::feed(bigint count) {
   if (comm->me == 0) {
     // Occupied places sorted by height: a band tests only its neighbours.
     std::vector<std::array<double, 3>> occupied(all.size() / 3);
-    for (size_t k = 0; k < occupied.size(); ++k) occupied[k] = {all[3 * k], all[3 * k + 1], all[3 * k + 2]};
+    double rmax = radius;
+    for (size_t k = 0; k < occupied.size(); ++k) {
+      occupied[k] = {all[3 * k], all[3 * k + 1], all[3 * k + 2]};
+      rmax = std::max(rmax, all[3 * k + 2]);
+    }
     std::sort(occupied.begin(), occupied.end());
-    const double reach_max = radius + rmax_all;
+    const double reach_max = radius + rmax;
     std::uniform_real_distribution<double> ux(xlo, xhi), unit(0.0, 1.0);
     auto is_free = [&](double px, double py) {
       auto it = std::lower_bound(occupied.begin(), occupied.end(), std::array<double, 3>{py - reach_max, -1e300, 0.0});

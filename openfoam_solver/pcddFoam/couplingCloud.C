@@ -265,17 +265,20 @@ void Foam::couplingCloud::trackIds(size_t n, const int64_t* ids)
     fading_.resize(3*kept);
     if (haveIds_)
     {
+        // A particle of the previous exchange gone from this one fades from
+        // where it was (with one step or none there is nothing to fade).
+        auto startFading = [this](size_t old)
+        {
+            if (rampSteps_ <= 1) return;
+            fading_.insert(fading_.end(), {x_[old], y_[old], radius_[old]});
+            fadingAge_.push_back(1);
+        };
         size_t old = 0;
         for (size_t p = 0; p < n; ++p)
         {
             while (old < ids_.size() && ids_[old] < ids[p])
             {
-                if (rampSteps_ > 1)
-                {
-                    fading_.insert(fading_.end(), {x_[old], y_[old], radius_[old]});
-                    fadingAge_.push_back(1);
-                }
-                ++old;
+                startFading(old++);
             }
             if (old < ids_.size() && ids_[old] == ids[p])
             {
@@ -287,13 +290,9 @@ void Foam::couplingCloud::trackIds(size_t n, const int64_t* ids)
                 age[p] = 0;  // new: its volume comes in from zero
             }
         }
-        for (; old < ids_.size(); ++old)
+        while (old < ids_.size())
         {
-            if (rampSteps_ > 1)
-            {
-                fading_.insert(fading_.end(), {x_[old], y_[old], radius_[old]});
-                fadingAge_.push_back(1);
-            }
+            startFading(old++);
         }
     }
     ids_.assign(ids, ids + n);
@@ -481,12 +480,14 @@ namespace
 {
 
 // Node values of a vector field on the grid of cell centres plus boundary
-// faces: (nx + 2) x (ny + 2) nodes, x fastest, assembled from the cells and
-// faces of every rank. With useBoundary the edge nodes take the patch face
-// values (walls win at the corners), otherwise the adjacent cell's value.
+// faces: (nx + 2) x (ny + 2) nodes, x fastest, from the cell values of the
+// whole grid (`cells`) and the faces of every rank. With useBoundary the
+// edge nodes take the patch face values (walls win at the corners),
+// otherwise the adjacent cell's value.
 void nodeValues
 (
     const Foam::volVectorField& field,
+    const Foam::vectorField& cells,
     const liggfoam::UniformGrid& g,
     const Foam::labelList& globalCell,
     bool useBoundary,
@@ -495,14 +496,6 @@ void nodeValues
 {
     using namespace Foam;
     const label nxn = g.nx + 2, nyn = g.ny + 2;
-    // Cell values of the whole grid.
-    vectorField cells(g.nx*g.ny, Zero);
-    forAll(field, celli)
-    {
-        cells[globalCell[celli]] = field[celli];
-    }
-    Pstream::listCombineGather(cells, plusEqOp<vector>());
-    Pstream::listCombineScatter(cells);
 
     // Face values of the boundary nodes: patches first, walls over them.
     vectorField patchValue(nxn*nyn, Zero), wallValue(nxn*nyn, Zero);
@@ -605,8 +598,8 @@ void Foam::couplingCloud::interpolate
         for (label j = 0; j < grid_.ny; ++j) ys[j + 1] = grid_.y0 + (j + 0.5)*grid_.dy();
 
         std::vector<double> uNodes, gNodes;
-        nodeValues(U, grid_, globalCell_, true, uNodes);
-        nodeValues(gradP, grid_, globalCell_, false, gNodes);
+        nodeValues(U, globalCells(U), grid_, globalCell_, true, uNodes);
+        nodeValues(gradP, globalCells(gradP), grid_, globalCell_, false, gNodes);
         for (size_t p = 0; p < n; ++p)
         {
             const liggfoam::BilinearWeights w = liggfoam::bilinear_weights(xs, ys, x_[p], y_[p]);

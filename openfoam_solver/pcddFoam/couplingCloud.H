@@ -129,8 +129,6 @@ public:
     label rampingIn() const;
     label fadingOut() const { return label(fadingAge_.size()); }
 
-    weightScheme weights() const { return weights_; }
-
     label size() const { return label(x_.size()); }
     const std::vector<double>& x() const { return x_; }
     const std::vector<double>& y() const { return y_; }
