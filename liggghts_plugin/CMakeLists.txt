@@ -23,6 +23,7 @@ add_executable(liggghts-pcdd
   src/pair_vdw_hamaker.cpp
   src/fix_wall_vdw.cpp
   src/fix_pcdd_drag.cpp
+  src/fix_pcdd_drag_neighbourhood.cpp
   src/fix_riser_feed.cpp
   src/fix_couple_socket.cpp
   src/drag_models.cpp
@@ -31,7 +32,9 @@ add_executable(liggghts-pcdd
 target_include_directories(liggghts-pcdd SYSTEM PRIVATE ${LIGGGHTS_INCLUDE_DIR})
 # The parts shared with pcddFoam (grid geometry, interpolation, protocol).
 target_include_directories(liggghts-pcdd PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../coupling/include)
-target_compile_options(liggghts-pcdd PRIVATE -Wall -Wextra -Wno-unused-parameter)
+# -fopenmp-simd: the neighbourhood and drag loops' simd pragmas (no OpenMP
+# runtime); -fno-math-errno: sqrt in those loops vectorises (nothing reads errno).
+target_compile_options(liggghts-pcdd PRIVATE -Wall -Wextra -Wno-unused-parameter -fopenmp-simd -fno-math-errno)
 target_link_libraries(liggghts-pcdd PRIVATE ${LIGGGHTS_LIBRARY} MPI::MPI_CXX)
 set_target_properties(liggghts-pcdd PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${LIGGFOAM_BIN_DIR}")
 

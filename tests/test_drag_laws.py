@@ -30,3 +30,27 @@ def test_cpp_drag_laws_match_vectors(model):
     np.testing.assert_allclose(force[:, :2], want, rtol=1e-10, atol=0)
     assert np.all(force[:, 2] == 0.0)
     assert np.all(force[0] == 0.0), "zero slip gives zero force"
+
+
+@pytest.mark.parametrize("model", ["pcdd", "pcdd-wenyu"])
+def test_reynolds_power_cache_matches_the_exact_law(model):
+    """fix pcdd/drag reaches Re^p from a per-particle cache (binomial series
+    within 0.5 % of the last exact evaluation): along a slip that changes by
+    0.01-0.3 % per step, as a particle's does between DEM steps, over a
+    decade of Re and through reversals, every force equals the exact law's
+    (pow every call) to 1e-12 relative, the series' stated bound with room
+    for round-off; and many steps are served by the series, not by pow."""
+    rng = np.random.default_rng(3)
+    speed = [0.05]
+    for _ in range(3000):
+        speed.append(speed[-1] * (1.0 + rng.choice([-1.0, 1.0]) * rng.uniform(1e-4, 3e-3)))
+    speed = np.array(speed) * np.linspace(1.0, 10.0, len(speed))
+    angle = np.linspace(0.0, 0.3, len(speed))
+    rows = "".join(f"{model} 5.4e-05 1.28 1.7e-05 {float(s * np.sin(a))!r} {float(s * np.cos(a))!r} 0.0 0.0 0.0 0.0 0.87\n"
+                   for s, a in zip(speed, angle))
+    exe = paths.ROOT / "build" / "tests" / "drag_law_check"
+    exact, cached = (np.array([l.split() for l in subprocess.run(
+        [str(exe), *flag], input=rows, capture_output=True, text=True, check=True).stdout.splitlines()],
+        dtype=float) for flag in ([], ["--cache"]))
+    np.testing.assert_allclose(cached[:, :2], exact[:, :2], rtol=1e-12, atol=0)
+    assert np.mean(cached[:, 1] != exact[:, 1]) > 0.25, "the series should serve many steps (its round-off differs)"

@@ -73,6 +73,10 @@ FixPcddDrag::FixPcddDrag(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg
         calibrate_ = false;
       }
       iarg += 2;
+    } else if (key == "skin") {
+      need(iarg, 1, key);
+      list_.skin = positive(force->numeric(FLERR, arg[iarg + 1]), key);
+      iarg += 2;
     } else if (key == "every") {
       need(iarg, 1, key);
       every_ = force->inumeric(FLERR, arg[iarg + 1]);
@@ -122,7 +126,7 @@ FixPcddDrag::FixPcddDrag(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg
       }
     } else {
       error->all(FLERR, (style + ": unknown keyword '" + key +
-                         "' (known: model, rho_g, mu_g, h, lambda, eps_min, every, mirror, max_overlap, domain, "
+                         "' (known: model, rho_g, mu_g, h, lambda, eps_min, every, skin, mirror, max_overlap, domain, "
                          "gas)").c_str());
     }
   }
@@ -217,6 +221,14 @@ int FixPcddDrag::setmask() { return POST_FORCE | POST_RUN; }
 
 void FixPcddDrag::post_run() {
   liggfoam::report_timers(lmp, "pcdd/drag", {{"neighbourhood", &neighbourhood_timer_}, {"drag", &drag_timer_}});
+  if (comm->me == 0) {
+    char msg[160];
+    std::snprintf(msg, sizeof msg, "fix pcdd/drag: neighbour list of the kernel sums built %ld times (skin %g m)\n",
+                  list_.builds, list_.skin);
+    if (screen) std::fputs(msg, screen);
+    if (logfile) std::fputs(msg, logfile);
+  }
+  list_.builds = 0;
 }
 
 double FixPcddDrag::largest_radius() const {
@@ -275,155 +287,6 @@ void FixPcddDrag::setup(int vflag) {
   post_force(vflag);
 }
 
-namespace {
-// Solid area of a particle per unit slab thickness, pi d^2 / 6 (SPEC.md 3.2).
-inline double slab_solid_area(double radius) { return M_PI * 4.0 * radius * radius / 6.0; }
-}  // namespace
-
-template <class Add>
-int FixPcddDrag::for_each_image(Mirror mirror, double x, double y, double reach, Add add) const {
-  if (mirror == Mirror::none) return 0;
-  const double xlo = domain->boxlo[0], xhi = domain->boxhi[0], ylo = domain->boxlo[1];
-  const bool left = x - xlo < reach, right = xhi - x < reach;
-  const bool bottom = mirror == Mirror::walls_bottom && y - ylo < reach;
-  int n = 0;
-  if (left) add(2.0 * xlo - x, y), ++n;
-  if (right) add(2.0 * xhi - x, y), ++n;
-  if (bottom) {
-    add(x, 2.0 * ylo - y), ++n;
-    // The corner: the image of the image, so that a corner is a wall on both sides.
-    if (left) add(2.0 * xlo - x, 2.0 * ylo - y), ++n;
-    if (right) add(2.0 * xhi - x, 2.0 * ylo - y), ++n;
-  }
-  return n;
-}
-
-std::vector<double> FixPcddDrag::kernel_sums(Mirror mirror, double *virtual_count) {
-  // Own binning of local + ghost atoms and their mirror images in x-y with
-  // bins of the kernel's reach, so that pair gran's contact list stays
-  // tight (DESIGN.md). The particles are sorted into contiguous bin order
-  // (cache-friendly), and each pair within reach is evaluated once and
-  // added to both sides; images only give (their sums are not kept).
-  double **x = atom->x;
-  const double *radius = atom->radius;
-  const int *mask = atom->mask;
-  const int nlocal = atom->nlocal, nall = atom->nlocal + atom->nghost;
-  const double h = smoothing_length_, reach = 3.0 * h, reach2 = reach * reach;
-
-  // Sources: x, y, radius, owner (the atom index; -1 for an image).
-  std::vector<double> sx, sy, sr;
-  std::vector<int> sowner;
-  for (auto *v : {&sx, &sy, &sr}) v->reserve(nall);
-  sowner.reserve(nall);
-  int local_images = 0;
-  for (int i = 0; i < nall; ++i) {
-    if (!(mask[i] & groupbit)) continue;
-    sx.push_back(x[i][0]);
-    sy.push_back(x[i][1]);
-    sr.push_back(radius[i]);
-    sowner.push_back(i);
-    const int made = for_each_image(mirror, x[i][0], x[i][1], reach, [&](double ix, double iy) {
-      sx.push_back(ix);
-      sy.push_back(iy);
-      sr.push_back(radius[i]);
-      sowner.push_back(-1);
-    });
-    if (i < nlocal) local_images += made;
-  }
-  if (virtual_count) {
-    double images = local_images;
-    MPI_Allreduce(&images, virtual_count, 1, MPI_DOUBLE, MPI_SUM, world);
-  }
-
-  std::vector<double> sums(nlocal, 0.0);
-  const int members = static_cast<int>(sx.size());
-  if (members == 0) return sums;
-  double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
-  for (int m = 0; m < members; ++m) {
-    lo[0] = std::min(lo[0], sx[m]);
-    hi[0] = std::max(hi[0], sx[m]);
-    lo[1] = std::min(lo[1], sy[m]);
-    hi[1] = std::max(hi[1], sy[m]);
-  }
-  const int nbx = std::max(1, static_cast<int>((hi[0] - lo[0]) / reach) + 1);
-  const int nby = std::max(1, static_cast<int>((hi[1] - lo[1]) / reach) + 1);
-  const int nbins = nbx * nby;
-
-  // Counting sort by bin.
-  std::vector<int> bin_of(members), start(nbins + 1, 0);
-  for (int m = 0; m < members; ++m) {
-    const int bx = std::min(nbx - 1, static_cast<int>((sx[m] - lo[0]) / reach));
-    const int by = std::min(nby - 1, static_cast<int>((sy[m] - lo[1]) / reach));
-    bin_of[m] = bx + nbx * by;
-    ++start[bin_of[m] + 1];
-  }
-  for (int b = 0; b < nbins; ++b) start[b + 1] += start[b];
-  std::vector<int> fill(start.begin(), start.end() - 1), owner(members);
-  std::vector<double> px(members), py(members), rad(members), area(members), sum(members, 0.0);
-  for (int m = 0; m < members; ++m) {
-    const int s = fill[bin_of[m]]++;
-    owner[s] = sowner[m];
-    px[s] = sx[m];
-    py[s] = sy[m];
-    rad[s] = sr[m];
-    area[s] = slab_solid_area(sr[m]);
-  }
-  // The deepest contact overlap seen between real particles (a numerical
-  // guard: max_overlap).
-  double worst = 0.0;
-  int worst_a = -1, worst_b = -1;
-
-  const double w0 = morris_quintic_2d(0.0, h);
-  auto pair_range = [&](int a_begin, int a_end, int b_begin, int b_end, bool same_bin) {
-    for (int a = a_begin; a < a_end; ++a) {
-      const bool a_real = owner[a] >= 0;
-      for (int b = same_bin ? a + 1 : b_begin; b < b_end; ++b) {
-        const bool b_real = owner[b] >= 0;
-        if (!a_real && !b_real) continue;  // two images: nobody keeps the sum
-        const double dx = px[a] - px[b], dy = py[a] - py[b];
-        const double r2 = dx * dx + dy * dy;
-        if (r2 >= reach2) continue;
-        const double r = std::sqrt(r2);
-        const double w = morris_quintic_2d(r, h);
-        sum[a] += w * area[b];
-        sum[b] += w * area[a];
-        const double contact = rad[a] + rad[b];
-        if (a_real && b_real && r < contact && (contact - r) / contact > worst) {
-          worst = (contact - r) / contact;
-          worst_a = a;
-          worst_b = b;
-        }
-      }
-    }
-  };
-  // Forward half of the 3x3 stencil: this bin, right, and the row above.
-  const int stencil[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
-  for (int by = 0; by < nby; ++by)
-    for (int bx = 0; bx < nbx; ++bx) {
-      const int b = bx + nbx * by;
-      pair_range(start[b], start[b + 1], start[b], start[b + 1], true);
-      for (const auto &o : stencil) {
-        const int cx = bx + o[0], cy = by + o[1];
-        if (cx < 0 || cx >= nbx || cy >= nby) continue;
-        const int c = cx + nbx * cy;
-        pair_range(start[b], start[b + 1], start[c], start[c + 1], false);
-      }
-    }
-  for (int s = 0; s < members; ++s)
-    if (owner[s] >= 0 && owner[s] < nlocal) sums[owner[s]] = sum[s] + w0 * area[s];  // self term
-  // overlap / mean diameter = (r_a + r_b - r) / (r_a + r_b)
-  if (worst > max_overlap_ && (owner[worst_a] < nlocal || owner[worst_b] < nlocal)) {
-    char msg[320];
-    std::snprintf(msg, sizeof msg,
-                  "fix pcdd/drag, step " BIGINT_FORMAT ": particles %d and %d at (%.6g, %.6g) m overlap by %.3g %% of "
-                  "their mean diameter, above max_overlap %.3g %% (contacts too soft or the DEM step too long)",
-                  update->ntimestep, atom->tag[owner[worst_a]], atom->tag[owner[worst_b]], px[worst_a], py[worst_a],
-                  100.0 * worst, 100.0 * max_overlap_);
-    stop_run_here(lmp, FLERR, msg);
-  }
-  return sums;
-}
-
 void FixPcddDrag::calibrate(const std::vector<double> &sums) {
   // SPEC.md 3.2: mean over the N particles of lambda * sum_j W pi d_j^2 / 6
   // equals eps_ts = (sum_j pi d_j^2 / 6) / (D L), the bed's solid fraction.
@@ -456,35 +319,6 @@ void FixPcddDrag::calibrate(const std::vector<double> &sums) {
     if (screen) std::fputs(msg, screen);
     if (logfile) std::fputs(msg, logfile);
   }
-}
-
-std::vector<double> FixPcddDrag::kernel_sums_of_new() {
-  // The sums of the particles inserted since the last full update only
-  // (a few per insertion), each against every particle: far cheaper than
-  // all pairs, and the same terms.
-  double **x = atom->x;
-  const double *radius = atom->radius;
-  const int *mask = atom->mask;
-  const int nlocal = atom->nlocal, nall = atom->nlocal + atom->nghost;
-  const double h = smoothing_length_, reach = 3.0 * h, reach2 = reach * reach;
-  std::vector<double> sums(nlocal, 0.0);
-  for (int i = 0; i < nlocal; ++i) {
-    if (!(mask[i] & groupbit) || per_atom_[i][EPS] >= 0.0) continue;
-    double sum = morris_quintic_2d(0.0, h) * slab_solid_area(radius[i]);  // self term
-    for (int j = 0; j < nall; ++j) {
-      if (!(mask[j] & groupbit)) continue;
-      const double area = slab_solid_area(radius[j]);
-      auto add = [&](double sx, double sy) {
-        const double dx = x[i][0] - sx, dy = x[i][1] - sy;
-        const double r2 = dx * dx + dy * dy;
-        if (r2 < reach2) sum += morris_quintic_2d(std::sqrt(r2), h) * area;
-      };
-      if (j != i) add(x[j][0], x[j][1]);
-      for_each_image(mirror_, x[j][0], x[j][1], reach, add);
-    }
-    sums[i] = sum;
-  }
-  return sums;
 }
 
 void FixPcddDrag::update_neighbourhood(bool only_new) {
@@ -534,7 +368,7 @@ void FixPcddDrag::post_force(int vflag) {
     double *row = per_atom_[i];
     const double slip[3] = {row[GAS_UX] - v[i][0], row[GAS_UY] - v[i][1], row[GAS_UZ] - v[i][2]};
     double drag[3];
-    drag_law_->force(slip, DragFactors{row[FACTOR_A], row[FACTOR_B]}, 2.0 * radius[i], gas_, drag);
+    drag_law_->force(slip, DragFactors{row[FACTOR_A], row[FACTOR_B]}, 2.0 * radius[i], gas_, row + RE_CACHE, drag);
     const double volume = 4.0 / 3.0 * M_PI * radius[i] * radius[i] * radius[i];
     for (int k = 0; k < 3; ++k) {
       row[DRAG_X + k] = drag[k];

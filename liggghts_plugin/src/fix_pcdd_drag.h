@@ -7,6 +7,9 @@
 #ifndef LIGGFOAM_FIX_PCDD_DRAG_H
 #define LIGGFOAM_FIX_PCDD_DRAG_H
 
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -74,7 +77,8 @@ class FixPcddDrag : public LAMMPS_NS::Fix {
                 CELL_EPS, GRADP_X, GRADP_Y, GRADP_Z, FACTOR_A, FACTOR_B,
                 DRAG_SUM_X, DRAG_SUM_Y, DRAG_SUM_Z,
                 APPLIED_X, APPLIED_Y, APPLIED_Z,  // the force last added to f (drag - V grad p)
-                N_COLUMNS };
+                RE_CACHE,                         // the law's Re^p cache (RE_CACHE_SIZE columns)
+                N_COLUMNS = RE_CACHE + RE_CACHE_SIZE };
 
   std::string model_name_ = "pcdd";
   const DragLaw *drag_law_ = nullptr;
@@ -106,13 +110,59 @@ class FixPcddDrag : public LAMMPS_NS::Fix {
   double total_drag_[3] = {0, 0, 0};
   bool total_current_ = false;
 
+  // The neighbourhood (fix_pcdd_drag_neighbourhood.cpp): a Verlet list of
+  // the pairs within the kernel's reach plus a skin, kept over updates.
+  enum Image { IMAGE_LEFT = 1, IMAGE_RIGHT = 2, IMAGE_BOTTOM = 4 };  // mirrored across; 0: the particle
+  struct FreshMember {  // a particle (or image) inserted since the list's build
+    double x, y, radius, fixed_area;
+    int atom;  // -1 for an image
+  };
+  struct NeighbourList {
+    bool valid = false;
+    Mirror mirror = Mirror::none;
+    double skin = -1.0;                 // [m]; < 0: skin_fraction_ of the reach at the first update
+    LAMMPS_NS::bigint neighbour_builds = -1;  // LIGGGHTS's neighbor->ncalls at the build
+    int members_at_build = 0;
+    long builds = 0;
+    // Bins of the build (reach + skin wide), also used to pair new members.
+    double lo[2] = {0, 0}, bin_size = 1.0;
+    int nbx = 1, nby = 1;
+    std::vector<int> start;
+    int bin_of(double x, double y) const {
+      const int bx = std::clamp(static_cast<int>(std::floor((x - lo[0]) / bin_size)), 0, nbx - 1);
+      const int by = std::clamp(static_cast<int>(std::floor((y - lo[1]) / bin_size)), 0, nby - 1);
+      return bx + nbx * by;
+    }
+    // Per slot (members in bin order): the atom's tag, the image, the place at the build.
+    std::vector<int> tag, image;
+    std::vector<double> x0, y0;
+    std::vector<int> first, partner;    // each slot's partners (each pair once)
+    // Per update: the atom (-1: an image or removed), place, radius, solid
+    // area in fixed-point units, overlap-guard penalty, fixed-point sum.
+    std::vector<int> atom;
+    std::vector<double> px, py, radius, fixed_area, penalty;
+    std::vector<std::int64_t> sum;
+    std::vector<char> listed;
+    std::vector<FreshMember> fresh;
+  };
+  NeighbourList list_;
+  double skin_fraction_ = 0.25;  // the list's skin / the reach 3h, unless 'skin' is given
+
+  static double slab_solid_area(double radius);  // pi d^2 / 6, a particle's solid area per slab thickness
   // Lambda-free solid fraction per local atom; `virtual_count`, if given,
   // gets the global number of mirror images of the local atoms.
   std::vector<double> kernel_sums(Mirror mirror, double *virtual_count = nullptr);
-  // Calls add(x, y) for every mirror image of a particle at (x, y) within
-  // `reach` of a mirroring wall; returns their number.
+  void build_list(Mirror mirror);
+  bool refresh_list(Mirror mirror);  // the current places; false if the list must be rebuilt
+  int atom_of_tag(int tag) const;     // local or ghost index of a group atom; -1 if none
+  void image_position(int image, double x, double y, double &ix, double &iy) const;
+  // Calls add(x, y, image) for every mirror image of a particle at (x, y)
+  // within `reach` of a mirroring wall; returns their number.
   template <class Add> int for_each_image(Mirror mirror, double x, double y, double reach, Add add) const;
   std::vector<double> kernel_sums_of_new();  // the same for atoms inserted since the last update
+  // Stops the run naming the pair of real particles that overlap most, if
+  // that overlap exceeds max_overlap (called when the sums' check tripped).
+  void stop_at_worst_overlap();
   void calibrate(const std::vector<double> &sums);
   void update_neighbourhood(bool only_new);  // eps_i and gas at the local atoms
   double largest_radius() const;

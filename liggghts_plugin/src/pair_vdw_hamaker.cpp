@@ -151,7 +151,12 @@ void PairVdwHamaker::compute(int eflag, int vflag) {
       const double dx = x[i][0] - x[j][0];
       const double dy = x[i][1] - x[j][1];
       const double dz = x[i][2] - x[j][2];
-      const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+      const double r2 = dx * dx + dy * dy + dz * dz;
+      // Most listed pairs are beyond the cut-off: tested on r^2 first, with
+      // a margin, so that the exact test below still decides.
+      const double reach = radius[i] + radius[j] + cut_gap_;
+      if (r2 > 1.000001 * reach * reach) continue;
+      const double r = std::sqrt(r2);
       const double gap = r - radius[i] - radius[j];
       if (gap >= cut_gap_ || r == 0.0) continue;
 

@@ -9,6 +9,8 @@ fvVectorMatrix UEqn
   - fvm::Sp(fvc::ddt(eps) + fvc::div(epsPhi), U)
   - fvm::laplacian(epsNu, U)
   - fvc::div(epsNu*T(fvc::grad(U)))
+    // The implicit part of the particles' drag (K = 0 when explicit)
+  + fvm::Sp(Kdrag/rhoGas, U)
 );
 
 UEqn.relax();
@@ -18,10 +20,10 @@ surfaceScalarField rAUf("Dp", fvc::interpolate(rAU));
 
 // Body forces as face fluxes, so that they balance the pressure gradient
 // face by face: gravity on the gas (eps g) and the reaction of the particle
-// forces (-Fp/rho_gas, explicit).
+// forces (-Fp/rho_gas, with the explicit half of -K (U - U^n)).
 surfaceScalarField phiForces
 (
-    rAUf*epsf*(g & mesh.Sf()) - fvc::flux(rAU*Fp/rhoGas)
+    rAUf*epsf*(g & mesh.Sf()) - fvc::flux(rAU*(Fp - Kdrag*U.oldTime())/rhoGas)
 );
 
 if (pimple.momentumPredictor())

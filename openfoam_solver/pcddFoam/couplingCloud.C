@@ -220,7 +220,8 @@ void Foam::couplingCloud::setParticles
     size_t stride,
     const double* radius,
     const double* force,
-    const int64_t* ids
+    const int64_t* ids,
+    const double* velocity
 )
 {
     // The previous exchange's particles, before they are replaced: those
@@ -236,6 +237,8 @@ void Foam::couplingCloud::setParticles
     }
     radius_.assign(radius, radius + n);
     force_.assign(force, force + 3*n);
+    if (velocity) velocity_.assign(velocity, velocity + 3*n);
+    else velocity_.assign(3*n, 0.0);
     setStencils();
 }
 
@@ -462,6 +465,42 @@ void Foam::couplingCloud::setSource(volVectorField& Fp) const
         f[celli] = global[globalCell_[celli]];
     }
     Fp.correctBoundaryConditions();
+}
+
+
+void Foam::couplingCloud::setDragCoefficient(volScalarField& K, const volVectorField& U) const
+{
+    // The gas then feels -Fp - K (U - U^n): the momentum of the explicit
+    // scheme once an exchange has converged, but stable however dense a
+    // cell is (the explicit one needs dt K / (rho_g eps) below about 1).
+    const vectorField uCells(globalCells(U));
+    scalarField global(grid_.nx*grid_.ny, 0.0);
+    const scalar perVolume = 1.0/cellVolume();
+    for (size_t p = 0; p < x_.size(); ++p)
+    {
+        vector u(Zero);
+        for (int k = 0; k < kStencil; ++k)
+        {
+            const double w = stencilWeight_[kStencil*p + k];
+            if (w != 0) u += w*uCells[stencilCell_[kStencil*p + k]];
+        }
+        const vector slip(u - vector(velocity_[3*p], velocity_[3*p + 1], velocity_[3*p + 2]));
+        const vector f(force_[3*p], force_[3*p + 1], force_[3*p + 2]);
+        const scalar slip2 = magSqr(slip);
+        const scalar beta = slip2 > VSMALL ? max(f & slip, scalar(0))/slip2 : 0;
+        if (beta == 0) continue;
+        for (int k = 0; k < kStencil; ++k)
+        {
+            const double w = stencilWeight_[kStencil*p + k];
+            if (w != 0) global[stencilCell_[kStencil*p + k]] += (w*perVolume)*beta;
+        }
+    }
+    scalarField& k = K.primitiveFieldRef();
+    forAll(k, celli)
+    {
+        k[celli] = global[globalCell_[celli]];
+    }
+    K.correctBoundaryConditions();
 }
 
 

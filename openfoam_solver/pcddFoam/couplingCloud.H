@@ -71,7 +71,7 @@ private:
     label rampSteps_;           // exchanges over which a volume comes or goes
 
     // Per particle: x, y, radius, force (fx fy fz); the same on every rank
-    std::vector<double> x_, y_, radius_, force_;
+    std::vector<double> x_, y_, radius_, force_, velocity_;
 
     // Coupled runs: the ids of the particles (increasing), the exchanges
     // since each appeared (capped at rampSteps_) and the particles removed
@@ -107,7 +107,8 @@ public:
 
     //- Set the particles (coupled: from the DEM side's frame, read in
     //  place): n positions x[stride p], y[stride p], radii, forces (3 each),
-    //  and their ids (increasing; nullptr: every volume counts whole)
+    //  their ids (increasing; nullptr: every volume counts whole) and
+    //  velocities (3 each; nullptr: at rest)
     void setParticles
     (
         size_t n,
@@ -116,7 +117,8 @@ public:
         size_t stride,
         const double* radius,
         const double* force,
-        const int64_t* ids = nullptr
+        const int64_t* ids = nullptr,
+        const double* velocity = nullptr
     );
 
     //- The volume ramps (every particle's id, age and place, the fading
@@ -143,6 +145,12 @@ public:
 
     //- Particle force per unit volume of every cell [N/m3]
     void setSource(volVectorField& Fp) const;
+
+    //- The particles' drag linearised per cell, K = sum_p w beta_p / V
+    //  [kg/m3/s], beta_p = max(F_p . s_p, 0) / |s_p|^2 with s_p the slip
+    //  between the gas at the particle (U, the same weights) and its
+    //  velocity: the implicit part of the semi-implicit momentum exchange
+    void setDragCoefficient(volScalarField& K, const volVectorField& U) const;
 
     //- Sum of the particle forces [N]
     vector totalForce() const;

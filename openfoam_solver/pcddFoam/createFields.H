@@ -146,6 +146,37 @@ volVectorField Fp
     zeroGradientFvPatchVectorField::typeName
 );
 
+// The particles' drag linearised per cell [kg/m3/s] (couplingCloud::
+// setDragCoefficient): with dragCoupling explicit (default, K = 0) the gas
+// feels -Fp alone, stable only while dt K / (rho_g eps) stays below about
+// 1; with semiImplicit it feels -Fp - K (U - U^n), stable in dense cells.
+const word dragCoupling
+(
+    couplingProperties.getOrDefault<word>("dragCoupling", "explicit")
+);
+if (dragCoupling != "semiImplicit" && dragCoupling != "explicit")
+{
+    FatalIOErrorInFunction(couplingProperties)
+        << "dragCoupling must be semiImplicit or explicit, got " << dragCoupling
+        << exit(FatalIOError);
+}
+const bool semiImplicitDrag = dragCoupling == "semiImplicit";
+Info<< "dragCoupling " << dragCoupling << nl << endl;
+volScalarField Kdrag
+(
+    IOobject
+    (
+        "Kdrag",
+        runTime.timeName(),
+        mesh,
+        IOobject::NO_READ,
+        IOobject::NO_WRITE
+    ),
+    mesh,
+    dimensionedScalar("zero", dimDensity/dimTime, 0.0),
+    zeroGradientFvPatchScalarField::typeName
+);
+
 const bool particleVoidage = cloud.mode() != couplingCloud::sourceMode::none;
 if (particleVoidage)
 {

@@ -48,7 +48,7 @@ class demLink
     // Kept between exchanges, so that an exchange allocates nothing
     liggfoam::protocol::FrameView in_;    // the DEM side's frame, read in place
     std::vector<int64_t> ids_;            // its particle ids
-    std::vector<double> px_, py_, radius_, force_;  // several ranks: to scatter
+    std::vector<double> px_, py_, radius_, force_, velocity_;  // several ranks: to scatter
     std::vector<double> scratch_;         // ranks other than the master: the gas
 
     static size_t frameBytes(size_t n, size_t cells)
@@ -179,10 +179,11 @@ public:
                         }
                         radius_.assign(r, r + n);
                         force_.assign(fo, fo + 3*n);
+                        velocity_.assign(in.v, in.v + 3*n);
                     }
                     else
                     {
-                        cloud.setParticles(n, x, x + 1, 3, r, fo, ids_.data());
+                        cloud.setParticles(n, x, x + 1, 3, r, fo, ids_.data(), in.v);
                     }
                 }
             }
@@ -197,7 +198,7 @@ public:
         ++step_;
         if (Pstream::parRun())
         {
-            for (std::vector<double>* v : {&px_, &py_, &radius_, &force_})
+            for (std::vector<double>* v : {&px_, &py_, &radius_, &force_, &velocity_})
             {
                 List<scalar> list(v->begin(), v->end());
                 Pstream::scatter(list);
@@ -210,7 +211,8 @@ public:
             for (label k = 0; k < ids.size(); ++k) ids_[k] = int64_t(ids[k]);
             cloud.setParticles
             (
-                px_.size(), px_.data(), py_.data(), 1, radius_.data(), force_.data(), ids_.data()
+                px_.size(), px_.data(), py_.data(), 1, radius_.data(), force_.data(), ids_.data(),
+                velocity_.data()
             );
         }
         exchangeSeconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -35,9 +35,13 @@
         // Momentum exchanged: the force on the particles and, from the
         // source field, what the gas receives (equal and opposite).
         const vector onGas = -gSum(Fp.primitiveField()*mesh.V());
+        // The semi-implicit part, -K (U - U^n): zero once an exchange has converged.
+        const vector implicitPart =
+            -gSum(Kdrag.primitiveField()*(U.primitiveField() - U.oldTime().primitiveField())*mesh.V());
         Info<< "momentumExchange: particles = " << cloud.size()
             << " onParticles = " << cloud.totalForce()
             << " onGas = " << onGas << " [N]"
+            << " implicitPart = " << implicitPart
             << " volumeRampingIn = " << cloud.rampingIn()
             << " volumeFadingOut = " << cloud.fadingOut() << endl;
     }

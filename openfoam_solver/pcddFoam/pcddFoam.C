@@ -189,6 +189,7 @@ int main(int argc, char *argv[])
             if (!link) cloud.update(runTime.value());
             cloud.setVoidage(eps2D, eps);
             cloud.setSource(Fp);
+            if (semiImplicitDrag) cloud.setDragCoefficient(Kdrag, U);
             stopOnProblem({firstNotFinite(Fp, "particle momentum source Fp")});
             epsf = fvc::interpolate(eps);
             #include "setInletVelocity.H"

@@ -1,4 +1,4 @@
-"""The side-by-side benchmark (issue 8): on one machine, in one invocation,
+"""The side-by-side benchmark: on one machine, in one invocation,
 the same simulated time of case 1's initial state (8230 particles at random
 in the riser, u0 = 1.7 m/s) run by
 
@@ -143,12 +143,19 @@ def exchange_bytes(n_particles: int, nx: int, ny: int) -> dict[str, int]:
     return {"dem_to_cfd": len(protocol.encode(dem)), "cfd_to_dem": len(protocol.encode(cfd))}
 
 
-# Issue 8's targets: (ratio name, limit); each met when the value is at most the limit.
+# The speed targets: (name, limit, at_most); met when the value is at most
+# the limit (at_most) or at least it. Ratios of loop times over the same
+# simulated time; the full-case time is projected from the overlapped run.
 TARGETS = (
-    ("coupled / (liggghts_pcdd + pcddfoam)", 1.3),
-    ("coupled_overlapped / liggghts_pcdd", 1.1),
-    ("exchange share of the coupled wall time", 0.02),
-    ("coupled / dpmfoam", 1.0),
+    ("liggghts_pcdd / stock_liggghts", 2.2, True),
+    ("pcddfoam / stock_liggghts", 0.5, True),
+    ("coupled / (liggghts_pcdd + pcddfoam)", 1.3, True),
+    ("coupled_overlapped / liggghts_pcdd", 1.1, True),
+    ("full case 1 overlapped, projected [min]", 20.0, True),
+    ("scaling exponent of liggghts-pcdd (2k-32k particles)", 1.05, True),
+    ("liggghts-pcdd speed-up on 2 ranks (8230 particles)", 1.8, False),
+    ("exchange share of the coupled wall time", 0.02, True),
+    ("coupled / dpmfoam", 1.0, True),
 )
 
 
@@ -227,15 +234,24 @@ def run_suite(bench_dir: Path, *, dem_steps: int = 2000, repeats: int = 3, dpmfo
             "coupled_overlapped / dpmfoam": median["coupled_overlapped"] / median["dpmfoam"]}
            if "dpmfoam" in median else {}),
     }
-    values = {**ratios, "exchange share of the coupled wall time": exchange / lock["dem_loop"]}
+    values = {**ratios, "exchange share of the coupled wall time": exchange / lock["dem_loop"],
+              "liggghts_pcdd / stock_liggghts": median["liggghts_pcdd"] / median["stock_liggghts"],
+              "pcddfoam / stock_liggghts": median["pcddfoam"] / median["stock_liggghts"],
+              "full case 1 overlapped, projected [min]": median["coupled_overlapped"] / sim_ms * 625.0 / 60.0}
+    if scale:
+        values["scaling exponent of liggghts-pcdd (2k-32k particles)"] = scale["exponent_time_vs_particles"]
+        speedup = scale.get("speedup_2_ranks", {})
+        if str(n) in speedup:
+            values["liggghts-pcdd speed-up on 2 ranks (8230 particles)"] = speedup[str(n)]
     results = {
         "machine": {"cpus": os.cpu_count(), "date": time.strftime("%Y-%m-%d %H:%M:%S")},
         "case": {"particles": n, "dem_steps": dem_steps, "cfd_steps": dem_steps // case.interval,
                  "simulated_ms": sim_ms, "inlet_velocity": case.inlet_velocity, "repeats": repeats},
         "variants": variants,
         "ratios": ratios,
-        "targets": [{"name": name, "value": values[name], "limit": limit, "met": values[name] <= limit}
-                    for name, limit in TARGETS if name in values],
+        "targets": [{"name": name, "value": values[name], "limit": limit, "at_most": at_most,
+                     "met": values[name] <= limit if at_most else values[name] >= limit}
+                    for name, limit, at_most in TARGETS if name in values],
         "exchange": {"share_of_wall": exchange / lock["dem_loop"], "seconds": exchange,
                      "ms_per_exchange": 1e3 * exchange / (dem_steps // case.interval),
                      "bytes_per_exchange": exchange_bytes(n, case.nx, case.ny)},
@@ -272,8 +288,8 @@ def markdown(results: dict) -> str:
     lines += ["", "| ratio | value |", "|---|---:|"]
     lines += [f"| {k} | {v:.3f} |" for k, v in results["ratios"].items()]
     lines += ["", "| target | value | limit | met |", "|---|---:|---:|---|"]
-    lines += [f"| {t['name']} | {t['value']:.3f} | {t['limit']:.3g} | {'yes' if t['met'] else 'NO'} |"
-              for t in results["targets"]]
+    lines += [f"| {t['name']} | {t['value']:.3f} | {'<=' if t.get('at_most', True) else '>='} {t['limit']:.3g} | "
+              f"{'yes' if t['met'] else 'NO'} |" for t in results["targets"]]
     ex = results["exchange"]
     hours = results["projection_full_case1_hours"]
     lines += ["", f"Exchange (packing and transfer): {100 * ex['share_of_wall']:.1f} % of the lockstep wall time, "

@@ -11,7 +11,7 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 
 from . import contact, kernels, protocol
-from .foam_case import COUPLING_WEIGHTS, CaseError, GasCase
+from .foam_case import COUPLING_WEIGHTS, DRAG_COUPLINGS, CaseError, GasCase
 from .liggghts_input import Material, create_particles, header, pseudo_2d, walls
 
 
@@ -50,6 +50,10 @@ class RunCase:
     # the reaction goes whole into the cell: the wall gas runs ahead)
     coupling_weights: str = "cell"
     volume_ramp_steps: int = 50    # CFD steps over which a fed or removed particle's volume comes or goes
+    # how the gas takes the particles' drag: explicit (-Fp: unstable once
+    # dt K / (rho_g eps) exceeds about 1, K the drag linearised per cell) or
+    # semi-implicit (-Fp - K (U - U^n): stable in dense cells)
+    drag_coupling: str = "explicit"
     eps_min: float = 0.45
     # gas
     inlet_velocity: float = 1.7
@@ -155,6 +159,8 @@ class RunCase:
         if self.coupling_weights not in COUPLING_WEIGHTS:
             out.append(f"coupling_weights: must be one of {', '.join(COUPLING_WEIGHTS)}, "
                        f"got {self.coupling_weights!r}")
+        if self.drag_coupling not in DRAG_COUPLINGS:
+            out.append(f"drag_coupling: must be one of {', '.join(DRAG_COUPLINGS)}, got {self.drag_coupling!r}")
         if not (isinstance(self.volume_ramp_steps, int) and not isinstance(self.volume_ramp_steps, bool)
                 and self.volume_ramp_steps >= 0):
             out.append(f"volume_ramp_steps: must be a whole number >= 0 (0: at once), got {self.volume_ramp_steps!r}")
@@ -215,7 +221,8 @@ class RunCase:
                        p_tolerance=1e-10, ranks=self.cfd_ranks, probe_height=self.probe_height,
                        probe_every=self.probe_every, max_courant=self.max_courant,
                        max_particle_cfl=self.max_particle_cfl, checkpoint_every=self.checkpoint_exchanges,
-                       coupling_weights=self.coupling_weights, volume_ramp_steps=self.volume_ramp_steps)
+                       coupling_weights=self.coupling_weights, volume_ramp_steps=self.volume_ramp_steps,
+                       drag_coupling=self.drag_coupling)
 
     def initial_packing(self):
         fill = self.packing_height if self.packing_height > 0 else self.height

@@ -23,6 +23,9 @@ class CaseError(ValueError):
 
 #: How a particle exchanges momentum with the gas cells (pcddFoam's couplingWeights).
 COUPLING_WEIGHTS = ("cell", "bilinear", "wallNodes")
+#: How the gas takes the particles' drag (pcddFoam's dragCoupling): the case
+#: key's values and the solver's words.
+DRAG_COUPLINGS = {"semi-implicit": "semiImplicit", "explicit": "explicit"}
 
 
 @dataclass(frozen=True)
@@ -61,6 +64,10 @@ class GasCase:
     # reaction whole into the cell), only to reproduce older runs
     coupling_weights: str = "cell"
     volume_ramp_steps: int = 50    # exchanges over which a fed or removed particle's volume comes or goes
+    # explicit: the gas feels -Fp (unstable once dt K / (rho_g eps) exceeds
+    # about 1, K the drag linearised per cell); semi-implicit: -Fp - K (U - U^n),
+    # stable in dense cells
+    drag_coupling: str = "explicit"
 
     def problems(self) -> list[str]:
         """Every reason this case cannot run, as 'key: reason' lines."""
@@ -88,6 +95,8 @@ class GasCase:
             out.append(f"probe_height: {self.probe_height} m must lie in the riser, one half cell from its ends")
         if self.coupling_weights not in COUPLING_WEIGHTS:
             out.append(f"coupling_weights: must be one of {', '.join(COUPLING_WEIGHTS)}, got {self.coupling_weights!r}")
+        if self.drag_coupling not in DRAG_COUPLINGS:
+            out.append(f"drag_coupling: must be one of {', '.join(DRAG_COUPLINGS)}, got {self.drag_coupling!r}")
         if not (isinstance(self.volume_ramp_steps, int) and self.volume_ramp_steps >= 0):
             out.append(f"volume_ramp_steps: must be a whole number >= 0 (0: at once), got {self.volume_ramp_steps!r}")
         if self.particle_source not in ("none", "file", "series"):
@@ -144,6 +153,7 @@ class GasCase:
             "checkpointEvery": self.checkpoint_every,
             "couplingWeights": self.coupling_weights,
             "volumeRampSteps": self.volume_ramp_steps,
+            "dragCoupling": DRAG_COUPLINGS.get(self.drag_coupling, self.drag_coupling),
         }
         lines = [f"{key:<18}{value if isinstance(value, str) else repr(value)};"
                  for key, value in entries.items()]

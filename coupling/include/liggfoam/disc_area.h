@@ -63,6 +63,28 @@ inline void add_disc(const UniformGrid &g, double cx, double cy, double r, std::
   const int i1 = std::min(g.nx - 1, static_cast<int>(std::floor((cx + r - g.x0) / dx)));
   const int j0 = std::max(0, static_cast<int>(std::floor((cy - r - g.y0) / dy)));
   const int j1 = std::min(g.ny - 1, static_cast<int>(std::floor((cy + r - g.y0) / dy)));
+  // Most discs lie in one cell or cross one grid line: the closed forms of
+  // those cases spare the asin of the general one (same areas to round-off).
+  const double disc = M_PI * r * r;
+  const bool inside = cx - r >= g.x0 && cx + r <= g.x1 && cy - r >= g.y0 && cy + r <= g.y1;
+  if (inside && i0 == i1 && j0 == j1) {
+    solid[i0 + g.nx * j0] += disc / cell_area * scale;
+    return;
+  }
+  // The part of the disc below a line at distance u from its centre.
+  auto below = [r, disc](double u) { return 2.0 * chord_primitive(u, r) + 0.5 * disc; };
+  if (inside && j0 == j1 && i1 == i0 + 1) {
+    const double left = below(g.x0 + i1 * dx - cx);
+    solid[i0 + g.nx * j0] += left / cell_area * scale;
+    solid[i1 + g.nx * j0] += (disc - left) / cell_area * scale;
+    return;
+  }
+  if (inside && i0 == i1 && j1 == j0 + 1) {
+    const double lower = below(g.y0 + j1 * dy - cy);
+    solid[i0 + g.nx * j0] += lower / cell_area * scale;
+    solid[i0 + g.nx * j1] += (disc - lower) / cell_area * scale;
+    return;
+  }
   for (int j = j0; j <= j1; ++j) {
     const double ylo = g.y0 + j * dy, yhi = g.y0 + (j + 1) * dy;
     for (int i = i0; i <= i1; ++i) {
