@@ -32,9 +32,9 @@ add_executable(liggghts-pcdd
 target_include_directories(liggghts-pcdd SYSTEM PRIVATE ${LIGGGHTS_INCLUDE_DIR})
 # The parts shared with pcddFoam (grid geometry, interpolation, protocol).
 target_include_directories(liggghts-pcdd PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../coupling/include)
-# -fopenmp-simd: the neighbourhood and drag loops' simd pragmas (no OpenMP
-# runtime); -fno-math-errno: sqrt in those loops vectorises (nothing reads errno).
-target_compile_options(liggghts-pcdd PRIVATE -Wall -Wextra -Wno-unused-parameter -fopenmp-simd -fno-math-errno)
+# -fno-math-errno: sqrt in the neighbourhood and drag loops is one
+# instruction, without a check and call for errno (nothing reads it).
+target_compile_options(liggghts-pcdd PRIVATE -Wall -Wextra -Wno-unused-parameter -fno-math-errno)
 target_link_libraries(liggghts-pcdd PRIVATE ${LIGGGHTS_LIBRARY} MPI::MPI_CXX)
 set_target_properties(liggghts-pcdd PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${LIGGFOAM_BIN_DIR}")
 
