@@ -122,7 +122,6 @@ class FixPcddDrag : public LAMMPS_NS::Fix {
     Mirror mirror = Mirror::none;
     double skin = -1.0;                 // [m]; < 0: skin_fraction_ of the reach at the first update
     LAMMPS_NS::bigint neighbour_builds = -1;  // LIGGGHTS's neighbor->ncalls at the build
-    int members_at_build = 0;
     long builds = 0;
     // Bins of the build (reach + skin wide), also used to pair new members.
     double lo[2] = {0, 0}, bin_size = 1.0;

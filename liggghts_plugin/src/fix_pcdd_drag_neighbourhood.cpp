@@ -169,7 +169,6 @@ void FixPcddDrag::build_list(Mirror mirror) {
       }
     }
   l.mirror = mirror;
-  l.members_at_build = members;
   l.neighbour_builds = neighbor->ncalls;
   l.valid = true;
   ++l.builds;

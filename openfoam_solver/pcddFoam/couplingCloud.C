@@ -449,15 +449,9 @@ void Foam::couplingCloud::setVoidage(volScalarField& eps2D, volScalarField& eps)
 void Foam::couplingCloud::setSource(volVectorField& Fp) const
 {
     vectorField global(grid_.nx*grid_.ny, Zero);
-    const scalar perVolume = 1.0/cellVolume();
     for (size_t p = 0; p < x_.size(); ++p)
     {
-        const vector f(force_[3*p], force_[3*p + 1], force_[3*p + 2]);
-        for (int k = 0; k < kStencil; ++k)
-        {
-            const double w = stencilWeight_[kStencil*p + k];
-            if (w != 0) global[stencilCell_[kStencil*p + k]] += (w*perVolume)*f;
-        }
+        addToCells(p, vector(force_[3*p], force_[3*p + 1], force_[3*p + 2]), global);
     }
     vectorField& f = Fp.primitiveFieldRef();
     forAll(f, celli)
@@ -475,25 +469,16 @@ void Foam::couplingCloud::setDragCoefficient(volScalarField& K, const volVectorF
     // cell is (the explicit one needs dt K / (rho_g eps) below about 1).
     const vectorField uCells(globalCells(U));
     scalarField global(grid_.nx*grid_.ny, 0.0);
-    const scalar perVolume = 1.0/cellVolume();
     for (size_t p = 0; p < x_.size(); ++p)
     {
-        vector u(Zero);
-        for (int k = 0; k < kStencil; ++k)
-        {
-            const double w = stencilWeight_[kStencil*p + k];
-            if (w != 0) u += w*uCells[stencilCell_[kStencil*p + k]];
-        }
-        const vector slip(u - vector(velocity_[3*p], velocity_[3*p + 1], velocity_[3*p + 2]));
+        const vector slip
+        (
+            atParticle<vector>(p, uCells) - vector(velocity_[3*p], velocity_[3*p + 1], velocity_[3*p + 2])
+        );
         const vector f(force_[3*p], force_[3*p + 1], force_[3*p + 2]);
         const scalar slip2 = magSqr(slip);
         const scalar beta = slip2 > VSMALL ? max(f & slip, scalar(0))/slip2 : 0;
-        if (beta == 0) continue;
-        for (int k = 0; k < kStencil; ++k)
-        {
-            const double w = stencilWeight_[kStencil*p + k];
-            if (w != 0) global[stencilCell_[kStencil*p + k]] += (w*perVolume)*beta;
-        }
+        if (beta != 0) addToCells(p, beta, global);
     }
     scalarField& k = K.primitiveFieldRef();
     forAll(k, celli)
@@ -653,17 +638,8 @@ void Foam::couplingCloud::interpolate
         const vectorField uCells(globalCells(U)), gCells(globalCells(gradP));
         for (size_t p = 0; p < n; ++p)
         {
-            vector u(Zero), g(Zero);
-            scalar e = 0;
-            for (int k = 0; k < kStencil; ++k)
-            {
-                const double w = stencilWeight_[kStencil*p + k];
-                if (w == 0) continue;
-                const label c = stencilCell_[kStencil*p + k];
-                u += w*uCells[c];
-                g += w*gCells[c];
-                e += w*porosity[c];
-            }
+            const vector u(atParticle<vector>(p, uCells)), g(atParticle<vector>(p, gCells));
+            const scalar e = atParticle<scalar>(p, porosity);
             for (direction c = 0; c < 3; ++c)
             {
                 Up[3*p + c] = u[c];

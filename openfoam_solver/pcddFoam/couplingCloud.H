@@ -93,6 +93,33 @@ private:
     void checkMesh();
     void readParticles(const fileName& path);
     void setStencils();
+
+    //- A cell field (whole grid, any indexable container) at particle p:
+    //  its stencil's weighted sum
+    template<class Type, class Cells>
+    Type atParticle(size_t p, const Cells& cells) const
+    {
+        Type sum(Zero);
+        for (int k = 0; k < kStencil; ++k)
+        {
+            const double w = stencilWeight_[kStencil*p + k];
+            if (w != 0) sum += w*cells[stencilCell_[kStencil*p + k]];
+        }
+        return sum;
+    }
+
+    //- Particle p's value per cell volume into its stencil's cells (whole
+    //  grid): the transpose of atParticle
+    template<class Type>
+    void addToCells(size_t p, const Type& value, List<Type>& cells) const
+    {
+        const scalar perVolume = 1.0/cellVolume();
+        for (int k = 0; k < kStencil; ++k)
+        {
+            const double w = stencilWeight_[kStencil*p + k];
+            if (w != 0) cells[stencilCell_[kStencil*p + k]] += (w*perVolume)*value;
+        }
+    }
     void trackIds(size_t n, const int64_t* ids);
 
     //- Volume weight of a particle that appeared `age` exchanges ago
