@@ -1,13 +1,21 @@
-"""A fed or removed particle's volume comes into and goes out of the gas
-smoothly (pcddFoam's volumeRampSteps), so the feed and the outlet make no
-pressure pulses. Independent value: the same riser with the same particles
-and no feed and no outlet (feed_mode closed: a top wall, nothing leaves,
-nothing is fed), whose step-to-step fluctuations come from the particles'
-motion alone. With the ramp the riser with feed and outlet fluctuates
-within a factor 1.5 of that, in the outlet/inlet gas flux ratio and in the
-step-to-step change of the pressure drop; a volume that appears or vanishes
-within one step (volume_ramp_steps 0) gives several times more (the test
-fails on that). The gas mass balance holds to 1e-8 of the inlet flux."""
+"""The gas volume of the riser changes only by the solid coming in or going
+out: a fed or removed particle's volume comes and goes smoothly (pcddFoam's
+volumeRampSteps), and particles that only move make no net volume source
+although the 2D-to-3D porosity mapping is not linear in the solid area
+(continuityVolume conserving).
+
+Independent values: (1) a closed riser (feed_mode closed: a top wall,
+nothing fed, nothing leaves the riser) whose gas volume cannot change, so
+its outlet flux equals the inlet's but for the solid area its discs press
+across the top wall; with d(eps)/dt of the mapped porosity (mapped) the
+outlet flux swings with the particles' motion by over ten times more.
+(2) The same riser with feed and outlet fluctuates, step to step, within a
+factor of that closed riser: 1.5 in the pressure drop, 5 in the
+outlet/inlet flux ratio (the solid leaving through the outlet plane, a
+disc's area per step, is a real volume flux that the closed riser has
+not). A volume that appears or vanishes within one step
+(volume_ramp_steps 0) gives several times more. The gas mass balance holds
+to 1e-8 of the inlet flux."""
 
 from __future__ import annotations
 
@@ -20,8 +28,15 @@ from liggfoam.foam_io import read_log_records
 from liggfoam.launch import run
 
 SMOKE = paths.CASES / "smoke"
-FACTOR = 1.5
-START_UP = 50  # CFD steps: the bed's start from rest (the same in all three)
+PRESSURE_FACTOR = 1.5
+FLUX_FACTOR = 5.0
+START_UP = 50  # CFD steps: the bed's start from rest (the same in all runs)
+RUNS = {
+    "ramp": {},
+    "closed": {"feed_mode": "closed"},
+    "closed mapped": {"feed_mode": "closed", "continuity_volume": "mapped"},
+    "at once": {"volume_ramp_steps": 0},
+}
 
 
 def _quiet(*_args, **_kw):
@@ -36,16 +51,16 @@ def _fluctuations(run_dir):
     later = records[START_UP:]
     ratio = np.array([r["outlet"] / r["inlet"] for r in later])
     drop = np.array([r["pressureDrop"] for r in later])
-    return {"flux ratio std": ratio.std(), "flux ratio swing": np.abs(ratio - 1).max(),
-            "pressure drop step std": np.diff(drop).std()}
+    return {"flux ratio std": ratio.std(), "flux ratio step std": np.diff(ratio).std(),
+            "pressure drop step std": np.diff(drop).std(),
+            "mapping source": np.abs([r["mappingSource"] / r["inlet"] for r in later]).max()}
 
 
 @pytest.fixture(scope="module")
 def smoke_runs(tmp_path_factory):
     folder = tmp_path_factory.mktemp("ramp")
     out = {}
-    for name, overrides in (("ramp", {}), ("closed", {"feed_mode": "closed"}),
-                            ("at once", {"volume_ramp_steps": 0})):
+    for name, overrides in RUNS.items():
         case = load_case(SMOKE, overrides)
         summary = run(case, folder / name.replace(" ", "_"), echo=_quiet)
         assert summary["status"] == "complete", summary.get("messages")
@@ -53,17 +68,24 @@ def smoke_runs(tmp_path_factory):
     return out
 
 
-def test_feed_and_outlet_fluctuate_no_more_than_a_closed_riser(smoke_runs):
-    ramp_summary, ramp = smoke_runs["ramp"]
+def test_moving_particles_make_no_gas_volume(smoke_runs):
     closed_summary, closed = smoke_runs["closed"]
-    assert ramp_summary["final"]["removed"] > 20, "particles crossed the outlet and were fed back"
+    _, mapped = smoke_runs["closed mapped"]
     assert closed_summary["final"]["removed"] == 0 and closed_summary["final"]["fed"] == 0
-    for key in ("flux ratio std", "pressure drop step std"):
-        assert ramp[key] <= FACTOR * closed[key], f"{key}: {ramp[key]:.4g} with feed, {closed[key]:.4g} closed"
+    assert closed["mapping source"] > 0.01, "the mapping alone would make a volume source"
+    assert closed["flux ratio std"] < 0.1 * mapped["flux ratio std"], (closed, mapped)
+
+
+def test_feed_and_outlet_fluctuate_little_more_than_a_closed_riser(smoke_runs):
+    ramp_summary, ramp = smoke_runs["ramp"]
+    _, closed = smoke_runs["closed"]
+    assert ramp_summary["final"]["removed"] > 20, "particles crossed the outlet and were fed back"
+    assert ramp["pressure drop step std"] <= PRESSURE_FACTOR * closed["pressure drop step std"], (ramp, closed)
+    assert ramp["flux ratio step std"] <= FLUX_FACTOR * closed["flux ratio step std"], (ramp, closed)
 
 
 def test_a_volume_at_once_makes_pulses(smoke_runs):
-    _, closed = smoke_runs["closed"]
+    _, ramp = smoke_runs["ramp"]
     _, at_once = smoke_runs["at once"]
-    assert at_once["flux ratio std"] > 2 * closed["flux ratio std"], (at_once, closed)
-    assert at_once["pressure drop step std"] > 10 * closed["pressure drop step std"], (at_once, closed)
+    assert at_once["flux ratio step std"] > 5 * ramp["flux ratio step std"], (at_once, ramp)
+    assert at_once["pressure drop step std"] > 10 * ramp["pressure drop step std"], (at_once, ramp)

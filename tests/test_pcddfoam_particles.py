@@ -98,12 +98,17 @@ def test_paf_of_the_porosity_vector_set(tmp_path, pcdd_foam):
     assert eps2d.min() < 0.6  # the close-packed cluster
 
 
-def test_gas_mass_conserved_with_moving_particles(tmp_path, pcdd_foam):
+@pytest.mark.parametrize("continuity", ["conserving", "mapped"])
+def test_gas_mass_conserved_with_moving_particles(tmp_path, pcdd_foam, continuity):
     """200 particles moving 40 um per step (across cell faces) for 40 steps:
-    inlet - outlet - d(gas volume)/dt below 1e-8 of the inlet flux each step."""
+    inlet - outlet - d(gas volume)/dt below 1e-8 of the inlet flux each step.
+    After the first step (the particles appear in it) none comes in or goes
+    out, so with the conserving continuity the gas volume does not change
+    (to 1e-9 of the inlet flux), although the mapped 3D porosity alone would
+    change it every step; mapped, it does change."""
     steps, dt = 40, 2e-6
     case = GasCase(particle_source="series", delta_t=dt, end_time=steps * dt, write_interval=20,
-                   inlet_velocity=1.7)
+                   inlet_velocity=1.7, continuity_volume=continuity)
     case_dir = write_case(tmp_path / "case", case)
     x0, y0 = k.random_packing(200, case.width, 0.03, 54e-6, seed=2)
     rng = np.random.default_rng(4)
@@ -121,7 +126,10 @@ def test_gas_mass_conserved_with_moving_particles(tmp_path, pcdd_foam):
     for step, rec in enumerate(balance, start=1):
         assert rec["inlet"] == pytest.approx(inflow, rel=1e-12)
         assert abs(rec["imbalance"]) < 1e-8 * inflow, f"step {step}: {rec}"
-    assert sum(rec["dVgas/dt"] != 0.0 for rec in balance) > steps // 2, "eps changes every step"
+    moved = [rec["mappingSource"] if continuity == "conserving" else rec["dVgas/dt"] for rec in balance[1:]]
+    assert sum(abs(m) > 1e-4 * inflow for m in moved) > steps // 2, "the mapped porosity changes every step"
+    if continuity == "conserving":
+        assert max(abs(rec["dVgas/dt"]) for rec in balance[1:]) < 1e-9 * inflow
     first, second = (read_internal_field(t / "eps") for t in time_folders(case_dir)[1:3])
     assert np.abs(first - second).max() > 0.01, "the particles moved across cells"
 

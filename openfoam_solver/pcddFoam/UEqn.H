@@ -6,7 +6,7 @@ const volScalarField epsNu("epsNu", eps*nu);
 fvVectorMatrix UEqn
 (
     fvm::ddt(eps, U) + fvm::div(epsPhi, U)
-  - fvm::Sp(fvc::ddt(eps) + fvc::div(epsPhi), U)
+  - fvm::Sp(epsRate + fvc::div(epsPhi), U)
   - fvm::laplacian(epsNu, U)
   - fvc::div(epsNu*T(fvc::grad(U)))
     // The implicit part of the particles' drag (K = 0 when explicit)

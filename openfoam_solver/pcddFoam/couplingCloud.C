@@ -22,6 +22,7 @@ Foam::couplingCloud::couplingCloud(const fvMesh& mesh, const dictionary& dict)
     loaded_(-1),
     weights_(weightScheme::cell),
     rampSteps_(dict.getOrDefault<label>("volumeRampSteps", 50)),
+    conservingVolume_(true),
     haveIds_(false)
 {
     const dictionary& g = dict.subDict("grid");
@@ -52,6 +53,15 @@ Foam::couplingCloud::couplingCloud(const fvMesh& mesh, const dictionary& dict)
     {
         FatalIOErrorInFunction(dict)
             << "couplingWeights must be cell, bilinear or wallNodes, got " << weights
+            << exit(FatalIOError);
+    }
+    const word continuity = dict.getOrDefault<word>("continuityVolume", "conserving");
+    if (continuity == "conserving") conservingVolume_ = true;
+    else if (continuity == "mapped") conservingVolume_ = false;
+    else
+    {
+        FatalIOErrorInFunction(dict)
+            << "continuityVolume must be conserving or mapped, got " << continuity
             << exit(FatalIOError);
     }
     if (rampSteps_ < 0)
@@ -114,7 +124,8 @@ Foam::couplingCloud::couplingCloud(const fvMesh& mesh, const dictionary& dict)
     Info<< "couplingCloud: grid " << grid_.nx << " x " << grid_.ny
         << ", thickness " << thickness_ << ", epsMin " << epsMin_
         << ", particles from " << source << ", couplingWeights " << weights
-        << ", volumeRampSteps " << rampSteps_ << nl << endl;
+        << ", volumeRampSteps " << rampSteps_ << ", continuityVolume " << continuity
+        << nl << endl;
 }
 
 
@@ -443,6 +454,37 @@ void Foam::couplingCloud::setVoidage(volScalarField& eps2D, volScalarField& eps)
     }
     eps2D.correctBoundaryConditions();
     eps.correctBoundaryConditions();
+}
+
+
+Foam::scalar Foam::couplingCloud::setVolumeRate
+(
+    const volScalarField& eps2D,
+    const volScalarField& eps,
+    volScalarField& rate
+) const
+{
+    // The 2D-to-3D mapping is not linear in the solid area, so particles
+    // that only move (none in, none out) change sum (1 - eps) V: a disc
+    // going from a dense cell to a dilute one frees more gas volume in the
+    // first than it takes in the second. Incompressible, the gas pushes that
+    // volume through the outlet within the step (the outlet flux swings by
+    // tens of per cent of the inlet's in the study's riser). Conserving, a
+    // cell's rate is its change of solid area fraction times the riser's
+    // mapped solid per area fraction: local, linear in the discs (a moving
+    // disc's two changes cancel), and in the mapped measure overall.
+    rate = fvc::ddt(eps);
+    if (!conservingVolume_) return 0;
+    const scalarField& V = mesh_.V();
+    const scalarField& e2 = eps2D.primitiveField();
+    const scalarField& e2Old = eps2D.oldTime().primitiveField();
+    const scalar linear = gSum((2.0 - e2 - e2Old)*V);
+    if (linear <= 0) return 0;
+    const scalar mappedPerLinear =
+        gSum((2.0 - eps.primitiveField() - eps.oldTime().primitiveField())*V)/linear;
+    const scalar mappedRate = gSum(rate.primitiveField()*V);
+    rate = mappedPerLinear*fvc::ddt(eps2D);
+    return mappedRate - gSum(rate.primitiveField()*V);
 }
 
 

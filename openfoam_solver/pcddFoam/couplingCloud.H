@@ -23,7 +23,15 @@ Description
     - a particle that appears (fed) or disappears (removed at the outlet)
       brings its volume into the voidage, or takes it out, over
       volumeRampSteps exchanges (a half cosine), so that it is no volume
-      pulse in the continuity equation; its force acts whole at once.
+      pulse in the continuity equation; its force acts whole at once;
+    - the continuity equation's d(eps)/dt (continuityVolume): "conserving"
+      (default) lets the gas volume of the riser change only by the solid
+      coming in or going out, since the 2D-to-3D mapping, not linear in the
+      solid area, makes particles that only move change sum (1 - eps) V and
+      the gas would be pushed through the outlet within the step: a cell's
+      rate is its d(eps2D)/dt times the riser's mapped solid volume per
+      solid area fraction volume (linear in the discs, so a moving disc's
+      changes cancel); "mapped" keeps d(eps)/dt of eps as it is.
 
     Standalone, the particles come from files named in
     constant/couplingProperties: one fixed file, or a series of files named
@@ -69,6 +77,12 @@ private:
 
     weightScheme weights_;
     label rampSteps_;           // exchanges over which a volume comes or goes
+
+    // continuityVolume conserving (default): the continuity equation's
+    // d(eps)/dt changes the gas volume only by the solid coming in or going
+    // out (setVolumeRate); mapped: d(eps)/dt of the 3D porosity as it is
+    bool conservingVolume_;
+
 
     // Per particle: x, y, radius, force (fx fy fz); the same on every rank
     std::vector<double> x_, y_, radius_, force_, velocity_;
@@ -169,6 +183,16 @@ public:
 
     //- PAF voidage: eps2D and the bounded eps3D of every cell
     void setVoidage(volScalarField& eps2D, volScalarField& eps) const;
+
+    //- The continuity equation's d(eps)/dt of this step into rate; returns
+    //  how much more gas volume rate [m3/s] the mapped d(eps)/dt would have
+    //  made (mapped: 0)
+    scalar setVolumeRate
+    (
+        const volScalarField& eps2D,
+        const volScalarField& eps,
+        volScalarField& rate
+    ) const;
 
     //- Particle force per unit volume of every cell [N/m3]
     void setSource(volVectorField& Fp) const;

@@ -115,6 +115,8 @@ if (args.found("couple") && cloud.readRampState(runTime.timePath()))
 }
 porosityProbes probes(runTime, couplingProperties, cloud);
 
+// The 2D voidage; a continued run reads the one of its time folder, the
+// previous step's for the first d(eps2D)/dt (couplingCloud::setVolumeRate).
 volScalarField eps2D
 (
     IOobject
@@ -129,6 +131,14 @@ volScalarField eps2D
     dimensionedScalar("one", dimless, 1.0),
     zeroGradientFvPatchScalarField::typeName
 );
+{
+    IOobject stored("eps2D", runTime.timeName(), mesh, IOobject::READ_IF_PRESENT, IOobject::NO_WRITE);
+    if (stored.typeHeaderOk<volScalarField>(true))
+    {
+        eps2D = volScalarField(stored, mesh);
+    }
+}
+eps2D.oldTime();
 
 // Force of the gas on the particles per unit volume [N/m3]; the gas feels -Fp.
 volVectorField Fp
@@ -185,6 +195,18 @@ if (particleVoidage)
 }
 
 surfaceScalarField epsf("epsf", fvc::interpolate(eps));
+
+// d(eps)/dt of the continuity equation (couplingCloud::setVolumeRate), and
+// the net gas volume rate [m3/s] the 2D-to-3D mapping alone would have made
+// in the step, taken out of it with continuityVolume conserving.
+volScalarField epsRate
+(
+    IOobject("epsRate", runTime.timeName(), mesh, IOobject::NO_READ, IOobject::NO_WRITE),
+    mesh,
+    dimensionedScalar("zero", dimless/dimTime, 0.0),
+    zeroGradientFvPatchScalarField::typeName
+);
+scalar mappingVolumeRate = 0;
 
 // The inlet value of 0/U is the superficial velocity u0 (the gas volume
 // flux per area); U itself is interstitial, so its inlet face value is

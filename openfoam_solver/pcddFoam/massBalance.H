@@ -1,17 +1,17 @@
 // Gas volume balance of the step: what came in through the inlet, what
 // left through the outlet, and how much the gas volume in the domain
-// (sum of eps V) changed. For a converged step the imbalance is the
+// changed (sum of d(eps)/dt V, the continuity equation's; mappingSource:
+// what the 2D-to-3D mapping alone would have added, left out when
+// conserving). For a converged step the imbalance is the
 // pressure solver's residual; the sum of cell continuity errors is its
 // local counterpart.
 {
     const scalar inflow = -gSum(epsPhi.boundaryField()[inletPatch]);
     const scalar outflow = gSum(epsPhi.boundaryField()[outletPatch]);
-    const scalar gasVolumeRate =
-        gSum((eps.primitiveField() - eps.oldTime().primitiveField())*mesh.V())
-       /runTime.deltaTValue();
+    const scalar gasVolumeRate = gSum(epsRate.primitiveField()*mesh.V());
 
     const scalar continuityError =
-        gSum(mag(fvc::ddt(eps) + fvc::div(epsPhi))().primitiveField()*mesh.V());
+        gSum(mag(epsRate + fvc::div(epsPhi))().primitiveField()*mesh.V());
 
     // Pressure drop over the riser: area-weighted mean pressure of the
     // inlet face minus that of the outlet [Pa].
@@ -27,6 +27,7 @@
         << " outlet = " << outflow
         << " dVgas/dt = " << gasVolumeRate
         << " imbalance = " << inflow - outflow - gasVolumeRate
+        << " mappingSource = " << mappingVolumeRate
         << " sumLocalError = " << continuityError
         << " [m3/s] pressureDrop = " << pressureDrop << " [Pa]" << endl;
 

@@ -27,7 +27,7 @@
         (
             fvm::laplacian(epsf*Dp, p)
          ==
-            fvc::ddt(eps) + fvc::div(epsf*phiHbyA)
+            epsRate + fvc::div(epsf*phiHbyA)
         );
 
         pEqn.setReference(pRefCell, pRefValue);

@@ -8,7 +8,7 @@ Description
     Transient solver for the gas phase of CFD-DEM in a pseudo-2D riser: the
     volume-averaged incompressible Navier-Stokes equations (SPEC.md 3.3)
 
-        d(eps)/dt + div(eps U) = 0
+        d(eps)/dt + div(eps U) = 0   (d(eps)/dt: couplingCloud::setVolumeRate)
         d(eps U)/dt + div(eps U U)
             = - eps grad(p) + div(eps nu (grad U + grad U^T)) + eps g - Fp/rho
 
@@ -191,6 +191,7 @@ int main(int argc, char *argv[])
             cloud.setSource(Fp);
             if (semiImplicitDrag) cloud.setDragCoefficient(Kdrag, U);
             stopOnProblem({firstNotFinite(Fp, "particle momentum source Fp")});
+            mappingVolumeRate = cloud.setVolumeRate(eps2D, eps, epsRate);
             epsf = fvc::interpolate(eps);
             #include "setInletVelocity.H"
             // Coupled, the particles are those of the step's start (sent by
@@ -201,6 +202,10 @@ int main(int argc, char *argv[])
             (
                 cloud, particleTime, label(std::round(particleTime/runTime.deltaTValue()))
             );
+        }
+        else
+        {
+            epsRate = fvc::ddt(eps);
         }
 
         timer.start(gasSolve);

@@ -11,7 +11,7 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 
 from . import contact, kernels, protocol
-from .foam_case import COUPLING_WEIGHTS, DRAG_COUPLINGS, CaseError, GasCase
+from .foam_case import CONTINUITY_VOLUMES, COUPLING_WEIGHTS, DRAG_COUPLINGS, CaseError, GasCase
 from .liggghts_input import Material, create_particles, header, pseudo_2d, walls
 
 
@@ -54,6 +54,10 @@ class RunCase:
     # dt K / (rho_g eps) exceeds about 1, K the drag linearised per cell) or
     # semi-implicit (-Fp - K (U - U^n): stable in dense cells)
     drag_coupling: str = "explicit"
+    # the continuity equation's d(eps)/dt: conserving (the riser's gas volume
+    # changes only by solid coming in or going out) or mapped (as the 3D
+    # porosity changes: moving particles then pulse the pressure)
+    continuity_volume: str = "conserving"
     eps_min: float = 0.45
     # gas
     inlet_velocity: float = 1.7
@@ -161,6 +165,9 @@ class RunCase:
                        f"got {self.coupling_weights!r}")
         if self.drag_coupling not in DRAG_COUPLINGS:
             out.append(f"drag_coupling: must be one of {', '.join(DRAG_COUPLINGS)}, got {self.drag_coupling!r}")
+        if self.continuity_volume not in CONTINUITY_VOLUMES:
+            out.append(f"continuity_volume: must be one of {', '.join(CONTINUITY_VOLUMES)}, "
+                       f"got {self.continuity_volume!r}")
         if not (isinstance(self.volume_ramp_steps, int) and not isinstance(self.volume_ramp_steps, bool)
                 and self.volume_ramp_steps >= 0):
             out.append(f"volume_ramp_steps: must be a whole number >= 0 (0: at once), got {self.volume_ramp_steps!r}")
@@ -222,7 +229,7 @@ class RunCase:
                        probe_every=self.probe_every, max_courant=self.max_courant,
                        max_particle_cfl=self.max_particle_cfl, checkpoint_every=self.checkpoint_exchanges,
                        coupling_weights=self.coupling_weights, volume_ramp_steps=self.volume_ramp_steps,
-                       drag_coupling=self.drag_coupling)
+                       drag_coupling=self.drag_coupling, continuity_volume=self.continuity_volume)
 
     def initial_packing(self):
         fill = self.packing_height if self.packing_height > 0 else self.height

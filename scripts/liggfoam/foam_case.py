@@ -26,6 +26,8 @@ COUPLING_WEIGHTS = ("cell", "bilinear", "wallNodes")
 #: How the gas takes the particles' drag (pcddFoam's dragCoupling): the case
 #: key's values and the solver's words.
 DRAG_COUPLINGS = {"semi-implicit": "semiImplicit", "explicit": "explicit"}
+#: The continuity equation's d(eps)/dt (pcddFoam's continuityVolume).
+CONTINUITY_VOLUMES = ("conserving", "mapped")
 
 
 @dataclass(frozen=True)
@@ -68,6 +70,10 @@ class GasCase:
     # about 1, K the drag linearised per cell); semi-implicit: -Fp - K (U - U^n),
     # stable in dense cells
     drag_coupling: str = "explicit"
+    # conserving: the gas volume changes only by the solid coming in or going
+    # out; mapped: d(eps)/dt of the 3D porosity as it is (particles that only
+    # move then push gas through the outlet: pressure pulses)
+    continuity_volume: str = "conserving"
 
     def problems(self) -> list[str]:
         """Every reason this case cannot run, as 'key: reason' lines."""
@@ -97,6 +103,9 @@ class GasCase:
             out.append(f"coupling_weights: must be one of {', '.join(COUPLING_WEIGHTS)}, got {self.coupling_weights!r}")
         if self.drag_coupling not in DRAG_COUPLINGS:
             out.append(f"drag_coupling: must be one of {', '.join(DRAG_COUPLINGS)}, got {self.drag_coupling!r}")
+        if self.continuity_volume not in CONTINUITY_VOLUMES:
+            out.append(f"continuity_volume: must be one of {', '.join(CONTINUITY_VOLUMES)}, "
+                       f"got {self.continuity_volume!r}")
         if not (isinstance(self.volume_ramp_steps, int) and self.volume_ramp_steps >= 0):
             out.append(f"volume_ramp_steps: must be a whole number >= 0 (0: at once), got {self.volume_ramp_steps!r}")
         if self.particle_source not in ("none", "file", "series"):
@@ -154,6 +163,7 @@ class GasCase:
             "couplingWeights": self.coupling_weights,
             "volumeRampSteps": self.volume_ramp_steps,
             "dragCoupling": DRAG_COUPLINGS.get(self.drag_coupling, self.drag_coupling),
+            "continuityVolume": self.continuity_volume,
         }
         lines = [f"{key:<18}{value if isinstance(value, str) else repr(value)};"
                  for key, value in entries.items()]
