@@ -9,8 +9,11 @@ fvVectorMatrix UEqn
   - fvm::Sp(epsRate + fvc::div(epsPhi), U)
   - fvm::laplacian(epsNu, U)
   - fvc::div(epsNu*T(fvc::grad(U)))
-    // The implicit part of the particles' drag (K = 0 when explicit)
+    // The linearised part of the particles' drag, -K (U - U^n) (K = 0 when
+    // explicit), both halves at the cell centre: in the same cell they
+    // cancel as U -> U^n however large K is
   + fvm::Sp(Kdrag/rhoGas, U)
+  - Kdrag*U.oldTime()/rhoGas
 );
 
 UEqn.relax();
@@ -20,10 +23,10 @@ surfaceScalarField rAUf("Dp", fvc::interpolate(rAU));
 
 // Body forces as face fluxes, so that they balance the pressure gradient
 // face by face: gravity on the gas (eps g) and the reaction of the particle
-// forces (-Fp/rho_gas, with the explicit half of -K (U - U^n)).
+// forces (-Fp/rho_gas).
 surfaceScalarField phiForces
 (
-    rAUf*epsf*(g & mesh.Sf()) - fvc::flux(rAU*(Fp - Kdrag*U.oldTime())/rhoGas)
+    rAUf*epsf*(g & mesh.Sf()) - fvc::flux(rAU*Fp/rhoGas)
 );
 
 if (pimple.momentumPredictor())

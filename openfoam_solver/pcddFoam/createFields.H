@@ -157,12 +157,12 @@ volVectorField Fp
 );
 
 // The particles' drag linearised per cell [kg/m3/s] (couplingCloud::
-// setDragCoefficient): with dragCoupling explicit (default, K = 0) the gas
-// feels -Fp alone, stable only while dt K / (rho_g eps) stays below about
-// 1; with semiImplicit it feels -Fp - K (U - U^n), stable in dense cells.
+// setDragCoefficient): with dragCoupling semiImplicit (default) the gas
+// feels -Fp - K (U - U^n), stable in dense cells; with explicit (K = 0) -Fp
+// alone, stable only while dt K / (rho_g eps) stays below about 1.
 const word dragCoupling
 (
-    couplingProperties.getOrDefault<word>("dragCoupling", "explicit")
+    couplingProperties.getOrDefault<word>("dragCoupling", "semiImplicit")
 );
 if (dragCoupling != "semiImplicit" && dragCoupling != "explicit")
 {

@@ -50,10 +50,10 @@ class RunCase:
     # the reaction goes whole into the cell: the wall gas runs ahead)
     coupling_weights: str = "cell"
     volume_ramp_steps: int = 50    # CFD steps over which a fed or removed particle's volume comes or goes
-    # how the gas takes the particles' drag: explicit (-Fp: unstable once
-    # dt K / (rho_g eps) exceeds about 1, K the drag linearised per cell) or
-    # semi-implicit (-Fp - K (U - U^n): stable in dense cells)
-    drag_coupling: str = "explicit"
+    # how the gas takes the particles' drag: semi-implicit (-Fp - K (U - U^n),
+    # K the drag linearised per cell: stable in dense cells) or explicit
+    # (-Fp: unstable once dt K / (rho_g eps) exceeds about 1)
+    drag_coupling: str = "semi-implicit"
     # the continuity equation's d(eps)/dt: conserving (the riser's gas volume
     # changes only by solid coming in or going out) or mapped (as the 3D
     # porosity changes: moving particles then pulse the pressure)

@@ -66,10 +66,10 @@ class GasCase:
     # reaction whole into the cell), only to reproduce older runs
     coupling_weights: str = "cell"
     volume_ramp_steps: int = 50    # exchanges over which a fed or removed particle's volume comes or goes
-    # explicit: the gas feels -Fp (unstable once dt K / (rho_g eps) exceeds
-    # about 1, K the drag linearised per cell); semi-implicit: -Fp - K (U - U^n),
-    # stable in dense cells
-    drag_coupling: str = "explicit"
+    # semi-implicit: the gas feels -Fp - K (U - U^n), K the drag linearised
+    # per cell, stable in dense cells; explicit: -Fp (unstable once
+    # dt K / (rho_g eps) exceeds about 1)
+    drag_coupling: str = "semi-implicit"
     # conserving: the gas volume changes only by the solid coming in or going
     # out; mapped: d(eps)/dt of the 3D porosity as it is (particles that only
     # move then push gas through the outlet: pressure pulses)
