@@ -196,6 +196,7 @@ void Foam::couplingCloud::readParticles(const fileName& path)
         radius_.push_back(v[2]);
         for (int c = 0; c < 3; ++c) force_.push_back(n == 6 ? v[3 + c] : 0.0);
     }
+    velocity_.assign(force_.size(), 0.0);  // particles from a file are at rest
     setStencils();
 }
 
