@@ -309,7 +309,9 @@ def post_run(run_dir: Path) -> dict:
     }
 
     summary = {
-        "run": str(run_dir),
+        # the run folder's name, not its path: the summary lives in it and
+        # may be copied or committed elsewhere (no machine's paths)
+        "run": Path(run_dir).resolve().name,
         "case": case.name,
         "run_status": run_summary.get("status", "running or cut short (no summary.json)"),
         "simulated_time_reached": reached,
