@@ -86,6 +86,28 @@ def test_rate_reaches_target_and_holds(tmp_path):
     assert reached * 500 >= 30 * 8, "one particle per 8 steps cannot reach the target sooner"
 
 
+@pytest.mark.parametrize("ranks", [1, 2])
+def test_a_chain_of_runs_keeps_the_count(tmp_path, ranks):
+    """A checkpointed case is a chain of LIGGGHTS runs. A particle that
+    crosses the outlet (the box top) in a run's last step is still in the
+    box's atoms when the next run's set-up exchange deletes everything
+    outside the box: the feed must take it out (counted, fed back) first.
+    Runs of 37 steps put about one removal in ten at a set-up."""
+    segment, steps = 37, 20000
+    script = _riser("", ranks).replace(
+        f"run             {STEPS}\n", "".join(f"run             {s} upto\n" for s in range(segment, steps + 1, segment)))
+    text = run_liggghts(tmp_path, script, ranks=ranks)
+    rows = [[float(v) for v in r] for r in thermo_rows(text)]
+    assert rows[-1][0] == steps - steps % segment and rows[-1][2] > 50
+    for step, atoms, removed, fed, *_ in rows:
+        assert atoms == N0 and removed == fed, f"step {step:.0f}: {atoms} particles, {removed} removed, {fed} fed"
+    removals = list(csv.DictReader(open(tmp_path / "outlet_removed.csv")))
+    assert len(removals) == rows[-1][2]
+    at_setup = [r for r in removals if int(r["step"]) % segment == 0]
+    assert at_setup, "no particle crossed in a run's last step: the chain does not test the set-up"
+    assert all(float(r["y"]) > L for r in removals)
+
+
 def test_existing_output_is_not_overwritten(tmp_path):
     (tmp_path / "outlet_flux.csv").write_text("an earlier run\n")
     text = run_liggghts(tmp_path, _riser("", 1), expect_failure=True)

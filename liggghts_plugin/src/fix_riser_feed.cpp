@@ -223,7 +223,14 @@ bool FixRiserFeed::insertion_due() const {
 }
 
 void FixRiserFeed::setup_pre_exchange() {
+  // A run's set-up exchange deletes every particle outside the box, and the
+  // outlet is the box top: one that crossed in the last step of the run
+  // before (a checkpoint's segment) goes out through the outlet here,
+  // counted and fed back, as at any other step. No rate insertion here: the
+  // rate counts steps, and a set-up is not one.
   next_reneighbor = update->ntimestep + 1;  // check the first step
+  const liggfoam::CallbackTimer::Scope timed(exchange_timer_, update->setupflag);
+  exchange_particles(false);
 }
 
 void FixRiserFeed::end_of_step() {
@@ -408,13 +415,17 @@ void FixRiserFeed::pre_exchange() {
   // Runs at every reneighbouring step (all ranks): a particle above the
   // outlet must go now, before the exchange would drop it as lost.
   if (next_reneighbor == update->ntimestep) next_reneighbor = -1;
+  exchange_particles(true);
+}
+
+void FixRiserFeed::exchange_particles(bool rate_insertion) {
   const int nremoved = remove_crossed();
   if (nremoved > 0) atom->natoms -= nremoved;
 
   // Every particle removed is fed back (the count holds); in rate mode N
   // more every M steps until the target, never past it.
   bigint count = nremoved;
-  if (rate_mode_ && !target_reached_ && update->ntimestep % rate_every_ == 0) {
+  if (rate_insertion && rate_mode_ && !target_reached_ && update->ntimestep % rate_every_ == 0) {
     const bigint after = atom->natoms + nremoved;
     if (after < target_) count += std::min<bigint>(rate_count_, target_ - after);
   }

@@ -74,6 +74,7 @@ class FixRiserFeed : public LAMMPS_NS::Fix {
   double now() const;
   int remove_crossed();                  // returns the global number removed
   void feed(LAMMPS_NS::bigint count);
+  void exchange_particles(bool rate_insertion);  // remove the crossed, feed (and insert at the rate)
   bool insertion_due() const;
   void close_windows_until(double time);
   std::FILE *open_output(const std::string &path, const char *header);
