@@ -11,7 +11,7 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 
 from . import contact, kernels, protocol
-from .foam_case import CONTINUITY_VOLUMES, COUPLING_WEIGHTS, DRAG_COUPLINGS, CaseError, GasCase
+from .foam_case import CaseError, GasCase, coupling_option_problems
 from .liggghts_input import Material, create_particles, header, pseudo_2d, walls
 
 
@@ -160,17 +160,7 @@ class RunCase:
             out.append(f"mirror: must be one of {', '.join(MIRRORS)}, got {self.mirror!r}")
         if not isinstance(self.inlet_vdw, bool):
             out.append(f"inlet_vdw: must be true or false, got {self.inlet_vdw!r}")
-        if self.coupling_weights not in COUPLING_WEIGHTS:
-            out.append(f"coupling_weights: must be one of {', '.join(COUPLING_WEIGHTS)}, "
-                       f"got {self.coupling_weights!r}")
-        if self.drag_coupling not in DRAG_COUPLINGS:
-            out.append(f"drag_coupling: must be one of {', '.join(DRAG_COUPLINGS)}, got {self.drag_coupling!r}")
-        if self.continuity_volume not in CONTINUITY_VOLUMES:
-            out.append(f"continuity_volume: must be one of {', '.join(CONTINUITY_VOLUMES)}, "
-                       f"got {self.continuity_volume!r}")
-        if not (isinstance(self.volume_ramp_steps, int) and not isinstance(self.volume_ramp_steps, bool)
-                and self.volume_ramp_steps >= 0):
-            out.append(f"volume_ramp_steps: must be a whole number >= 0 (0: at once), got {self.volume_ramp_steps!r}")
+        out += coupling_option_problems(self)
         if self.coupling_schedule not in protocol.SCHEDULES:
             out.append(f"coupling_schedule: must be one of {', '.join(protocol.SCHEDULES)}, "
                        f"got {self.coupling_schedule!r}")

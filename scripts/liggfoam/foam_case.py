@@ -30,6 +30,23 @@ DRAG_COUPLINGS = {"semi-implicit": "semiImplicit", "explicit": "explicit"}
 CONTINUITY_VOLUMES = ("conserving", "mapped")
 
 
+def coupling_option_problems(inputs) -> list[str]:
+    """Problems of the gas side's coupling options, named by their case keys
+    (shared by a coupled run's inputs and the gas case alone)."""
+    out = []
+    if inputs.coupling_weights not in COUPLING_WEIGHTS:
+        out.append(f"coupling_weights: must be one of {', '.join(COUPLING_WEIGHTS)}, got {inputs.coupling_weights!r}")
+    if inputs.drag_coupling not in DRAG_COUPLINGS:
+        out.append(f"drag_coupling: must be one of {', '.join(DRAG_COUPLINGS)}, got {inputs.drag_coupling!r}")
+    if inputs.continuity_volume not in CONTINUITY_VOLUMES:
+        out.append(f"continuity_volume: must be one of {', '.join(CONTINUITY_VOLUMES)}, "
+                   f"got {inputs.continuity_volume!r}")
+    steps = inputs.volume_ramp_steps
+    if not (isinstance(steps, int) and not isinstance(steps, bool) and steps >= 0):
+        out.append(f"volume_ramp_steps: must be a whole number >= 0 (0: at once), got {steps!r}")
+    return out
+
+
 @dataclass(frozen=True)
 class GasCase:
     """Gas-side inputs of a pseudo-2D riser run (SPEC.md 1 and 3.3), SI units."""
@@ -99,15 +116,7 @@ class GasCase:
         half = self.height / self.ny / 2 if isinstance(self.ny, int) and self.ny > 0 else 0
         if self.probe_every and isinstance(self.probe_height, (int, float)) and not (half <= self.probe_height <= self.height - half):
             out.append(f"probe_height: {self.probe_height} m must lie in the riser, one half cell from its ends")
-        if self.coupling_weights not in COUPLING_WEIGHTS:
-            out.append(f"coupling_weights: must be one of {', '.join(COUPLING_WEIGHTS)}, got {self.coupling_weights!r}")
-        if self.drag_coupling not in DRAG_COUPLINGS:
-            out.append(f"drag_coupling: must be one of {', '.join(DRAG_COUPLINGS)}, got {self.drag_coupling!r}")
-        if self.continuity_volume not in CONTINUITY_VOLUMES:
-            out.append(f"continuity_volume: must be one of {', '.join(CONTINUITY_VOLUMES)}, "
-                       f"got {self.continuity_volume!r}")
-        if not (isinstance(self.volume_ramp_steps, int) and self.volume_ramp_steps >= 0):
-            out.append(f"volume_ramp_steps: must be a whole number >= 0 (0: at once), got {self.volume_ramp_steps!r}")
+        out += coupling_option_problems(self)
         if self.particle_source not in ("none", "file", "series"):
             out.append(f"particle_source: must be none, file or series, got {self.particle_source!r}")
         if not out:
