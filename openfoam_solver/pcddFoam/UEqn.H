@@ -35,7 +35,7 @@ if (pimple.momentumPredictor())
     (
         UEqn
      ==
-        fvc::reconstruct
+        reconstructFlux
         (
             (phiForces/rAUf - epsf*fvc::snGrad(p)*mesh.magSf())
         )

@@ -256,3 +256,6 @@ if (inletPatch < 0 || outletPatch < 0)
         << "the mesh needs patches named inlet and outlet, it has "
         << mesh.boundaryMesh().names() << exit(FatalError);
 }
+
+// fvc::reconstruct with the mesh's part computed once (the mesh is static).
+const fluxReconstruction reconstructFlux(mesh);

@@ -41,7 +41,7 @@
 
             p.relax();
 
-            U = HbyA + rAU*fvc::reconstruct((phiForces - pEqn.flux()/epsf)/rAUf);
+            U = HbyA + rAU*reconstructFlux((phiForces - pEqn.flux()/epsf)/rAUf);
             U.correctBoundaryConditions();
         }
     }

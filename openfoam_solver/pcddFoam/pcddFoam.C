@@ -30,6 +30,7 @@ Description
 #include "porosityProbes.H"
 #include "phaseTimer.H"
 #include "gasFieldGuard.H"
+#include "fluxReconstruction.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 

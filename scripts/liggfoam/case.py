@@ -58,6 +58,9 @@ class RunCase:
     # changes only by solid coming in or going out) or mapped (as the 3D
     # porosity changes: moving particles then pulse the pressure)
     continuity_volume: str = "conserving"
+    # the pressure corrections: direct (to round-off, one CFD rank), PCG
+    # (to the gas case's p_tolerance), auto (direct on one rank, PCG on more)
+    pressure_solver: str = "auto"
     eps_min: float = 0.45
     # gas
     inlet_velocity: float = 1.7
@@ -160,7 +163,7 @@ class RunCase:
             out.append(f"mirror: must be one of {', '.join(MIRRORS)}, got {self.mirror!r}")
         if not isinstance(self.inlet_vdw, bool):
             out.append(f"inlet_vdw: must be true or false, got {self.inlet_vdw!r}")
-        out += coupling_option_problems(self)
+        out += coupling_option_problems(self, self.cfd_ranks)
         if self.coupling_schedule not in protocol.SCHEDULES:
             out.append(f"coupling_schedule: must be one of {', '.join(protocol.SCHEDULES)}, "
                        f"got {self.coupling_schedule!r}")
@@ -219,7 +222,8 @@ class RunCase:
                        probe_every=self.probe_every, max_courant=self.max_courant,
                        max_particle_cfl=self.max_particle_cfl, checkpoint_every=self.checkpoint_exchanges,
                        coupling_weights=self.coupling_weights, volume_ramp_steps=self.volume_ramp_steps,
-                       drag_coupling=self.drag_coupling, continuity_volume=self.continuity_volume)
+                       drag_coupling=self.drag_coupling, continuity_volume=self.continuity_volume,
+                       pressure_solver=self.pressure_solver)
 
     def initial_packing(self):
         fill = self.packing_height if self.packing_height > 0 else self.height

@@ -28,11 +28,16 @@ COUPLING_WEIGHTS = ("cell", "bilinear", "wallNodes")
 DRAG_COUPLINGS = {"semi-implicit": "semiImplicit", "explicit": "explicit"}
 #: The continuity equation's d(eps)/dt (pcddFoam's continuityVolume).
 CONTINUITY_VOLUMES = ("conserving", "mapped")
+#: The pressure corrections' solver: direct (pcddFoam's banded LDL^T,
+#: to round-off, one rank), PCG (to p_tolerance, any rank count), auto
+#: (direct on one rank, PCG on more).
+PRESSURE_SOLVERS = ("auto", "direct", "PCG")
 
 
-def coupling_option_problems(inputs) -> list[str]:
-    """Problems of the gas side's coupling options, named by their case keys
-    (shared by a coupled run's inputs and the gas case alone)."""
+def coupling_option_problems(inputs, ranks) -> list[str]:
+    """Problems of the gas side's coupling and solver options, named by their
+    case keys (shared by a coupled run's inputs and the gas case alone);
+    ``ranks``: the CFD rank count."""
     out = []
     if inputs.coupling_weights not in COUPLING_WEIGHTS:
         out.append(f"coupling_weights: must be one of {', '.join(COUPLING_WEIGHTS)}, got {inputs.coupling_weights!r}")
@@ -41,6 +46,10 @@ def coupling_option_problems(inputs) -> list[str]:
     if inputs.continuity_volume not in CONTINUITY_VOLUMES:
         out.append(f"continuity_volume: must be one of {', '.join(CONTINUITY_VOLUMES)}, "
                    f"got {inputs.continuity_volume!r}")
+    if inputs.pressure_solver not in PRESSURE_SOLVERS:
+        out.append(f"pressure_solver: must be one of {', '.join(PRESSURE_SOLVERS)}, got {inputs.pressure_solver!r}")
+    elif inputs.pressure_solver == "direct" and isinstance(ranks, int) and ranks > 1:
+        out.append(f"pressure_solver: direct solves one rank's matrix; with {ranks} CFD ranks use PCG or auto")
     steps = inputs.volume_ramp_steps
     if not (isinstance(steps, int) and not isinstance(steps, bool) and steps >= 0):
         out.append(f"volume_ramp_steps: must be a whole number >= 0 (0: at once), got {steps!r}")
@@ -91,6 +100,15 @@ class GasCase:
     # out; mapped: d(eps)/dt of the 3D porosity as it is (particles that only
     # move then push gas through the outlet: pressure pulses)
     continuity_volume: str = "conserving"
+    # the pressure corrections: direct (banded LDL^T: to round-off, one
+    # rank only), PCG (to p_tolerance), auto (direct on one rank, PCG on more)
+    pressure_solver: str = "auto"
+
+    @property
+    def pressure_solver_name(self) -> str:
+        """The OpenFOAM solver of the pressure corrections."""
+        direct = self.pressure_solver == "direct" or (self.pressure_solver == "auto" and self.ranks == 1)
+        return "bandedCholesky" if direct else "PCG"
 
     def problems(self) -> list[str]:
         """Every reason this case cannot run, as 'key: reason' lines."""
@@ -116,7 +134,7 @@ class GasCase:
         half = self.height / self.ny / 2 if isinstance(self.ny, int) and self.ny > 0 else 0
         if self.probe_every and isinstance(self.probe_height, (int, float)) and not (half <= self.probe_height <= self.height - half):
             out.append(f"probe_height: {self.probe_height} m must lie in the riser, one half cell from its ends")
-        out += coupling_option_problems(self)
+        out += coupling_option_problems(self, self.ranks)
         if self.particle_source not in ("none", "file", "series"):
             out.append(f"particle_source: must be none, file or series, got {self.particle_source!r}")
         if not out:
@@ -173,6 +191,7 @@ class GasCase:
             "volumeRampSteps": self.volume_ramp_steps,
             "dragCoupling": DRAG_COUPLINGS.get(self.drag_coupling, self.drag_coupling),
             "continuityVolume": self.continuity_volume,
+            "pSolver": self.pressure_solver_name,
         }
         lines = [f"{key:<18}{value if isinstance(value, str) else repr(value)};"
                  for key, value in entries.items()]

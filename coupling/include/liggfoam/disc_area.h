@@ -63,8 +63,9 @@ inline void add_disc(const UniformGrid &g, double cx, double cy, double r, std::
   const int i1 = std::min(g.nx - 1, static_cast<int>(std::floor((cx + r - g.x0) / dx)));
   const int j0 = std::max(0, static_cast<int>(std::floor((cy - r - g.y0) / dy)));
   const int j1 = std::min(g.ny - 1, static_cast<int>(std::floor((cy + r - g.y0) / dy)));
-  // Most discs lie in one cell or cross one grid line: the closed forms of
-  // those cases spare the asin of the general one (same areas to round-off).
+  // Most discs lie in one cell, cross one grid line or one corner: the
+  // closed forms of those cases spare most of the asin calls of the general
+  // one (same areas to round-off).
   const double disc = M_PI * r * r;
   const bool inside = cx - r >= g.x0 && cx + r <= g.x1 && cy - r >= g.y0 && cy + r <= g.y1;
   if (inside && i0 == i1 && j0 == j1) {
@@ -83,6 +84,17 @@ inline void add_disc(const UniformGrid &g, double cx, double cy, double r, std::
     const double lower = below(g.y0 + j1 * dy - cy);
     solid[i0 + g.nx * j0] += lower / cell_area * scale;
     solid[i0 + g.nx * j1] += (disc - lower) / cell_area * scale;
+    return;
+  }
+  if (inside && i1 == i0 + 1 && j1 == j0 + 1) {
+    // Across one corner: the quarter below-left of it and the two halves
+    // give the four parts (one quadrant area instead of sixteen).
+    const double u = g.x0 + i1 * dx - cx, v = g.y0 + j1 * dy - cy;
+    const double lower_left = disc_quadrant_area(u, v, r), left = below(u), lower = below(v);
+    solid[i0 + g.nx * j0] += lower_left / cell_area * scale;
+    solid[i1 + g.nx * j0] += (lower - lower_left) / cell_area * scale;
+    solid[i0 + g.nx * j1] += (left - lower_left) / cell_area * scale;
+    solid[i1 + g.nx * j1] += (disc - left - lower + lower_left) / cell_area * scale;
     return;
   }
   for (int j = j0; j <= j1; ++j) {
