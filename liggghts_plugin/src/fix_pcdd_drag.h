@@ -145,7 +145,10 @@ class FixPcddDrag : public LAMMPS_NS::Fix {
     std::vector<FreshMember> fresh;
   };
   NeighbourList list_;
-  double skin_fraction_ = 0.25;  // the list's skin / the reach 3h, unless 'skin' is given
+  // The list's skin / the reach 3h, unless 'skin' is given. Measured on a
+  // riser state of case 1 (particles at 1.5 m/s): 0.1 costs 20 % less than
+  // 0.25 (fewer pairs outweigh more builds); the sums do not depend on it.
+  double skin_fraction_ = 0.1;
 
   static double slab_solid_area(double radius);  // pi d^2 / 6, a particle's solid area per slab thickness
   // Lambda-free solid fraction per local atom; `virtual_count`, if given,
