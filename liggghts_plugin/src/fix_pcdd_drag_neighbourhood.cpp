@@ -31,6 +31,10 @@
 
 #include "sph_kernel.h"
 
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
+
 using namespace LAMMPS_NS;
 
 namespace liggfoam {
@@ -266,7 +270,46 @@ std::vector<double> FixPcddDrag::kernel_sums(Mirror mirror, double *virtual_coun
     const double xa = px[a], ya = py[a], ra = prad[a], fa_a = fa[a], pen_a = penalty[a];
     std::int64_t sum_a = 0;
     double excess_a = -HUGE_VAL;
-    for (int k = l.first[a]; k < l.first[a + 1]; ++k) {
+    int k = l.first[a];
+    const int end = l.first[a + 1];
+#ifdef __SSE2__
+    // Two pairs at a time: the same operations in the same order as the
+    // scalar loop below (IEEE mul, add, sqrt, max), so the same bits.
+    {
+      const __m128d vxa = _mm_set1_pd(xa), vya = _mm_set1_pd(ya), vinv_h = _mm_set1_pd(inv_h);
+      const __m128d zero = _mm_setzero_pd(), three = _mm_set1_pd(3.0), two = _mm_set1_pd(2.0),
+                    one = _mm_set1_pd(1.0), six = _mm_set1_pd(6.0), fifteen = _mm_set1_pd(15.0);
+      const __m128d vra = _mm_set1_pd(ra), vguard = _mm_set1_pd(guard), vpen_a = _mm_set1_pd(pen_a);
+      __m128d vexcess = _mm_set1_pd(-HUGE_VAL);
+      auto p5 = [zero](__m128d v) {
+        v = _mm_max_pd(v, zero);
+        const __m128d v2 = _mm_mul_pd(v, v);
+        return _mm_mul_pd(_mm_mul_pd(v2, v2), v);
+      };
+      for (; k + 1 < end; k += 2) {
+        const int b0 = partner[k], b1 = partner[k + 1];
+        const __m128d dx = _mm_sub_pd(vxa, _mm_set_pd(px[b1], px[b0]));
+        const __m128d dy = _mm_sub_pd(vya, _mm_set_pd(py[b1], py[b0]));
+        const __m128d r = _mm_sqrt_pd(_mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)));
+        const __m128d q = _mm_mul_pd(r, vinv_h);
+        const __m128d w = _mm_add_pd(_mm_sub_pd(p5(_mm_sub_pd(three, q)), _mm_mul_pd(six, p5(_mm_sub_pd(two, q)))),
+                                     _mm_mul_pd(fifteen, p5(_mm_sub_pd(one, q))));
+        double wk[2];
+        _mm_storeu_pd(wk, w);
+        sum_a += fixed(wk[0] * fa[b0]) + fixed(wk[1] * fa[b1]);
+        sum[b0] += fixed(wk[0] * fa_a);
+        sum[b1] += fixed(wk[1] * fa_a);
+        const __m128d contact = _mm_add_pd(vra, _mm_set_pd(prad[b1], prad[b0]));
+        const __m128d e = _mm_add_pd(_mm_add_pd(_mm_sub_pd(_mm_sub_pd(contact, r), _mm_mul_pd(vguard, contact)), vpen_a),
+                                     _mm_set_pd(penalty[b1], penalty[b0]));
+        vexcess = _mm_max_pd(vexcess, e);
+      }
+      double ek[2];
+      _mm_storeu_pd(ek, vexcess);
+      excess_a = std::max(ek[0], ek[1]);
+    }
+#endif
+    for (; k < end; ++k) {
       const int b = partner[k];
       const double r = distance(xa - px[b], ya - py[b]);
       const double w = morris_quintic_2d_shape(r * inv_h);
