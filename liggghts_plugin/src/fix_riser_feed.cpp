@@ -305,73 +305,102 @@ int FixRiserFeed::remove_crossed() {
   return nremoved;
 }
 
-void FixRiserFeed::feed(bigint count) {
-  const double radius = 0.5 * diameter_;
-  const double xlo = domain->boxlo[0] + radius, xhi = domain->boxhi[0] - radius;
-  const double ylo = zone_lo_ + radius, yhi = zone_hi_ - radius;
-  const double zmid = 0.5 * (domain->boxlo[2] + domain->boxhi[2]);
-
-  // Every particle of the zone, from all ranks, as (y, x, radius) rows.
-  std::vector<double> near;
-  double **x = atom->x;
-  for (int i = 0; i < atom->nlocal; ++i)
-    if (x[i][1] > zone_lo_ - 2.0 * radius - atom->radius[i] && x[i][1] < zone_hi_ + 2.0 * radius + atom->radius[i])
-      near.insert(near.end(), {x[i][1], x[i][0], atom->radius[i]});
-  const std::vector<double> all = gather_on_all(near, world);
-
+void FixRiserFeed::place_fed(bigint count, const std::vector<double> &all, double band_limit,
+                             std::vector<double> &placed, std::string &failure, int &beyond) {
   // Rank 0 draws the positions, so the result does not depend on the ranks.
   // The zone is searched in bands of one diameter from the bottom up: a
   // particle goes to a random free position of the lowest band where one
-  // of `tries` random positions is free (the bands below it had none).
-  std::vector<double> placed;
-  std::string failure;
-  if (comm->me == 0) {
-    // Occupied places sorted by height: a band tests only its neighbours.
-    std::vector<std::array<double, 3>> occupied(all.size() / 3);
-    double rmax = radius;
-    for (size_t k = 0; k < occupied.size(); ++k) {
-      occupied[k] = {all[3 * k], all[3 * k + 1], all[3 * k + 2]};
-      rmax = std::max(rmax, all[3 * k + 2]);
+  // of `tries` random positions is free (the bands below it had none). A
+  // band reaching above band_limit ends the search with `beyond` set.
+  const double radius = 0.5 * diameter_;
+  const double xlo = domain->boxlo[0] + radius, xhi = domain->boxhi[0] - radius;
+  const double ylo = zone_lo_ + radius, yhi = zone_hi_ - radius;
+  // Occupied places sorted by height: a band tests only its neighbours.
+  std::vector<std::array<double, 3>> occupied(all.size() / 3);
+  double rmax = radius;
+  for (size_t k = 0; k < occupied.size(); ++k) {
+    occupied[k] = {all[3 * k], all[3 * k + 1], all[3 * k + 2]};
+    rmax = std::max(rmax, all[3 * k + 2]);
+  }
+  std::sort(occupied.begin(), occupied.end());
+  const double reach_max = radius + rmax;
+  std::uniform_real_distribution<double> ux(xlo, xhi), unit(0.0, 1.0);
+  auto is_free = [&](double px, double py) {
+    auto it = std::lower_bound(occupied.begin(), occupied.end(), std::array<double, 3>{py - reach_max, -1e300, 0.0});
+    for (; it != occupied.end() && (*it)[0] < py + reach_max; ++it) {
+      const double dx = px - (*it)[1], dy = py - (*it)[0], reach = radius + (*it)[2];
+      if (dx * dx + dy * dy < reach * reach) return false;
     }
-    std::sort(occupied.begin(), occupied.end());
-    const double reach_max = radius + rmax;
-    std::uniform_real_distribution<double> ux(xlo, xhi), unit(0.0, 1.0);
-    auto is_free = [&](double px, double py) {
-      auto it = std::lower_bound(occupied.begin(), occupied.end(), std::array<double, 3>{py - reach_max, -1e300, 0.0});
-      for (; it != occupied.end() && (*it)[0] < py + reach_max; ++it) {
-        const double dx = px - (*it)[1], dy = py - (*it)[0], reach = radius + (*it)[2];
-        if (dx * dx + dy * dy < reach * reach) return false;
+    return true;
+  };
+  double band = ylo;  // bottom of the lowest band that may have room
+  for (bigint n = 0; n < count; ++n) {
+    bool found = false;
+    while (!found && band <= yhi) {
+      const double top = std::min(band + diameter_, yhi);
+      if (top > band_limit) {
+        beyond = 1;
+        return;
       }
-      return true;
-    };
-    double band = ylo;  // bottom of the lowest band that may have room
-    for (bigint n = 0; n < count; ++n) {
-      bool found = false;
-      while (!found && band <= yhi) {
-        const double top = std::min(band + diameter_, yhi);
-        for (int t = 0; t < tries_ && !found; ++t) {
-          const double px = ux(rng_), py = band + (top - band) * unit(rng_);
-          if (!is_free(px, py)) continue;
-          placed.insert(placed.end(), {px, py});
-          const std::array<double, 3> row{py, px, radius};
-          occupied.insert(std::upper_bound(occupied.begin(), occupied.end(), row), row);
-          found = true;
-        }
-        if (!found) band += diameter_;
+      for (int t = 0; t < tries_ && !found; ++t) {
+        const double px = ux(rng_), py = band + (top - band) * unit(rng_);
+        if (!is_free(px, py)) continue;
+        placed.insert(placed.end(), {px, py});
+        const std::array<double, 3> row{py, px, radius};
+        occupied.insert(std::upper_bound(occupied.begin(), occupied.end(), row), row);
+        found = true;
       }
-      if (!found) {
-        char msg[400];
-        std::snprintf(msg, sizeof msg,
-                      "fix riser/feed, step " BIGINT_FORMAT ": no free place for fed particle %lld of %lld in the "
-                      "feed zone y = %g to %g m (%d random positions tried in each band of one diameter, %zu "
-                      "particles there): the zone is full; give a taller 'zone' or fewer particles",
-                      update->ntimestep, static_cast<long long>(n + 1), static_cast<long long>(count), zone_lo_,
-                      zone_hi_, tries_, occupied.size());
-        failure = msg;
-        break;
-      }
+      if (!found) band += diameter_;
+    }
+    if (!found) {
+      char msg[400];
+      std::snprintf(msg, sizeof msg,
+                    "fix riser/feed, step " BIGINT_FORMAT ": no free place for fed particle %lld of %lld in the "
+                    "feed zone y = %g to %g m (%d random positions tried in each band of one diameter, %zu "
+                    "particles there): the zone is full; give a taller 'zone' or fewer particles",
+                    update->ntimestep, static_cast<long long>(n + 1), static_cast<long long>(count), zone_lo_,
+                    zone_hi_, tries_, occupied.size());
+      failure = msg;
+      return;
     }
   }
+}
+
+void FixRiserFeed::feed(bigint count) {
+  const double radius = 0.5 * diameter_;
+  const double zmid = 0.5 * (domain->boxlo[2] + domain->boxhi[2]);
+
+  // The particles near the places to search, from all ranks, as (y, x,
+  // radius) rows: first those of the zone's lowest part, up to 16 diameters
+  // above the highest place fed so far (a gather and sort of the whole zone,
+  // the whole riser by default, for every fed particle would cost more than
+  // the search); the whole zone only if a particle finds no room there, with
+  // the random sequence started again, so the places are the same either way.
+  const double lower_part = std::min(zone_hi_, std::max(feed_top_ + radius, zone_lo_) + 16.0 * diameter_);
+  const std::mt19937_64 rng_before = rng_;
+  std::vector<double> placed;
+  std::string failure;
+  for (int pass = 0; pass < 2; ++pass) {
+    const double searched_top = pass == 0 ? lower_part : zone_hi_;
+    std::vector<double> near;
+    double **x = atom->x;
+    for (int i = 0; i < atom->nlocal; ++i)
+      if (x[i][1] > zone_lo_ - 2.0 * radius - atom->radius[i] &&
+          x[i][1] < searched_top + 2.0 * radius + atom->radius[i])
+        near.insert(near.end(), {x[i][1], x[i][0], atom->radius[i]});
+    const std::vector<double> all = gather_on_all(near, world);
+    // A band whose top lies above this is beyond the particles gathered.
+    const double band_limit = searched_top < zone_hi_ ? searched_top - radius : HUGE_VAL;
+    int beyond = 0;
+    if (comm->me == 0) place_fed(count, all, band_limit, placed, failure, beyond);
+    MPI_Bcast(&beyond, 1, MPI_INT, 0, world);
+    if (!beyond) break;
+    if (comm->me == 0) {
+      rng_ = rng_before;
+      placed.clear();
+    }
+  }
+
   int failed = failure.empty() ? 0 : 1;
   MPI_Bcast(&failed, 1, MPI_INT, 0, world);
   if (failed) {

@@ -74,6 +74,10 @@ class FixRiserFeed : public LAMMPS_NS::Fix {
   double now() const;
   int remove_crossed();                  // returns the global number removed
   void feed(LAMMPS_NS::bigint count);
+  // Rank 0: draws the places of `count` particles against the occupied rows
+  // `all` (y, x, radius), bands up to band_limit (beyond: set, no places).
+  void place_fed(LAMMPS_NS::bigint count, const std::vector<double> &all, double band_limit,
+                 std::vector<double> &placed, std::string &failure, int &beyond);
   void exchange_particles(bool rate_insertion);  // remove the crossed, feed (and insert at the rate)
   bool insertion_due() const;
   void close_windows_until(double time);
