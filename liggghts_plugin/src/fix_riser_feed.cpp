@@ -454,7 +454,7 @@ void FixRiserFeed::exchange_particles(bool rate_insertion) {
   // Every particle removed is fed back (the count holds); in rate mode N
   // more every M steps until the target, never past it.
   bigint count = nremoved;
-  if (rate_insertion && rate_mode_ && !target_reached_ && update->ntimestep % rate_every_ == 0) {
+  if (rate_insertion && insertion_due()) {
     const bigint after = atom->natoms + nremoved;
     if (after < target_) count += std::min<bigint>(rate_count_, target_ - after);
   }
