@@ -62,22 +62,19 @@ Foam::label Foam::bandedCholesky::halfBandwidth() const
 }
 
 
-Foam::scalar Foam::bandedCholesky::residualSum
+Foam::scalar Foam::bandedCholesky::normalisedResidual
 (
     const scalarField& psi,
     const scalarField& source,
-    scalar* normalisation
+    scalar& normalisation
 ) const
 {
     scalarField Apsi(psi.size());
     matrix_.Amul(Apsi, psi, interfaceBouCoeffs_, interfaces_, 0);
-    if (normalisation)
-    {
-        scalarField work(psi.size());
-        *normalisation = normFactor(psi, source, Apsi, work);
-    }
+    scalarField work(psi.size());
+    normalisation = normFactor(psi, source, Apsi, work);
     const scalarField residual(source - Apsi);
-    return gSumMag(residual, matrix_.mesh().comm());
+    return gSumMag(residual, matrix_.mesh().comm())/normalisation;
 }
 
 
@@ -150,7 +147,7 @@ Foam::solverPerformance Foam::bandedCholesky::solve
 ) const
 {
     scalar normalisation = 1;
-    const scalar initialResidual = residualSum(psi, source, &normalisation)/normalisation;
+    const scalar initialResidual = normalisedResidual(psi, source, normalisation);
 
     const label n = psi.size();
     const scalarField& diag = matrix_.diag();
@@ -214,20 +211,22 @@ Foam::solverPerformance Foam::bandedCholesky::solve
     // (coefficients over many decades), and the factors' round-off then
     // leaves a residual well above the matrix's own; each refinement costs
     // one product and one substitution, and stops when it gains no more.
+    // The last product's residual is the solution's final one.
     scalarField Apsi(n), correction(n);
     scalar residual = GREAT;
-    for (label refinement = 0; refinement < maxRefinements_; ++refinement)
+    for (label refinement = 0; ; ++refinement)
     {
         matrix_.Amul(Apsi, psi, interfaceBouCoeffs_, interfaces_, cmpt);
         correction = source - Apsi;
         const scalar next = gSumMag(correction, matrix_.mesh().comm());
-        if (!(next < 0.5*residual)) break;
+        const bool gains = next < 0.5*residual;
         residual = next;
+        if (!gains || refinement == maxRefinements_) break;
         substitute(correction);
         psi += correction;
     }
 
-    const scalar finalResidual = residualSum(psi, source, nullptr)/normalisation;
+    const scalar finalResidual = residual/normalisation;
     return solverPerformance
     (
         typeName, fieldName_, initialResidual, finalResidual, 1, true, false

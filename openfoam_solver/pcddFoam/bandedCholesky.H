@@ -93,13 +93,13 @@ private:
     //- The matrix's half bandwidth: the largest upper - lower of a face
     label halfBandwidth() const;
 
-    //- |source - A psi| summed over the cells; and OpenFOAM's normalisation
-    //  of the residuals (from this psi) if asked for
-    scalar residualSum
+    //- |source - A psi| summed over the cells over OpenFOAM's
+    //  normalisation of the residuals (from this psi, returned too)
+    scalar normalisedResidual
     (
         const scalarField& psi,
         const scalarField& source,
-        scalar* normalisation
+        scalar& normalisation
     ) const;
 };
 
