@@ -21,6 +21,7 @@ add_executable(liggghts-pcdd
   src/main.cpp
   src/style_registry.cpp
   src/pair_vdw_hamaker.cpp
+  src/near_pair_list.cpp
   src/fix_wall_vdw.cpp
   src/fix_pcdd_drag.cpp
   src/fix_pcdd_drag_neighbourhood.cpp

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import re
 
+import numpy as np
+
 import pytest
 
 from liggfoam import kernels
@@ -62,3 +64,97 @@ def test_unknown_keyword_is_rejected_by_name(tmp_path, liggghts_pcdd):
                        "history", "-var", "hamaker", "1e-20"], cwd=tmp_path, log=log, timeout=60)
     assert code != 0
     assert "unknown keyword 'cutgapp'" in log.read_text(errors="replace")
+
+
+# --- A moving bed: every pair within the cut-off, after the list is reused ---
+
+BED_SIZE = 1.2e-3  # a square of the slab's plane [m], away from the box faces
+MARGIN = 3e-4
+
+
+def bed_places(count: int, seed: int) -> "np.ndarray":
+    """Random non-overlapping discs (random sequential addition)."""
+    rng = np.random.default_rng(seed)
+    placed = np.empty((0, 2))
+    while len(placed) < count:
+        p = MARGIN + rng.random(2) * BED_SIZE
+        if len(placed) == 0 or np.min(np.hypot(*(placed - p).T)) >= D_P:
+            placed = np.vstack([placed, p])
+    return placed
+
+
+def bed_input(places) -> str:
+    lines = [f"create_atoms    1 single {x!r} {y!r} {0.5 * D_P!r} units box" for x, y in places.tolist()]
+    side = BED_SIZE + 2 * MARGIN
+    return f"""\
+atom_style      granular
+atom_modify     map array
+boundary        f f f
+newton          off
+communicate     single vel yes
+units           si
+region          domain block 0 {side!r} 0 {side!r} 0 {D_P!r} units box
+create_box      1 domain
+neighbor        2.7e-5 bin
+neigh_modify    delay 0
+pair_style      vdw/hamaker {HAMAKER!r} h0 {H0!r} cutgap {CUT_GAP!r}
+pair_coeff      * *
+{chr(10).join(lines)}
+set             atom * diameter {D_P!r} density 930
+# Velocities of up to 0.5 m/s varying from particle to particle (a
+# function of the place, so the same on any number of ranks).
+variable        vx atom 0.5*sin(7.919e6*x+1.04729e7*y)
+variable        vy atom 0.5*cos(1.3007e7*x-6.1e6*y)
+velocity        all set v_vx v_vy 0.0 units box
+fix             integrate all nve/sphere
+fix             planar all setforce NULL NULL 0.0
+timestep        2.5e-7
+thermo          100
+dump            forces all custom 400 forces.txt id x y z fx fy fz
+dump_modify     forces format "%d %.17g %.17g %.17g %.17g %.17g %.17g" sort id
+run             400
+"""
+
+
+def brute_force(x, y):
+    """Each particle's vdW force summed over all others (closed form)."""
+    dx = x[:, None] - x[None, :]
+    dy = y[:, None] - y[None, :]
+    r = np.hypot(dx, dy)
+    np.fill_diagonal(r, np.inf)
+    magnitude = kernels.vdw_force(r - D_P, HAMAKER, D_P, h0=H0, cutoff=CUT_GAP)
+    # attraction: towards the other particle, -(x_i - x_j) / r
+    return -(magnitude * dx / r).sum(axis=1), -(magnitude * dy / r).sum(axis=1)
+
+
+@pytest.mark.parametrize("ranks", [1, 2])
+def test_moving_bed_gets_every_pair_within_the_cut_off(tmp_path, liggghts_pcdd, ranks):
+    """250 particles (area fraction 0.40) moving at up to ~0.5 m/s for 400
+    steps, about two skins: the style's pair list is renewed whenever LIGGGHTS
+    re-neighbours and reused in between. At the last step each particle's
+    force must be the sum over all pairs within the cut-off gap (an O(N^2)
+    sum of the closed form). Fails if a pair that came within reach since a
+    build is missing (a list without the skin) or a pair is counted twice
+    (an owned-ghost pair added on both ranks)."""
+    places = bed_places(250, seed=3)
+    (tmp_path / "bed.in").write_text(bed_input(places))
+    log = tmp_path / "bed.log"
+    code = run_mpi(ranks, [str(liggghts_pcdd), "-in", "bed.in", "-log", "none"], cwd=tmp_path, log=log,
+                   timeout=120)
+    text = log.read_text(errors="replace")
+    assert code == 0, text[-2000:]
+    builds = int(re.search(r"Neighbor list builds = (\d+)", text).group(1))
+    assert builds >= 4, f"the particles should re-neighbour several times; {builds} builds"
+    rows = (tmp_path / "forces.txt").read_text().splitlines()
+    start = max(n for n, r in enumerate(rows) if r.startswith("ITEM: ATOMS")) + 1  # the last step's
+    data = np.array([[float(v) for v in r.split()] for r in rows[start:]])
+    assert len(data) == 250
+    moved = np.hypot(data[:, 1] - places[:, 0], data[:, 2] - places[:, 1]).max()
+    assert moved > 2.7e-5, f"the particles moved at most {moved:.3g} m, less than a skin"
+    fx, fy = brute_force(data[:, 1], data[:, 2])
+    scale = kernels.vdw_force(H0, HAMAKER, D_P, h0=H0)  # the largest pair force
+    pairs = np.count_nonzero(np.abs(fx) + np.abs(fy))
+    assert pairs > 100, f"only {pairs} particles feel a force: the bed is too dilute to test"
+    np.testing.assert_allclose(data[:, 4], fx, rtol=0, atol=1e-10 * scale)
+    np.testing.assert_allclose(data[:, 5], fy, rtol=0, atol=1e-10 * scale)
+    assert np.all(data[:, 6] == 0.0)

@@ -124,7 +124,9 @@ void PairVdwHamaker::init_style() {
   if (!cut_gap_given_) cut_gap_ = max_radius_;
   if (cut_gap_ <= h0_)
     error->all(FLERR, "pair vdw/hamaker: cutgap must be larger than h0");
-  neighbor->request(this);
+  // No LIGGGHTS list: the style keeps its own (near_pair_list.h), renewed
+  // whenever LIGGGHTS re-neighbours.
+  pairs_built_at_ = -1;
 }
 
 double PairVdwHamaker::init_one(int i, int j) {
@@ -137,47 +139,52 @@ void PairVdwHamaker::compute(int eflag, int vflag) {
   if (eflag || vflag) ev_setup(eflag, vflag);
   else evflag = vflag_fdotr = eflag_global = eflag_atom = 0;
 
-  double **x = atom->x;
-  double **f = atom->f;
+  const double *x = atom->x[0];  // LAMMPS's per-atom arrays are contiguous rows
+  double *f = atom->f[0];
   const double *radius = atom->radius;
   const int nlocal = atom->nlocal;
-  const int newton_pair = force->newton_pair;
+  if (neighbor->ncalls != pairs_built_at_) {
+    // Pairs that can come within cutgap before the next re-neighbouring:
+    // LIGGGHTS re-neighbours before any atom has moved half the skin.
+    pairs_.build(x, radius, nlocal, nlocal + atom->nghost, cut_gap_ + neighbor->skin);
+    pairs_built_at_ = neighbor->ncalls;
+  }
 
-  for (int ii = 0; ii < list->inum; ++ii) {
-    const int i = list->ilist[ii];
-    const int *jlist = list->firstneigh[i];
-    for (int jj = 0; jj < list->numneigh[i]; ++jj) {
-      const int j = jlist[jj] & NEIGHMASK;
-      const double dx = x[i][0] - x[j][0];
-      const double dy = x[i][1] - x[j][1];
-      const double dz = x[i][2] - x[j][2];
-      const double r2 = dx * dx + dy * dy + dz * dz;
-      // Most listed pairs are beyond the cut-off: tested on r^2 first, with
-      // a margin, so that the exact test below still decides.
-      const double reach = radius[i] + radius[j] + cut_gap_;
-      if (r2 > 1.000001 * reach * reach) continue;
-      const double r = std::sqrt(r2);
-      const double gap = r - radius[i] - radius[j];
-      if (gap >= cut_gap_ || r == 0.0) continue;
-
-      const double reff = radius[i] * radius[j] / (radius[i] + radius[j]);
-      const double s = std::max(gap, h0_);
-      const double magnitude = hamaker_ * reff / (6.0 * s * s);
-      const double fpair = -magnitude / r;  // negative: attraction
-
-      f[i][0] += dx * fpair;
-      f[i][1] += dy * fpair;
-      f[i][2] += dz * fpair;
-      if (newton_pair || j < nlocal) {
-        f[j][0] -= dx * fpair;
-        f[j][1] -= dy * fpair;
-        f[j][2] -= dz * fpair;
-      }
-
-      // Virial only: LIGGGHTS has no thermo keyword for the pair energy.
-      if (evflag) ev_tally(i, j, nlocal, newton_pair, 0.0, 0.0, fpair, dx, dy, dz);
+  // Branch-free: whether a listed pair is within the cut-off is data that
+  // a branch mispredicts about half the time; a pair beyond it adds zero.
+  const int *first = pairs_.first(), *second = pairs_.second();
+  const std::size_t both_owned = pairs_.both_owned(), count = pairs_.size();
+  const double coefficient = hamaker_ / 6.0, cut_gap = cut_gap_, h0 = h0_;
+  // H_a R_eff / (6 s^2) along the line of centres (over r for the unit
+  // vector); negative: attraction.
+  auto pair_force = [&](int i, int j, double delta[3]) {
+    for (int d = 0; d < 3; ++d) delta[d] = x[3 * i + d] - x[3 * j + d];
+    const double r = std::sqrt(delta[0] * delta[0] + delta[1] * delta[1] + delta[2] * delta[2]);
+    const double ri = radius[i], rj = radius[j];
+    const double gap = r - ri - rj;
+    const double s = std::max(gap, h0);
+    const double inside = static_cast<double>((gap < cut_gap) & (r > 0.0));
+    return -inside * coefficient * ri * rj / ((ri + rj) * s * s * (r > 0.0 ? r : 1.0));
+  };
+  for (std::size_t k = 0; k < count; ++k) {
+    const int i = first[k], j = second[k];
+    double delta[3];
+    const double fpair = pair_force(i, j, delta);
+    // An owned-ghost pair is listed on both owners (no newton): a ghost's
+    // force is its owner's to add.
+    const double own = k < both_owned ? 1.0 : 0.0;
+    for (int d = 0; d < 3; ++d) {
+      f[3 * i + d] += delta[d] * fpair;
+      f[3 * j + d] -= own * delta[d] * fpair;
     }
   }
+  // Virial only (LIGGGHTS has no thermo keyword for the pair energy).
+  if (evflag)
+    for (std::size_t k = 0; k < count; ++k) {
+      double delta[3];
+      const double fpair = pair_force(first[k], second[k], delta);
+      if (fpair != 0.0) ev_tally(first[k], second[k], nlocal, 0, 0.0, 0.0, fpair, delta[0], delta[1], delta[2]);
+    }
 
   if (vflag_fdotr) virial_fdotr_compute();
 }

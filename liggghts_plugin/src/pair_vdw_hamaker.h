@@ -12,7 +12,10 @@
 #ifndef LIGGFOAM_PAIR_VDW_HAMAKER_H
 #define LIGGFOAM_PAIR_VDW_HAMAKER_H
 
+#include "lmptype.h"
 #include "pair.h"
+
+#include "near_pair_list.h"
 
 namespace liggfoam {
 
@@ -36,6 +39,8 @@ class PairVdwHamaker : public LAMMPS_NS::Pair {
   double cut_gap_ = -1.0;      // [m]; < 0 until set (keyword or init_style)
   bool cut_gap_given_ = false;
   double max_radius_ = 0.0;    // largest radius present or to be inserted
+  NearPairList pairs_;
+  LAMMPS_NS::bigint pairs_built_at_ = -1;  // LIGGGHTS's neighbor->ncalls at the list's build
 
   void allocate();
   double largest_radius() const;

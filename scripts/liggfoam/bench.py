@@ -42,7 +42,8 @@ def _dem_input(vdw: bool, drag: bool, steps: int, material: Material, *, n: int 
     else:
         pair = "pair_style      gran model hooke/stiffness tangential history\npair_coeff      * *\n"
     reach = 3 * 2.5 * material.diameter if ranks > 1 else None  # fix pcdd/drag's 3h
-    return (header(D, height, material, ghost_reach=reach) + pair + walls(D, height, material)
+    pair_reach = material.diameter * (1.5 if vdw else 1.0)  # vdw/hamaker's default cut-off gap: d_p / 2
+    return (header(D, height, material, ghost_reach=reach, pair_reach=pair_reach) + pair + walls(D, height, material)
             + "timestep        2.5e-7\n"
             + create_particles(x, y, material)
             + ("fix             drag all pcdd/drag gas uniform 0.0 1.7 0.0 0.0\n" if drag else "")

@@ -259,7 +259,8 @@ class RunCase:
                 'dump_modify     particles format "%d %.10g %.10g %.10g %.10g %.6g %.8g %.6g %.6g"\n'
                 if self.dump_every else "")
         return (f"# liggfoam run of case {self.name}: generated, do not edit (edit case.toml)\n"
-                + header(self.width, self.height, mat, ghost_reach=3 * h if self.dem_ranks > 1 else None)
+                + header(self.width, self.height, mat, ghost_reach=3 * h if self.dem_ranks > 1 else None,
+                         pair_reach=self.diameter + (cut if self.hamaker > 0 else 0.0))
                 + pair + walls(self.width, self.height, mat, top=self.feed_mode == "closed") + wall_vdw
                 + f"timestep        {self.dem_dt!r}\n"
                 + create_particles(x, y, mat)

@@ -37,9 +37,18 @@ class Material:
 
 
 def header(width: float, height: float, material: Material, *, newton: str = "off",
-           skin: float | None = None, ghost_reach: float | None = None) -> str:
+           skin: float | None = None, ghost_reach: float | None = None,
+           pair_reach: float | None = None) -> str:
     """atom style, box (the riser as a slab), neighbour settings, contact
     properties for two atom types. Tangential damping uses the same gamma.
+
+    ``pair_reach``: the largest centre distance of a pair force (the
+    diameter, plus the vdW cut-off gap where there is one; default the
+    diameter). LIGGGHTS's bins are then that plus the skin wide, not half
+    of it: in a slab one bin thick its stencil spans five bins across the
+    slab whatever the bin size, and bins of the full cut-off visit 45 bins
+    per atom instead of 125 (measured on a moving riser of case 1: the
+    neighbour builds 30 % faster).
 
     ``ghost_reach``: how far beyond its sub-domain a rank must see particles
     (3h for fix pcdd/drag). LIGGGHTS sends granular ghosts only within half
@@ -48,6 +57,7 @@ def header(width: float, height: float, material: Material, *, newton: str = "of
     thickness = material.diameter
     g_pp, g_pw = material.gammas()
     skin = 0.5 * material.diameter if skin is None else skin
+    bin_size = (material.diameter if pair_reach is None else pair_reach) + skin
     comm = "communicate     single vel yes" + (f" cutoff {2.0 * ghost_reach!r}" if ghost_reach else "")
 
     def pair_matrix(pp, pw):
@@ -64,7 +74,7 @@ units           si
 region          domain block 0 {width!r} 0 {height!r} 0 {thickness!r} units box
 create_box      2 domain
 neighbor        {skin!r} bin
-neigh_modify    delay 0
+neigh_modify    delay 0 binsize {bin_size!r}
 
 fix             kn all property/global kn peratomtypepair 2 {pair_matrix(material.kn, material.kn)}
 fix             kt all property/global kt peratomtypepair 2 {pair_matrix(material.kt, material.kt)}
