@@ -244,3 +244,55 @@ def test_kept_neighbour_list_gives_the_porosity_of_a_fresh_sum(tmp_path, ranks):
     if ranks == 1:
         # Rebuilt for the motion (more than a few times) but kept over most updates.
         assert 5 <= builds <= updates // 2, f"{builds} builds over {updates} updates"
+
+
+# --- A particle above the outlet waits for LIGGGHTS's re-neighbouring ---
+
+CROSSING_STEP = 101  # the first step with the centre above the outlet (below)
+
+
+def _one_rising_particle(feed_args: str, skin: float) -> str:
+    """One particle rising at 1 m/s (no gravity, no gas) whose centre
+    crosses the outlet (the box top) in step 101: it starts 100.5 steps of
+    motion below it."""
+    v = 1.0
+    y0 = L - (CROSSING_STEP - 0.5) * v * DT
+    return (header(D, L, MAT, skin=skin)
+            + "pair_style      gran model hooke/stiffness tangential history\npair_coeff      * *\n"
+            + walls(D, L, MAT, top=False) + f"timestep        {DT!r}\n"
+            + create_particles([D / 2], [y0], MAT)
+            + f"velocity        all set 0.0 {v!r} 0.0 units box\n"
+            + f"fix             feed all riser/feed seed 7 {feed_args}\n"
+            + "fix             integrate all nve/sphere\n" + pseudo_2d().replace("velocity        all set NULL NULL 0.0 units box\n", "")
+            + "thermo_style    custom step atoms f_feed[1] f_feed[2]\nthermo          50\nrun             400\n")
+
+
+def _removal_steps(folder) -> list[int]:
+    return [int(r["step"]) for r in csv.DictReader(open(folder / "outlet_removed.csv"))]
+
+
+@pytest.mark.parametrize("wait", [0, 40])
+def test_a_crossed_particle_is_removed_wait_steps_after_its_crossing(tmp_path, wait):
+    """A skin of 5 mm: LIGGGHTS would not re-neighbour for the particle's
+    motion within the run, so the fix's own request decides: the removal
+    is at the step after the crossing step plus `wait`, and the particle is
+    fed back then (the count holds at every thermo row)."""
+    text = run_liggghts(tmp_path, _one_rising_particle(f"wait {wait}", skin=5e-3))
+    assert _removal_steps(tmp_path) == [CROSSING_STEP + wait + 1]
+    rows = [[float(v) for v in r] for r in thermo_rows(text)]
+    assert all(r[1] == 1 for r in rows)
+    assert rows[-1][2] == 1 and rows[-1][3] == 1
+
+
+def test_a_crossed_particle_goes_at_liggghts_own_reneighbouring(tmp_path):
+    """A skin of 60 um: LIGGGHTS re-neighbours once the particle has moved
+    half of it (30 um = 120 steps of 0.25 um), 19 steps after the crossing,
+    well inside a wait of 200 steps: the removal is at that build."""
+    run_liggghts(tmp_path, _one_rising_particle("wait 200", skin=6e-5))
+    (step,) = _removal_steps(tmp_path)
+    assert 119 <= step <= 122, step
+
+
+def test_a_negative_wait_is_refused_by_name(tmp_path):
+    text = run_liggghts(tmp_path, _one_rising_particle("wait -1", skin=5e-3), expect_failure=True)
+    assert "wait must be >= 0 steps" in text

@@ -81,6 +81,12 @@ FixRiserFeed::FixRiserFeed(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, a
       if (v < 1) fail(key + " must be >= 1");
       (key == "type" ? type_ : tries_) = v;
       iarg += 2;
+    } else if (key == "wait") {
+      need(iarg, 1, key);
+      const int v = force->inumeric(FLERR, arg[iarg + 1]);
+      if (v < 0) fail("wait must be >= 0 steps");
+      wait_ = v;
+      iarg += 2;
     } else if (key == "velocity") {
       need(iarg, 2, key);
       feed_velocity_[0] = force->numeric(FLERR, arg[iarg + 1]);
@@ -98,7 +104,7 @@ FixRiserFeed::FixRiserFeed(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, a
       iarg += 2;
     } else {
       fail("unknown keyword '" + key + "' (known: outlet, zone, mode, seed, diameter, density, type, "
-           "velocity, window, flux, removals, overwrite, append, tries)");
+           "velocity, window, flux, removals, overwrite, append, tries, wait)");
     }
   }
   if (type_ > atom->ntypes) fail("type " + std::to_string(type_) + " does not exist");
@@ -238,13 +244,19 @@ void FixRiserFeed::end_of_step() {
   // Ask for a reneighbouring step (where atoms may be removed and added) at
   // the next step if a particle has crossed or an insertion is due. Every
   // rank must agree.
+  // A particle that crossed waits up to `wait` steps for LIGGGHTS's own
+  // next re-neighbouring (one every few tens of steps in a riser), so that
+  // the outlet does not add one of its own for every crossing (each costs
+  // a neighbour build of every list).
   int local = 0;
   for (int i = 0; i < atom->nlocal && !local; ++i)
     if ((atom->mask[i] & groupbit) && atom->x[i][1] > outlet_) local = 1;
   int any = 0;
   MPI_Allreduce(&local, &any, 1, MPI_INT, MPI_MAX, world);
+  if (any && first_crossing_ < 0) first_crossing_ = update->ntimestep;
   const bool due = rate_mode_ && !target_reached_ && (update->ntimestep + 1) % rate_every_ == 0;
-  if (any || due) next_reneighbor = update->ntimestep + 1;
+  const bool waited = any && update->ntimestep - first_crossing_ >= wait_;
+  if (waited || due) next_reneighbor = update->ntimestep + 1;
   close_windows_until(now());
 }
 
@@ -449,6 +461,7 @@ void FixRiserFeed::pre_exchange() {
 
 void FixRiserFeed::exchange_particles(bool rate_insertion) {
   const int nremoved = remove_crossed();
+  first_crossing_ = -1;
   if (nremoved > 0) atom->natoms -= nremoved;
 
   // Every particle removed is fed back (the count holds); in rate mode N

@@ -57,12 +57,16 @@ class FixRiserFeed : public LAMMPS_NS::Fix {
   bool overwrite_ = false;
   bool append_ = false;                // a continued run: add to the files, no header
   int tries_ = 1000;                   // random positions tried per band of one diameter
+  // Steps a particle above the outlet may wait for LIGGGHTS's next
+  // re-neighbouring before the fix asks for one (0: at the next step).
+  int wait_ = 0;
 
   // State.
   std::mt19937_64 rng_;
   bool target_reached_ = false;
   LAMMPS_NS::bigint removed_ = 0, fed_ = 0;
   double feed_top_ = 0.0;                // highest centre a particle was fed at [m]
+  LAMMPS_NS::bigint first_crossing_ = -1;  // step a particle first waited above the outlet; < 0: none
   double removed_mass_ = 0.0;
   bool windows_started_ = false;
   long window_index_ = 0;                // the window being filled

@@ -80,6 +80,12 @@ class RunCase:
     feed_zone_height: float = -1.0  # m; fed particles take the lowest free places below it; < 0: the whole riser
     feed_velocity: float = 0.0     # m/s, vertical velocity of fed particles (SPEC.md 2: at rest)
     flux_window: float = 0.01      # s, G_s window
+    # DEM steps a particle above the outlet may wait to be removed (and fed
+    # back) at LIGGGHTS's next re-neighbouring, one every few tens of steps
+    # in a riser, instead of forcing one (each costs every neighbour list a
+    # build): 50 steps = 12.5 us, against a residence time of tens of ms.
+    # 0: removed at the next step.
+    outlet_wait: int = 50
     # output and running
     thermo_every: int = 800        # DEM steps between progress lines
     dump_every: int = 8000         # DEM steps between particle dumps; 0: none
@@ -135,6 +141,10 @@ class RunCase:
             v = getattr(self, name)
             if not (isinstance(v, int) and v >= 0):
                 out.append(f"{name}: must be a whole number >= 0 (0: none), got {v!r}")
+        if not (isinstance(self.outlet_wait, int) and not isinstance(self.outlet_wait, bool)
+                and self.outlet_wait >= 0):
+            out.append(f"outlet_wait: must be a whole number of DEM steps >= 0 (0: removed at the next step), "
+                       f"got {self.outlet_wait!r}")
         if not (isinstance(self.checkpoint_every, (int, float)) and math.isfinite(self.checkpoint_every)
                 and self.checkpoint_every >= 0):
             out.append(f"checkpoint_every: must be a number of seconds >= 0 (0: none), got {self.checkpoint_every!r}")
@@ -270,7 +280,8 @@ class RunCase:
                 + f"fix             gravity all gravity {self.gravity!r} vector 0.0 -1.0 0.0\n"
                 + f"fix             feed all riser/feed{outlet} zone 0.0 {zone!r} {feed} seed {self.seed} "
                   f"velocity 0.0 {float(self.feed_velocity)!r} "
-                  f"window {self.flux_window!r} flux outlet_flux.csv removals outlet_removed.csv\n"
+                  f"window {self.flux_window!r} wait {self.outlet_wait} flux outlet_flux.csv "
+                  "removals outlet_removed.csv\n"
                 + f"fix             couple all couple/socket {address} drag drag grid {self.nx} {self.ny} "
                   f"interval {self.interval} timeout {self.timeout!r} capacity {max(self.n_particles, self.feed_target) * 2} "
                   f"schedule {self.coupling_schedule} stop ../{STOP_FILE} {CHECKPOINT_RESTARTS}\n"
