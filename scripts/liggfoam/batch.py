@@ -35,6 +35,7 @@ import numpy as np
 from . import kernels, launch, run_files
 from .atomic_files import write_csv
 from .case import load_case
+from .compare import post_numbers
 from .foam_case import CaseError
 
 _KNOWN_KEYS = {"base", "out", "parallel", "set", "vary"}
@@ -181,12 +182,8 @@ def _row(item: SweepRun) -> dict:
     post_file = item.folder / "post" / "summary.json"
     if summary and post_file.is_file():
         import json
-        p = json.loads(post_file.read_text())
-        row.update(simulated_time=p["simulated_time_reached"], G_s_mean=p["G_s"]["mean"],
-                   G_s_star=p["G_s"]["correlation_G_s_star"], eps_bar=p["porosity_at_H"]["eps_bar"],
-                   fraction_down=p["backmixing"]["fraction_down"], downward_flux=p["backmixing"]["downward_flux"],
-                   mean_clusters=p["clusters"]["mean_clusters"], mean_slugs=p["clusters"]["mean_slugs"],
-                   wall_s=summary["timings_s"]["wall"])
+        numbers = post_numbers(json.loads(post_file.read_text()))
+        row.update({k: numbers[k] for k in _COLUMNS if k in numbers}, wall_s=summary["timings_s"]["wall"])
     return row
 
 

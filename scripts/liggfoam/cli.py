@@ -128,6 +128,13 @@ def _report(args: argparse.Namespace) -> int:
     return 0
 
 
+def _compare(args: argparse.Namespace) -> int:
+    from . import compare
+    for path in compare.compare([Path(d) for d in args.run_dirs], Path(args.out), force=args.force):
+        print(f"written: {path}")
+    return 0
+
+
 def _batch(args: argparse.Namespace) -> int:
     from . import batch
     sweep = batch.load_sweep(Path(args.sweep_file))
@@ -226,6 +233,20 @@ def build_parser() -> argparse.ArgumentParser:
                     "numbers in RUN_DIR/report.html; prints its path.")
     rep.add_argument("run_dir")
     rep.set_defaults(handler=_report)
+
+    cmp_ = sub.add_parser(
+        "compare", help="post-processed runs side by side: a table (Markdown, CSV) and overlaid figures",
+        description="For each RUN_DIR (post-processed with 'liggfoam post' or 'report'): G_s and G_s / G_s*, "
+                    "eps_bar, the wall and core probes, the share moving down below 1 cm, clusters and "
+                    "slugs, the inventory and virtual particles, the wall time, and the inputs that differ "
+                    "between the runs. Writes OUT/compare.md, OUT/compare.csv and OUT/gs.png, "
+                    "radial_profile.png, probes.png, velocity.png (G_s(t), radial profiles with the "
+                    "correlation, probe statistics, velocity distributions overlaid). Exit 2 if a folder is "
+                    "not a post-processed run or OUT holds a comparison (without --force).")
+    cmp_.add_argument("run_dirs", nargs="+", metavar="RUN_DIR")
+    cmp_.add_argument("--out", default="compare", help="folder for the table and figures (default ./compare)")
+    cmp_.add_argument("--force", action="store_true", help="replace a comparison already in OUT")
+    cmp_.set_defaults(handler=_compare)
 
     bat = sub.add_parser(
         "batch", help="run a sweep of cases (skips complete runs, resumes unfinished ones)",

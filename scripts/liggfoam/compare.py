@@ -1,0 +1,229 @@
+"""liggfoam compare: post-processed runs side by side.
+
+A table of each run's summary numbers (the outlet flux and its ratio to the
+correlation, the porosity at H with the wall and core probes, backmixing,
+clusters and slugs, the inventory and virtual particles, the wall time)
+with the inputs that differ between the runs, as Markdown and CSV, and
+overlaid figures of G_s(t), the radial porosity profile (with the
+correlation), the probes' means and spreads and the vertical velocity
+distribution below 1 cm. Every run must have been post-processed
+(`liggfoam post` or `liggfoam report`)."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+
+import numpy as np
+
+from . import run_files
+from .atomic_files import write_csv, write_text
+
+# (column, unit, where it is in post/summary.json)
+NUMBERS = (
+    ("simulated_time", "s", ("simulated_time_reached",)),
+    ("averaged_from", "s", ("averaging", "from")),
+    ("G_s_mean", "kg/(m2 s)", ("G_s", "mean")),
+    ("G_s_star", "kg/(m2 s)", ("G_s", "correlation_G_s_star")),
+    ("G_s_over_G_s_star", "", ("G_s", "ratio_to_correlation")),
+    ("eps_bar", "", ("porosity_at_H", "eps_bar")),
+    ("eps_r-0.95", "", ("porosity_at_H", "probes", "r=-0.95", "mean")),
+    ("eps_r-0.05", "", ("porosity_at_H", "probes", "r=-0.05", "mean")),
+    ("eps_r+0.05", "", ("porosity_at_H", "probes", "r=0.05", "mean")),
+    ("eps_r+0.95", "", ("porosity_at_H", "probes", "r=0.95", "mean")),
+    ("fraction_down", "", ("backmixing", "fraction_down")),
+    ("downward_flux", "kg/(m2 s)", ("backmixing", "downward_flux")),
+    ("mean_clusters", "", ("clusters", "mean_clusters")),
+    ("mean_slugs", "", ("clusters", "mean_slugs")),
+    ("min_in_riser", "", ("inventory", "min_in_riser")),
+    ("virtual_mean", "", ("inventory", "virtual_mean")),
+    ("virtual_max", "", ("inventory", "virtual_max")),
+)
+
+
+def _dig(tree: dict, path: tuple[str, ...]):
+    for key in path:
+        if not isinstance(tree, dict) or key not in tree:
+            return None
+        tree = tree[key]
+    return tree
+
+
+def post_numbers(post: dict) -> dict:
+    """The table's numbers of one post/summary.json (None where absent)."""
+    out = {name: _dig(post, path) for name, _, path in NUMBERS}
+    wall = [out["eps_r-0.95"], out["eps_r+0.95"]]
+    core = [out["eps_r-0.05"], out["eps_r+0.05"]]
+    out["eps_wall"] = sum(wall) / 2 if None not in wall else None
+    out["eps_core"] = sum(core) / 2 if None not in core else None
+    return out
+
+
+@dataclasses.dataclass
+class ComparedRun:
+    folder: Path
+    label: str
+    inputs: dict
+    post: dict
+    wall_s: float | None
+
+    @property
+    def post_dir(self) -> Path:
+        return self.folder / "post"
+
+
+def load_runs(folders: list[Path]) -> list[ComparedRun]:
+    """The runs, labelled by folder name (by path where two names agree)."""
+    runs = []
+    names = [Path(f).resolve().name for f in folders]
+    for folder, name in zip(folders, names):
+        folder = Path(folder)
+        inputs = dataclasses.asdict(run_files.load_inputs(folder))
+        post_file = folder / "post" / "summary.json"
+        if not post_file.is_file():
+            raise FileNotFoundError(f"{folder}: not post-processed (no post/summary.json); "
+                                    f"run 'liggfoam post {folder}' first")
+        summary = run_files.load_summary(folder) or {}
+        label = name if names.count(name) == 1 else str(folder)
+        runs.append(ComparedRun(folder, label, inputs, json.loads(post_file.read_text()),
+                                _dig(summary, ("timings_s", "wall"))))
+    return runs
+
+
+def differing_inputs(runs: list[ComparedRun]) -> list[str]:
+    """The input keys whose values are not the same in every run."""
+    keys = runs[0].inputs.keys()
+    return [k for k in keys if len({json.dumps(r.inputs.get(k)) for r in runs}) > 1]
+
+
+TABLE_COLUMNS = ("G_s_mean", "G_s_star", "G_s_over_G_s_star", "eps_bar", "eps_wall", "eps_core",
+                 "eps_r-0.95", "eps_r-0.05", "eps_r+0.05", "eps_r+0.95", "fraction_down", "downward_flux",
+                 "mean_clusters", "mean_slugs", "min_in_riser", "virtual_mean", "virtual_max",
+                 "simulated_time", "averaged_from")
+
+
+def table(runs: list[ComparedRun]) -> tuple[list[str], list[list]]:
+    inputs = differing_inputs(runs)
+    header = ["run"] + inputs + list(TABLE_COLUMNS) + ["wall_s"]
+    rows = []
+    for run in runs:
+        numbers = post_numbers(run.post)
+        rows.append([run.label] + [run.inputs.get(k) for k in inputs] + [numbers[c] for c in TABLE_COLUMNS]
+                    + [run.wall_s])
+    return header, rows
+
+
+def _cell(value) -> str:
+    if value is None:
+        return "n/a"
+    if isinstance(value, float):
+        return format(value, ".4g")
+    return str(value)
+
+
+def markdown(header: list[str], rows: list[list]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(_cell(v) for v in row) + " |" for row in rows]
+    units = {name: unit for name, unit, _ in NUMBERS if unit}
+    notes = ", ".join(f"{name} [{unit}]" for name, unit in units.items() if name in header)
+    return ("\n".join(lines) + "\n\nUnits: " + notes + ", wall_s [s]. eps_wall, eps_core: the means of the "
+            "probes at r = -0.95 and 0.95, and at -0.05 and 0.05 (porosity at H); wall_s: the wall time of "
+            "the run's last start (of a resumed run, since the resume).\n")
+
+
+def _csv_table(path: Path) -> dict[str, np.ndarray]:
+    import csv
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    if not rows:
+        return {}
+    data = np.array(rows[1:], dtype=float).reshape(-1, len(rows[0]))
+    return {h: data[:, i] for i, h in enumerate(rows[0])}
+
+
+def draw(runs: list[ComparedRun], out: Path) -> list[Path]:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    paths = []
+
+    def save(fig, name):
+        fig.tight_layout()
+        fig.savefig(out / name, dpi=110)
+        plt.close(fig)
+        paths.append(out / name)
+
+    fig, ax = plt.subplots(figsize=(6.4, 3.8))
+    for n, run in enumerate(runs):
+        gs = _csv_table(run.post_dir / "gs.csv")
+        if gs and gs["G_s"].size:
+            ax.stairs(gs["G_s"], np.append(gs["window_start"], gs["window_end"][-1]), color=f"C{n}",
+                      baseline=None, label=run.label)
+        star = post_numbers(run.post)["G_s_star"]
+        if star is not None:
+            ax.axhline(star, color=f"C{n}", ls=":", lw=0.8)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("G_s [kg/(m² s)]")
+    ax.set_title("outlet solids flux per window (dotted: each run's G_s*)")
+    ax.legend(fontsize=7)
+    save(fig, "gs.png")
+
+    fig, ax = plt.subplots(figsize=(5.6, 3.8))
+    for n, run in enumerate(runs):
+        prof = _csv_table(run.post_dir / "radial_profile.csv")
+        if prof and prof["r"].size:
+            ax.plot(prof["r"], prof["eps"], "o-", ms=3, color=f"C{n}", label=run.label)
+            ax.plot(prof["r"], prof["correlation_4r6"], "--", lw=0.8, color=f"C{n}")
+    ax.set_xlabel("r = (x - D/2)/(D/2)")
+    ax.set_ylabel("eps_3D at H, time mean")
+    ax.set_title("radial porosity (dashed: 4 r^6 correlation of each eps_bar)")
+    ax.legend(fontsize=7)
+    save(fig, "radial_profile.png")
+
+    fig, ax = plt.subplots(figsize=(5.6, 3.8))
+    probes = ("r=-0.95", "r=-0.05", "r=0.05", "r=0.95")
+    width = 0.8 / max(len(runs), 1)
+    for n, run in enumerate(runs):
+        stats = _dig(run.post, ("porosity_at_H", "probes")) or {}
+        means = [_dig(stats, (p, "mean")) for p in probes]
+        stds = [_dig(stats, (p, "std")) for p in probes]
+        x = np.arange(len(probes)) + (n - (len(runs) - 1) / 2) * width
+        ok = [i for i, m in enumerate(means) if m is not None]
+        ax.errorbar(x[ok], [means[i] for i in ok], yerr=[stds[i] or 0.0 for i in ok], fmt="o", capsize=3,
+                    color=f"C{n}", label=run.label)
+    ax.set_xticks(np.arange(len(probes)), probes)
+    ax.set_ylabel("eps_3D at H: mean and standard deviation")
+    ax.set_title("porosity probes")
+    ax.legend(fontsize=7)
+    save(fig, "probes.png")
+
+    fig, ax = plt.subplots(figsize=(5.6, 3.8))
+    for n, run in enumerate(runs):
+        hist = _csv_table(run.post_dir / "velocity_histogram.csv")
+        if hist and hist["count"].size:
+            ax.stairs(hist["density"], np.append(hist["vy_low"], hist["vy_high"][-1]), color=f"C{n}",
+                      baseline=None, label=run.label)
+    ax.axvline(0.0, color="k", lw=0.8)
+    ax.set_xlabel("v_y [m/s]")
+    ax.set_ylabel("probability density [s/m]")
+    ax.set_title("vertical particle velocity below y = 1 cm")
+    ax.legend(fontsize=7)
+    save(fig, "velocity.png")
+    return paths
+
+
+def compare(folders: list[Path], out: Path, *, force: bool = False) -> list[Path]:
+    """Writes OUT/compare.md, OUT/compare.csv and the figures; returns their paths."""
+    if len(folders) < 1:
+        raise RuntimeError("compare needs at least one run folder")
+    runs = load_runs([Path(f) for f in folders])
+    out = Path(out)
+    if (out / "compare.csv").exists() and not force:
+        raise FileExistsError(f"{out} holds a comparison already; give --force to replace it")
+    out.mkdir(parents=True, exist_ok=True)
+    header, rows = table(runs)
+    written = [write_csv(out / "compare.csv", header, rows, float_format=".10g"),
+               write_text(out / "compare.md", "# Runs side by side\n\n" + markdown(header, rows))]
+    return written + draw(runs, out)
