@@ -47,6 +47,8 @@ BAD = [
     ("feed_velocity = inf", "feed_velocity"),
     ("seed = 0", "seed"),
     ("dump_every = -8", "dump_every"),
+    ("outlet_wait = -1", "outlet_wait"),
+    ("outlet_wait = 2.5", "outlet_wait"),
 ]
 
 
@@ -75,3 +77,22 @@ def test_shipped_cases_are_valid(name):
         assert case.end_time == 0.625 and case.n_particles == 8230
         assert case.inlet_velocity == {"case1": 1.7, "case2": 2.1, "case3": 3.0}[name]
         assert case.feed_mode == ("refill" if name == "case1" else "rate")
+
+
+def test_a_run_made_before_an_input_existed_keeps_how_it_ran(tmp_path):
+    """inputs.json of a run made before `outlet_wait` and `pressure_solver`
+    existed: loaded with the values it ran with (removal at the next step,
+    PCG), not today's defaults, so that a resume continues it as made."""
+    import dataclasses
+    import json
+
+    from liggfoam import run_files
+    from liggfoam.case import RunCase
+
+    values = dataclasses.asdict(RunCase())
+    for key in ("outlet_wait", "pressure_solver"):
+        del values[key]
+    (tmp_path / "inputs.json").write_text(json.dumps(values))
+    case = run_files.load_inputs(tmp_path)
+    assert case.outlet_wait == 0 and case.pressure_solver == "PCG"
+    assert RunCase().outlet_wait == 50 and RunCase().pressure_solver == "auto"

@@ -31,12 +31,24 @@ from .case import RunCase
 PARTICLE_COLUMNS = ("id", "x", "y", "vx", "vy", "radius", "eps", "drag_x", "drag_y")
 
 
+# Inputs added after a run could have been made, with the value that
+# reproduces how such a run ran (not today's default): a resumed run keeps
+# the inputs it was made with, and a comparison shows the difference.
+BEFORE_THE_INPUT = {
+    "pressure_solver": "PCG",  # before the direct solver: PCG to the case's tolerance
+    "outlet_wait": 0,          # before the outlet's wait: removed at the step after the crossing
+}
+
+
 def load_inputs(run_dir: Path) -> RunCase:
     """The RunCase a run was made from (its inputs.json)."""
     path = Path(run_dir) / "inputs.json"
     if not path.is_file():
         raise FileNotFoundError(f"{path}: not a liggfoam run folder (no inputs.json)")
-    return RunCase(**json.loads(path.read_text()))
+    values = json.loads(path.read_text())
+    for key, value in BEFORE_THE_INPUT.items():
+        values.setdefault(key, value)
+    return RunCase(**values)
 
 
 def load_summary(run_dir: Path) -> dict | None:
