@@ -149,26 +149,29 @@ def draw(runs: list[ComparedRun], out: Path) -> list[Path]:
 
     paths = []
 
-    def save(fig, name):
+    def finish(fig, ax, xlabel, ylabel, title, name):
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(ylabel)
+        ax.set_title(title)
+        ax.legend(fontsize=7)
         fig.tight_layout()
         fig.savefig(out / name, dpi=110)
         plt.close(fig)
         paths.append(out / name)
 
+    def stairs(ax, n, run, file, value, low, high):  # one run's binned series as steps
+        table = _csv_table(run.post_dir / file)
+        if table and table[value].size:
+            ax.stairs(table[value], np.append(table[low], table[high][-1]), color=f"C{n}", baseline=None,
+                      label=run.label)
+
     fig, ax = plt.subplots(figsize=(6.4, 3.8))
     for n, run in enumerate(runs):
-        gs = _csv_table(run.post_dir / "gs.csv")
-        if gs and gs["G_s"].size:
-            ax.stairs(gs["G_s"], np.append(gs["window_start"], gs["window_end"][-1]), color=f"C{n}",
-                      baseline=None, label=run.label)
+        stairs(ax, n, run, "gs.csv", "G_s", "window_start", "window_end")
         star = post_numbers(run.post)["G_s_star"]
         if star is not None:
             ax.axhline(star, color=f"C{n}", ls=":", lw=0.8)
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("G_s [kg/(m² s)]")
-    ax.set_title("outlet solids flux per window (dotted: each run's G_s*)")
-    ax.legend(fontsize=7)
-    save(fig, "gs.png")
+    finish(fig, ax, "t [s]", "G_s [kg/(m² s)]", "outlet solids flux per window (dotted: each run's G_s*)", "gs.png")
 
     fig, ax = plt.subplots(figsize=(5.6, 3.8))
     for n, run in enumerate(runs):
@@ -176,11 +179,8 @@ def draw(runs: list[ComparedRun], out: Path) -> list[Path]:
         if prof and prof["r"].size:
             ax.plot(prof["r"], prof["eps"], "o-", ms=3, color=f"C{n}", label=run.label)
             ax.plot(prof["r"], prof["correlation_4r6"], "--", lw=0.8, color=f"C{n}")
-    ax.set_xlabel("r = (x - D/2)/(D/2)")
-    ax.set_ylabel("eps_3D at H, time mean")
-    ax.set_title("radial porosity (dashed: 4 r^6 correlation of each eps_bar)")
-    ax.legend(fontsize=7)
-    save(fig, "radial_profile.png")
+    finish(fig, ax, "r = (x - D/2)/(D/2)", "eps_3D at H, time mean",
+           "radial porosity (dashed: 4 r^6 correlation of each eps_bar)", "radial_profile.png")
 
     fig, ax = plt.subplots(figsize=(5.6, 3.8))
     probes = ("r=-0.95", "r=-0.05", "r=0.05", "r=0.95")
@@ -194,23 +194,14 @@ def draw(runs: list[ComparedRun], out: Path) -> list[Path]:
         ax.errorbar(x[ok], [means[i] for i in ok], yerr=[stds[i] or 0.0 for i in ok], fmt="o", capsize=3,
                     color=f"C{n}", label=run.label)
     ax.set_xticks(np.arange(len(probes)), probes)
-    ax.set_ylabel("eps_3D at H: mean and standard deviation")
-    ax.set_title("porosity probes")
-    ax.legend(fontsize=7)
-    save(fig, "probes.png")
+    finish(fig, ax, "probe", "eps_3D at H: mean and standard deviation", "porosity probes", "probes.png")
 
     fig, ax = plt.subplots(figsize=(5.6, 3.8))
     for n, run in enumerate(runs):
-        hist = _csv_table(run.post_dir / "velocity_histogram.csv")
-        if hist and hist["count"].size:
-            ax.stairs(hist["density"], np.append(hist["vy_low"], hist["vy_high"][-1]), color=f"C{n}",
-                      baseline=None, label=run.label)
+        stairs(ax, n, run, "velocity_histogram.csv", "density", "vy_low", "vy_high")
     ax.axvline(0.0, color="k", lw=0.8)
-    ax.set_xlabel("v_y [m/s]")
-    ax.set_ylabel("probability density [s/m]")
-    ax.set_title("vertical particle velocity below y = 1 cm")
-    ax.legend(fontsize=7)
-    save(fig, "velocity.png")
+    finish(fig, ax, "v_y [m/s]", "probability density [s/m]", "vertical particle velocity below y = 1 cm",
+           "velocity.png")
     return paths
 
 
