@@ -242,12 +242,11 @@ void FixRiserFeed::setup_pre_exchange() {
 void FixRiserFeed::end_of_step() {
   const liggfoam::CallbackTimer::Scope timed(step_timer_, update->setupflag);
   // Ask for a reneighbouring step (where atoms may be removed and added) at
-  // the next step if a particle has crossed or an insertion is due. Every
+  // the next step if an insertion is due, or if a particle crossed `wait`
+  // steps ago: until then it waits for LIGGGHTS's own next re-neighbouring
+  // (one every few tens of steps in a riser), so that the outlet does not
+  // add one for every crossing (each builds every neighbour list). Every
   // rank must agree.
-  // A particle that crossed waits up to `wait` steps for LIGGGHTS's own
-  // next re-neighbouring (one every few tens of steps in a riser), so that
-  // the outlet does not add one of its own for every crossing (each costs
-  // a neighbour build of every list).
   int local = 0;
   for (int i = 0; i < atom->nlocal && !local; ++i)
     if ((atom->mask[i] & groupbit) && atom->x[i][1] > outlet_) local = 1;

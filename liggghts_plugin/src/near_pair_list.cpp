@@ -65,15 +65,16 @@ void NearPairList::build(const double *x, const double *radius, int nlocal, int 
   // its row (one run of slots), the three bins of the row above, and the
   // three rows of three bins of the layer above (a run each).
   std::vector<int> &found = candidates_;
+  std::size_t pending = 0;  // how many of them the current slot has
   auto scan = [&](int a, int from, int to) {
     if (from >= to) return;
-    if (found.size() < static_cast<std::size_t>(to - from) + pending_) found.resize(to - from + pending_ + 64);
+    if (found.size() < static_cast<std::size_t>(to - from) + pending) found.resize(to - from + pending + 64);
     const double *p = &slot_data_[4 * static_cast<std::size_t>(a)];
     for (int c = from; c < to; ++c) {  // branch-free: the distance test mispredicts as a branch
       const double *q = &slot_data_[4 * static_cast<std::size_t>(c)];
       const double dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2], within = p[3] + q[3] + reach;
-      found[pending_] = c;
-      pending_ += dx * dx + dy * dy + dz * dz < within * within;
+      found[pending] = c;
+      pending += dx * dx + dy * dy + dz * dz < within * within;
     }
   };
   auto run = [&](int bx, int by, int bz) {  // slots of bins bx-1 .. bx+1 of row (by, bz), clipped
@@ -89,11 +90,11 @@ void NearPairList::build(const double *x, const double *radius, int nlocal, int 
         const std::pair<int, int> runs[4] = {run(bx, by + 1, bz), run(bx, by - 1, bz + 1), run(bx, by, bz + 1),
                                              run(bx, by + 1, bz + 1)};
         for (int a = bin_start_[b]; a < bin_start_[b + 1]; ++a) {
-          pending_ = 0;
+          pending = 0;
           scan(a, a + 1, row_end);
           for (const auto &r : runs) scan(a, r.first, r.second);
           const int ia = slot_atom_[a];
-          for (std::size_t k = 0; k < pending_; ++k) {
+          for (std::size_t k = 0; k < pending; ++k) {
             const int ib = slot_atom_[found[k]];
             if (ia < nlocal && ib < nlocal) {
               first_.push_back(std::min(ia, ib));

@@ -35,7 +35,6 @@ class NearPairList {
   std::vector<int> slot_atom_;           // the atoms in bin order
   std::vector<double> slot_data_;        // x, y, z, radius per slot
   std::vector<int> candidates_;          // slots within reach of the slot being scanned
-  std::size_t pending_ = 0;              // how many of them
 };
 
 }  // namespace liggfoam

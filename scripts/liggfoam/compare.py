@@ -132,16 +132,6 @@ def markdown(header: list[str], rows: list[list]) -> str:
             "the run's last start (of a resumed run, since the resume).\n")
 
 
-def _csv_table(path: Path) -> dict[str, np.ndarray]:
-    import csv
-    with open(path, newline="") as f:
-        rows = list(csv.reader(f))
-    if not rows:
-        return {}
-    data = np.array(rows[1:], dtype=float).reshape(-1, len(rows[0]))
-    return {h: data[:, i] for i, h in enumerate(rows[0])}
-
-
 def draw(runs: list[ComparedRun], out: Path) -> list[Path]:
     import matplotlib
     matplotlib.use("Agg")
@@ -160,8 +150,8 @@ def draw(runs: list[ComparedRun], out: Path) -> list[Path]:
         paths.append(out / name)
 
     def stairs(ax, n, run, file, value, low, high):  # one run's binned series as steps
-        table = _csv_table(run.post_dir / file)
-        if table and table[value].size:
+        table = run_files.read_columns(run.post_dir / file)
+        if table[value].size:
             ax.stairs(table[value], np.append(table[low], table[high][-1]), color=f"C{n}", baseline=None,
                       label=run.label)
 
@@ -175,8 +165,8 @@ def draw(runs: list[ComparedRun], out: Path) -> list[Path]:
 
     fig, ax = plt.subplots(figsize=(5.6, 3.8))
     for n, run in enumerate(runs):
-        prof = _csv_table(run.post_dir / "radial_profile.csv")
-        if prof and prof["r"].size:
+        prof = run_files.read_columns(run.post_dir / "radial_profile.csv")
+        if prof["r"].size:
             ax.plot(prof["r"], prof["eps"], "o-", ms=3, color=f"C{n}", label=run.label)
             ax.plot(prof["r"], prof["correlation_4r6"], "--", lw=0.8, color=f"C{n}")
     finish(fig, ax, "r = (x - D/2)/(D/2)", "eps_3D at H, time mean",

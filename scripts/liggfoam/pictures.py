@@ -5,7 +5,6 @@ porosity field."""
 
 from __future__ import annotations
 
-import csv
 import os
 from pathlib import Path
 
@@ -21,14 +20,6 @@ from . import run_files  # noqa: E402
 os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
 
 
-def _table(path: Path) -> dict[str, np.ndarray]:
-    with open(path, newline="") as f:
-        rows = list(csv.reader(f))
-    header, body = rows[0], rows[1:]
-    data = np.array(body, dtype=float).reshape(-1, len(header))
-    return {h: data[:, i] for i, h in enumerate(header)}
-
-
 def _save(fig, path: Path) -> Path:
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -37,7 +28,7 @@ def _save(fig, path: Path) -> Path:
 
 
 def plot_flux(post_dir: Path, summary: dict) -> Path:
-    gs = _table(post_dir / "gs.csv")
+    gs = run_files.read_columns(post_dir / "gs.csv")
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
     if gs["G_s"].size:
         ax.stairs(gs["G_s"], np.append(gs["window_start"], gs["window_end"][-1]), label="G_s per window")
@@ -55,7 +46,7 @@ def plot_flux(post_dir: Path, summary: dict) -> Path:
 
 
 def plot_radial_profile(post_dir: Path, summary: dict) -> Path:
-    prof = _table(post_dir / "radial_profile.csv")
+    prof = run_files.read_columns(post_dir / "radial_profile.csv")
     fig, ax = plt.subplots(figsize=(5.2, 3.6))
     ax.plot(prof["r"], prof["eps"], "o-", label="PAF, time mean")
     ax.plot(prof["r"], prof["correlation_4r6"], "k--",
@@ -75,7 +66,7 @@ def plot_probes(post_dir: Path) -> Path:
     path = post_dir / "probes.csv"
     title = "porosity probes"
     if path.is_file():
-        data = _table(path)
+        data = run_files.read_columns(path)
         t = data["time"]
         # Rows every few tens of us: a 1 ms running mean keeps the plot readable
         # (the raw series is probes.csv).
@@ -98,7 +89,7 @@ def plot_probes(post_dir: Path) -> Path:
 
 
 def plot_velocity(post_dir: Path, summary: dict) -> Path:
-    hist = _table(post_dir / "velocity_histogram.csv")
+    hist = run_files.read_columns(post_dir / "velocity_histogram.csv")
     fig, ax = plt.subplots(figsize=(5.2, 3.6))
     if hist["count"].size:
         ax.stairs(hist["density"], np.append(hist["vy_low"], hist["vy_high"][-1]), fill=True, alpha=0.6)
@@ -113,7 +104,7 @@ def plot_velocity(post_dir: Path, summary: dict) -> Path:
 
 
 def plot_clusters(post_dir: Path) -> Path:
-    data = _table(post_dir / "clusters.csv")
+    data = run_files.read_columns(post_dir / "clusters.csv")
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
     if data["time"].size:
         ax.plot(data["time"], data["clusters_lower"], "o-", ms=3, label="clusters, lower half")
@@ -129,7 +120,7 @@ def plot_clusters(post_dir: Path) -> Path:
 
 def plot_cluster_sizes(post_dir: Path, summary: dict) -> Path:
     """Distribution of cluster sizes (cells) over the averaged gas outputs."""
-    data = _table(post_dir / "cluster_list.csv")
+    data = run_files.read_columns(post_dir / "cluster_list.csv")
     start = summary["averaging"]["from"]
     sizes = data["cells"][data["time"] >= start - 1e-12] if data["time"].size else np.zeros(0)
     fig, ax = plt.subplots(figsize=(5.2, 3.6))
@@ -144,7 +135,7 @@ def plot_cluster_sizes(post_dir: Path, summary: dict) -> Path:
 
 
 def plot_inventory(post_dir: Path) -> Path:
-    data = _table(post_dir / "inventory.csv")
+    data = run_files.read_columns(post_dir / "inventory.csv")
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
     if data["time"].size:
         ax.plot(data["time"], data["particles"], label="real particles in the riser")

@@ -51,6 +51,15 @@ def load_inputs(run_dir: Path) -> RunCase:
     return RunCase(**values)
 
 
+def read_columns(path: Path) -> dict[str, np.ndarray]:
+    """A CSV table of numbers with a header row (post/*.csv) as its columns."""
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    header, body = rows[0], rows[1:]
+    data = np.array(body, dtype=float).reshape(-1, len(header))
+    return {h: data[:, i] for i, h in enumerate(header)}
+
+
 def load_summary(run_dir: Path) -> dict | None:
     path = Path(run_dir) / "summary.json"
     return json.loads(path.read_text()) if path.is_file() else None
