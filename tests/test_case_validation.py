@@ -49,6 +49,12 @@ BAD = [
     ("dump_every = -8", "dump_every"),
     ("outlet_wait = -1", "outlet_wait"),
     ("outlet_wait = 2.5", "outlet_wait"),
+    ('momentum_coupling = "none"', "momentum_coupling"),
+    ("inlet_ramp_time = -0.1", "inlet_ramp_time"),
+    ("inlet_ramp_start = nan", "inlet_ramp_start"),
+    ("pcdd_lambda = 0.0", "pcdd_lambda"),
+    ("packing_bottom = -1e-3", "packing_bottom"),
+    ("packing_height = 5e-3\npacking_bottom = 4.99e-3", "packing_bottom"),  # band thinner than a particle
 ]
 
 
@@ -69,10 +75,11 @@ def test_every_problem_at_once(tmp_path):
     assert {"nx", "restitution", "drag_model", "timeout"} <= keys
 
 
-@pytest.mark.parametrize("name", ["case1", "case2", "case3", "demo", "smoke"])
+@pytest.mark.parametrize("name", ["case1", "case2", "case3", "demo", "smoke", "verification/settling",
+                                  "verification/packed_bed", "verification/fluidization"])
 def test_shipped_cases_are_valid(name):
     case = load_case(paths.CASES / name)
-    assert case.name == name
+    assert case.name == name.split("/")[-1]
     if name in ("case1", "case2", "case3"):
         assert case.end_time == 0.625 and case.n_particles == 8230
         assert case.inlet_velocity == {"case1": 1.7, "case2": 2.1, "case3": 3.0}[name]

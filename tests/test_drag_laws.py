@@ -14,7 +14,7 @@ from liggfoam import paths
 from liggfoam.vectors import VECTORS_DIR
 
 
-@pytest.mark.parametrize("model", ["pcdd", "pcdd-wenyu", "wenyu-cell"])
+@pytest.mark.parametrize("model", ["pcdd", "pcdd-wenyu", "wenyu-cell", "gidaspow-cell"])
 def test_cpp_drag_laws_match_vectors(model):
     vec = json.loads((VECTORS_DIR / "drag.json").read_text())
     # JSON floats are shortest round-trip reprs: passing them on as text is exact.

@@ -107,7 +107,7 @@ def test_given_lambda_is_used(tmp_path):
 def test_unknown_model_is_named(tmp_path):
     state = json.loads((VECTORS_DIR / "porosity.json").read_text())
     text = run_liggghts(tmp_path, _porosity_input(state, "model ergun", 1), expect_failure=True)
-    assert "unknown model 'ergun' (known: pcdd, pcdd-wenyu, wenyu-cell)" in text
+    assert "unknown model 'ergun' (known: pcdd, pcdd-wenyu, wenyu-cell, gidaspow-cell)" in text
 
 
 def test_ghost_cutoff_too_short_is_refused(tmp_path):
@@ -138,7 +138,7 @@ def test_drag_of_each_model_matches_reference(tmp_path, model):
     run_liggghts(tmp_path, script)
     rows = dump_per_atom(tmp_path, "drag.dump")
     eps_i = k.pcdd_porosity(x, y, MAT.diameter, 2.5 * MAT.diameter, lam)
-    eps = np.full(n, cell_eps) if model == "wenyu-cell" else eps_i
+    eps = np.full(n, cell_eps) if model.endswith("-cell") else eps_i
     want = k.drag_force(np.tile(gas_u, (n, 1)), rows[:, 4:6], eps, MAT.diameter, 1.28, 1.7e-5, model=model)
     np.testing.assert_allclose(rows[:, 2:3].ravel(), want[:, 1], rtol=1e-10)
     np.testing.assert_allclose(rows[:, 1], want[:, 0], rtol=1e-10)

@@ -63,10 +63,40 @@ void wen_yu_force(const double slip[3], const DragFactors &k, double d_p, const 
   for (int c = 0; c < 3; ++c) out[c] = scale * slip[c];
 }
 
+// Gidaspow (1994), with the porosity of the particle's cell: Ergun below
+// eps = 0.8, Wen & Yu above; the drag alone, beta V_p (u-v) / (1 - eps) (the
+// particle's -V_p grad p is apart):
+//   eps < 0.8: F = V_p (150 (1-eps) mu / (eps d^2) + 1.75 rho |u-v| / d) (u-v)
+//   else:      F = pi/8 d^2 C_d rho |u-v| (u-v) eps^-1.65, C_d of Re = eps rho |u-v| d / mu.
+// Factors: a = 150 (1-eps) / eps (Ergun) or eps^-1.65 (Wen & Yu), b = eps.
+constexpr double gidaspow_switch = 0.8;
+
+DragFactors gidaspow_prepare(double eps) {
+  return {eps < gidaspow_switch ? 150.0 * (1.0 - eps) / eps : std::pow(eps, -1.65), eps};
+}
+
+void gidaspow_force(const double slip[3], const DragFactors &k, double d_p, const GasProperties &gas,
+                    double *cache, double out[3]) {
+  const double speed = norm(slip);
+  double scale;
+  if (k.b < gidaspow_switch) {
+    const double volume = M_PI / 6.0 * d_p * d_p * d_p;
+    scale = volume * (k.a * gas.viscosity / (d_p * d_p) + 1.75 * gas.density * speed / d_p);
+  } else {
+    const double re = k.b * gas.density * speed * d_p / gas.viscosity;
+    const double cd_speed = re < 1000.0
+        ? 24.0 * gas.viscosity / (k.b * gas.density * d_p) * (1.0 + 0.15 * (re > 0.0 ? reynolds_power<687, 1000>(re, cache) : 0.0))
+        : 0.44 * speed;
+    scale = M_PI / 8.0 * d_p * d_p * gas.density * cd_speed * k.a;
+  }
+  for (int c = 0; c < 3; ++c) out[c] = scale * slip[c];
+}
+
 const DragLaw laws[] = {
   {"pcdd", false, &pcdd_prepare, &pcdd_force},
   {"pcdd-wenyu", false, &wen_yu_prepare, &wen_yu_force},
   {"wenyu-cell", true, &wen_yu_prepare, &wen_yu_force},
+  {"gidaspow-cell", true, &gidaspow_prepare, &gidaspow_force},
 };
 
 }  // namespace

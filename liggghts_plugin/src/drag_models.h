@@ -49,7 +49,7 @@ struct DragLaw {
   }
 };
 
-// "pcdd" (the source's law), "pcdd-wenyu", "wenyu-cell"; nullptr if unknown.
+// "pcdd" (the source's law), "pcdd-wenyu", "wenyu-cell", "gidaspow-cell"; nullptr if unknown.
 const DragLaw *find_drag_law(const std::string &name);
 
 const std::vector<std::string> &drag_law_names();

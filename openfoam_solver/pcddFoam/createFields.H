@@ -172,6 +172,23 @@ if (dragCoupling != "semiImplicit" && dragCoupling != "explicit")
 }
 const bool semiImplicitDrag = dragCoupling == "semiImplicit";
 Info<< "dragCoupling " << dragCoupling << nl << endl;
+
+// momentumCoupling twoWay (default): the gas takes the particles' drag back;
+// oneWay: the particles feel the gas, the gas feels no drag (Fp and K stay
+// zero; its porosity still comes from the particles): a verification mode,
+// e.g. a particle settling in gas that stays at rest.
+const word momentumCoupling
+(
+    couplingProperties.getOrDefault<word>("momentumCoupling", "twoWay")
+);
+if (momentumCoupling != "twoWay" && momentumCoupling != "oneWay")
+{
+    FatalIOErrorInFunction(couplingProperties)
+        << "momentumCoupling must be twoWay or oneWay, got " << momentumCoupling
+        << exit(FatalIOError);
+}
+const bool twoWayMomentum = momentumCoupling == "twoWay";
+Info<< "momentumCoupling " << momentumCoupling << nl << endl;
 volScalarField Kdrag
 (
     IOobject
@@ -191,7 +208,7 @@ const bool particleVoidage = cloud.mode() != couplingCloud::sourceMode::none;
 if (particleVoidage)
 {
     cloud.setVoidage(eps2D, eps);
-    cloud.setSource(Fp);
+    if (twoWayMomentum) cloud.setSource(Fp);
 }
 
 surfaceScalarField epsf("epsf", fvc::interpolate(eps));
@@ -222,6 +239,14 @@ const vectorField inletSuperficial
         mesh
     ).boundaryField()[inletPatchU]
 );
+const scalar inletRampStart(couplingProperties.getOrDefault<scalar>("inletRampStart", 0));
+const scalar inletRampTime(couplingProperties.getOrDefault<scalar>("inletRampTime", 0));
+const bool inletRamped = inletRampStart > 0 || inletRampTime > 0;
+if (inletRamped)
+{
+    Info<< "inlet velocity 0 until " << inletRampStart << " s, then rising to u0 over "
+        << inletRampTime << " s" << nl << endl;
+}
 #include "setInletVelocity.H"
 
 // phi: face flux of the interstitial velocity; epsPhi = epsf*phi is the

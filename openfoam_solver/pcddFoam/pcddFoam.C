@@ -189,8 +189,11 @@ int main(int argc, char *argv[])
         {
             if (!link) cloud.update(runTime.value());
             cloud.setVoidage(eps2D, eps);
-            cloud.setSource(Fp);
-            if (semiImplicitDrag) cloud.setDragCoefficient(Kdrag, U);
+            if (twoWayMomentum)
+            {
+                cloud.setSource(Fp);
+                if (semiImplicitDrag) cloud.setDragCoefficient(Kdrag, U);
+            }
             stopOnProblem({firstNotFinite(Fp, "particle momentum source Fp")});
             mappingVolumeRate = cloud.setVolumeRate(eps2D, eps, epsRate);
             epsf = fvc::interpolate(eps);
@@ -207,6 +210,10 @@ int main(int argc, char *argv[])
         else
         {
             epsRate = fvc::ddt(eps);
+            if (inletRamped)
+            {
+                #include "setInletVelocity.H"
+            }
         }
 
         timer.start(gasSolve);

@@ -33,13 +33,18 @@ class RunCase:
     restitution: float = Material.restitution
     friction: float = Material.friction
     n_particles: int = 8230
-    packing_height: float = -1.0  # initial packing fills [0, packing_height]; < 0: the whole riser
+    packing_height: float = -1.0  # initial packing fills [packing_bottom, packing_height]; < 0: to the top
+    packing_bottom: float = 0.0   # m, lower edge of the initial packing
     seed: int = 1
     # models
     hamaker: float = 1.0e-20      # J; 0 switches van der Waals off
     vdw_cutgap: float = -1.0      # m; < 0: d_p / 2
     drag_model: str = "pcdd"
     smoothing_factor: float = 2.5  # h = factor * d_p
+    # lambda of the PCDD porosity: < 0 calibrated on the initial packing
+    # (the bed's solid fraction over the whole riser); a value: as given
+    # (a bed that does not fill the riser: the riser's calibrated value)
+    pcdd_lambda: float = -1.0
     # virtual particles of the PCDD sums: mirror images across the side
     # walls (default), also the bottom (walls+bottom), or none
     mirror: str = "walls"
@@ -61,9 +66,18 @@ class RunCase:
     # the pressure corrections: direct (to round-off, one CFD rank), PCG
     # (to the gas case's p_tolerance), auto (direct on one rank, PCG on more)
     pressure_solver: str = "auto"
+    # two-way: the gas takes the particles' drag back; one-way: the
+    # particles feel the gas and the gas no drag (verification: a particle
+    # settling in gas that stays at rest)
+    momentum_coupling: str = "two-way"
     eps_min: float = 0.45
     # gas
     inlet_velocity: float = 1.7
+    # the inlet's superficial velocity: 0 until inlet_ramp_start, then rising
+    # linearly to inlet_velocity over inlet_ramp_time (0: at once); a bed
+    # settles, then a fluidization curve
+    inlet_ramp_start: float = 0.0  # s
+    inlet_ramp_time: float = 0.0   # s
     rho_gas: float = 1.28
     mu_gas: float = 1.7e-5
     gravity: float = 9.81
@@ -162,7 +176,7 @@ class RunCase:
             out.append(f"friction: must be >= 0, got {self.friction!r}")
         if not (number(self.eps_min) and 0 < self.eps_min < 1):
             out.append(f"eps_min: must lie in (0, 1), got {self.eps_min!r}")
-        for name in ("packing_height", "vdw_cutgap", "feed_zone_height", "probe_height"):
+        for name in ("packing_height", "vdw_cutgap", "feed_zone_height", "probe_height", "pcdd_lambda"):
             if not number(getattr(self, name)):
                 out.append(f"{name}: must be a number (negative: the default), got {getattr(self, name)!r}")
         if self.drag_model not in kernels.DRAG_MODELS:
@@ -198,12 +212,18 @@ class RunCase:
             out.append(f"dem_dt: {self.dem_dt} s gives {t_c / self.dem_dt:.1f} steps per contact "
                        f"(contact time {t_c:.3g} s); at least 10 are needed")
         fill = self.packing_height if self.packing_height > 0 else self.height
-        solid = self.n_particles * math.pi * self.diameter**2 / 4 / (self.width * fill)
+        bottom = self.packing_bottom if number(self.packing_bottom) and 0 <= self.packing_bottom < fill else 0.0
+        solid = self.n_particles * math.pi * self.diameter**2 / 4 / (self.width * (fill - bottom))
         if solid > 0.5:
             out.append(f"n_particles: {self.n_particles} discs cover {solid:.0%} of the packing region; "
                        "random packing cannot place more than about 50 %")
         if self.packing_height > self.height:
             out.append(f"packing_height: {self.packing_height} m is above the riser height {self.height} m")
+        if number(self.pcdd_lambda) and self.pcdd_lambda == 0:
+            out.append("pcdd_lambda: must be > 0 (a given lambda) or < 0 (calibrated), got 0")
+        if not (number(self.packing_bottom) and 0 <= self.packing_bottom < fill - self.diameter):
+            out.append(f"packing_bottom: must be a number >= 0 at least a diameter below the packing's top "
+                       f"({fill} m), got {self.packing_bottom!r}")
         half_cell = self.height / self.ny / 2
         if self.probe_every and not half_cell <= self.probe_height <= self.height - half_cell:
             out.append(f"probe_height: {self.probe_height} m is not inside the riser (0, {self.height}) "
@@ -233,11 +253,14 @@ class RunCase:
                        max_particle_cfl=self.max_particle_cfl, checkpoint_every=self.checkpoint_exchanges,
                        coupling_weights=self.coupling_weights, volume_ramp_steps=self.volume_ramp_steps,
                        drag_coupling=self.drag_coupling, continuity_volume=self.continuity_volume,
-                       pressure_solver=self.pressure_solver)
+                       pressure_solver=self.pressure_solver, momentum_coupling=self.momentum_coupling,
+                       inlet_ramp_start=self.inlet_ramp_start, inlet_ramp_time=self.inlet_ramp_time)
 
     def initial_packing(self):
         fill = self.packing_height if self.packing_height > 0 else self.height
-        return kernels.random_packing(self.n_particles, self.width, fill, self.diameter, self.seed)
+        x, y = kernels.random_packing(self.n_particles, self.width, fill - self.packing_bottom, self.diameter,
+                                      self.seed)
+        return x, y + self.packing_bottom
 
     def liggghts_input(self, address: str) -> str:
         mat = self.material
@@ -276,7 +299,8 @@ class RunCase:
                 + create_particles(x, y, mat)
                 + f"fix             drag all pcdd/drag model {self.drag_model} rho_g {self.rho_gas!r} "
                   f"mu_g {self.mu_gas!r} h {h!r} eps_min {self.eps_min!r} every {self.interval} "
-                  f"mirror {self.mirror} max_overlap {self.max_overlap!r}\n"
+                  f"mirror {self.mirror} max_overlap {self.max_overlap!r}"
+                  + (f" lambda {self.pcdd_lambda!r}" if self.pcdd_lambda > 0 else "") + "\n"
                 + f"fix             gravity all gravity {self.gravity!r} vector 0.0 -1.0 0.0\n"
                 + f"fix             feed all riser/feed{outlet} zone 0.0 {zone!r} {feed} seed {self.seed} "
                   f"velocity 0.0 {float(self.feed_velocity)!r} "

@@ -135,6 +135,21 @@ def _compare(args: argparse.Namespace) -> int:
     return 0
 
 
+def _verify(args: argparse.Namespace) -> int:
+    from . import verification
+    run_dir = Path(args.run_dir)
+    if not (run_dir / "inputs.json").is_file():
+        raise SystemExit(f"liggfoam verify: {run_dir}: not a liggfoam run folder (no inputs.json)")
+    paths = verification.verify(args.kind, run_dir, Path(args.out) if args.out else None)
+    result = __import__("json").loads(paths[0].read_text())
+    for key, value in result.items():
+        if key != "series":
+            print(f"{key}: {value:.6g}" if isinstance(value, float) else f"{key}: {value}")
+    for path in paths:
+        print(f"written: {path}")
+    return 0
+
+
 def _batch(args: argparse.Namespace) -> int:
     from . import batch
     sweep = batch.load_sweep(Path(args.sweep_file))
@@ -247,6 +262,19 @@ def build_parser() -> argparse.ArgumentParser:
     cmp_.add_argument("--out", default="compare", help="folder for the table and figures (default ./compare)")
     cmp_.add_argument("--force", action="store_true", help="replace a comparison already in OUT")
     cmp_.set_defaults(handler=_compare)
+
+    ver = sub.add_parser(
+        "verify", help="the verification ladder's numbers of a run of cases/verification/",
+        description="settling: the particle's velocity against the drag law integrated and the Stokes and "
+                    "Schiller-Naumann terminal velocities; packed-bed: the pressure gradient inside the bed "
+                    "against Ergun with the bed's porosity; fluidization: the pressure drop against the "
+                    "velocity, its plateau against the bed's buoyant weight per area and u_mf against Wen & Yu "
+                    "and Ergun. Prints the numbers, writes verification.json and verification.png into OUT "
+                    "(default RUN_DIR/post).")
+    ver.add_argument("kind", choices=("settling", "packed-bed", "fluidization"))
+    ver.add_argument("run_dir")
+    ver.add_argument("--out", help="folder for verification.json and .png (default RUN_DIR/post)")
+    ver.set_defaults(handler=_verify)
 
     bat = sub.add_parser(
         "batch", help="run a sweep of cases (skips complete runs, resumes unfinished ones)",

@@ -26,6 +26,9 @@ COUPLING_WEIGHTS = ("cell", "bilinear", "wallNodes")
 #: How the gas takes the particles' drag (pcddFoam's dragCoupling): the case
 #: key's values and the solver's words.
 DRAG_COUPLINGS = {"semi-implicit": "semiImplicit", "explicit": "explicit"}
+#: Whether the gas takes the particles' drag back (pcddFoam's
+#: momentumCoupling): the case key's values and the solver's words.
+MOMENTUM_COUPLINGS = {"two-way": "twoWay", "one-way": "oneWay"}
 #: The continuity equation's d(eps)/dt (pcddFoam's continuityVolume).
 CONTINUITY_VOLUMES = ("conserving", "mapped")
 #: The pressure corrections' solver: direct (pcddFoam's banded LDL^T,
@@ -43,6 +46,14 @@ def coupling_option_problems(inputs, ranks) -> list[str]:
         out.append(f"coupling_weights: must be one of {', '.join(COUPLING_WEIGHTS)}, got {inputs.coupling_weights!r}")
     if inputs.drag_coupling not in DRAG_COUPLINGS:
         out.append(f"drag_coupling: must be one of {', '.join(DRAG_COUPLINGS)}, got {inputs.drag_coupling!r}")
+    if inputs.momentum_coupling not in MOMENTUM_COUPLINGS:
+        out.append(f"momentum_coupling: must be one of {', '.join(MOMENTUM_COUPLINGS)}, "
+                   f"got {inputs.momentum_coupling!r}")
+    for name, zero in (("inlet_ramp_start", "from the start"), ("inlet_ramp_time", "at once")):
+        value = getattr(inputs, name)
+        if not (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+                and value >= 0):
+            out.append(f"{name}: must be a number of seconds >= 0 (0: {zero}), got {value!r}")
     if inputs.continuity_volume not in CONTINUITY_VOLUMES:
         out.append(f"continuity_volume: must be one of {', '.join(CONTINUITY_VOLUMES)}, "
                    f"got {inputs.continuity_volume!r}")
@@ -103,6 +114,13 @@ class GasCase:
     # the pressure corrections: direct (banded LDL^T: to round-off, one
     # rank only), PCG (to p_tolerance), auto (direct on one rank, PCG on more)
     pressure_solver: str = "auto"
+    # two-way: the gas takes the particles' drag back; one-way: it does not
+    # (verification: a particle settling in gas that stays at rest)
+    momentum_coupling: str = "two-way"
+    # the inlet's superficial velocity: 0 until inlet_ramp_start, then rising
+    # linearly to u0 over inlet_ramp_time (0: at once)
+    inlet_ramp_start: float = 0.0  # s
+    inlet_ramp_time: float = 0.0   # s
 
     @property
     def pressure_solver_name(self) -> str:
@@ -191,6 +209,9 @@ class GasCase:
             "volumeRampSteps": self.volume_ramp_steps,
             "dragCoupling": DRAG_COUPLINGS.get(self.drag_coupling, self.drag_coupling),
             "continuityVolume": self.continuity_volume,
+            "momentumCoupling": MOMENTUM_COUPLINGS.get(self.momentum_coupling, self.momentum_coupling),
+            "inletRampStart": float(self.inlet_ramp_start),
+            "inletRampTime": float(self.inlet_ramp_time),
             "pSolver": self.pressure_solver_name,
         }
         lines = [f"{key:<18}{value if isinstance(value, str) else repr(value)};"

@@ -18,7 +18,9 @@ EPS_MIN = 0.45
 #: vdW cut-off distance H0 (SPEC.md 1).
 H0 = 0.4e-9
 
-DRAG_MODELS = ("pcdd", "pcdd-wenyu", "wenyu-cell")
+DRAG_MODELS = ("pcdd", "pcdd-wenyu", "wenyu-cell", "gidaspow-cell")
+#: Porosity below which gidaspow-cell takes Ergun's law, above it Wen & Yu's.
+GIDASPOW_SWITCH = 0.8
 
 
 # --- PAF: exact disc-rectangle intersection (SPEC.md 3.1) -------------------
@@ -320,7 +322,13 @@ def drag_force(u, v, eps, d_p, rho_g, mu_g, model="pcdd"):
     ``pcdd-wenyu``: the same eps_i, Wen & Yu: Schiller-Naumann C_d of
         Re = eps rho |u-v| d_p / mu, F = pi/8 d_p^2 C_d rho |u-v| (u-v) eps^2 eps^-4.7
     ``wenyu-cell``: as ``pcdd-wenyu`` with eps the PAF porosity of the particle's cell.
-    Zero slip gives zero force (the limit of both laws).
+    ``gidaspow-cell`` (Gidaspow 1994, the cell porosity; the drag alone, the
+    particle's -V_p grad p being apart: beta V_p (u-v) / (1 - eps)): below
+    eps = 0.8 Ergun, F = V_p (150 (1-eps) mu / (eps d_p^2) + 1.75 rho |u-v| / d_p) (u-v);
+    above it Wen & Yu, F = pi/8 d_p^2 C_d rho |u-v| (u-v) eps^-1.65 with the
+    Schiller-Naumann C_d of Re = eps rho |u-v| d_p / mu. In a packed bed
+    its pressure drop is Ergun's.
+    Zero slip gives zero force (the limit of every law).
     """
     if model not in DRAG_MODELS:
         raise ValueError(f"unknown drag model {model!r}; known: {', '.join(DRAG_MODELS)}")
@@ -329,6 +337,13 @@ def drag_force(u, v, eps, d_p, rho_g, mu_g, model="pcdd"):
     speed = np.linalg.norm(slip, axis=-1)
     moving = speed > 0.0
     safe_speed = np.where(moving, speed, 1.0)
+    if model == "gidaspow-cell":
+        volume = np.pi * d_p**3 / 6.0
+        ergun = volume * (150.0 * (1.0 - eps) * mu_g / (eps * d_p**2) + 1.75 * rho_g * safe_speed / d_p)
+        wen_yu = (np.pi / 8.0 * d_p**2 * rho_g * safe_speed * eps**-1.65
+                  * _schiller_naumann(eps * rho_g * safe_speed * d_p / mu_g))
+        magnitude_per_slip = np.where(eps < GIDASPOW_SWITCH, ergun, wen_yu)
+        return np.where(moving, magnitude_per_slip, 0.0)[..., None] * slip
     if model == "pcdd":
         re_p = rho_g * safe_speed * d_p / mu_g
         coefficient = (24.0 * eps**-3.7 / re_p + 3.6 * eps**-4.387 / re_p**0.313)

@@ -1,0 +1,357 @@
+"""liggfoam verify: the verification ladder's numbers from a run of one of
+``cases/verification/`` and the independent values they are checked
+against.
+
+- settling: one particle released at rest in still gas (one-way momentum
+  coupling): its velocity against time (the LIGGGHTS log's centre-of-mass
+  velocity) against the chosen drag law integrated with an ODE solver at
+  the porosity a lone particle sees, and the Stokes and Schiller-Naumann
+  terminal velocities;
+- packed-bed: a settled bed with gas blown through it below minimum
+  fluidization: the pressure gradient inside the bed (between cell rows
+  below its surface, as a pair of pressure probes measures it) against the
+  Ergun equation with the porosity of those rows; and the pressure drop
+  over the whole bed (the gas's own pressure at the inlet and outlet
+  faces, less the gas column's weight) against Ergun cell by cell and with
+  one bulk porosity (the bed's surface, where the porosity jumps within a
+  cell, makes those two differ);
+- fluidization: the same bed with the inlet velocity ramped through
+  minimum fluidization: the pressure drop against the velocity, its
+  plateau against the bed's buoyant weight per area, u_mf read from the
+  curve against the Wen & Yu estimate and Ergun at the bed's porosity.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
+
+from . import foam_io, kernels, run_files
+from .case import RunCase
+
+KINDS = ("settling", "packed-bed", "fluidization")
+
+
+# --- independent values -------------------------------------------------------
+
+def particle_volume(d_p: float) -> float:
+    return math.pi * d_p**3 / 6.0
+
+
+def stokes_terminal_velocity(case: RunCase) -> float:
+    """(rho_p - rho_g) g d_p^2 / (18 mu): the creeping-flow limit."""
+    return (case.density - case.rho_gas) * case.gravity * case.diameter**2 / (18.0 * case.mu_gas)
+
+
+def schiller_naumann_terminal_velocity(case: RunCase) -> float:
+    """The speed at which the Schiller-Naumann drag of a lone sphere carries
+    its buoyant weight."""
+    volume, d = particle_volume(case.diameter), case.diameter
+    weight = (case.density - case.rho_gas) * volume * case.gravity
+
+    def excess(speed):
+        re = case.rho_gas * speed * d / case.mu_gas
+        drag = 3.0 * math.pi * case.mu_gas * d * speed * (1.0 + 0.15 * re**0.687)
+        return drag - weight
+    return brentq(excess, 1e-9, 10.0 * stokes_terminal_velocity(case), xtol=1e-14, rtol=1e-13)
+
+
+def lone_particle_porosity(case: RunCase) -> float:
+    """eps_i of a lone particle with lambda calibrated on it: its own kernel
+    term equals the riser's solid fraction, 1 - (pi d^2 / 6) / (D L)."""
+    if case.pcdd_lambda > 0:
+        return 1.0 - case.pcdd_lambda * kernels.morris_quintic_2d(
+            0.0, case.smoothing_factor * case.diameter) * math.pi * case.diameter**2 / 6.0
+    return 1.0 - math.pi * case.diameter**2 / 6.0 / (case.width * case.height)
+
+
+def settling_law(case: RunCase, times: np.ndarray, eps: float) -> np.ndarray:
+    """Vertical velocity at ``times`` of a particle released at rest in gas at
+    rest: m dv/dt = -(m - rho_g V) g + F_d(0 - v) (the buoyancy is the gas's
+    hydrostatic pressure gradient on the particle's volume)."""
+    volume = particle_volume(case.diameter)
+    mass = case.density * volume
+    gas, at_rest = np.zeros((1, 2)), np.array([eps])
+
+    def rhs(_, v):
+        drag = kernels.drag_force(gas, np.array([[0.0, v[0]]]), at_rest, case.diameter, case.rho_gas,
+                                  case.mu_gas, case.drag_model)[0, 1]
+        return [(-(mass - case.rho_gas * volume) * case.gravity + drag) / mass]
+    solution = solve_ivp(rhs, (0.0, float(times[-1])), [0.0], t_eval=times, method="DOP853",
+                         rtol=1e-11, atol=1e-14)
+    return solution.y[0]
+
+
+def buoyant_weight_per_area(case: RunCase, n_particles: int | None = None) -> float:
+    """The bed's weight less the gas it displaces, per area of the slab's
+    cross-section D d_p [Pa]: the pressure drop that carries a fluidized bed."""
+    n = case.n_particles if n_particles is None else n_particles
+    return (n * (case.density - case.rho_gas) * particle_volume(case.diameter) * case.gravity
+            / (case.width * case.diameter))
+
+
+def ergun_gradient(u: float, eps: float, case: RunCase) -> float:
+    """Ergun's pressure gradient [Pa/m] at superficial velocity u and porosity eps."""
+    d = case.diameter
+    return (150.0 * case.mu_gas * u * (1 - eps)**2 / (eps**3 * d**2)
+            + 1.75 * case.rho_gas * u**2 * (1 - eps) / (eps**3 * d))
+
+
+def ergun_minimum_fluidization(eps: float, case: RunCase) -> float:
+    """The superficial velocity at which Ergun's pressure gradient carries the
+    bed's buoyant weight per volume, (1 - eps) (rho_p - rho_g) g."""
+    weight = (1 - eps) * (case.density - case.rho_gas) * case.gravity
+    return brentq(lambda u: ergun_gradient(u, eps, case) - weight, 0.0, 10.0, xtol=1e-14)
+
+
+def wen_yu_minimum_fluidization(case: RunCase) -> float:
+    """Wen & Yu's correlation: Re_mf = sqrt(33.7^2 + 0.0408 Ar) - 33.7."""
+    d = case.diameter
+    archimedes = case.rho_gas * (case.density - case.rho_gas) * case.gravity * d**3 / case.mu_gas**2
+    reynolds = math.sqrt(33.7**2 + 0.0408 * archimedes) - 33.7
+    return reynolds * case.mu_gas / (case.rho_gas * d)
+
+
+# --- what the run measured ----------------------------------------------------
+
+def inlet_velocity_at(case: RunCase, t: np.ndarray) -> np.ndarray:
+    """The superficial inlet velocity of the run's ramp at times t."""
+    t = np.asarray(t, float)
+    if case.inlet_ramp_time > 0:
+        share = np.clip((t - case.inlet_ramp_start) / case.inlet_ramp_time, 0.0, 1.0)
+    else:
+        share = (t >= case.inlet_ramp_start).astype(float)
+    return case.inlet_velocity * share
+
+
+def bed_pressure_drops(run_dir: Path) -> dict[str, np.ndarray]:
+    """From each written gas time folder (t > 0): the time, the superficial
+    inlet velocity, the pressure drop over the riser [Pa] less the gas
+    column's weight rho_g g L (so the part the particles make), the bed's
+    porosity (the median of the cells that hold particles, eps < 0.95) and
+    the bed's height at that porosity holding the solid the gas sees
+    (sum over cells of (1 - eps) dx dy, over D (1 - eps_bed))."""
+    run_dir = Path(run_dir)
+    case = run_files.load_inputs(run_dir)
+    out = {key: [] for key in ("time", "pressure_drop", "bed_porosity", "bed_height", "porosity_field",
+                               "interior_gradient", "interior_porosity", "interior_rows")}
+    cell_area = case.width * case.height / (case.nx * case.ny)
+    for folder in foam_io.time_folders(run_dir / "cfd"):
+        t = float(folder.name)
+        if t <= 0 or not (folder / "p").is_file() or not (folder / "eps").is_file():
+            continue
+        p = folder / "p"
+        drop = (foam_io.read_patch_field(p, "inlet").mean() - foam_io.read_patch_field(p, "outlet").mean())
+        eps = foam_io.read_internal_field(folder / "eps")
+        held = eps[eps < 0.95]
+        bed_eps = float(np.median(held)) if held.size else 1.0
+        solid = float(np.sum(1.0 - eps)) * cell_area / case.width
+        out["time"].append(t)
+        out["pressure_drop"].append(drop * case.rho_gas - case.rho_gas * case.gravity * case.height)
+        out["bed_porosity"].append(bed_eps)
+        out["bed_height"].append(solid / (1.0 - bed_eps) if bed_eps < 1 else 0.0)
+        out["porosity_field"].append(eps)
+        rows = (eps.reshape(case.ny, case.nx).mean(axis=1),
+                foam_io.read_internal_field(p).reshape(case.ny, case.nx).mean(axis=1) * case.rho_gas)
+        gradient, porosity, top = interior_gradient(*rows, case)
+        out["interior_gradient"].append(gradient)
+        out["interior_porosity"].append(porosity)
+        out["interior_rows"].append(top)
+    table = {key: np.array(values) for key, values in out.items()}
+    table["velocity"] = inlet_velocity_at(case, table["time"])
+    # Ergun cell by cell: each cell's porosity over its height, summed up the
+    # riser and averaged across it (a cell without particles adds nothing)
+    dy = case.height / case.ny
+    table["ergun_cells"] = np.array([np.sum(ergun_gradient(u, field, case)) * dy / case.nx
+                                     for u, field in zip(table["velocity"], table.pop("porosity_field"))])
+    return table
+
+
+def interior_gradient(row_porosity: np.ndarray, row_pressure: np.ndarray, case: RunCase,
+                      tolerance: float = 0.01) -> tuple[float, float, int]:
+    """The pressure gradient [Pa/m] inside a bed resting on the bottom, less
+    the gas's weight, as a pressure probe pair would measure it: between the
+    centres of the bottom row and of the highest row r such that rows 0 to
+    r + 1 all have the bottom row's porosity within ``tolerance`` (the bed's
+    surface and its porosity jump left out). Returns it, the rows' mean
+    porosity and r (0 and nan where the bed is not two rows deep)."""
+    uniform = np.abs(row_porosity - row_porosity[0]) < tolerance
+    depth = int(np.argmin(uniform)) if not uniform.all() else uniform.size
+    top = depth - 2
+    if top < 1:
+        return float("nan"), float("nan"), 0
+    dy = case.height / case.ny
+    gradient = (row_pressure[0] - row_pressure[top]) / (top * dy) - case.rho_gas * case.gravity
+    return float(gradient), float(row_porosity[:top + 1].mean()), top
+
+
+# --- the checks ---------------------------------------------------------------
+
+def check_settling(run_dir: Path) -> dict:
+    run_dir = Path(run_dir)
+    case = run_files.load_inputs(run_dir)
+    thermo = run_files.thermo_table((run_dir / "dem" / "log.liggghts").read_text())
+    times, velocity = thermo["time"], thermo["mean_vy"]
+    eps = lone_particle_porosity(case)
+    law = settling_law(case, times, eps)
+    terminal = law[-1]
+    deviation = np.abs(velocity - law) / abs(terminal)
+    return {
+        "kind": "settling", "drag_model": case.drag_model, "momentum_coupling": case.momentum_coupling,
+        "porosity_seen": eps,
+        "final_velocity": float(velocity[-1]), "law_final_velocity": float(terminal),
+        "max_deviation_over_terminal": float(deviation.max()),
+        "at_time": float(times[int(deviation.argmax())]),
+        "stokes_terminal": -stokes_terminal_velocity(case),
+        "schiller_naumann_terminal": -schiller_naumann_terminal_velocity(case),
+        "relaxation_time": case.density * case.diameter**2 / (18 * case.mu_gas),
+        "series": {"time": times.tolist(), "velocity": velocity.tolist(), "law": law.tolist()},
+    }
+
+
+def check_packed_bed(run_dir: Path, settle_after: float = 0.01) -> dict:
+    """Means over the written times from ``settle_after`` s after the inlet
+    velocity reached its value to the end."""
+    run_dir = Path(run_dir)
+    case = run_files.load_inputs(run_dir)
+    table = bed_pressure_drops(run_dir)
+    steady = table["time"] >= case.inlet_ramp_start + case.inlet_ramp_time + settle_after
+    if not steady.any():
+        raise ValueError(f"{run_dir}: no gas output {settle_after} s after the inlet reached its velocity")
+    drop = float(table["pressure_drop"][steady].mean())
+    eps = float(table["bed_porosity"][steady].mean())
+    height = float(table["bed_height"][steady].mean())
+    bulk = ergun_gradient(case.inlet_velocity, eps, case) * height
+    cells = float(table["ergun_cells"][steady].mean())
+    gradient = float(table["interior_gradient"][steady].mean())
+    interior_eps = float(table["interior_porosity"][steady].mean())
+    ergun = ergun_gradient(case.inlet_velocity, interior_eps, case)
+    return {
+        "kind": "packed-bed", "drag_model": case.drag_model, "velocity": case.inlet_velocity,
+        "interior_gradient": gradient, "interior_porosity": interior_eps,
+        "interior_rows": int(table["interior_rows"][steady].min()),
+        "ergun_gradient": ergun, "ratio_to_ergun": gradient / ergun,
+        "pressure_drop": drop, "pressure_drop_std": float(table["pressure_drop"][steady].std()),
+        "ergun_cells_pressure_drop": cells, "ratio_to_ergun_cells": drop / cells,
+        "bed_porosity": eps, "bed_height": height, "ergun_bulk_pressure_drop": bulk,
+        "ratio_to_ergun_bulk": drop / bulk,
+        "buoyant_weight_per_area": buoyant_weight_per_area(case),
+        "ergun_minimum_fluidization": ergun_minimum_fluidization(eps, case),
+        "averaged_from": float(table["time"][steady][0]),
+        "series": {key: values.tolist() for key, values in table.items()},
+    }
+
+
+def check_fluidization(run_dir: Path, fixed_share: float = 0.5, plateau_from: float = 1.5) -> dict:
+    """u_mf where the fixed-bed line (a fit through the origin of the points
+    below ``fixed_share`` of the plateau, the bed settled) meets the plateau
+    (the mean pressure drop above ``plateau_from`` times a first u_mf
+    estimate, the velocity where the drop first reaches 95 % of the buoyant
+    weight)."""
+    run_dir = Path(run_dir)
+    case = run_files.load_inputs(run_dir)
+    table = bed_pressure_drops(run_dir)
+    weight = buoyant_weight_per_area(case)
+    ramping = (table["time"] > case.inlet_ramp_start) & (table["velocity"] > 0)
+    u, drop = table["velocity"][ramping], table["pressure_drop"][ramping]
+    reached = np.nonzero(drop >= 0.95 * weight)[0]
+    if not reached.size:
+        raise ValueError(f"{run_dir}: the pressure drop never reaches 95 % of the bed's buoyant weight "
+                         f"({drop.max():.3g} of {weight:.3g} Pa): the ramp ends below minimum fluidization")
+    first = u[reached[0]]
+    on_plateau = u >= plateau_from * first
+    if not on_plateau.any():
+        raise ValueError(f"{run_dir}: the ramp ends below {plateau_from} u_mf: no plateau to average")
+    plateau = float(drop[on_plateau].mean())
+    fixed = (drop <= fixed_share * plateau) & (np.arange(u.size) < reached[0])
+    slope = float(np.sum(u[fixed] * drop[fixed]) / np.sum(u[fixed] ** 2)) if fixed.sum() >= 2 else float("nan")
+    eps = float(table["bed_porosity"][ramping][fixed].mean()) if fixed.any() else float("nan")
+    return {
+        "kind": "fluidization", "drag_model": case.drag_model, "hamaker": case.hamaker,
+        "plateau_pressure_drop": plateau, "plateau_std": float(drop[on_plateau].std()),
+        "buoyant_weight_per_area": weight, "plateau_over_weight": plateau / weight,
+        "fixed_bed_slope": slope, "fixed_bed_points": int(fixed.sum()), "bed_porosity": eps,
+        "minimum_fluidization": plateau / slope if slope > 0 else float("nan"),
+        "first_at_95_percent": float(first),
+        "wen_yu_minimum_fluidization": wen_yu_minimum_fluidization(case),
+        "ergun_minimum_fluidization": ergun_minimum_fluidization(eps, case) if math.isfinite(eps) else None,
+        "series": {key: values.tolist() for key, values in table.items()},
+    }
+
+
+CHECKS = {"settling": check_settling, "packed-bed": check_packed_bed, "fluidization": check_fluidization}
+
+
+# --- figures and files ----------------------------------------------------------
+
+def draw(result: dict, path: Path) -> Path:
+    """The rung's figure: velocity against time (settling), pressure against
+    time (packed bed), pressure drop against velocity (fluidization)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    series = result["series"]
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    if result["kind"] == "settling":
+        t = np.array(series["time"]) * 1e3
+        ax.plot(t, -np.array(series["velocity"]) * 1e3, lw=2.5, label=f"coupled run ({result['momentum_coupling']})")
+        ax.plot(t, -np.array(series["law"]) * 1e3, "k--", label=f"{result['drag_model']} drag law, integrated")
+        ax.axhline(-result["stokes_terminal"] * 1e3, color="C2", ls=":", label="Stokes terminal velocity")
+        ax.axhline(-result["schiller_naumann_terminal"] * 1e3, color="C3", ls="-.",
+                   label="Schiller-Naumann terminal velocity")
+        ax.set(xlabel="time [ms]", ylabel="settling velocity [mm/s]",
+               title=f"One particle settling in still gas: largest difference "
+                     f"{100 * result['max_deviation_over_terminal']:.2f} % of v_t")
+    elif result["kind"] == "packed-bed":
+        t = np.array(series["time"]) * 1e3
+        ax.plot(t, series["interior_gradient"], label="run: pressure gradient inside the bed")
+        ax.axhline(result["ergun_gradient"], color="k", ls="--",
+                   label=f"Ergun at eps = {result['interior_porosity']:.3f}, u = {1e3 * result['velocity']:.2g} mm/s")
+        ax.axvline(result["averaged_from"] * 1e3, color="0.6", lw=0.8)
+        ax.set(xlabel="time [ms]", ylabel="dp/dy less the gas weight [Pa/m]",
+               title=f"Packed bed, {result['drag_model']} drag: {result['ratio_to_ergun']:.3f} x Ergun")
+        ax.set_ylim(bottom=0)
+    else:
+        u = np.array(series["velocity"]) * 1e3
+        ramping = u > 0
+        ax.plot(u[ramping], np.array(series["pressure_drop"])[ramping], "o-", ms=3, label="run")
+        ax.axhline(result["buoyant_weight_per_area"], color="k", ls="--", label="buoyant weight per area")
+        if math.isfinite(result["fixed_bed_slope"]):
+            line = np.linspace(0, result["minimum_fluidization"] * 1e3, 2)
+            ax.plot(line, result["fixed_bed_slope"] * line / 1e3, color="C1", ls=":", label="fixed-bed fit")
+        for name, value, style in (("u_mf from the curve", result["minimum_fluidization"], "C1"),
+                                   ("Wen & Yu", result["wen_yu_minimum_fluidization"], "C2"),
+                                   ("Ergun at the bed's eps", result["ergun_minimum_fluidization"], "C3")):
+            if value is not None and math.isfinite(value):
+                ax.axvline(value * 1e3, color=style, lw=1, label=f"{name}: {value * 1e3:.2f} mm/s")
+        ax.set(xlabel="superficial gas velocity [mm/s]", ylabel="pressure drop over the bed [Pa]",
+               title=f"Fluidization curve, {result['drag_model']} drag, H_a = {result['hamaker']:g} J")
+        ax.set_ylim(bottom=0)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def verify(kind: str, run_dir: Path, out: Path | None = None) -> list[Path]:
+    """Run the check of ``kind`` on a run; write verification.json (the
+    numbers, then the series they come from) and verification.png into
+    ``out`` (default RUN_DIR/post)."""
+    from .atomic_files import write_text
+    import json
+
+    if kind not in CHECKS:
+        raise ValueError(f"unknown verification {kind!r}; known: {', '.join(KINDS)}")
+    result = CHECKS[kind](Path(run_dir))
+    out = Path(out) if out is not None else Path(run_dir) / "post"
+    out.mkdir(parents=True, exist_ok=True)
+    numbers = {k: v for k, v in result.items() if k != "series"}
+    json_path = out / "verification.json"
+    write_text(json_path, json.dumps({**numbers, "series": result["series"]}, indent=1) + "\n")
+    return [json_path, draw(result, out / "verification.png")]

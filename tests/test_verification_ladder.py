@@ -1,0 +1,75 @@
+"""The verification ladder (cases/verification/, liggfoam verify): coupled
+runs of LIGGGHTS and pcddFoam whose answer is known.
+
+- settling: one particle in still gas, one-way momentum coupling; its
+  velocity against the drag law integrated by an ODE solver to 1e-11,
+  within 1 % of the terminal velocity at every logged time;
+- packed-bed: a settled bed, gas at half of Ergun's u_mf, Gidaspow's drag
+  (Ergun in a bed this dense); the pressure gradient inside the bed within
+  10 % of Ergun's at the bed's porosity;
+- fluidization: the study's drag, the inlet ramped through u_mf; the
+  plateau's pressure drop within 3 % of the bed's buoyant weight per area.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+
+import pytest
+
+from liggfoam import paths
+
+LIGGFOAM = paths.ROOT / ".venv" / "bin" / "liggfoam"
+
+
+def _run_and_verify(tmp_path_factory, case: str, kind: str) -> dict:
+    out = tmp_path_factory.mktemp("verification") / case
+    run = subprocess.run([str(LIGGFOAM), "run", str(paths.CASES / "verification" / case), "--out", str(out)],
+                         capture_output=True, text=True, timeout=900)
+    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+    check = subprocess.run([str(LIGGFOAM), "verify", kind, str(out)], capture_output=True, text=True, timeout=300)
+    assert check.returncode == 0, check.stdout + check.stderr
+    assert (out / "post" / "verification.png").stat().st_size > 10_000
+    return json.loads((out / "post" / "verification.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def settling(tmp_path_factory):
+    return _run_and_verify(tmp_path_factory, "settling", "settling")
+
+
+@pytest.fixture(scope="module")
+def packed_bed(tmp_path_factory):
+    return _run_and_verify(tmp_path_factory, "packed_bed", "packed-bed")
+
+
+@pytest.fixture(scope="module")
+def fluidization(tmp_path_factory):
+    return _run_and_verify(tmp_path_factory, "fluidization", "fluidization")
+
+
+def test_settling_particle_follows_the_integrated_drag_law(settling):
+    assert settling["momentum_coupling"] == "one-way" and settling["drag_model"] == "pcdd"
+    assert settling["max_deviation_over_terminal"] < 0.01, settling
+    # 4.5 relaxation times: the law is within 1.5 % of its terminal velocity,
+    # which the study's law puts 7 % below Stokes (its Re^-0.313 term) and
+    # within 1 % of Schiller-Naumann at Re = 0.33: the run has that term.
+    assert settling["final_velocity"] == pytest.approx(settling["law_final_velocity"], rel=0.01)
+    assert settling["final_velocity"] / settling["stokes_terminal"] < 0.95
+    assert settling["final_velocity"] == pytest.approx(settling["schiller_naumann_terminal"], rel=0.02)
+
+
+def test_packed_bed_pressure_gradient_is_ergun(packed_bed):
+    assert packed_bed["drag_model"] == "gidaspow-cell"
+    assert packed_bed["interior_rows"] >= 1, "the bed must be two cell rows deep below its surface"
+    assert packed_bed["ratio_to_ergun"] == pytest.approx(1.0, abs=0.10), packed_bed
+    # below minimum fluidization: the gas carries less than the bed's weight
+    assert packed_bed["pressure_drop"] < 0.8 * packed_bed["buoyant_weight_per_area"]
+
+
+def test_fluidized_bed_carries_its_buoyant_weight(fluidization):
+    assert fluidization["plateau_over_weight"] == pytest.approx(1.0, abs=0.03), fluidization
+    # a fixed-bed branch below the plateau, and the plateau reached
+    assert fluidization["fixed_bed_points"] >= 5
+    assert 0 < fluidization["minimum_fluidization"] < 0.015
