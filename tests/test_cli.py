@@ -11,7 +11,7 @@ import pytest
 from liggfoam import paths
 
 LIGGFOAM = str(paths.ROOT / ".venv" / "bin" / "liggfoam")
-SUBCOMMANDS = ["gas-case", "run", "post", "report", "batch", "vectors", "bench", "paths"]
+SUBCOMMANDS = ["gas-case", "run", "post", "report", "compare", "verify", "batch", "vectors", "bench", "paths"]
 
 
 def _call(*args):
@@ -32,6 +32,7 @@ def test_every_subcommand_has_help(sub):
     (["run", str(paths.CASES / "smoke"), "--set", "hamaker=strong"], "hamaker: 'strong' is not a number"),
     (["run", str(paths.CASES / "smoke"), "--set", "inlet_velocty=2"], "inlet_velocty: unknown key"),
     (["batch", "/nonexistent/sweep.toml"], "no such sweep file"),
+    (["verify", "settling", "/nonexistent/run"], "not a liggfoam run folder"),
 ])
 def test_bad_input_exits_2_with_a_message(tmp_path, args, message):
     result = _call(*args)

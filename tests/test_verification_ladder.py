@@ -8,7 +8,8 @@ runs of LIGGGHTS and pcddFoam whose answer is known.
   (Ergun in a bed this dense); the pressure gradient inside the bed within
   10 % of Ergun's at the bed's porosity;
 - fluidization: the study's drag, the inlet ramped through u_mf; the
-  plateau's pressure drop within 3 % of the bed's buoyant weight per area.
+  plateau's pressure drop within 3 % of the bed's buoyant weight per area,
+  u_mf read from the curve within 20 % of the drag law's own.
 """
 
 from __future__ import annotations
@@ -72,4 +73,11 @@ def test_fluidized_bed_carries_its_buoyant_weight(fluidization):
     assert fluidization["plateau_over_weight"] == pytest.approx(1.0, abs=0.03), fluidization
     # a fixed-bed branch below the plateau, and the plateau reached
     assert fluidization["fixed_bed_points"] >= 5
-    assert 0 < fluidization["minimum_fluidization"] < 0.015
+    # u_mf from the curve (fixed-bed line meets plateau) against the law's own
+    # at the bed's measured porosities (the particles' eps_i, the cells'):
+    # measured 14 % above it, of which about 8 % is the drag the whole-bed
+    # pressure drop misses at the bed's surface (the packed-bed rung: 0.90 of
+    # Ergun cell by cell against 0.99 inside the bed), which lowers the
+    # fixed-bed slope; a drag law off by its porosity factor (eps_i^-1.7 =
+    # 2.8 here) or by the pressure force's share (a factor 2) fails.
+    assert fluidization["minimum_fluidization"] == pytest.approx(fluidization["law_minimum_fluidization"], rel=0.2)

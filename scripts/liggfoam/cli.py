@@ -139,8 +139,15 @@ def _verify(args: argparse.Namespace) -> int:
     from . import verification
     run_dir = Path(args.run_dir)
     if not (run_dir / "inputs.json").is_file():
-        raise SystemExit(f"liggfoam verify: {run_dir}: not a liggfoam run folder (no inputs.json)")
-    paths = verification.verify(args.kind, run_dir, Path(args.out) if args.out else None)
+        raise FileNotFoundError(f"{run_dir}: not a liggfoam run folder (no inputs.json)")
+    if not (run_dir / "summary.json").is_file():
+        raise FileNotFoundError(f"{run_dir}: the run has not finished (no summary.json)")
+    try:
+        paths = verification.verify(args.kind, run_dir, Path(args.out) if args.out else None)
+    except (ValueError, KeyError) as problem:
+        # the run is there but does not show what the check reads
+        print(f"liggfoam verify {args.kind}: {problem}", file=sys.stderr)
+        return 1
     result = __import__("json").loads(paths[0].read_text())
     for key, value in result.items():
         if key != "series":

@@ -44,7 +44,7 @@ def averaging_start(t_end: float) -> tuple[float, str]:
     was chosen: t > 0.2 s (SPEC.md 4) once the run has gone 0.05 s past it,
     else the run's second half."""
     if t_end >= SPEC_AVERAGE_START + MIN_AVERAGE_SPAN:
-        return SPEC_AVERAGE_START, f"t > 0.2 s (SPEC.md 4), to {t_end:.4g} s"
+        return SPEC_AVERAGE_START, f"t > 0.2 s (the study's averaging), to {t_end:.4g} s"
     return t_end / 2, (f"second half of a run of {t_end:.4g} s (t > {t_end / 2:.4g} s; it ends before "
                        f"{SPEC_AVERAGE_START + MIN_AVERAGE_SPAN:g} s)")
 

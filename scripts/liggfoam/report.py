@@ -79,7 +79,7 @@ figure{{display:inline-block;margin:0.5em;vertical-align:top}}img{{max-width:100
 <p>Run folder <code>{html.escape(str(run_dir))}</code>. Numbers in <code>post/summary.json</code>, series in
 <code>post/*.csv</code>, VTK files for ParaView in <code>vtk/</code> (open <code>particles.pvd</code> and
 <code>gas.pvd</code>).</p>
-<h2>Results (SPEC.md 4)</h2><table>{_rows(results + probes)}</table>
+<h2>Results</h2><table>{_rows(results + probes)}</table>
 <h2>Run</h2><table>{_rows(run_rows)}</table>
 <h2>Pictures</h2>{figures}
 <h2>Inputs</h2><table>{_rows(sorted(inputs.items()))}</table>

@@ -18,7 +18,8 @@ against.
 - fluidization: the same bed with the inlet velocity ramped through
   minimum fluidization: the pressure drop against the velocity, its
   plateau against the bed's buoyant weight per area, u_mf read from the
-  curve against the Wen & Yu estimate and Ergun at the bed's porosity.
+  curve against the drag law's own u_mf at the bed's porosities, the
+  Wen & Yu estimate and Ergun at the bed's porosity.
 """
 
 from __future__ import annotations
@@ -106,6 +107,24 @@ def ergun_minimum_fluidization(eps: float, case: RunCase) -> float:
     bed's buoyant weight per volume, (1 - eps) (rho_p - rho_g) g."""
     weight = (1 - eps) * (case.density - case.rho_gas) * case.gravity
     return brentq(lambda u: ergun_gradient(u, eps, case) - weight, 0.0, 10.0, xtol=1e-14)
+
+
+def law_minimum_fluidization(case: RunCase, particle_eps: float, cell_eps: float) -> float:
+    """u_mf of the run's own drag law in a bed whose particles see
+    ``particle_eps`` (their eps_i; the cell porosity for a cell law) and
+    whose cells have ``cell_eps``: the superficial velocity at which the drag
+    on a resting particle, at the interstitial slip u / cell_eps, carries its
+    buoyant weight less what the bed's pressure gradient already does, the
+    solid share 1 - cell_eps of it (the particle's -V_p grad p)."""
+    volume = particle_volume(case.diameter)
+    needed = (case.density - case.rho_gas) * volume * case.gravity * cell_eps
+    seen = np.array([cell_eps if case.drag_model.endswith("-cell") else particle_eps])
+
+    def excess(u):
+        drag = kernels.drag_force(np.array([[0.0, u / cell_eps]]), np.zeros((1, 2)), seen, case.diameter,
+                                  case.rho_gas, case.mu_gas, case.drag_model)[0, 1]
+        return drag - needed
+    return brentq(excess, 1e-9, 10.0, xtol=1e-14)
 
 
 def wen_yu_minimum_fluidization(case: RunCase) -> float:
@@ -270,6 +289,15 @@ def check_fluidization(run_dir: Path, fixed_share: float = 0.5, plateau_from: fl
     fixed = (drop <= fixed_share * plateau) & (np.arange(u.size) < reached[0])
     slope = float(np.sum(u[fixed] * drop[fixed]) / np.sum(u[fixed] ** 2)) if fixed.sum() >= 2 else float("nan")
     eps = float(table["bed_porosity"][ramping][fixed].mean()) if fixed.any() else float("nan")
+    # the particles' own porosity eps_i in the settled bed: the snapshot
+    # nearest the ramp's start
+    snapshots = run_files.complete_snapshots(run_dir)
+    particle_eps = float("nan")
+    if snapshots:
+        step, path = min(snapshots, key=lambda item: abs(item[0] * case.dem_dt - case.inlet_ramp_start))
+        particle_eps = float(run_files.read_particles(path, case.dem_dt)["eps"].mean())
+    law = (law_minimum_fluidization(case, particle_eps, eps)
+           if math.isfinite(eps) and math.isfinite(particle_eps) else float("nan"))
     return {
         "kind": "fluidization", "drag_model": case.drag_model, "hamaker": case.hamaker,
         "plateau_pressure_drop": plateau, "plateau_std": float(drop[on_plateau].std()),
@@ -277,6 +305,7 @@ def check_fluidization(run_dir: Path, fixed_share: float = 0.5, plateau_from: fl
         "fixed_bed_slope": slope, "fixed_bed_points": int(fixed.sum()), "bed_porosity": eps,
         "minimum_fluidization": plateau / slope if slope > 0 else float("nan"),
         "first_at_95_percent": float(first),
+        "particle_porosity": particle_eps, "law_minimum_fluidization": law,
         "wen_yu_minimum_fluidization": wen_yu_minimum_fluidization(case),
         "ergun_minimum_fluidization": ergun_minimum_fluidization(eps, case) if math.isfinite(eps) else None,
         "series": {key: values.tolist() for key, values in table.items()},
@@ -325,6 +354,7 @@ def draw(result: dict, path: Path) -> Path:
             line = np.linspace(0, result["minimum_fluidization"] * 1e3, 2)
             ax.plot(line, result["fixed_bed_slope"] * line / 1e3, color="C1", ls=":", label="fixed-bed fit")
         for name, value, style in (("u_mf from the curve", result["minimum_fluidization"], "C1"),
+                                   ("the drag law's own", result["law_minimum_fluidization"], "C4"),
                                    ("Wen & Yu", result["wen_yu_minimum_fluidization"], "C2"),
                                    ("Ergun at the bed's eps", result["ergun_minimum_fluidization"], "C3")):
             if value is not None and math.isfinite(value):
