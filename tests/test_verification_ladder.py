@@ -9,7 +9,9 @@ runs of LIGGGHTS and pcddFoam whose answer is known.
   10 % of Ergun's at the bed's porosity;
 - fluidization: the study's drag, the inlet ramped through u_mf; the
   plateau's pressure drop within 3 % of the bed's buoyant weight per area,
-  u_mf read from the curve within 20 % of the drag law's own.
+  u_mf read from the curve within 20 % of the drag law's own;
+- riser-momentum: a short riser of the study in developed flow; its
+  pressure drop within 5 % of the sum of what it carries.
 """
 
 from __future__ import annotations
@@ -81,3 +83,18 @@ def test_fluidized_bed_carries_its_buoyant_weight(fluidization):
     # fixed-bed slope; a drag law off by its porosity factor (eps_i^-1.7 =
     # 2.8 here) or by the pressure force's share (a factor 2) fails.
     assert fluidization["minimum_fluidization"] == pytest.approx(fluidization["law_minimum_fluidization"], rel=0.2)
+
+
+@pytest.fixture(scope="module")
+def riser_momentum(tmp_path_factory):
+    return _run_and_verify(tmp_path_factory, "riser_momentum", "riser-momentum")
+
+
+def test_riser_pressure_drop_is_its_momentum_balance(riser_momentum):
+    r = riser_momentum
+    assert r["samples"] >= 50
+    assert abs(r["imbalance_over_pressure_drop"]) < 0.05, r
+    # the terms are not negligible: the particles fed at rest at the bottom
+    # are accelerated up the riser, and that is most of the drop here
+    assert r["solids_momentum_out"] > 5 * r["solids_weight"] > 0
+    assert r["wall_friction_on_solids"] > 0 and r["wall_friction_on_gas"] > 0

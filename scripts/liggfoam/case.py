@@ -106,6 +106,10 @@ class RunCase:
     cfd_write_every: int = 1000    # CFD steps between OpenFOAM writes (and cell-field VTK files)
     probe_height: float = 0.015125  # m, row of porosity probes (SPEC.md 4 H)
     probe_every: int = 10          # CFD steps between probe rows; 0: none
+    # the side walls' and the bottom's vertical force on the particles,
+    # averaged over each thermo interval, in the progress columns (a
+    # momentum balance of the riser: liggfoam verify riser-momentum)
+    wall_forces: bool = False
     checkpoint_every: float = 0.0  # s of simulated time between checkpoints; 0: none
     dem_ranks: int = 1
     cfd_ranks: int = 1
@@ -185,8 +189,9 @@ class RunCase:
             out.append(f"feed_mode: must be one of {', '.join(FEED_MODES)}, got {self.feed_mode!r}")
         if self.mirror not in MIRRORS:
             out.append(f"mirror: must be one of {', '.join(MIRRORS)}, got {self.mirror!r}")
-        if not isinstance(self.inlet_vdw, bool):
-            out.append(f"inlet_vdw: must be true or false, got {self.inlet_vdw!r}")
+        for name in ("inlet_vdw", "wall_forces"):
+            if not isinstance(getattr(self, name), bool):
+                out.append(f"{name}: must be true or false, got {getattr(self, name)!r}")
         out += coupling_option_problems(self, self.cfd_ranks)
         if self.coupling_schedule not in protocol.SCHEDULES:
             out.append(f"coupling_schedule: must be one of {', '.join(protocol.SCHEDULES)}, "
@@ -277,6 +282,13 @@ class RunCase:
         else:
             pair = "pair_style      gran model hooke/stiffness tangential history\npair_coeff      * *\n"
             wall_vdw = ""
+        # walls 0, 1, 2: x = 0, x = D, y = 0 (liggghts_input.walls)
+        wall_force_means = (
+            "compute         wallfsum all reduce sum f_force_wall0[2] f_force_wall1[2] f_force_wall2[2]\n"
+            f"fix             wallf all ave/time 1 {self.thermo_every} {self.thermo_every} "
+            "c_wallfsum[1] c_wallfsum[2] c_wallfsum[3]\n" if self.wall_forces else "")
+        # (an id short enough for LIGGGHTS's eight-character column headers)
+        wall_force_columns = " f_wallf[1] f_wallf[2] f_wallf[3]" if self.wall_forces else ""
         feed = (f"mode rate {self.feed_rate} {self.interval} {self.feed_target}"
                 if self.feed_mode == "rate" else "mode refill")
         # closed: the top is a wall below the removal plane, so nothing leaves
@@ -294,7 +306,8 @@ class RunCase:
         return (f"# liggfoam run of case {self.name}: generated, do not edit (edit case.toml)\n"
                 + header(self.width, self.height, mat, ghost_reach=3 * h if self.dem_ranks > 1 else None,
                          pair_reach=self.diameter + (cut if self.hamaker > 0 else 0.0))
-                + pair + walls(self.width, self.height, mat, top=self.feed_mode == "closed") + wall_vdw
+                + pair + walls(self.width, self.height, mat, top=self.feed_mode == "closed",
+                               store_force=self.wall_forces) + wall_vdw
                 + f"timestep        {self.dem_dt!r}\n"
                 + create_particles(x, y, mat)
                 + f"fix             drag all pcdd/drag model {self.drag_model} rho_g {self.rho_gas!r} "
@@ -311,8 +324,9 @@ class RunCase:
                   f"schedule {self.coupling_schedule} stop ../{STOP_FILE} {CHECKPOINT_RESTARTS}\n"
                 + "fix             integrate all nve/sphere\n" + pseudo_2d()
                 + "variable        vym equal vcm(all,y)\n"
+                + wall_force_means
                 + "thermo_style    custom step time atoms f_feed[1] f_feed[2] f_feed[4] f_feed[5] v_vym f_drag "
-                  "f_drag[4] f_couple[1] f_couple[2] f_couple[3] cpu\n"
+                  f"f_drag[4] f_couple[1] f_couple[2] f_couple[3]{wall_force_columns} cpu\n"
                 # flush: the progress line and 'liggfoam post' read the log while the run goes
                 + f"thermo_modify   format float %.10g flush yes\nthermo          {self.thermo_every}\n"
                 + dump
@@ -356,7 +370,8 @@ class RunCase:
 # Settings a LIGGGHTS restart file does not keep (or not all of: pair gran
 # loses some of its model settings, measured): given again when a run
 # continues. The contact histories survive a pair_style given again.
-_NOT_IN_RESTART_FILES = ("communicate", "neighbor", "neigh_modify", "pair_style", "pair_coeff", "fix ", "timestep",
+_NOT_IN_RESTART_FILES = ("communicate", "neighbor", "neigh_modify", "pair_style", "pair_coeff", "fix ", "compute ",
+                         "timestep",
                          "variable", "thermo", "dump")
 CHECKPOINT_RESTARTS = "checkpoints/dem.*.restart"  # relative to RUN_DIR/dem
 FEED_MODES = ("refill", "rate", "closed")

@@ -151,7 +151,7 @@ def _verify(args: argparse.Namespace) -> int:
     result = __import__("json").loads(paths[0].read_text())
     for key, value in result.items():
         if key != "series":
-            print(f"{key}: {value:.6g}" if isinstance(value, float) else f"{key}: {value}")
+            print(f"{key}: {value:.6g}" if isinstance(value, float) else f"{key}: {'not measured' if value is None else value}")
     for path in paths:
         print(f"written: {path}")
     return 0
@@ -276,9 +276,10 @@ def build_parser() -> argparse.ArgumentParser:
                     "Schiller-Naumann terminal velocities; packed-bed: the pressure gradient inside the bed "
                     "against Ergun with the bed's porosity; fluidization: the pressure drop against the "
                     "velocity, its plateau against the bed's buoyant weight per area and u_mf against Wen & Yu "
-                    "and Ergun. Prints the numbers, writes verification.json and verification.png into OUT "
+                    "and Ergun; riser-momentum: the pressure drop of a riser against its weights, wall friction, momentum "
+                    "out and the pseudo-2D pressure-force mismatch. Prints the numbers, writes verification.json and verification.png into OUT "
                     "(default RUN_DIR/post).")
-    ver.add_argument("kind", choices=("settling", "packed-bed", "fluidization"))
+    ver.add_argument("kind", choices=("settling", "packed-bed", "fluidization", "riser-momentum"))
     ver.add_argument("run_dir")
     ver.add_argument("--out", help="folder for verification.json and .png (default RUN_DIR/post)")
     ver.set_defaults(handler=_verify)

@@ -84,8 +84,11 @@ fix             mu all property/global coefficientFriction peratomtypepair 2 {pa
 """
 
 
-def walls(width: float, height: float, material: Material, *, top: bool = True) -> str:
-    """Granular walls of type 2 on the riser's sides, bottom and (top).
+def walls(width: float, height: float, material: Material, *, top: bool = True,
+          store_force: bool = False) -> str:
+    """Granular walls of type 2 on the riser's sides, bottom and (top);
+    ``store_force``: each keeps the force it exerts on each particle
+    (LIGGGHTS's per-atom f_force_wallN), for a momentum balance.
 
     No walls on the slab faces: the centres stay in the mid-plane of a slab
     one diameter thick (pseudo_2d), so a particle only ever touches them at
@@ -97,7 +100,8 @@ def walls(width: float, height: float, material: Material, *, top: bool = True) 
         planes.append(("yplane", height))
     return "".join(
         f"fix             wall{n} all wall/gran model hooke/stiffness tangential history "
-        f"primitive type {WALL_TYPE} {kind} {pos!r}\n" for n, (kind, pos) in enumerate(planes))
+        f"primitive type {WALL_TYPE} {kind} {pos!r}{' store_force yes' if store_force else ''}\n"
+        for n, (kind, pos) in enumerate(planes))
 
 
 def pseudo_2d() -> str:

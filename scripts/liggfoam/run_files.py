@@ -172,7 +172,8 @@ def read_cells(folder: Path, nx: int, ny: int) -> CellFields:
 #: by their header names.
 THERMO_NAMES = {"Step": "step", "Time": "time", "Atoms": "particles", "feed[1]": "removed", "feed[2]": "fed",
                 "feed[4]": "feed_top", "feed[5]": "last_G_s", "vym": "mean_vy", "drag": "lambda", "drag[4]": "virtual",
-                "couple[1": "exchanges", "couple[2": "wait_s", "couple[3": "pack_s", "CPU": "cpu_s"}
+                "couple[1": "exchanges", "couple[2": "wait_s", "couple[3": "pack_s", "CPU": "cpu_s",
+                "wallf[1]": "wall_fy_left", "wallf[2]": "wall_fy_right", "wallf[3]": "wall_fy_bottom"}
 
 
 def thermo_table(log_text: str) -> dict[str, np.ndarray]:

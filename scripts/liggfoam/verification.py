@@ -19,7 +19,11 @@ against.
   minimum fluidization: the pressure drop against the velocity, its
   plateau against the bed's buoyant weight per area, u_mf read from the
   curve against the drag law's own u_mf at the bed's porosities, the
-  Wen & Yu estimate and Ergun at the bed's porosity.
+  Wen & Yu estimate and Ergun at the bed's porosity;
+- riser-momentum: a short riser in developed flow: the pressure drop
+  against the sum of what it carries (weights, wall friction on the solids
+  and the gas, the momentum taken out at the top, the change of the
+  riser's momentum, the pseudo-2D pressure-force mismatch).
 """
 
 from __future__ import annotations
@@ -34,7 +38,7 @@ from scipy.optimize import brentq
 from . import foam_io, kernels, run_files
 from .case import RunCase
 
-KINDS = ("settling", "packed-bed", "fluidization")
+KINDS = ("settling", "packed-bed", "fluidization", "riser-momentum")
 
 
 # --- independent values -------------------------------------------------------
@@ -312,7 +316,105 @@ def check_fluidization(run_dir: Path, fixed_share: float = 0.5, plateau_from: fl
     }
 
 
-CHECKS = {"settling": check_settling, "packed-bed": check_packed_bed, "fluidization": check_fluidization}
+def _vertical_gradient(p: np.ndarray, p_inlet: np.ndarray, p_outlet: np.ndarray, dy: float) -> np.ndarray:
+    """d p / dy per cell, Gauss linear as pcddFoam's fvc::grad: the face values
+    interpolated between cell centres, the boundary faces' own."""
+    faces = np.vstack([p_inlet[None, :], 0.5 * (p[1:] + p[:-1]), p_outlet[None, :]])
+    return (faces[1:] - faces[:-1]) / dy
+
+
+def check_riser_momentum(run_dir: Path, window_from: float = 0.5) -> dict:
+    """The riser's vertical momentum balance over the written times from
+    ``window_from`` of the run on (particle snapshots and gas fields at the
+    same times), per area of the cross-section D d_p [Pa]:
+
+        dp A + J = W_s + W_g - F_ws - F_wg + Phi_s + Phi_g + dP/dt
+
+    dp the pressure drop inlet face to outlet face; W_s, W_g the solids'
+    and the gas's weight; F_ws the walls' force on the particles (LIGGGHTS,
+    averaged over each thermo interval), F_wg on the gas (mu eps du/dx at the
+    side walls); Phi_s the momentum the particles take out at the top (those
+    removed, fed back at rest), Phi_g the gas's out less in; dP/dt the
+    change of the riser's momentum over the window; J = sum over cells of
+    dp/dy ((1 - eps) V - n V_p): the pressure force the pseudo-2D model
+    gives the mixture beyond -grad p (the gas feels eps grad p, the
+    particles V_p grad p)."""
+    run_dir = Path(run_dir)
+    case = run_files.load_inputs(run_dir)
+    area = case.width * case.diameter
+    dx, dy = case.width / case.nx, case.height / case.ny
+    cell_volume = dx * dy * case.diameter
+    volume, mass = particle_volume(case.diameter), case.density * particle_volume(case.diameter)
+    snapshots = {round(step * case.dem_dt, 9): path for step, path in run_files.complete_snapshots(run_dir)}
+    end = max(snapshots) if snapshots else 0.0
+    samples = []
+    for t, folder in run_files.complete_field_times(run_dir):
+        if t >= window_from * end - 1e-12 and round(t, 9) in snapshots:
+            samples.append((t, folder, snapshots[round(t, 9)]))
+    if len(samples) < 3:
+        raise ValueError(f"{run_dir}: fewer than 3 times with both particles and gas written after "
+                         f"{window_from * end:.4g} s (dump_every DEM steps must be cfd_write_every CFD steps)")
+    rho, g = case.rho_gas, case.gravity
+    terms = {k: [] for k in ("pressure_drop", "gas_weight", "gas_wall_force", "gas_outflux", "pseudo_2d")}
+    momentum = []
+    for t, folder, snapshot in samples:
+        cells = run_files.read_cells(folder, case.nx, case.ny)
+        p = cells.p * rho
+        p_in = foam_io.read_patch_field(folder / "p", "inlet") * rho
+        p_out = np.broadcast_to(foam_io.read_patch_field(folder / "p", "outlet") * rho, (case.nx,))
+        eps, uy = cells.eps, cells.u[:, :, 1]
+        particles = run_files.read_particles(snapshot, case.dem_dt)
+        ix = np.clip((particles["x"] / dx).astype(int), 0, case.nx - 1)
+        iy = np.clip((particles["y"] / dy).astype(int), 0, case.ny - 1)
+        count = np.zeros((case.ny, case.nx))
+        np.add.at(count, (iy, ix), 1.0)
+        gradient = _vertical_gradient(p, np.asarray(p_in, float), np.asarray(p_out, float), dy)
+        u_out = np.broadcast_to(foam_io.read_patch_field(folder / "U", "outlet"), (case.nx, 3))[:, 1]
+        eps_out = eps[-1]
+        inflow = rho * case.inlet_velocity**2 * np.mean(1.0 / eps[0])  # u0 / eps at the inlet faces
+        terms["pressure_drop"].append(float(np.mean(p_in) - np.mean(p_out)))
+        terms["gas_weight"].append(rho * g * float(np.sum(eps)) * cell_volume / area)
+        wall_cells = eps[:, 0] * uy[:, 0] + eps[:, -1] * uy[:, -1]
+        terms["gas_wall_force"].append(-case.mu_gas * float(np.sum(wall_cells)) / (dx / 2) * dy * case.diameter / area)
+        terms["gas_outflux"].append(rho * float(np.mean(eps_out * u_out**2)) - inflow)
+        terms["pseudo_2d"].append(float(np.sum(gradient * ((1 - eps) * cell_volume - count * volume))) / area)
+        momentum.append((mass * float(np.sum(particles["vy"])) / area,
+                         rho * float(np.sum(eps * uy)) * cell_volume / area))
+    t1, t2 = samples[0][0], samples[-1][0]
+    thermo = run_files.thermo_table((run_dir / "dem" / "log.liggghts").read_text())
+    # each row holds the mean over the thermo interval ending at it
+    inside = (thermo["time"] > t1 + 1e-12) & (thermo["time"] <= t2 + 1e-12)
+    # a run without wall_forces: the particles' wall friction is not known,
+    # and the imbalance holds it
+    wall = (sum(thermo[name][inside] for name in ("wall_fy_left", "wall_fy_right", "wall_fy_bottom"))
+            if case.wall_forces else None)
+    removed = run_files.read_columns(run_dir / "dem" / "outlet_removed.csv")
+    out_window = (removed["time"] > t1) & (removed["time"] <= t2)
+    means = {k: float(np.mean(v)) for k, v in terms.items()}
+    balance = {
+        "solids_weight": case.n_particles * mass * g / area,
+        "gas_weight": means["gas_weight"],
+        "wall_friction_on_solids": -float(np.mean(wall)) / area if case.wall_forces else None,
+        "wall_friction_on_gas": -means["gas_wall_force"],
+        "solids_momentum_out": float(np.sum(removed["mass"][out_window] * removed["vy"][out_window])) / (t2 - t1) / area,
+        "gas_momentum_out_less_in": means["gas_outflux"],
+        "momentum_change": ((momentum[-1][0] + momentum[-1][1]) - (momentum[0][0] + momentum[0][1])) / (t2 - t1),
+        "pseudo_2d_pressure_force": -means["pseudo_2d"],
+    }
+    carried = sum(value for value in balance.values() if value is not None)
+    return {
+        "kind": "riser-momentum", "window": [t1, t2], "samples": len(samples),
+        "wall_forces_measured": bool(case.wall_forces),
+        "pressure_drop": means["pressure_drop"],
+        "pressure_drop_std": float(np.std(terms["pressure_drop"])),
+        **balance, "sum_of_terms": carried,
+        "imbalance_over_pressure_drop": (means["pressure_drop"] - carried) / means["pressure_drop"],
+        "series": {"time": [s[0] for s in samples], **terms},
+    }
+
+
+CHECKS = {"settling": check_settling, "packed-bed": check_packed_bed, "fluidization": check_fluidization,
+          "riser-momentum": check_riser_momentum}
 
 
 # --- figures and files ----------------------------------------------------------
@@ -345,6 +447,19 @@ def draw(result: dict, path: Path) -> Path:
         ax.set(xlabel="time [ms]", ylabel="dp/dy less the gas weight [Pa/m]",
                title=f"Packed bed, {result['drag_model']} drag: {result['ratio_to_ergun']:.3f} x Ergun")
         ax.set_ylim(bottom=0)
+    elif result["kind"] == "riser-momentum":
+        names = ("solids_weight", "gas_weight", "wall_friction_on_solids", "wall_friction_on_gas",
+                 "solids_momentum_out", "gas_momentum_out_less_in", "momentum_change", "pseudo_2d_pressure_force")
+        values = [result[name] or 0.0 for name in names]
+        ax.barh(range(len(names)), values, color=["C0" if v >= 0 else "C3" for v in values])
+        ax.barh(len(names), result["sum_of_terms"], color="0.5")
+        ax.barh(len(names) + 1, result["pressure_drop"], xerr=result["pressure_drop_std"] / math.sqrt(result["samples"]),
+                color="k")
+        ax.set_yticks(range(len(names) + 2), [n.replace("_", " ") for n in names] + ["sum of the terms", "pressure drop"])
+        ax.axvline(0, color="k", lw=0.6)
+        ax.set(xlabel="per area of the cross-section [Pa]",
+               title=f"Riser momentum, t = {result['window'][0]:.3g}-{result['window'][1]:.3g} s\n"
+                     f"imbalance {100 * result['imbalance_over_pressure_drop']:.1f} % of the pressure drop")
     else:
         u = np.array(series["velocity"]) * 1e3
         ramping = u > 0
@@ -362,7 +477,8 @@ def draw(result: dict, path: Path) -> Path:
         ax.set(xlabel="superficial gas velocity [mm/s]", ylabel="pressure drop over the bed [Pa]",
                title=f"Fluidization curve, {result['drag_model']} drag, H_a = {result['hamaker']:g} J")
         ax.set_ylim(bottom=0)
-    ax.legend(fontsize=8)
+    if result["kind"] != "riser-momentum":
+        ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
