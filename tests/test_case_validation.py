@@ -50,6 +50,7 @@ BAD = [
     ("outlet_wait = -1", "outlet_wait"),
     ("outlet_wait = 2.5", "outlet_wait"),
     ('momentum_coupling = "none"', "momentum_coupling"),
+    ("rolling_friction = -0.1", "rolling_friction"),
     ("inlet_ramp_time = -0.1", "inlet_ramp_time"),
     ("inlet_ramp_start = nan", "inlet_ramp_start"),
     ("pcdd_lambda = 0.0", "pcdd_lambda"),

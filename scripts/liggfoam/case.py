@@ -32,6 +32,7 @@ class RunCase:
     kt: float = Material.kt
     restitution: float = Material.restitution
     friction: float = Material.friction
+    rolling_friction: float = Material.rolling_friction  # mu_r of the cdt rolling resistance; 0: none
     n_particles: int = 8230
     packing_height: float = -1.0  # initial packing fills [packing_bottom, packing_height]; < 0: to the top
     packing_bottom: float = 0.0   # m, lower edge of the initial packing
@@ -139,7 +140,8 @@ class RunCase:
 
     @property
     def material(self) -> Material:
-        return Material(self.diameter, self.density, self.kn, self.kt, self.restitution, self.friction)
+        return Material(self.diameter, self.density, self.kn, self.kt, self.restitution, self.friction,
+                        self.rolling_friction)
 
     def problems(self) -> list[str]:
         out = []
@@ -176,8 +178,9 @@ class RunCase:
             out.append(f"hamaker: must be >= 0 (0 switches vdW off), got {self.hamaker}")
         if not (number(self.restitution) and 0 < self.restitution <= 1):
             out.append(f"restitution: must lie in (0, 1], got {self.restitution!r}")
-        if not (number(self.friction) and self.friction >= 0):
-            out.append(f"friction: must be >= 0, got {self.friction!r}")
+        for name in ("friction", "rolling_friction"):
+            if not (number(getattr(self, name)) and getattr(self, name) >= 0):
+                out.append(f"{name}: must be a number >= 0, got {getattr(self, name)!r}")
         if not (number(self.eps_min) and 0 < self.eps_min < 1):
             out.append(f"eps_min: must lie in (0, 1), got {self.eps_min!r}")
         for name in ("packing_height", "vdw_cutgap", "feed_zone_height", "probe_height", "pcdd_lambda"):
@@ -274,13 +277,13 @@ class RunCase:
         zone = self.feed_zone_height if self.feed_zone_height > 0 else self.height
         x, y = self.initial_packing()
         if self.hamaker > 0:
-            pair = ("pair_style      hybrid/overlay gran model hooke/stiffness tangential history "
+            pair = (f"pair_style      hybrid/overlay gran {mat.contact_model} "
                     f"vdw/hamaker {self.hamaker!r} cutgap {cut!r}\n"
                     "pair_coeff      * * gran\npair_coeff      * * vdw/hamaker\n")
             faces = "xlo xhi ylo" if self.inlet_vdw else "xlo xhi"
             wall_vdw = f"fix             wallvdw all wall/vdw {self.hamaker!r} cutgap {cut!r} walls {faces}\n"
         else:
-            pair = "pair_style      gran model hooke/stiffness tangential history\npair_coeff      * *\n"
+            pair = f"pair_style      gran {mat.contact_model}\npair_coeff      * *\n"
             wall_vdw = ""
         # walls 0, 1, 2: x = 0, x = D, y = 0 (liggghts_input.walls)
         wall_force_means = (

@@ -25,6 +25,16 @@ class Material:
     kt: float = 10.0
     restitution: float = 0.9
     friction: float = 0.3
+    # constant directional torque rolling resistance (LIGGGHTS's cdt),
+    # torque mu_r R_eff F_n against the relative rolling; 0: none (the
+    # study's contact: torque from the tangential force only)
+    rolling_friction: float = 0.0
+
+    @property
+    def contact_model(self) -> str:
+        """The granular model keywords of pair gran and fix wall/gran."""
+        return ("model hooke/stiffness tangential history"
+                + (" rolling_friction cdt" if self.rolling_friction > 0 else ""))
 
     @property
     def mass(self) -> float:
@@ -81,7 +91,9 @@ fix             kt all property/global kt peratomtypepair 2 {pair_matrix(materia
 fix             gn all property/global gamman peratomtypepair 2 {pair_matrix(g_pp, g_pw)}
 fix             gt all property/global gammat peratomtypepair 2 {pair_matrix(g_pp, g_pw)}
 fix             mu all property/global coefficientFriction peratomtypepair 2 {pair_matrix(material.friction, material.friction)}
-"""
+""" + (f"fix             mur all property/global coefficientRollingFriction peratomtypepair 2 "
+       f"{pair_matrix(material.rolling_friction, material.rolling_friction)}\n"
+       if material.rolling_friction > 0 else "")
 
 
 def walls(width: float, height: float, material: Material, *, top: bool = True,
@@ -99,7 +111,7 @@ def walls(width: float, height: float, material: Material, *, top: bool = True,
     if top:
         planes.append(("yplane", height))
     return "".join(
-        f"fix             wall{n} all wall/gran model hooke/stiffness tangential history "
+        f"fix             wall{n} all wall/gran {material.contact_model} "
         f"primitive type {WALL_TYPE} {kind} {pos!r}{' store_force yes' if store_force else ''}\n"
         for n, (kind, pos) in enumerate(planes))
 
