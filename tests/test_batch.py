@@ -2,7 +2,9 @@
 a time); run
 again it skips both; killed (SIGKILL) during the second run and started
 again, it leaves the first alone and completes only the second. Bad sweep
-files are refused before anything runs."""
+files are refused before anything runs. Named variants (one set of
+values per run: a one-input-at-a-time sensitivity) run each with its own
+values and fill a variant column of the table."""
 
 from __future__ import annotations
 
@@ -109,6 +111,8 @@ def test_killed_batch_resumes_with_the_unfinished_run(tmp_path):
     (f'base = "{paths.CASES / "smoke"}"\nout = "runs"\n[vary]\ninlet_velocity = []\n', "vary.inlet_velocity"),
     (f'base = "{paths.CASES / "smoke"}"\nout = "runs"\n[vary]\nhamaker = [0.0, -1e-20]\n', "hamaker"),
     (f'base = "{paths.CASES / "smoke"}"\nout = "runs"\n[set]\nend_tme = 1.0\n', "end_tme"),
+    (f'base = "{paths.CASES / "smoke"}"\nout = "runs"\n[variants.none]\nmirror = "nowhere"\n', "mirror"),
+    (f'base = "{paths.CASES / "smoke"}"\nout = "runs"\n[variants]\nbad = 3\n', "variants.bad"),
 ])
 def test_bad_sweep_files_are_refused_before_any_run(tmp_path, text, key):
     sweep = tmp_path / "sweep.toml"
@@ -129,3 +133,22 @@ def test_the_example_shell_script_drives_a_sweep(tmp_path):
     assert result.stdout.count("done ") == 2
     assert "runs above the G_s* correlation:" in result.stdout
     assert (tmp_path / "runs" / "batch_summary.csv").is_file()
+
+
+def test_named_variants_run_each_with_its_values(tmp_path):
+    sweep = tmp_path / "sweep.toml"
+    sweep.write_text(f'base = "{paths.CASES / "smoke"}"\nout = "runs"\n[set]\nend_time = 1e-3\n'
+                     '[variants.no_vdw]\nhamaker = 0.0\n[variants.no_mirror]\nmirror = "none"\nseed = 2\n')
+    listed = _batch(sweep, "--list", timeout=60)
+    assert listed.returncode == 0, listed.stderr
+    assert [line.split("\t")[0] for line in listed.stdout.splitlines()] == ["no_vdw", "no_mirror"]
+    result = _batch(sweep)
+    assert result.returncode == 0, result.stdout[-2000:] + result.stderr[-2000:]
+    no_vdw = json.loads((tmp_path / "runs" / "no_vdw" / "inputs.json").read_text())
+    no_mirror = json.loads((tmp_path / "runs" / "no_mirror" / "inputs.json").read_text())
+    assert (no_vdw["hamaker"], no_vdw["mirror"], no_vdw["seed"]) == (0.0, "walls", 1)
+    assert (no_mirror["hamaker"], no_mirror["mirror"], no_mirror["seed"]) == (1e-20, "none", 2)
+    with open(tmp_path / "runs" / "batch_summary.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert [(r["run"], r["variant"], r["status"]) for r in rows] == [("no_vdw", "no_vdw", "complete"),
+                                                                      ("no_mirror", "no_mirror", "complete")]

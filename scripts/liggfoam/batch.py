@@ -11,6 +11,10 @@ A sweep file (TOML; paths relative to it):
     inlet_velocity = [1.7, 2.1, 2.5, 3.0]
     hamaker = [0.0, 1e-21, 1e-20, 1e-19]
     drag_model = ["pcdd", "wenyu-cell"]
+    [variants.mirror_none]         # named sets of values, one run each
+    mirror = "none"                # (one input at a time: a sensitivity
+    [variants.bilinear]            # table); with [vary] too, every
+    coupling_weights = "bilinear"  # combination of both
 
 Every combination is validated before the first run starts. A run whose
 folder holds a complete run of the same inputs is skipped; an unfinished one
@@ -23,6 +27,7 @@ from __future__ import annotations
 
 import itertools
 import os
+import re
 import subprocess
 import sys
 import time
@@ -38,7 +43,7 @@ from .case import load_case
 from .compare import post_numbers
 from .foam_case import CaseError
 
-_KNOWN_KEYS = {"base", "out", "parallel", "set", "vary"}
+_KNOWN_KEYS = {"base", "out", "parallel", "set", "vary", "variants"}
 
 
 @dataclass(frozen=True)
@@ -47,7 +52,8 @@ class SweepRun:
     folder: Path
     base: Path
     values: dict  # every override: [set] and this combination of [vary]
-    varied: dict  # this combination of [vary]
+    varied: dict  # this combination of [vary] (and the variant's values)
+    variant: str | None = None  # its [variants] name
 
 
 @dataclass(frozen=True)
@@ -58,6 +64,7 @@ class Sweep:
     parallel: int
     fixed: dict
     vary: dict
+    variants: dict = None  # name -> values; none: one run per combination of vary
 
     def with_parallel(self, k: int) -> "Sweep":
         if k < 1:
@@ -67,10 +74,12 @@ class Sweep:
     def runs(self) -> list[SweepRun]:
         keys = list(self.vary)
         out = []
-        for combo in itertools.product(*(self.vary[k] for k in keys)):
-            varied = dict(zip(keys, combo))
-            name = "_".join(f"{k}={_label(v)}" for k, v in varied.items()) or self.base.name
-            out.append(SweepRun(name, self.out / name, self.base, {**self.fixed, **varied}, varied))
+        for variant, chosen in (self.variants or {None: {}}).items():
+            for combo in itertools.product(*(self.vary[k] for k in keys)):
+                varied = {**chosen, **dict(zip(keys, combo))}
+                parts = ([variant] if variant else []) + [f"{k}={_label(v)}" for k, v in zip(keys, combo)]
+                name = "_".join(parts) or self.base.name
+                out.append(SweepRun(name, self.out / name, self.base, {**self.fixed, **varied}, varied, variant))
         return out
 
 
@@ -98,10 +107,16 @@ def load_sweep(path: Path) -> Sweep:
     for key, values in vary.items():
         if not (isinstance(values, list) and values):
             problems.append(f"vary.{key}: must be a non-empty list of values")
+    variants = data.get("variants", {})
+    for name, values in variants.items():
+        if not (isinstance(values, dict) and values and all(not isinstance(v, dict) for v in values.values())):
+            problems.append(f"variants.{name}: must be a table of case keys and values")
+        elif not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9_.+-]*", name):
+            problems.append(f"variants.{name}: a run folder's name: letters, digits, _ . + - only")
     if problems:
         raise CaseError(f"invalid sweep file {path}:\n  " + "\n  ".join(problems))
     sweep = Sweep(path, (path.parent / data["base"]).resolve(), (path.parent / data["out"]).resolve(),
-                  parallel, dict(data.get("set", {})), dict(vary))
+                  parallel, dict(data.get("set", {})), dict(vary), dict(variants) or None)
     for item in sweep.runs():
         try:
             load_case(sweep.base, item.values)
@@ -193,8 +208,10 @@ def write_table(sweep: Sweep) -> Path:
     keys = list(sweep.vary)
     path = sweep.out / "batch_summary.csv"
     rows = [(item, _row(item)) for item in items]
-    write_csv(path, ["run"] + keys + list(_COLUMNS),
-              ([item.name] + [item.varied[k] for k in keys] + list(row.values()) for item, row in rows),
+    named = ["variant"] if sweep.variants else []
+    write_csv(path, ["run"] + named + keys + list(_COLUMNS),
+              ([item.name] + ([item.variant] if named else []) + [item.varied[k] for k in keys]
+               + list(row.values()) for item, row in rows),
               float_format=".6g")
     _plot(sweep, rows)
     return path
@@ -211,7 +228,8 @@ def _plot(sweep: Sweep, rows) -> None:
     for item, row in rows:
         if row["G_s_mean"] == "" and row["eps_bar"] == "":
             continue
-        label = ", ".join(f"{k}={_label(item.varied[k])}" for k in others) or base.name
+        label = ", ".join(([item.variant] if item.variant else [])
+                          + [f"{k}={_label(item.varied[k])}" for k in others]) or base.name
         u0 = item.values.get("inlet_velocity", base.inlet_velocity)
         groups.setdefault(label, []).append((u0, row["G_s_mean"], row["eps_bar"]))
     for column, name, ylabel in ((1, "gs_vs_u0.png", "mean G_s [kg/(m² s)]"), (2, "eps_bar_vs_u0.png",
