@@ -356,7 +356,7 @@ def check_riser_momentum(run_dir: Path, window_from: float = 0.5) -> dict:
                          f"{window_from * end:.4g} s (dump_every DEM steps must be cfd_write_every CFD steps)")
     rho, g = case.rho_gas, case.gravity
     terms = {k: [] for k in ("pressure_drop", "gas_weight", "gas_wall_force", "gas_outflux", "pseudo_2d")}
-    momentum = []
+    momentum, counts = [], []
     for t, folder, snapshot in samples:
         cells = run_files.read_cells(folder, case.nx, case.ny)
         p = cells.p * rho
@@ -364,6 +364,7 @@ def check_riser_momentum(run_dir: Path, window_from: float = 0.5) -> dict:
         p_out = np.broadcast_to(foam_io.read_patch_field(folder / "p", "outlet") * rho, (case.nx,))
         eps, uy = cells.eps, cells.u[:, :, 1]
         particles = run_files.read_particles(snapshot, case.dem_dt)
+        counts.append(len(particles))
         ix = np.clip((particles["x"] / dx).astype(int), 0, case.nx - 1)
         iy = np.clip((particles["y"] / dy).astype(int), 0, case.ny - 1)
         count = np.zeros((case.ny, case.nx))
@@ -392,7 +393,7 @@ def check_riser_momentum(run_dir: Path, window_from: float = 0.5) -> dict:
     out_window = (removed["time"] > t1) & (removed["time"] <= t2)
     means = {k: float(np.mean(v)) for k, v in terms.items()}
     balance = {
-        "solids_weight": case.n_particles * mass * g / area,
+        "solids_weight": float(np.mean(counts)) * mass * g / area,  # the count at the sampled times
         "gas_weight": means["gas_weight"],
         "wall_friction_on_solids": -float(np.mean(wall)) / area if case.wall_forces else None,
         "wall_friction_on_gas": -means["gas_wall_force"],
