@@ -31,6 +31,7 @@ def test_every_subcommand_has_help(sub):
     (["run", "/nonexistent/case"], "no such case file"),
     (["run", str(paths.CASES / "smoke"), "--set", "hamaker=strong"], "hamaker: 'strong' is not a number"),
     (["run", str(paths.CASES / "smoke"), "--set", "inlet_velocty=2"], "inlet_velocty: unknown key"),
+    (["run", str(paths.CASES / "smoke"), "--set", "wall_forces=maybe"], "wall_forces: 'maybe' is not true or false"),
     (["batch", "/nonexistent/sweep.toml"], "no such sweep file"),
     (["verify", "settling", "/nonexistent/run"], "not a liggfoam run folder"),
 ])
@@ -81,3 +82,10 @@ def test_if_needed_skips_a_complete_run_and_sets_other_runs_aside(tmp_path):
     kept = tmp_path / "run.other-inputs-1"
     assert '"end_time": 0.0002' in (kept / "inputs.json").read_text()
     assert '"end_time": 0.0004' in (out / "inputs.json").read_text()
+
+
+def test_set_takes_true_and_false_for_a_switch():
+    from liggfoam.case import RunCase
+    from liggfoam.cli import _parse_assignments
+    assert _parse_assignments(["wall_forces=true", "inlet_vdw=False"], RunCase) == {"wall_forces": True,
+                                                                                  "inlet_vdw": False}

@@ -26,6 +26,14 @@ def _parse_assignments(pairs: list[str], schema=foam_case.GasCase) -> dict:
         if kind in (str, "str"):
             out[key] = value
             continue
+        if kind in (bool, "bool"):
+            # TOML's spelling, and Python's (a batch passes its values on as text)
+            words = {"true": True, "false": False}
+            if value.lower() in words:
+                out[key] = words[value.lower()]
+            else:
+                errors.append(f"{key}: {value!r} is not true or false")
+            continue
         try:
             out[key] = int(value) if kind in (int, "int") else float(value)
         except ValueError:
