@@ -85,8 +85,8 @@ def test_known_flux_series_gives_its_mean():
 
 
 def test_averaging_interval_rule():
-    assert post.averaging_start(0.625)[0] == 0.2 and "SPEC.md 4" in post.averaging_start(0.625)[1]
-    assert post.averaging_start(0.3)[0] == 0.2          # 0.1 s past 0.2 s: SPEC's interval
+    assert post.averaging_start(0.625)[0] == 0.2 and "the study's averaging" in post.averaging_start(0.625)[1]
+    assert post.averaging_start(0.3)[0] == 0.2          # 0.1 s past 0.2 s: the study's interval
     start, rule = post.averaging_start(0.24)            # too little past 0.2 s: second half
     assert start == pytest.approx(0.12) and "second half" in rule
     start, rule = post.averaging_start(0.1)
