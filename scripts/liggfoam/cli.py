@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 import signal
 import sys
 from dataclasses import fields
@@ -151,16 +152,16 @@ def _verify(args: argparse.Namespace) -> int:
     if not (run_dir / "summary.json").is_file():
         raise FileNotFoundError(f"{run_dir}: the run has not finished (no summary.json)")
     try:
-        paths = verification.verify(args.kind, run_dir, Path(args.out) if args.out else None)
+        written = verification.verify(args.kind, run_dir, Path(args.out) if args.out else None)
     except (ValueError, KeyError) as problem:
         # the run is there but does not show what the check reads
         print(f"liggfoam verify {args.kind}: {problem}", file=sys.stderr)
         return 1
-    result = __import__("json").loads(paths[0].read_text())
+    result = json.loads(written[0].read_text())
     for key, value in result.items():
         if key != "series":
             print(f"{key}: {value:.6g}" if isinstance(value, float) else f"{key}: {'not measured' if value is None else value}")
-    for path in paths:
+    for path in written:
         print(f"written: {path}")
     return 0
 

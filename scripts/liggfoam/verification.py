@@ -28,6 +28,7 @@ against.
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 
@@ -36,6 +37,7 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 from . import foam_io, kernels, run_files
+from .atomic_files import write_text
 from .case import RunCase
 
 KINDS = ("settling", "packed-bed", "fluidization", "riser-momentum")
@@ -490,9 +492,6 @@ def verify(kind: str, run_dir: Path, out: Path | None = None) -> list[Path]:
     """Run the check of ``kind`` on a run; write verification.json (the
     numbers, then the series they come from) and verification.png into
     ``out`` (default RUN_DIR/post)."""
-    from .atomic_files import write_text
-    import json
-
     if kind not in CHECKS:
         raise ValueError(f"unknown verification {kind!r}; known: {', '.join(KINDS)}")
     result = CHECKS[kind](Path(run_dir))
