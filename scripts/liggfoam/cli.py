@@ -9,7 +9,7 @@ import sys
 from dataclasses import fields
 from pathlib import Path
 
-from . import __version__, bench, disk_space, foam_case, paths, vectors
+from . import __version__, bench, disk_space, foam_case, paths, run_files, vectors
 from .case import load_case
 
 
@@ -147,9 +147,8 @@ def _compare(args: argparse.Namespace) -> int:
 def _verify(args: argparse.Namespace) -> int:
     from . import verification
     run_dir = Path(args.run_dir)
-    if not (run_dir / "inputs.json").is_file():
-        raise FileNotFoundError(f"{run_dir}: not a liggfoam run folder (no inputs.json)")
-    if not (run_dir / "summary.json").is_file():
+    run_files.load_inputs(run_dir)  # FileNotFoundError (exit 2) for a folder that is not a run
+    if not run_files.run_finished(run_dir):
         raise FileNotFoundError(f"{run_dir}: the run has not finished (no summary.json)")
     try:
         written = verification.verify(args.kind, run_dir, Path(args.out) if args.out else None)
