@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from liggfoam import paths
+from liggfoam.base import paths
 
 INPUTS = Path(__file__).parent / "inputs"
 

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
-from liggfoam import paths
-from liggfoam.mpi import run_mpi
+from liggfoam.base import paths
+from liggfoam.runs.mpi import run_mpi
 
 
 def run_liggghts(folder: Path, script: str, ranks: int = 1, name: str = "in", timeout: float = 300,

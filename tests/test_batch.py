@@ -17,7 +17,7 @@ import time
 
 import pytest
 
-from liggfoam import paths
+from liggfoam.base import paths
 
 from conftest import processes_of
 

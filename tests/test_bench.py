@@ -9,8 +9,8 @@ import subprocess
 
 import pytest
 
-from liggfoam import paths
-from liggfoam.bench_suite import exchange_bytes
+from liggfoam.base import paths
+from liggfoam.bench.suite import exchange_bytes
 
 
 @pytest.mark.parametrize("n", [1, 200, 8230])
@@ -35,7 +35,7 @@ def test_tiny_benchmark_writes_its_results(tmp_path):
                                    "coupled_overlapped / liggghts_pcdd", "coupled_overlapped / coupled",
                                    "coupled / dpmfoam", "coupled_overlapped / dpmfoam"}
     # Each target is reported with its value and whether it is met (not asserted: timings).
-    from liggfoam.bench_suite import TARGETS
+    from liggfoam.bench.suite import TARGETS
     assert [t["name"] for t in data["targets"]] == [name for name, _, _ in TARGETS]
     for target in data["targets"]:
         at_most = target["at_most"]

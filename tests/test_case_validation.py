@@ -6,9 +6,9 @@ from __future__ import annotations
 
 import pytest
 
-from liggfoam import paths
-from liggfoam.case import load_case
-from liggfoam.foam_case import CaseError
+from liggfoam.base import paths
+from liggfoam.runs.case import load_case
+from liggfoam.runs.foam_case import CaseError
 
 BAD = [
     ("width = -1.0", "width"),
@@ -28,6 +28,7 @@ BAD = [
     ("inlet_velocity = nan", "inlet_velocity"),
     ("dem_dt = 0.0", "dem_dt"),
     ("cfd_dt = 3.1e-6", "cfd_dt"),                    # not a whole number of DEM steps
+    ("dem_dt = 1e-5", "cfd_dt"),                      # a DEM step longer than the CFD step (no exchange interval)
     ("end_time = 3.1e-6", "end_time"),                # not a whole number of CFD steps
     ('feed_mode = "drip"', "feed_mode"),
     ('coupling_schedule = "async"', "coupling_schedule"),
@@ -94,8 +95,8 @@ def test_a_run_made_before_an_input_existed_keeps_how_it_ran(tmp_path):
     import dataclasses
     import json
 
-    from liggfoam import run_files
-    from liggfoam.case import RunCase
+    from liggfoam.runs import run_files
+    from liggfoam.runs.case import RunCase
 
     values = dataclasses.asdict(RunCase())
     for key in ("outlet_wait", "pressure_solver"):

@@ -1,4 +1,4 @@
-"""Checkpoints of a coupled run (issue 9): LIGGGHTS's restart file written
+"""Checkpoints of a coupled run: LIGGGHTS's restart file written
 between runs at a checkpoint step and pcddFoam's time folder of the same
 time, tied by a manifest of sizes and SHA-256; a checkpoint whose files no
 longer match (cut short, changed) is ignored and the one before is used.
@@ -10,9 +10,10 @@ import json
 
 import pytest
 
-from liggfoam import checkpoints, paths
-from liggfoam.case import load_case
-from liggfoam.launch import run
+from liggfoam.runs import checkpoints
+from liggfoam.base import paths
+from liggfoam.runs.case import load_case
+from liggfoam.runs.launch import run
 
 SMOKE = paths.CASES / "smoke"
 

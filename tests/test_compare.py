@@ -14,7 +14,7 @@ import matplotlib.image
 import numpy as np
 import pytest
 
-from liggfoam import paths
+from liggfoam.base import paths
 
 LIGGFOAM = paths.ROOT / ".venv" / "bin" / "liggfoam"
 

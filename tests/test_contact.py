@@ -1,5 +1,5 @@
 """Contacts of SPEC.md 3.4 with LIGGGHTS's hooke/stiffness and the damping
-derived from the restitution in liggfoam.contact: the measured normal
+derived from the restitution in liggfoam.models.contact: the measured normal
 restitution of a head-on particle-particle impact and of a particle-wall
 impact is 0.9 within 0.01; with van der Waals, a pair sticks below the
 critical impact speed and separates above it, that speed taken from the
@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from liggfoam import kernels as k
-from liggfoam.liggghts_input import Material, create_particles, header, walls
+from liggfoam.models import kernels as k
+from liggfoam.runs.liggghts_input import Material, create_particles, header, walls
 
 from liggghts_runs import printed, run_liggghts
 

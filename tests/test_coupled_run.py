@@ -18,13 +18,15 @@ import time
 import numpy as np
 import pytest
 
-from liggfoam import paths, run_files
-from liggfoam import protocol as p
-from liggfoam.case import load_case
-from liggfoam.foam_io import read_log_records
-from liggfoam.launch import prepare_run, run
-from liggfoam.mpi import mpi_env, mpirun_command
-from liggfoam.peers import FixedBedDem, ReferenceCfd, crosscheck
+from liggfoam.base import paths
+from liggfoam.runs import run_files
+from liggfoam.coupling import protocol as p
+from liggfoam.runs.case import load_case
+from liggfoam.base.foam_io import read_log_records
+from liggfoam.runs.launch import run
+from liggfoam.runs.run_folder import prepare_run
+from liggfoam.runs.mpi import mpi_env, mpirun_command
+from liggfoam.coupling.peers import FixedBedDem, ReferenceCfd, crosscheck
 
 from conftest import processes_of, thermo_rows
 
@@ -286,7 +288,7 @@ def test_tcp_transport_on_loopback(tmp_path):
 
 
 def test_bad_case_values_reported_at_once(tmp_path):
-    from liggfoam.foam_case import CaseError
+    from liggfoam.runs.foam_case import CaseError
     (tmp_path / "case.toml").write_text('n_particles = 0\ncfd_dt = 3e-6\ndrag_model = "ergun"\ncfd_ranks = 2\n'
                                         'widht = 1.0\n')
     with pytest.raises(CaseError, match="widht: unknown key"):
@@ -340,7 +342,7 @@ def _dem_hello(case):
 def test_python_dem_peer_against_pcddfoam(tmp_path):
     """A fixed bed from the Python DEM peer: pcddFoam answers every exchange,
     with the reference kernels' porosity (1e-12) and zero gas at the walls."""
-    from liggfoam import kernels as k
+    from liggfoam.models import kernels as k
     case = load_case(SMOKE, {"end_time": 0.1e-3})
     run_dir = prepare_run(case, tmp_path / "run")
     address = f"unix:{tmp_path}/f.sock"
@@ -366,7 +368,7 @@ def test_pcddfoam_refuses_a_bad_handshake(tmp_path, change, message):
     address = f"unix:{tmp_path}/h.sock"
     cfd = _pcddfoam_listening(run_dir, address)
     hello = p.Hello(**{**_dem_hello(case).__dict__, **change})
-    from liggfoam import kernels as k
+    from liggfoam.models import kernels as k
     x, y = k.random_packing(10, case.width, case.height, case.diameter, seed=5)
     # Both sides check; each refuses with the documented message.
     with pytest.raises(p.ProtocolError, match="handshake refused"):
@@ -380,7 +382,7 @@ def test_pcddfoam_detects_a_wrong_step(tmp_path):
     run_dir = prepare_run(case, tmp_path / "run")
     address = f"unix:{tmp_path}/w.sock"
     cfd = _pcddfoam_listening(run_dir, address)
-    from liggfoam import kernels as k
+    from liggfoam.models import kernels as k
     x, y = k.random_packing(10, case.width, case.height, case.diameter, seed=5)
 
     class Skips(FixedBedDem):
@@ -459,7 +461,7 @@ def test_overlapped_pcddfoam_sends_the_lockstep_gas_one_exchange_later(tmp_path)
     """A fixed bed with a force on the gas: on the overlapped schedule
     pcddFoam answers with step 0 (the initial gas) first, then with exactly
     (bit for bit) the gas of the lockstep schedule's steps 1 .. n."""
-    from liggfoam import kernels as k
+    from liggfoam.models import kernels as k
     case = load_case(SMOKE, {"end_time": 0.1e-3})
     x, y = k.random_packing(150, case.width, case.height, case.diameter, seed=5)
     force = np.tile([0.0, -2e-9, 0.0], (150, 1))

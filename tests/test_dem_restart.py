@@ -1,4 +1,4 @@
-"""LIGGGHTS restart files carry the toolkit's fix states (issue 9, the DEM
+"""LIGGGHTS restart files carry the toolkit's fix states (the DEM
 half of a checkpoint): fix pcdd/drag's lambda, its update schedule and
 every per-particle column; fix riser/feed's random generator and counters
 (not exercised here: no particle leaves in this short run). A run of 800
@@ -14,8 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from liggfoam import bench
-from liggfoam.liggghts_input import Material
+from liggfoam.bench.dem_steps import dem_steps as bench
+from liggfoam.runs.liggghts_input import Material
 
 from liggghts_runs import dump_per_atom, run_liggghts
 
@@ -60,9 +60,9 @@ def test_a_coupled_dem_run_continues_from_its_restart_file(tmp_path):
     m/s between exchanges)."""
     import threading
 
-    from liggfoam import protocol as p
-    from liggfoam.case import load_case
-    from liggfoam.launch import prepare_run
+    from liggfoam.coupling import protocol as p
+    from liggfoam.runs.case import load_case
+    from liggfoam.runs.run_folder import prepare_run
 
     from test_coupled_run import SMOKE, _StepGas, _hello, _run_dem
 
@@ -117,10 +117,10 @@ def test_pcddfoam_continues_from_a_time_folder(tmp_path):
     from 0/U.)"""
     import shutil
 
-    from liggfoam import kernels as k
-    from liggfoam.case import load_case
-    from liggfoam.launch import prepare_run
-    from liggfoam.peers import FixedBedDem
+    from liggfoam.models import kernels as k
+    from liggfoam.runs.case import load_case
+    from liggfoam.runs.run_folder import prepare_run
+    from liggfoam.coupling.peers import FixedBedDem
 
     from test_coupled_run import SMOKE, _dem_hello, _pcddfoam_listening
 

@@ -1,4 +1,4 @@
-"""Disk space (issue 9): a run is refused before it starts when the disk
+"""Disk space: a run is refused before it starts when the disk
 has no room for its estimated output, and stopped cleanly (both codes, the
 summary written, nothing lost) when the disk fills while it goes. On small
 tmpfs file systems of their own."""
@@ -12,9 +12,10 @@ import time
 
 import pytest
 
-from liggfoam import checkpoints, disk_space, paths, run_files
-from liggfoam.case import load_case
-from liggfoam.launch import run
+from liggfoam.runs import checkpoints, disk_space, run_files
+from liggfoam.base import paths
+from liggfoam.runs.case import load_case
+from liggfoam.runs.launch import run
 
 from conftest import processes_of
 

@@ -11,9 +11,10 @@ import re
 
 import pytest
 
-from liggfoam import contact, hertz_contact, paths
-from liggfoam.case import load_case
-from liggfoam.dpmfoam_case import dpm_parameters, run_dpmfoam, write_dpm_case
+from liggfoam.models import contact, hertz_contact
+from liggfoam.base import paths
+from liggfoam.runs.case import load_case
+from liggfoam.bench.dpmfoam_case import dpm_parameters, run_dpmfoam, write_dpm_case
 
 MASS = contact.sphere_mass(54e-6, 930.0)
 RADIUS_EFF = 54e-6 / 4

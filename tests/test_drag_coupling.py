@@ -24,11 +24,11 @@ import re
 import numpy as np
 import pytest
 
-from liggfoam import kernels as k
-from liggfoam import paths
-from liggfoam.case import load_case
-from liggfoam.foam_io import read_log_records
-from liggfoam.launch import run
+from liggfoam.models import kernels as k
+from liggfoam.base import paths
+from liggfoam.runs.case import load_case
+from liggfoam.base.foam_io import read_log_records
+from liggfoam.runs.launch import run
 
 SMOKE = paths.CASES / "smoke"
 STIFF = {"drag_model": "pcdd-wenyu", "n_particles": 400, "rho_gas": 0.128, "mu_gas": 1.7e-4}

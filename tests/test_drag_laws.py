@@ -10,8 +10,8 @@ import subprocess
 import numpy as np
 import pytest
 
-from liggfoam import paths
-from liggfoam.vectors import VECTORS_DIR
+from liggfoam.base import paths
+from liggfoam.coupling.vectors import VECTORS_DIR
 
 
 @pytest.mark.parametrize("model", ["pcdd", "pcdd-wenyu", "wenyu-cell", "gidaspow-cell"])

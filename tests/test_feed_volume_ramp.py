@@ -22,10 +22,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from liggfoam import paths
-from liggfoam.case import load_case
-from liggfoam.foam_io import read_log_records
-from liggfoam.launch import run
+from liggfoam.base import paths
+from liggfoam.runs.case import load_case
+from liggfoam.base.foam_io import read_log_records
+from liggfoam.runs.launch import run
 
 SMOKE = paths.CASES / "smoke"
 PRESSURE_FACTOR = 1.5

@@ -1,4 +1,4 @@
-"""fix pcdd/drag against the reference kernels (liggfoam.kernels) and the
+"""fix pcdd/drag against the reference kernels (liggfoam.models.kernels) and the
 shared vectors: eps_i and lambda on the vector particle set (1e-10), the
 per-atom drag of each model, and the terminal velocity of a single particle
 in a uniform upward gas against the integrated reference equation (0.5 %)."""
@@ -12,9 +12,9 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from liggfoam import kernels as k
-from liggfoam.liggghts_input import Material, create_particles, header, pseudo_2d
-from liggfoam.vectors import VECTORS_DIR
+from liggfoam.models import kernels as k
+from liggfoam.runs.liggghts_input import Material, create_particles, header, pseudo_2d
+from liggfoam.coupling.vectors import VECTORS_DIR
 
 from liggghts_runs import dump_per_atom, printed, run_liggghts
 

@@ -13,8 +13,8 @@ import csv
 import numpy as np
 import pytest
 
-from liggfoam import kernels as k
-from liggfoam.liggghts_input import Material, create_particles, header, pseudo_2d, walls
+from liggfoam.models import kernels as k
+from liggfoam.runs.liggghts_input import Material, create_particles, header, pseudo_2d, walls
 
 from conftest import thermo_rows
 from liggghts_runs import run_liggghts

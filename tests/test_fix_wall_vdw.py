@@ -1,5 +1,5 @@
 """fix wall/vdw: one particle near each wall feels twice the pair value of
-liggfoam.kernels.vdw_force (wall=True), towards the wall; walls not named
+liggfoam.models.kernels.vdw_force (wall=True), towards the wall; walls not named
 (the inlet plane y = 0 and the top, by default) exert nothing. Tolerance 1e-10 relative, plus the
 round-off of a gap taken from positions near x = D: 2 * 2.2e-16 * D / s
 relative in s, twice that in the force."""
@@ -9,8 +9,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from liggfoam import kernels as k
-from liggfoam.liggghts_input import Material, create_particles, header
+from liggfoam.models import kernels as k
+from liggfoam.runs.liggghts_input import Material, create_particles, header
 
 from liggghts_runs import dump_per_atom, run_liggghts
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from liggfoam.foam_case import CaseError, GasCase, case_from_mapping, write_case
+from liggfoam.runs.foam_case import CaseError, GasCase, case_from_mapping, write_case
 
 
 def test_every_problem_reported_at_once():
@@ -34,7 +34,7 @@ def test_existing_case_is_not_overwritten(tmp_path):
 
 
 def test_solver_refuses_porosity_out_of_range(tmp_path, pcdd_foam):
-    from liggfoam.foam_case import mesh_case, run_gas_solver
+    from liggfoam.runs.foam_case import mesh_case, run_gas_solver
 
     case_dir = write_case(tmp_path / "c", GasCase(end_time=4e-6))
     mesh_case(case_dir)
@@ -45,7 +45,7 @@ def test_solver_refuses_porosity_out_of_range(tmp_path, pcdd_foam):
 
 
 def test_cfd_step_must_hold_whole_dem_steps(tmp_path, pcdd_foam):
-    from liggfoam.foam_case import mesh_case, run_gas_solver
+    from liggfoam.runs.foam_case import mesh_case, run_gas_solver
 
     assert any(p.startswith("delta_t:") and "whole multiple" in p
                for p in GasCase(delta_t=3e-6, dem_delta_t=4e-7).problems())

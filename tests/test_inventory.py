@@ -17,10 +17,10 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from liggfoam import kernels as k
-from liggfoam import paths
-from liggfoam.case import load_case
-from liggfoam.mpi import mpirun_command, mpi_env
+from liggfoam.models import kernels as k
+from liggfoam.base import paths
+from liggfoam.runs.case import load_case
+from liggfoam.runs.mpi import mpirun_command, mpi_env
 
 from conftest import thermo_rows
 

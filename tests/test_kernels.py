@@ -1,4 +1,4 @@
-"""Reference kernels of SPEC.md (liggfoam.kernels) against exact, analytic
+"""Reference kernels of SPEC.md (liggfoam.models.kernels) against exact, analytic
 and published values. Each test names its independent value and tolerance."""
 
 from __future__ import annotations
@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy import integrate
 
-from liggfoam import kernels as k
+from liggfoam.models import kernels as k
 
 D, L, NX, NY, D_P = 2.5e-3, 40e-3, 10, 160, 54e-6
 R = D_P / 2

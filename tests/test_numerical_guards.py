@@ -1,4 +1,4 @@
-"""Numerical guards (issue 9): a value that is not finite, or a particle
+"""Numerical guards: a value that is not finite, or a particle
 outside the riser, stops the coupled run at the exchange where it appears,
 with the step, the particle or cell and the value named, and both codes
 stop."""
@@ -9,11 +9,13 @@ import os
 
 import numpy as np
 
-from liggfoam import foam_io, kernels, run_files
-from liggfoam import protocol as p
-from liggfoam.case import load_case
-from liggfoam.launch import prepare_run
-from liggfoam.peers import FixedBedDem, ReferenceCfd
+from liggfoam.base import foam_io
+from liggfoam.models import kernels
+from liggfoam.runs import run_files
+from liggfoam.coupling import protocol as p
+from liggfoam.runs.case import load_case
+from liggfoam.runs.run_folder import prepare_run
+from liggfoam.coupling.peers import FixedBedDem, ReferenceCfd
 
 from test_coupled_run import SMOKE, _dem_hello, _hello, _pcddfoam_listening, _run_dem_against
 
@@ -134,7 +136,7 @@ def test_gas_that_diverges_stops_pcddfoam_at_that_step(tmp_path):
 # --- limits set by the case ---------------------------------------------------------
 
 def _failed_run(tmp_path, **limits):
-    from liggfoam.launch import run
+    from liggfoam.runs.launch import run
     case = load_case(SMOKE, {"end_time": 1e-3, "timeout": 10.0, **limits})
     summary = run(case, tmp_path / "run", echo=lambda *a, **k: None)
     assert summary["status"] == "failed"

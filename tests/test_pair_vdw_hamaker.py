@@ -3,7 +3,7 @@ against the closed form F = H_a d_p / (24 max(s, H0)^2) for equal diameters,
 zero beyond the cut-off gap; attractive, equal and opposite. Checked with
 newton on and off and with the two particles on one rank and on two.
 
-Reference: liggfoam.kernels.vdw_force, 1e-10 relative (the gap is the
+Reference: liggfoam.models.kernels.vdw_force, 1e-10 relative (the gap is the
 difference of two positions of about 1e-4 m, a round-off of 1e-20 m, which
 is 3e-11 of H0)."""
 
@@ -15,8 +15,8 @@ import numpy as np
 
 import pytest
 
-from liggfoam import kernels
-from liggfoam.mpi import run_mpi
+from liggfoam.models import kernels
+from liggfoam.runs.mpi import run_mpi
 
 from conftest import INPUTS
 

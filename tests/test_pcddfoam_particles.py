@@ -12,11 +12,11 @@ import subprocess
 import numpy as np
 import pytest
 
-from liggfoam import kernels as k
-from liggfoam import paths
-from liggfoam.foam_case import GasCase, mesh_case, run_gas_solver, write_case
-from liggfoam.foam_io import read_internal_field, read_log_records, read_patch_field, time_folders
-from liggfoam.vectors import VECTORS_DIR
+from liggfoam.models import kernels as k
+from liggfoam.base import paths
+from liggfoam.runs.foam_case import GasCase, mesh_case, run_gas_solver, write_case
+from liggfoam.base.foam_io import read_internal_field, read_log_records, read_patch_field, time_folders
+from liggfoam.coupling.vectors import VECTORS_DIR
 
 R = 27e-6
 
@@ -256,7 +256,7 @@ def test_the_gas_a_particle_feels_and_its_reaction_use_the_same_cells(tmp_path, 
     each cell, sum over particles of weight x force = the cell's momentum
     source x its volume, and the gas at each particle = sum of weight x cell
     value, for U, grad(p) and the porosity, with the reference weights of
-    liggfoam.kernels.coupling_weights (1e-12 of the largest value); so the
+    liggfoam.models.kernels.coupling_weights (1e-12 of the largest value); so the
     power the gas gives the particles, sum_p F_p . U_p, equals what it loses,
     sum_c V_c Fp_c . U_c, to round-off. The older wallNodes scheme breaks the
     power identity (its wall-cell particles feel less than their cells'

@@ -10,7 +10,8 @@ import math
 import numpy as np
 import pytest
 
-from liggfoam import kernels, post
+from liggfoam.models import kernels
+from liggfoam.analysis import post
 
 D, L, NX, NY = 2.5e-3, 40e-3, 10, 160
 DX, DY = D / NX, L / NY

@@ -9,9 +9,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from liggfoam import kernels as k
-from liggfoam.foam_case import CaseError, GasCase, mesh_case, run_gas_solver, write_case
-from liggfoam.foam_io import read_internal_field, read_log_records, time_folders
+from liggfoam.models import kernels as k
+from liggfoam.runs.foam_case import CaseError, GasCase, mesh_case, run_gas_solver, write_case
+from liggfoam.base.foam_io import read_internal_field, read_log_records, time_folders
 
 STEPS, DT, D_P = 40, 2e-6, 54e-6
 

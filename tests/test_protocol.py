@@ -13,9 +13,9 @@ import threading
 import numpy as np
 import pytest
 
-from liggfoam import paths
-from liggfoam import protocol as p
-from liggfoam.vectors import VECTORS_DIR
+from liggfoam.base import paths
+from liggfoam.coupling import protocol as p
+from liggfoam.coupling.vectors import VECTORS_DIR
 
 FRAMES = sorted((VECTORS_DIR / "frames").glob("*.bin"))
 CHECK = paths.ROOT / "build" / "tests" / "frame_check"

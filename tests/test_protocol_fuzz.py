@@ -1,7 +1,7 @@
-"""Protocol robustness (issue 9): malformed frames, each fed to both
+"""Protocol robustness: malformed frames, each fed to both
 implementations as each end reads an exchange frame: the C++ end (the code
 of fix couple/socket and pcddFoam, liggfoam/exchange_frames.h) under
-AddressSanitizer and UBSan, and the Python end (liggfoam.protocol, the
+AddressSanitizer and UBSan, and the Python end (liggfoam.coupling.protocol, the
 readers of the Python peers). Every case must be rejected with a
 ProtocolError: no other exception, no crash, no memory error, no hang.
 
@@ -27,8 +27,8 @@ import threading
 import numpy as np
 import pytest
 
-from liggfoam import paths
-from liggfoam import protocol as p
+from liggfoam.base import paths
+from liggfoam.coupling import protocol as p
 
 FUZZ = paths.ROOT / "build" / "tests" / "frame_fuzz"
 STEP, N, CELLS = 3, 6, 4

@@ -1,4 +1,4 @@
-"""Continuing a coupled run from its newest checkpoint (issue 9):
+"""Continuing a coupled run from its newest checkpoint:
 `liggfoam run --resume RUN_DIR` after kill -9 of the launcher, of
 liggghts-pcdd and of pcddFoam at random steps of the smoke case, and after
 a clean stop (SIGTERM), against the same case run without interruption.
@@ -38,7 +38,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from liggfoam import checkpoints, paths, run_files
+from liggfoam.runs import checkpoints, run_files
+from liggfoam.base import paths
 
 SMOKE = paths.CASES / "smoke"
 CLI = [sys.executable, "-m", "liggfoam.cli"]

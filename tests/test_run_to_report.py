@@ -15,7 +15,9 @@ import meshio
 import numpy as np
 import pytest
 
-from liggfoam import kernels, paths, run_files
+from liggfoam.models import kernels
+from liggfoam.base import paths
+from liggfoam.runs import run_files
 
 LIGGFOAM = paths.ROOT / ".venv" / "bin" / "liggfoam"
 
@@ -85,7 +87,7 @@ def test_vtk_files_hold_the_run(reported_run):
 
 
 def test_probes_equal_the_reference_paf_of_the_dumped_particles(reported_run):
-    # pcddFoam's probe row at a dump time against liggfoam.kernels' PAF of the
+    # pcddFoam's probe row at a dump time against liggfoam.models.kernels' PAF of the
     # particles LIGGGHTS dumped at that step (10 significant digits): 1e-8.
     out, _, _ = reported_run
     case = run_files.load_inputs(out)

@@ -7,8 +7,8 @@ import json
 
 import numpy as np
 
-from liggfoam import kernels as k
-from liggfoam import vectors
+from liggfoam.models import kernels as k
+from liggfoam.coupling import vectors
 from liggfoam.cli import main
 
 

@@ -21,7 +21,7 @@ import subprocess
 
 import pytest
 
-from liggfoam import paths
+from liggfoam.base import paths
 
 LIGGFOAM = paths.ROOT / ".venv" / "bin" / "liggfoam"
 

@@ -23,11 +23,12 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from liggfoam import paths, run_files
-from liggfoam.case import load_case
-from liggfoam.foam_case import mesh_case, run_gas_solver, write_case
-from liggfoam.foam_io import time_folders
-from liggfoam.launch import run
+from liggfoam.base import paths
+from liggfoam.runs import run_files
+from liggfoam.runs.case import load_case
+from liggfoam.runs.foam_case import mesh_case, run_gas_solver, write_case
+from liggfoam.base.foam_io import time_folders
+from liggfoam.runs.launch import run
 
 BAND = 90e-6     # m from a wall: the centres of the particles nearest it
 LATE = 5e-3      # s: the averages are over 5-10 ms

@@ -9,8 +9,12 @@ import sys
 from dataclasses import fields
 from pathlib import Path
 
-from . import __version__, bench, disk_space, foam_case, paths, run_files, vectors
-from .case import load_case
+from . import __version__
+from .base import paths
+from .coupling import vectors
+from .runs import disk_space, foam_case, run_files
+from .runs.case import load_case
+from .bench import dem_steps
 
 
 def _parse_assignments(pairs: list[str], schema=foam_case.GasCase) -> dict:
@@ -74,7 +78,7 @@ def _run(args: argparse.Namespace) -> int:
                 or args.dem_ranks or args.cfd_ranks:
             raise SystemExit("liggfoam run --resume RUN_DIR takes no case and no other option "
                              "(a resumed run keeps the inputs it was made with)")
-        from .resume import resume
+        from .runs.resume import resume
         summary = resume(Path(args.resume), echo=_echo)
         return 0 if summary["status"] == "complete" else 1
     if not args.case_dir:
@@ -86,10 +90,11 @@ def _run(args: argparse.Namespace) -> int:
         overrides["cfd_ranks"] = args.cfd_ranks
     if args.end_time:
         overrides["end_time"] = args.end_time
-    from .case import RunCase
+    from .runs.case import RunCase
     overrides.update(_parse_assignments(args.set, RunCase))
     case = load_case(Path(args.case_dir), overrides)
-    from .launch import run, run_if_needed
+    from .runs.launch import run
+    from .runs.resume import run_if_needed
     out = Path(args.out) if args.out else paths.ROOT / "runs" / case.name
     if args.if_needed:
         summary = run_if_needed(case, out, echo=_echo)
@@ -106,7 +111,8 @@ def _echo(*args, **kwargs):
 
 
 def _post(args: argparse.Namespace) -> int:
-    from . import post, vtk_output
+    from .analysis import post
+    from .runs import vtk_output
     vtk_output.convert_new(Path(args.run_dir))
     summary = post.post_run(Path(args.run_dir))
     print(_format_post(summary))
@@ -131,21 +137,21 @@ def _format_post(s: dict) -> str:
 
 
 def _report(args: argparse.Namespace) -> int:
-    from . import report
+    from .analysis import report
     path = report.make_report(Path(args.run_dir))
     print(f"report: {path}")
     return 0
 
 
 def _compare(args: argparse.Namespace) -> int:
-    from . import compare
+    from .analysis import compare
     for path in compare.compare([Path(d) for d in args.run_dirs], Path(args.out), force=args.force):
         print(f"written: {path}")
     return 0
 
 
 def _verify(args: argparse.Namespace) -> int:
-    from . import verification
+    from .analysis import verification
     run_dir = Path(args.run_dir)
     run_files.load_inputs(run_dir)  # FileNotFoundError (exit 2) for a folder that is not a run
     if not run_files.run_finished(run_dir):
@@ -166,17 +172,17 @@ def _verify(args: argparse.Namespace) -> int:
 
 
 def _batch(args: argparse.Namespace) -> int:
-    from . import batch
-    sweep = batch.load_sweep(Path(args.sweep_file))
+    from .batch import sweep as sweeps
+    sweep = sweeps.load_sweep(Path(args.sweep_file))
     if args.parallel is not None:
         sweep = sweep.with_parallel(args.parallel)
     if args.list:
         for item in sweep.runs():
-            print(f"{item.name}\t{batch.state_of(item)}")
+            print(f"{item.name}\t{sweeps.state_of(item)}")
         return 0
-    table = batch.run_batch(sweep, echo=_echo)
+    table = sweeps.run_batch(sweep, echo=_echo)
     print(f"batch summary: {table}")
-    return 0 if batch.all_complete(sweep) else 1
+    return 0 if sweeps.all_complete(sweep) else 1
 
 
 def _whole(minimum: int):
@@ -196,10 +202,10 @@ def _bench(args: argparse.Namespace) -> int:
     if args.steps < 8 or args.steps % 8 or args.repeats < 1:
         raise foam_case.CaseError("--steps must be a positive multiple of 8 (one exchange) and --repeats >= 1")
     if args.dem_only:
-        print(bench.format_timings(bench.dem_step_costs(steps=args.steps, repeats=args.repeats)))
+        print(dem_steps.format_timings(dem_steps.dem_step_costs(steps=args.steps, repeats=args.repeats)))
         return 0
-    from . import bench_suite
-    bench_suite.run_suite(Path(args.out), dem_steps=args.steps, repeats=args.repeats,
+    from .bench import suite
+    suite.run_suite(Path(args.out), dem_steps=args.steps, repeats=args.repeats,
                           dpmfoam=not args.no_dpmfoam, scaling_steps=args.scaling_steps, echo=_echo)
     print((Path(args.out) / "results.md").read_text())
     print(f"written: {Path(args.out) / 'results.json'}")
@@ -305,7 +311,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     vec = sub.add_parser(
         "vectors", help="write (or --check) the shared test vectors in coupling/vectors",
-        description="Reference inputs and outputs of every SPEC.md kernel, from liggfoam.kernels, "
+        description="Reference inputs and outputs of every SPEC.md kernel, from liggfoam.models.kernels, "
                     "for C++ tests and in-house kernels. Reproducible bit for bit.")
     vec.add_argument("--out", default=str(vectors.VECTORS_DIR), help="folder to write to")
     vec.add_argument("--check", action="store_true",

@@ -248,6 +248,9 @@ struct FieldView {
   uint64_t values() const { return type == Type::text ? nelem : nelem * ncomp; }
 };
 
+// Its lookups repeat Frame's on purpose: a Frame owns its fields' values,
+// a FrameView points into bytes it does not own, and one template over both
+// would hide which of the two a caller holds.
 struct FrameView {
   Kind kind = Kind::hello;
   int64_t step = 0;

@@ -16,8 +16,8 @@ from pathlib import Path
 import meshio
 import numpy as np
 
+from ..base.atomic_files import write_text
 from . import run_files
-from .atomic_files import write_text
 
 
 def _write_atomic(mesh: meshio.Mesh, path: Path) -> None:

@@ -16,9 +16,10 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
-from . import kernels, paths
-from .liggghts_input import Material, create_particles, header, pseudo_2d, walls
-from .mpi import run_mpi
+from ..base import paths
+from ..models import kernels
+from ..runs.liggghts_input import Material, create_particles, header, pseudo_2d, walls
+from ..runs.mpi import run_mpi
 
 D, L, N_CASE1, HAMAKER = 2.5e-3, 40e-3, 8230, 1.0e-20
 
@@ -30,7 +31,7 @@ class Timing:
     runs: list[float]
 
 
-def _dem_input(vdw: bool, drag: bool, steps: int, material: Material, *, n: int = N_CASE1,
+def dem_input(vdw: bool, drag: bool, steps: int, material: Material, *, n: int = N_CASE1,
                height: float = L, ranks: int = 1) -> str:
     """LIGGGHTS input: n particles at random in a D x height riser (case 1's
     solid fraction for n = 8230 N / 8230 and height = L n / 8230)."""
@@ -52,7 +53,7 @@ def _dem_input(vdw: bool, drag: bool, steps: int, material: Material, *, n: int 
             + f"thermo          {steps}\nrun             {steps}\n")
 
 
-def _loop_time(log_text: str) -> tuple[float, int]:
+def loop_time(log_text: str) -> tuple[float, int]:
     match = re.search(r"Loop time of (\S+) on \d+ procs for (\d+) steps", log_text)
     if not match:
         raise RuntimeError("no 'Loop time' line in the LIGGGHTS output:\n" + log_text[-1500:])
@@ -73,7 +74,7 @@ def dem_step_costs(steps: int = 2000, repeats: int = 3) -> list[Timing]:
         scripts = {}
         for name, _exe, vdw, drag in variants:
             path = folder / f"bench_{len(scripts)}.in"
-            path.write_text(_dem_input(vdw, drag, steps, material))
+            path.write_text(dem_input(vdw, drag, steps, material))
             scripts[name] = path
         # Interleave the repeats so that a noisy phase of the machine hits all variants.
         for _ in range(repeats):
@@ -83,7 +84,7 @@ def dem_step_costs(steps: int = 2000, repeats: int = 3) -> list[Timing]:
                 text = log.read_text(errors="replace")
                 if code != 0:
                     raise RuntimeError(f"{name} failed:\n{text[-1500:]}")
-                seconds, nsteps = _loop_time(text)
+                seconds, nsteps = loop_time(text)
                 timings[name].append(seconds / nsteps)
     return [Timing(name, statistics.median(runs), runs) for name, runs in timings.items()]
 

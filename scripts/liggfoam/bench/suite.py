@@ -11,7 +11,7 @@ in the riser, u0 = 1.7 m/s) run by
   4. the coupled run (both over the socket, `liggfoam run`), lockstep;
   4b. the same on the overlapped schedule (the CFD step on the other core
      while the DEM advances, the gas one exchange behind);
-  5. Debian's DPMFoam with a colliding cloud (liggfoam.dpmfoam_case).
+  5. Debian's DPMFoam with a colliding cloud (liggfoam.bench.dpmfoam_case).
 
 Each runs `repeats` times, interleaved, and the median of its time loop is
 kept (start-up and set-up are not counted: LIGGGHTS's loop time, the sum of
@@ -33,14 +33,16 @@ from pathlib import Path
 
 import numpy as np
 
-from . import bench, dpmfoam_case, paths, protocol
-from .case import RunCase, load_case
-from .foam_case import mesh_case, run_gas_solver, write_case
-from .launch import parse_phases, run
-from .liggghts_input import Material
-
-N_CASE1, L_CASE1 = bench.N_CASE1, bench.L
-from .mpi import run_mpi
+from ..base import paths
+from ..coupling import protocol
+from ..runs.case import RunCase, load_case
+from ..runs.code_logs import parse_phases
+from ..runs.foam_case import mesh_case, run_gas_solver, write_case
+from ..runs.launch import run
+from ..runs.liggghts_input import Material
+from ..runs.mpi import run_mpi
+from . import dpmfoam_case
+from .dem_steps import L as L_CASE1, N_CASE1, dem_input, loop_time
 
 
 def bench_case(dem_steps: int) -> RunCase:
@@ -57,11 +59,11 @@ def _stock_and_pcdd_dem(folder: Path, steps: int) -> dict[str, float]:
     for name, exe, vdw, drag in (("stock_liggghts", "/usr/bin/liggghts", False, False),
                                  ("liggghts_pcdd", str(paths.executable("liggghts-pcdd")), True, True)):
         script = folder / f"{name}.in"
-        script.write_text(bench._dem_input(vdw, drag, steps, material))
+        script.write_text(dem_input(vdw, drag, steps, material))
         log = folder / f"{name}.log"
         if run_mpi(1, [exe, "-in", script.name, "-log", "none"], cwd=folder, log=log) != 0:
             raise RuntimeError(f"{name} failed:\n{log.read_text(errors='replace')[-1500:]}")
-        seconds, _ = bench._loop_time(log.read_text(errors="replace"))
+        seconds, _ = loop_time(log.read_text(errors="replace"))
         out[name] = seconds
     return out
 
@@ -111,11 +113,11 @@ def scaling(folder: Path, *, steps: int = 800, counts=(2058, 8230, 32920), ranks
         height = L_CASE1 * n / N_CASE1
         for np_ in ranks:
             script = folder / f"scale_{n}_{np_}.in"
-            script.write_text(bench._dem_input(True, True, steps, material, n=n, height=height, ranks=np_))
+            script.write_text(dem_input(True, True, steps, material, n=n, height=height, ranks=np_))
             log = folder / "scale.log"
             if run_mpi(np_, [exe, "-in", script.name, "-log", "none"], cwd=folder, log=log) != 0:
                 raise RuntimeError(f"scaling run n={n} ranks={np_} failed:\n{log.read_text(errors='replace')[-1500:]}")
-            seconds, _ = bench._loop_time(log.read_text(errors="replace"))
+            seconds, _ = loop_time(log.read_text(errors="replace"))
             rows.append({"particles": n, "ranks": np_, "seconds": seconds,
                          "seconds_per_particle_step": seconds / (n * steps)})
             echo(f"scaling: {n} particles, {np_} rank(s): {seconds:.2f} s")
@@ -129,7 +131,7 @@ def scaling(folder: Path, *, steps: int = 800, counts=(2058, 8230, 32920), ranks
 
 
 def exchange_bytes(n_particles: int, nx: int, ny: int) -> dict[str, int]:
-    """Bytes of the two frames of one exchange (liggfoam.protocol, as sent)."""
+    """Bytes of the two frames of one exchange (liggfoam.coupling.protocol, as sent)."""
     n = n_particles
     zeros = np.zeros
     dem = protocol.Frame(protocol.DEM_TO_CFD, 1, 0.0, n, [

@@ -1,6 +1,6 @@
 """report.html of a run: the inputs, the run's status and timings, every
 SPEC.md 4 number beside its correlation, and the pictures. Post-processes
-first (liggfoam.post), so ``liggfoam report RUN_DIR`` is all a user runs."""
+first (liggfoam.analysis.post), so ``liggfoam report RUN_DIR`` is all a user runs."""
 
 from __future__ import annotations
 
@@ -8,8 +8,9 @@ import html
 import json
 from pathlib import Path
 
-from . import pictures, post, run_files, vtk_output
-from .atomic_files import write_text
+from ..base.atomic_files import write_text
+from ..runs import run_files, vtk_output
+from . import pictures, post
 
 
 def _fmt(value) -> str:

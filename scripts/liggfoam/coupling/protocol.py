@@ -3,7 +3,7 @@
 Byte-identical to the C++ implementation (coupling/include/liggfoam/protocol.h)
 for the same content. A :class:`Channel` is one end of a connection with a
 timeout on every wait; :class:`Hello` is the handshake and
-:func:`mismatch` its check. Peers built on these (``liggfoam.peers``) can
+:func:`mismatch` its check. Peers built on these (``liggfoam.coupling.peers``) can
 stand in for either code.
 """
 

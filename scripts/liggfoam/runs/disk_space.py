@@ -1,4 +1,4 @@
-"""What a run will write, and whether the disk has room for it (issue 9).
+"""What a run will write, and whether the disk has room for it.
 
 The estimate is per kind of output, from sizes measured on the toolkit's
 own runs (smoke case, 2026-12): a particle line of the LIGGGHTS text dump

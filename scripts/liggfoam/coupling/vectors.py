@@ -16,8 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import kernels as k
-from .paths import ROOT
+from ..base.paths import ROOT
+from ..models import kernels as k
 
 VECTORS_DIR = ROOT / "coupling" / "vectors"
 FORMAT_VERSION = 1
@@ -186,7 +186,7 @@ VECTOR_SETS = {"paf": paf_vectors, "porosity": porosity_vectors, "kernel": kerne
 
 
 def render(name: str) -> str:
-    body = {"format_version": FORMAT_VERSION, "generator": "liggfoam.vectors", **VECTOR_SETS[name]()}
+    body = {"format_version": FORMAT_VERSION, "generator": "liggfoam.coupling.vectors", **VECTOR_SETS[name]()}
     return json.dumps(body, indent=1) + "\n"
 
 

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import kernels
+from ..models import kernels
 from . import protocol as p
 
 

@@ -4,14 +4,14 @@ The slab is one particle diameter thick in z with the particle centres in
 its mid-plane; z is a fixed boundary (a periodic z would make every particle
 touch its own image, DESIGN.md), z force and velocity are zeroed, and the
 walls are of atom type 2 so that particle-wall contacts get their own
-damping (see :mod:`liggfoam.contact`).
+damping (see :mod:`liggfoam.models.contact`).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-from . import contact
+from ..models import contact
 
 PARTICLE_TYPE, WALL_TYPE = 1, 2
 

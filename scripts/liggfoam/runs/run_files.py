@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import foam_io
+from ..base import foam_io
 from .case import RunCase
 
 PARTICLE_COLUMNS = ("id", "x", "y", "vx", "vy", "radius", "eps", "drag_x", "drag_y")
@@ -168,7 +168,7 @@ def read_cells(folder: Path, nx: int, ny: int) -> CellFields:
 
 # --- series ------------------------------------------------------------------
 
-#: The thermo columns of a run's LIGGGHTS log (liggfoam.case writes them),
+#: The thermo columns of a run's LIGGGHTS log (dem_input.py writes them),
 #: by their header names.
 THERMO_NAMES = {"Step": "step", "Time": "time", "Atoms": "particles", "feed[1]": "removed", "feed[2]": "fed",
                 "feed[4]": "feed_top", "feed[5]": "last_G_s", "vym": "mean_vy", "drag": "lambda", "drag[4]": "virtual",

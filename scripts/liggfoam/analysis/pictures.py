@@ -14,7 +14,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from . import run_files  # noqa: E402
+from ..runs import run_files  # noqa: E402
 
 # VTK's default window wants an X server; EGL renders without one.
 os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
@@ -190,7 +190,7 @@ def render_snapshots(run_dir: Path, count: int = 6, column_px: int = 160) -> Pat
     the porosity field side by side, rendered off-screen by pyvista."""
     import pyvista as pv
 
-    from . import vtk_output
+    from ..runs import vtk_output
 
     run_dir = Path(run_dir)
     case = run_files.load_inputs(run_dir)

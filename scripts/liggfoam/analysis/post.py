@@ -26,8 +26,9 @@ from pathlib import Path
 import numpy as np
 from scipy import ndimage
 
-from . import kernels, run_files
-from .atomic_files import write_csv as _write_csv, write_text
+from ..base.atomic_files import write_csv as _write_csv, write_text
+from ..models import kernels
+from ..runs import run_files
 
 DENSE_EPS = 0.85          # cluster: connected cells with eps_3D below this
 SLUG_EXTENT = 2.0 / 3.0   # slug: a cluster spanning more than this share of D

@@ -36,9 +36,11 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from . import foam_io, kernels, run_files
-from .atomic_files import write_text
-from .case import RunCase
+from ..base import foam_io
+from ..base.atomic_files import write_text
+from ..models import kernels
+from ..runs import run_files
+from ..runs.case import RunCase
 
 KINDS = ("settling", "packed-bed", "fluidization", "riser-momentum")
 

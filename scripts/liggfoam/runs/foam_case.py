@@ -14,7 +14,7 @@ import subprocess
 from dataclasses import dataclass, fields
 from pathlib import Path
 
-from . import paths
+from ..base import paths
 
 
 class CaseError(ValueError):

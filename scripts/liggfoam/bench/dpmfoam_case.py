@@ -14,9 +14,10 @@ import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
-from . import contact, hertz_contact, paths
-from .case import RunCase
-from .foam_case import _HEADER, copy_template, run_tool
+from ..base import paths
+from ..models import contact, hertz_contact
+from ..runs.case import RunCase
+from ..runs.foam_case import _HEADER, copy_template, run_tool
 
 TEMPLATE_DPMFOAM = paths.CASES / "template" / "dpmfoam"
 POISSON = 0.35              # not in SPEC.md; enters only through E* (the modulus is matched)

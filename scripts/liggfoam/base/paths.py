@@ -5,8 +5,8 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-#: The project root: scripts/liggfoam/paths.py -> two folders up from scripts/.
-ROOT = Path(__file__).resolve().parents[2]
+#: The project root: scripts/liggfoam/base/paths.py -> three folders up from base/.
+ROOT = Path(__file__).resolve().parents[3]
 BUILD_BIN = ROOT / "build" / "bin"
 CASES = ROOT / "cases"
 TEMPLATE_OPENFOAM = CASES / "template" / "openfoam"

@@ -1,4 +1,4 @@
-"""Checkpoints of a coupled run (issue 9): the DEM half is LIGGGHTS's
+"""Checkpoints of a coupled run: the DEM half is LIGGGHTS's
 restart file `dem/checkpoints/dem.STEP.restart`, written between runs at a
 periodic checkpoint (before the exchange of STEP) or at a clean stop (one
 step after an exchange); the gas half is pcddFoam's time folder of the time
@@ -16,8 +16,8 @@ import json
 import re
 from pathlib import Path
 
-from .atomic_files import write_text
-from .foam_io import time_folders
+from ..base.atomic_files import write_text
+from ..base.foam_io import time_folders
 
 _RESTART = re.compile(r"dem\.(\d+)\.restart$")
 

@@ -17,8 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import run_files
-from .atomic_files import write_csv, write_text
+from ..base.atomic_files import write_csv, write_text
+from ..runs import run_files
 
 # (column, unit, where it is in post/summary.json)
 NUMBERS = (

@@ -1,5 +1,7 @@
-"""`liggfoam run --resume RUN_DIR` (issue 9): continue a run that was
-stopped, killed or failed from its newest complete checkpoint.
+"""`liggfoam run --resume RUN_DIR`: continue a run that was stopped, killed
+or failed from its newest complete checkpoint; and `run_if_needed`
+(`liggfoam run --if-needed`), which skips a complete run, resumes an
+unfinished one, or sets a folder aside and runs anew.
 
 What the stopped run wrote after the checkpoint is moved, not deleted, into
 RUN_DIR/superseded-K/ (same layout): particle snapshots and ParaView files
@@ -21,9 +23,11 @@ import re
 import shutil
 from pathlib import Path
 
+from ..base.atomic_files import write_text
 from . import checkpoints, run_files
-from .atomic_files import write_text
-from .launch import RESUMES_FILE, execute, resume_history, run_lock
+from .case import RunCase
+from .launch import execute, run
+from .run_folder import RESUMES_FILE, ensure_idle, resume_history, run_lock, run_state, set_aside
 
 
 class ResumeError(RuntimeError):
@@ -55,6 +59,30 @@ def resume(run_dir: Path, *, echo=print) -> dict:
                 "passed_over": passed_over}
         write_text(run_dir / RESUMES_FILE, json.dumps(resume_history(run_dir) + [this], indent=1) + "\n")
         return execute(case, run_dir, resume_from=newest, echo=echo, locked=True)
+
+
+def run_if_needed(case: RunCase, run_dir: Path, *, echo=print) -> dict | None:
+    """Run unless a complete run of the same inputs is there (then None). An
+    unfinished run of the same inputs goes on from its newest complete
+    checkpoint if it has one; otherwise it, or a run of other inputs (an
+    older case file or toolkit), is set aside first and the case run again;
+    nothing is deleted."""
+    state = run_state(case, run_dir)
+    if state == "complete":
+        echo(f"{run_dir}: complete run of these inputs, skipped")
+        return None
+    if state != "new":
+        ensure_idle(run_dir)
+    if state == "incomplete":
+        checkpoints.write_manifests(run_dir, case, settled_only=True, ended=True)
+        if checkpoints.newest_complete(run_dir)[0]:
+            echo(f"{run_dir}: unfinished run, resumed from its newest checkpoint")
+            return resume(run_dir, echo=echo)
+    if state == "different":
+        echo(f"{run_dir}: a run of other inputs, kept as {set_aside(run_dir, 'other-inputs')}; running")
+    elif state == "incomplete":
+        echo(f"{run_dir}: unfinished run kept as {set_aside(run_dir)}; running again")
+    return run(case, run_dir, echo=echo)
 
 
 def _new_superseded(run_dir: Path) -> Path:

@@ -37,11 +37,13 @@ from pathlib import Path
 
 import numpy as np
 
-from . import kernels, launch, run_files
-from .atomic_files import write_csv
-from .case import load_case
-from .compare import post_numbers
-from .foam_case import CaseError
+from ..base import paths
+from ..base.atomic_files import write_csv
+from ..models import kernels
+from ..runs import launch, run_files, run_folder
+from ..runs.case import load_case
+from ..runs.foam_case import CaseError
+from ..analysis.compare import post_numbers
 
 _KNOWN_KEYS = {"base", "out", "parallel", "set", "vary", "variants"}
 
@@ -128,7 +130,7 @@ def load_sweep(path: Path) -> Sweep:
 
 
 def state_of(item: SweepRun) -> str:
-    state = launch.run_state(load_case(item.base, item.values), item.folder)
+    state = run_folder.run_state(load_case(item.base, item.values), item.folder)
     if state == "complete" and not (item.folder / "report.html").is_file():
         return "complete, not reported"
     return state
@@ -143,7 +145,7 @@ def _start(item: SweepRun, log_dir: Path) -> subprocess.Popen:
     for key, value in item.values.items():
         cmd += ["--set", f"{key}={value!r}" if isinstance(value, float) else f"{key}={value}"]
     log = open(log_dir / f"{item.name}.log", "a")
-    env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[1]))
+    env = dict(os.environ, PYTHONPATH=str(paths.ROOT / "scripts"))  # this copy of the package, installed or not
     return subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT, env=env,
                             preexec_fn=launch.die_with_parent)
 
@@ -151,7 +153,7 @@ def _start(item: SweepRun, log_dir: Path) -> subprocess.Popen:
 def run_batch(sweep: Sweep, *, echo=print) -> Path:
     """Run every run of the sweep that is not complete, K at a time; write the
     batch table and plots. Returns the table's path."""
-    from . import report
+    from ..analysis import report
 
     sweep.out.mkdir(parents=True, exist_ok=True)
     log_dir = sweep.out / "logs"

@@ -1,0 +1,138 @@
+"""The checks of a case's inputs, every problem reported at once: each value
+on its own (type, sign, range), the words of the options, then the values
+together (steps that fit each other, the contact resolved, a packing that
+can be placed, the probes inside the riser)."""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+from ..models import contact, kernels
+from ..coupling import protocol
+from .foam_case import coupling_option_problems
+
+if TYPE_CHECKING:
+    from .case import RunCase
+
+FEED_MODES = ("refill", "rate", "closed")
+
+
+def case_problems(case: RunCase) -> list[str]:
+    """Every problem of the case's inputs, one line each; [] if none. The
+    values together are checked once each value is right on its own."""
+    out = _value_problems(case) + _option_problems(case)
+    return out or _consistency_problems(case)
+
+
+def _number(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _value_problems(case: RunCase) -> list[str]:
+    out = []
+    positive = ("width", "height", "diameter", "density", "kn", "kt", "rho_gas", "mu_gas",
+                "dem_dt", "cfd_dt", "end_time", "smoothing_factor", "flux_window", "timeout",
+                "max_courant", "max_particle_cfl", "max_overlap")
+    for name in positive:
+        v = getattr(case, name)
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+            out.append(f"{name}: must be a positive number, got {v!r}")
+    for name in ("nx", "ny", "n_particles", "seed", "thermo_every", "cfd_write_every", "dem_ranks",
+                 "cfd_ranks", "feed_rate", "feed_target"):
+        v = getattr(case, name)
+        if not (isinstance(v, int) and v >= 1):
+            out.append(f"{name}: must be a whole number >= 1, got {v!r}")
+    for name in ("dump_every", "probe_every"):
+        v = getattr(case, name)
+        if not (isinstance(v, int) and v >= 0):
+            out.append(f"{name}: must be a whole number >= 0 (0: none), got {v!r}")
+    if not (isinstance(case.outlet_wait, int) and not isinstance(case.outlet_wait, bool)
+            and case.outlet_wait >= 0):
+        out.append(f"outlet_wait: must be a whole number of DEM steps >= 0 (0: removed at the next step), "
+                   f"got {case.outlet_wait!r}")
+    if not (isinstance(case.checkpoint_every, (int, float)) and math.isfinite(case.checkpoint_every)
+            and case.checkpoint_every >= 0):
+        out.append(f"checkpoint_every: must be a number of seconds >= 0 (0: none), got {case.checkpoint_every!r}")
+    for name in ("inlet_velocity", "gravity", "hamaker", "feed_velocity"):
+        v = getattr(case, name)
+        if not (isinstance(v, (int, float)) and math.isfinite(v)):
+            out.append(f"{name}: must be a finite number, got {v!r}")
+    if _number(case.hamaker) and case.hamaker < 0:
+        out.append(f"hamaker: must be >= 0 (0 switches vdW off), got {case.hamaker}")
+    if not (_number(case.restitution) and 0 < case.restitution <= 1):
+        out.append(f"restitution: must lie in (0, 1], got {case.restitution!r}")
+    for name in ("friction", "rolling_friction"):
+        if not (_number(getattr(case, name)) and getattr(case, name) >= 0):
+            out.append(f"{name}: must be a number >= 0, got {getattr(case, name)!r}")
+    if not (_number(case.eps_min) and 0 < case.eps_min < 1):
+        out.append(f"eps_min: must lie in (0, 1), got {case.eps_min!r}")
+    for name in ("packing_height", "vdw_cutgap", "feed_zone_height", "probe_height", "pcdd_lambda"):
+        if not _number(getattr(case, name)):
+            out.append(f"{name}: must be a number (negative: the default), got {getattr(case, name)!r}")
+    return out
+
+
+def _option_problems(case: RunCase) -> list[str]:
+    out = []
+    if case.drag_model not in kernels.DRAG_MODELS:
+        out.append(f"drag_model: must be one of {', '.join(kernels.DRAG_MODELS)}, got {case.drag_model!r}")
+    if case.feed_mode not in FEED_MODES:
+        out.append(f"feed_mode: must be one of {', '.join(FEED_MODES)}, got {case.feed_mode!r}")
+    if case.mirror not in kernels.MIRRORS:
+        out.append(f"mirror: must be one of {', '.join(kernels.MIRRORS)}, got {case.mirror!r}")
+    for name in ("inlet_vdw", "wall_forces"):
+        if not isinstance(getattr(case, name), bool):
+            out.append(f"{name}: must be true or false, got {getattr(case, name)!r}")
+    out += coupling_option_problems(case, case.cfd_ranks)
+    if case.coupling_schedule not in protocol.SCHEDULES:
+        out.append(f"coupling_schedule: must be one of {', '.join(protocol.SCHEDULES)}, "
+                   f"got {case.coupling_schedule!r}")
+    return out
+
+
+def _consistency_problems(case: RunCase) -> list[str]:
+    out = []
+    ratio = case.cfd_dt / case.dem_dt
+    if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-9 * ratio:
+        out.append(f"cfd_dt: {case.cfd_dt} s is not a whole multiple of dem_dt {case.dem_dt} s")
+        return out  # the checks below count in exchange intervals
+    if abs(case.end_time / case.cfd_dt - round(case.end_time / case.cfd_dt)) > 1e-6:
+        out.append(f"end_time: {case.end_time} s is not a whole number of CFD steps of {case.cfd_dt} s")
+    if case.checkpoint_every and abs(case.checkpoint_every / case.cfd_dt
+                                     - round(case.checkpoint_every / case.cfd_dt)) > 1e-6:
+        out.append(f"checkpoint_every: {case.checkpoint_every} s is not a whole number of CFD steps of "
+                   f"{case.cfd_dt} s")
+    for name in ("thermo_every", "dump_every"):
+        if getattr(case, name) % case.interval:
+            out.append(f"{name}: {getattr(case, name)} DEM steps is not a multiple of the exchange "
+                       f"interval ({case.interval} DEM steps)")
+    # Contact time against the DEM step (at least 10 steps per contact).
+    t_c = contact.contact_time(case.kn, case.material.mass / 2)  # undamped: the shortest
+    if t_c < 10 * case.dem_dt:
+        out.append(f"dem_dt: {case.dem_dt} s gives {t_c / case.dem_dt:.1f} steps per contact "
+                   f"(contact time {t_c:.3g} s); at least 10 are needed")
+    fill = case.packing_height if case.packing_height > 0 else case.height
+    bottom = case.packing_bottom if _number(case.packing_bottom) and 0 <= case.packing_bottom < fill else 0.0
+    solid = case.n_particles * math.pi * case.diameter**2 / 4 / (case.width * (fill - bottom))
+    if solid > 0.5:
+        out.append(f"n_particles: {case.n_particles} discs cover {solid:.0%} of the packing region; "
+                   "random packing cannot place more than about 50 %")
+    if case.packing_height > case.height:
+        out.append(f"packing_height: {case.packing_height} m is above the riser height {case.height} m")
+    if _number(case.pcdd_lambda) and case.pcdd_lambda == 0:
+        out.append("pcdd_lambda: must be > 0 (a given lambda) or < 0 (calibrated), got 0")
+    if not (_number(case.packing_bottom) and 0 <= case.packing_bottom < fill - case.diameter):
+        out.append(f"packing_bottom: must be a number >= 0 at least a diameter below the packing's top "
+                   f"({fill} m), got {case.packing_bottom!r}")
+    half_cell = case.height / case.ny / 2
+    if case.probe_every and not half_cell <= case.probe_height <= case.height - half_cell:
+        out.append(f"probe_height: {case.probe_height} m is not inside the riser (0, {case.height}) "
+                   "by half a cell")
+    if case.feed_zone_height > 0 and case.feed_zone_height < case.diameter:
+        out.append(f"feed_zone_height: {case.feed_zone_height} m is lower than a particle")
+    if case.cfd_ranks > case.ny:
+        out.append(f"cfd_ranks: {case.cfd_ranks} ranks cannot share {case.ny} cell rows")
+    if case.feed_mode == "rate" and case.feed_target < case.n_particles:
+        out.append(f"feed_target: {case.feed_target} is below the initial {case.n_particles} particles")
+    return out

@@ -1,0 +1,112 @@
+"""A run folder's life outside the run itself: making it, telling what it
+holds (new, complete, incomplete, of other inputs), setting it aside, the
+lock a launcher holds in it, and the record of its resumes.
+
+Run folder: inputs.json (the inputs as run), dem/ (in.liggghts,
+log.liggghts, outlet_flux.csv, outlet_removed.csv, dump/particles_STEP.txt,
+checkpoints/), cfd/ (the OpenFOAM case, log.pcddFoam,
+postProcessing/porosityProbes.csv), checkpoints/ (one manifest per
+checkpoint), vtk/ (ParaView files, converted while the run goes),
+summary.json, resumes.json.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import fcntl
+import json
+import shutil
+from dataclasses import asdict
+from pathlib import Path
+
+from . import disk_space
+from .case import RunCase
+from .foam_case import decompose_case, mesh_case, write_case
+
+
+def prepare_run(case: RunCase, run_dir: Path, *, force: bool = False) -> Path:
+    """Create the run folder: inputs, OpenFOAM case (meshed), LIGGGHTS input."""
+    case.validate()
+    run_dir = Path(run_dir).resolve()
+    if run_dir.exists() and any(run_dir.iterdir()):
+        if not force:
+            raise FileExistsError(f"{run_dir} already holds a run and is kept (--force replaces it)")
+        ensure_idle(run_dir)
+        shutil.rmtree(run_dir)
+    problem = disk_space.room_problem(case, run_dir)
+    if problem:
+        raise disk_space.RoomError(problem)
+    (run_dir / "dem" / "dump").mkdir(parents=True)
+    (run_dir / "dem" / "checkpoints").mkdir()
+    (run_dir / "inputs.json").write_text(json.dumps(asdict(case), indent=1) + "\n")
+    write_case(run_dir / "cfd", case.gas_case())
+    mesh_case(run_dir / "cfd")
+    if case.cfd_ranks > 1:
+        decompose_case(run_dir / "cfd")
+    return run_dir
+
+
+def run_state(case: RunCase, run_dir: Path) -> str:
+    """'new' (no run there), 'complete' (a finished run of these inputs),
+    'incomplete' (a run of these inputs that failed or was cut short), or
+    'different' (a run of other inputs)."""
+    run_dir = Path(run_dir)
+    if not run_dir.exists() or not any(run_dir.iterdir()):
+        return "new"
+    try:
+        inputs = json.loads((run_dir / "inputs.json").read_text())
+    except (OSError, ValueError):
+        return "different"
+    if inputs != json.loads(json.dumps(asdict(case))):
+        return "different"
+    try:
+        status = json.loads((run_dir / "summary.json").read_text()).get("status")
+    except (OSError, ValueError):
+        status = None
+    return "complete" if status == "complete" else "incomplete"
+
+
+def set_aside(run_dir: Path, label: str = "incomplete") -> Path:
+    """Rename a run folder to NAME.LABEL-K (kept, never deleted)."""
+    run_dir = Path(run_dir)
+    k = 1
+    while (target := run_dir.with_name(f"{run_dir.name}.{label}-{k}")).exists():
+        k += 1
+    run_dir.rename(target)
+    return target
+
+
+class RunBusy(RuntimeError):
+    """Another launcher is running in this run folder."""
+
+
+@contextlib.contextmanager
+def run_lock(run_dir: Path):
+    """Held while a launcher runs in `run_dir` (released by the kernel if it dies)."""
+    with open(Path(run_dir) / ".lock", "a") as lock:
+        try:
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise RunBusy(f"{run_dir}: another liggfoam run is going on in it") from None
+        yield
+
+
+def ensure_idle(run_dir: Path) -> None:
+    """RunBusy if a launcher is running in `run_dir` (nothing may move it)."""
+    if (Path(run_dir) / ".lock").exists():
+        with run_lock(run_dir):
+            pass
+
+
+RESUMES_FILE = "resumes.json"  # every resume of a run folder, oldest first (see resume.py)
+
+
+def resume_history(run_dir: Path) -> list[dict]:
+    """Every resume of this run folder so far, oldest first (written when
+    each began, so that a resumed run killed in turn still counts)."""
+    try:
+        return json.loads((Path(run_dir) / RESUMES_FILE).read_text())
+    except (OSError, ValueError):
+        return []
+
+
