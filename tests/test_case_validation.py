@@ -1,4 +1,4 @@
-"""Case files (case.toml, scripts/liggfoam/case.py): every bad value is
+"""Case files (case.toml, scripts/liggfoam/runs/case.py): every bad value is
 rejected before a run starts, with a message naming the key; several bad
 values are reported at once; the paper's case files are valid."""
 
@@ -75,6 +75,16 @@ def test_every_problem_at_once(tmp_path):
         load_case(tmp_path)
     keys = {line.strip().split(":")[0] for line in str(info.value).splitlines()[1:]}
     assert {"nx", "restitution", "drag_model", "timeout"} <= keys
+
+
+@pytest.mark.parametrize("text, where", [("nx = 4\nnx = 5\n", "line 2"), ("width = 2.5e-3 m\n", "line 1")])
+def test_a_case_file_that_is_not_toml_is_named_with_the_line(tmp_path, text, where):
+    (tmp_path / "case.toml").write_text(text)
+    with pytest.raises(CaseError) as info:
+        load_case(tmp_path)
+    message = str(info.value)
+    assert message.startswith(f"{tmp_path / 'case.toml'}: not valid TOML") and where in message
+    assert "\n" not in message
 
 
 @pytest.mark.parametrize("name", ["case1", "case2", "case3", "demo", "smoke", "verification/settling",

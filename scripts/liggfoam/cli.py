@@ -76,13 +76,13 @@ def _run(args: argparse.Namespace) -> int:
     if args.resume:
         if args.case_dir or args.out or args.force or args.if_needed or args.set or args.end_time \
                 or args.dem_ranks or args.cfd_ranks:
-            raise SystemExit("liggfoam run --resume RUN_DIR takes no case and no other option "
-                             "(a resumed run keeps the inputs it was made with)")
+            raise foam_case.CaseError("liggfoam run --resume RUN_DIR takes no case and no other option "
+                                      "(a resumed run keeps the inputs it was made with)")
         from .runs.resume import resume
         summary = resume(Path(args.resume), echo=_echo)
         return 0 if summary["status"] == "complete" else 1
     if not args.case_dir:
-        raise SystemExit("liggfoam run: give CASE_DIR (or --resume RUN_DIR)")
+        raise foam_case.CaseError("liggfoam run: give CASE_DIR (or --resume RUN_DIR)")
     overrides = {}
     if args.dem_ranks:
         overrides["dem_ranks"] = args.dem_ranks
@@ -172,15 +172,47 @@ def _verify(args: argparse.Namespace) -> int:
 
 
 def _batch(args: argparse.Namespace) -> int:
-    from .batch import sweep as sweeps
-    sweep = sweeps.load_sweep(Path(args.sweep_file))
+    from .batch import slurm, sweep as sweeps
+    slurm_only = [name for name in ("partition", "time", "account", "sbatch_arg", "grace")
+                  if getattr(args, name) not in (None, [])]
+    alone = [name for name in ("list", "status", "cancel", "wait") if getattr(args, name)]
+    if slurm_only and args.scheduler != "slurm":
+        raise foam_case.CaseError(f"--{slurm_only[0].replace('_', '-')}: needs --scheduler slurm")
+    if args.scheduler == "slurm" and args.parallel is not None:
+        raise foam_case.CaseError("--parallel: for local batches (Slurm runs what the cluster has room for)")
+    if len(alone) > 1:
+        raise foam_case.CaseError(f"--{alone[0]} and --{alone[1]} do not go together")
+    if args.scheduler == "slurm" and alone not in ([], ["wait"]):
+        raise foam_case.CaseError(f"--{alone[0]}: give it without --scheduler (it reads the batch's own records)")
+    # Following a batch needs its folders, not cases that still pass their checks.
+    following = (args.status or args.cancel or args.wait) and args.scheduler != "slurm"
+    sweep = sweeps.load_sweep(Path(args.sweep_file), check_cases=not following)
     if args.parallel is not None:
         sweep = sweep.with_parallel(args.parallel)
     if args.list:
         for item in sweep.runs():
             print(f"{item.name}\t{sweeps.state_of(item)}")
         return 0
-    table = sweeps.run_batch(sweep, echo=_echo)
+    if args.status:
+        print(slurm.format_statuses(slurm.statuses(sweep)))
+        return 0
+    if args.cancel:
+        if not slurm.cancel(sweep, echo=_echo):
+            print("no job of this batch is queued")
+        return 0
+    if args.scheduler == "slurm":
+        options = slurm.SlurmOptions(partition=args.partition, time=args.time, account=args.account,
+                                     extra=tuple(args.sbatch_arg),
+                                     grace=args.grace if args.grace is not None else 120)
+        submitted = slurm.submit(sweep, options, echo=_echo)
+        if not args.wait:
+            print(f"{len(submitted)} job(s) submitted; follow with: liggfoam batch {args.sweep_file} --status "
+                  "(or --wait)")
+            return 0
+    if args.scheduler == "slurm" or args.wait:
+        table = slurm.wait(sweep, echo=_echo)
+    else:
+        table = sweeps.run_batch(sweep, echo=_echo)
     print(f"batch summary: {table}")
     return 0 if sweeps.all_complete(sweep) else 1
 
@@ -307,6 +339,25 @@ def build_parser() -> argparse.ArgumentParser:
     bat.add_argument("sweep_file")
     bat.add_argument("--parallel", type=_whole(1), help="runs at a time (overrides the sweep file)")
     bat.add_argument("--list", action="store_true", help="print each run and its state; run nothing")
+    bat.add_argument("--scheduler", choices=("local", "slurm"), default="local",
+                     help="local (default): run here, --parallel at a time; slurm: one Slurm job per run "
+                          "(sbatch), in the sweep's folder on a file system the nodes share")
+    bat.add_argument("--partition", help="Slurm partition of the jobs")
+    bat.add_argument("--time", help="each job's time limit (sbatch --time: minutes or [D-]HH:MM:SS); a run "
+                                    "reaching it stops with a checkpoint and is resubmitted")
+    bat.add_argument("--account", help="Slurm account charged")
+    bat.add_argument("--sbatch-arg", action="append", default=[], metavar="ARG",
+                     help="another sbatch option for every job, e.g. --sbatch-arg=--mem=4G (repeatable)")
+    bat.add_argument("--grace", type=_whole(1),
+                     help="seconds before the time limit a run is told to stop (default 120)")
+    bat.add_argument("--status", action="store_true",
+                     help="each run's state (pending, running and its simulated time, stopped, complete, "
+                          "failed and why) from the run folders and the scheduler")
+    bat.add_argument("--wait", action="store_true",
+                     help="follow the batch's jobs until none is queued, then write the batch summary")
+    bat.add_argument("--cancel", action="store_true",
+                     help="cancel the batch's jobs: running runs stop cleanly with a checkpoint, pending "
+                          "jobs go, nothing is resubmitted")
     bat.set_defaults(handler=_batch)
 
     vec = sub.add_parser(

@@ -89,8 +89,9 @@ def _label(value) -> str:
     return f"{value:g}" if isinstance(value, float) else str(value)
 
 
-def load_sweep(path: Path) -> Sweep:
-    """Read and check a sweep file, and every run's case (all problems at once)."""
+def load_sweep(path: Path, *, check_cases: bool = True) -> Sweep:
+    """Read and check a sweep file, and (check_cases) every run's case, all
+    problems at once."""
     path = Path(path).resolve()
     if not path.is_file():
         raise CaseError(f"{path}: no such sweep file")
@@ -119,7 +120,7 @@ def load_sweep(path: Path) -> Sweep:
         raise CaseError(f"invalid sweep file {path}:\n  " + "\n  ".join(problems))
     sweep = Sweep(path, (path.parent / data["base"]).resolve(), (path.parent / data["out"]).resolve(),
                   parallel, dict(data.get("set", {})), dict(vary), dict(variants) or None)
-    for item in sweep.runs():
+    for item in sweep.runs() if check_cases else ():
         try:
             load_case(sweep.base, item.values)
         except CaseError as error:
@@ -130,7 +131,13 @@ def load_sweep(path: Path) -> Sweep:
 
 
 def state_of(item: SweepRun) -> str:
-    state = run_folder.run_state(load_case(item.base, item.values), item.folder)
+    """A run folder's state (run_folder.run_state), 'complete, not reported',
+    or 'invalid case' (its inputs no longer pass their checks)."""
+    try:
+        case = load_case(item.base, item.values)
+    except CaseError:
+        return "invalid case"
+    state = run_folder.run_state(case, item.folder)
     if state == "complete" and not (item.folder / "report.html").is_file():
         return "complete, not reported"
     return state
@@ -224,15 +231,19 @@ def _plot(sweep: Sweep, rows) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    base = load_case(sweep.base, sweep.fixed)
+    try:
+        base = load_case(sweep.base, sweep.fixed)
+    except CaseError:  # the base case changed since the runs: no correlation curve
+        base = None
     others = [k for k in sweep.vary if k != "inlet_velocity"]
     groups: dict[str, list] = {}
     for item, row in rows:
         if row["G_s_mean"] == "" and row["eps_bar"] == "":
             continue
-        label = ", ".join(([item.variant] if item.variant else [])
-                          + [f"{k}={_label(item.varied[k])}" for k in others]) or base.name
-        u0 = item.values.get("inlet_velocity", base.inlet_velocity)
+        label = (", ".join(([item.variant] if item.variant else [])
+                           + [f"{k}={_label(item.varied[k])}" for k in others])
+                 or (base.name if base else sweep.base.name))
+        u0 = item.values.get("inlet_velocity", base.inlet_velocity if base else float("nan"))
         groups.setdefault(label, []).append((u0, row["G_s_mean"], row["eps_bar"]))
     for column, name, ylabel in ((1, "gs_vs_u0.png", "mean G_s [kg/(m² s)]"), (2, "eps_bar_vs_u0.png",
                                                                            "eps_bar at H")):
@@ -241,7 +252,7 @@ def _plot(sweep: Sweep, rows) -> None:
             points = sorted(p for p in points if p[column] not in ("", None))
             if points:
                 ax.plot([p[0] for p in points], [p[column] for p in points], "o-", label=label)
-        if column == 1:
+        if column == 1 and base is not None:
             u = np.linspace(1.0, 3.5, 100)
             mat = base.material
             ax.plot(u, kernels.saturated_flux(u, mat.diameter, mat.density, base.rho_gas, base.mu_gas,

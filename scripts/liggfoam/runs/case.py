@@ -195,8 +195,13 @@ def load_case(path: Path, overrides: dict | None = None) -> RunCase:
     toml = path / "case.toml" if path.is_dir() else path
     if not toml.is_file():
         raise CaseError(f"{toml}: no such case file")
-    with open(toml, "rb") as f:
-        values = tomllib.load(f)
+    try:
+        with open(toml, "rb") as f:
+            values = tomllib.load(f)
+    except tomllib.TOMLDecodeError as error:
+        raise CaseError(f"{toml}: not valid TOML: {error}") from None
+    except OSError as error:
+        raise CaseError(f"{toml}: cannot be read: {error.strerror}") from None
     values.update(overrides or {})
     known = {f.name: f for f in fields(RunCase)}
     unknown = sorted(set(values) - set(known))

@@ -130,15 +130,20 @@ def problems(run_dir: Path, manifest: Path) -> list[str]:
     return out
 
 
-def newest_complete(run_dir: Path) -> tuple[dict | None, list[str]]:
+def newest_complete(run_dir: Path, steps: set[int] | None = None) -> tuple[dict | None, list[str]]:
     """The newest checkpoint whose files all match its manifest (its
     manifest's content, or None) and, for every newer one, why it was
-    passed over."""
+    passed over. `steps`: only checkpoints of these DEM steps (the periodic
+    ones: a run continued from one is the uninterrupted run bit for bit)."""
     run_dir = Path(run_dir)
     manifests = sorted((run_dir / "checkpoints").glob("ckpt-*.json"),
                        key=lambda p: int(p.stem.split("-")[1]), reverse=True)
     passed_over = []
     for manifest in manifests:
+        if steps is not None and int(manifest.stem.split("-")[1]) not in steps:
+            passed_over.append(f"{manifest.name}: a clean stop's, between the periodic checkpoints "
+                               "(continued from a periodic one, the run is the uninterrupted run exactly)")
+            continue
         wrong = problems(run_dir, manifest)
         if not wrong:
             return json.loads(manifest.read_text()), passed_over

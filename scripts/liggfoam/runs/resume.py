@@ -34,9 +34,10 @@ class ResumeError(RuntimeError):
     """The run folder cannot be continued (the message says why)."""
 
 
-def resume(run_dir: Path, *, echo=print) -> dict:
-    """Continue the run in `run_dir` from its newest complete checkpoint;
-    returns the new summary."""
+def resume(run_dir: Path, *, echo=print, exact: bool = False) -> dict:
+    """Continue the run in `run_dir` from its newest complete checkpoint
+    (exact: its newest periodic one, so that the continued run is the
+    uninterrupted run bit for bit); returns the new summary."""
     run_dir = Path(run_dir).resolve()
     case = run_files.load_inputs(run_dir)
     case.validate()
@@ -45,7 +46,7 @@ def resume(run_dir: Path, *, echo=print) -> dict:
         raise ResumeError(f"{run_dir}: the run is complete, nothing to resume")
     with run_lock(run_dir):  # held from the first file moved: no other launcher meanwhile
         checkpoints.write_manifests(run_dir, case, settled_only=True, ended=True)  # those a kill left without one
-        newest, passed_over = checkpoints.newest_complete(run_dir)
+        newest, passed_over = checkpoints.newest_complete(run_dir, _periodic(case) if exact else None)
         if newest is None:
             hint = ("the case writes none (checkpoint_every = 0)" if not case.checkpoint_exchanges
                     else "none was complete" + (": " + "; ".join(passed_over) if passed_over else ""))
@@ -61,12 +62,12 @@ def resume(run_dir: Path, *, echo=print) -> dict:
         return execute(case, run_dir, resume_from=newest, echo=echo, locked=True)
 
 
-def run_if_needed(case: RunCase, run_dir: Path, *, echo=print) -> dict | None:
+def run_if_needed(case: RunCase, run_dir: Path, *, echo=print, exact: bool = False) -> dict | None:
     """Run unless a complete run of the same inputs is there (then None). An
     unfinished run of the same inputs goes on from its newest complete
-    checkpoint if it has one; otherwise it, or a run of other inputs (an
-    older case file or toolkit), is set aside first and the case run again;
-    nothing is deleted."""
+    checkpoint (exact: its newest periodic one) if it has one; otherwise
+    it, or a run of other inputs (an older case file or toolkit), is set
+    aside first and the case run again; nothing is deleted."""
     state = run_state(case, run_dir)
     if state == "complete":
         echo(f"{run_dir}: complete run of these inputs, skipped")
@@ -75,14 +76,18 @@ def run_if_needed(case: RunCase, run_dir: Path, *, echo=print) -> dict | None:
         ensure_idle(run_dir)
     if state == "incomplete":
         checkpoints.write_manifests(run_dir, case, settled_only=True, ended=True)
-        if checkpoints.newest_complete(run_dir)[0]:
-            echo(f"{run_dir}: unfinished run, resumed from its newest checkpoint")
-            return resume(run_dir, echo=echo)
+        if checkpoints.newest_complete(run_dir, _periodic(case) if exact else None)[0]:
+            echo(f"{run_dir}: unfinished run, resumed from its newest {'periodic ' if exact else ''}checkpoint")
+            return resume(run_dir, echo=echo, exact=exact)
     if state == "different":
         echo(f"{run_dir}: a run of other inputs, kept as {set_aside(run_dir, 'other-inputs')}; running")
     elif state == "incomplete":
         echo(f"{run_dir}: unfinished run kept as {set_aside(run_dir)}; running again")
     return run(case, run_dir, echo=echo)
+
+
+def _periodic(case: RunCase) -> set[int]:
+    return set(case.checkpoint_steps())
 
 
 def _new_superseded(run_dir: Path) -> Path:

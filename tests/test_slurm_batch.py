@@ -1,0 +1,239 @@
+"""Batches on Slurm (liggfoam batch --scheduler slurm), against a real
+one-node cluster the fixture starts from Debian's slurm-wlm and munge
+(tools/slurm_local.sh) and stops: a sweep of two smoke variants gives the
+local batch's outputs to the byte; a run told to stop before its time limit
+is continued by the job it submits and ends as the uninterrupted run does;
+--cancel stops a run cleanly with nothing of it left running; a run whose
+input went bad after submission is reported failed, with the reason, and
+not resubmitted. The fixture checks that no daemon, job process or port of
+the cluster is left behind."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import re
+import shutil
+import socket
+import subprocess
+import time
+from pathlib import Path
+
+import pytest
+
+from liggfoam.base import paths
+
+LIGGFOAM = paths.ROOT / ".venv" / "bin" / "liggfoam"
+SLURM_LOCAL = paths.ROOT / "tools" / "slurm_local.sh"
+# A run's outputs that are the same to the byte wherever it ran (the logs and
+# the LIGGGHTS input hold the machine's paths and timings).
+NOT_COMPARED = {"log.liggghts", "screen.txt", "log.pcddFoam", "log.blockMesh", "in.liggghts"}
+
+
+def _processes_holding(text: str) -> list[str]:
+    """Processes whose command line, working folder or environment name `text`."""
+    found = []
+    for proc in Path("/proc").iterdir():
+        if not proc.name.isdigit() or int(proc.name) == os.getpid():
+            continue
+        try:
+            cmdline = (proc / "cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")
+            cwd = os.readlink(proc / "cwd")
+            environ = (proc / "environ").read_bytes().decode(errors="replace")
+        except OSError:
+            continue
+        if text in cmdline or cwd.startswith(text) or text in environ:
+            found.append(f"{proc.name}: {cmdline.strip()[:120]}")
+    return found
+
+
+def _port_free(port: int) -> bool:
+    """Nothing listens on it (connections closing in TIME_WAIT may remain)."""
+    with socket.socket() as s:
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        try:
+            s.bind(("127.0.0.1", port))
+            s.listen()
+        except OSError:
+            return False
+    return True
+
+
+@pytest.fixture(scope="module")
+def cluster(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("cluster")
+    up = subprocess.run(["bash", str(SLURM_LOCAL), "up", str(folder)], capture_output=True, text=True, timeout=120)
+    assert up.returncode == 0, up.stdout + up.stderr
+    conf = folder / "etc" / "slurm.conf"
+    ports = [int(re.search(rf"^{key}=(\d+)$", conf.read_text(), re.M).group(1))
+             for key in ("SlurmctldPort", "SlurmdPort")]
+    yield {"folder": folder, "env": dict(os.environ, SLURM_CONF=str(conf))}
+    down = subprocess.run(["bash", str(SLURM_LOCAL), "down", str(folder)], capture_output=True, text=True,
+                          timeout=180)
+    assert down.returncode == 0, down.stdout + down.stderr
+    deadline = time.monotonic() + 20
+    while _processes_holding(str(folder)) and time.monotonic() < deadline:
+        time.sleep(0.5)
+    assert _processes_holding(str(folder)) == [], "left running"
+    assert all(_port_free(p) for p in ports), f"a port of the cluster is still taken: {ports}"
+
+
+def _liggfoam(cluster, *args, timeout=600):
+    return subprocess.run([str(LIGGFOAM), *map(str, args)], capture_output=True, text=True, timeout=timeout,
+                          env=cluster["env"])
+
+
+def _sweep(folder: Path, base: Path, body: str) -> Path:
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / "sweep.toml"
+    path.write_text(f'base = "{base}"\nout = "runs"\n{body}')
+    return path
+
+
+def _outputs(run_dir: Path) -> dict[str, bytes]:
+    return {str(p.relative_to(run_dir)): p.read_bytes() for p in sorted(run_dir.rglob("*"))
+            if p.is_file() and p.name not in NOT_COMPARED
+            and p.relative_to(run_dir).parts[0] in ("dem", "cfd", "post", "vtk")}
+
+
+def _record(sweep: Path, name: str) -> dict:
+    return json.loads((sweep.parent / "runs" / "slurm" / f"{name}.json").read_text())
+
+
+def _table(sweep: Path) -> list[dict]:
+    with open(sweep.parent / "runs" / "batch_summary.csv") as f:
+        return [{k: v for k, v in row.items() if k != "wall_s"} for row in csv.DictReader(f)]
+
+
+def _wait_for(predicate, seconds: float, what: str):
+    deadline = time.monotonic() + seconds
+    while not predicate():
+        assert time.monotonic() < deadline, f"{what} did not happen in {seconds} s"
+        time.sleep(0.2)
+
+
+TWO_SEEDS = "[set]\nend_time = 1e-3\n[variants.seed_1]\nseed = 1\n[variants.seed_2]\nseed = 2\n"
+LONGER = "[set]\nend_time = 0.012\ncheckpoint_every = 0.001\n[variants.longer]\nseed = 1\n"
+
+
+def test_a_sweep_through_slurm_equals_the_local_batch(cluster, tmp_path):
+    on_slurm = _sweep(tmp_path / "slurm", paths.CASES / "smoke", TWO_SEEDS)
+    local = _sweep(tmp_path / "local", paths.CASES / "smoke", TWO_SEEDS)
+    submitted = _liggfoam(cluster, "batch", on_slurm, "--scheduler", "slurm", "--wait")
+    assert submitted.returncode == 0, submitted.stdout + submitted.stderr
+    assert submitted.stdout.count("submitted seed_") == 2
+    here = _liggfoam(cluster, "batch", local)
+    assert here.returncode == 0, here.stdout + here.stderr
+    for name in ("seed_1", "seed_2"):
+        assert [j["ended"] for j in _record(on_slurm, name)["jobs"]] == ["complete"]
+        a, b = _outputs(on_slurm.parent / "runs" / name), _outputs(local.parent / "runs" / name)
+        assert sorted(a) == sorted(b) and len(a) > 20
+        assert [k for k in a if a[k] != b[k]] == []
+        assert (on_slurm.parent / "runs" / name / "report.html").is_file()
+    assert _table(on_slurm) == _table(local)
+    status = _liggfoam(cluster, "batch", on_slurm, "--status")
+    assert re.search(r"^seed_1\s+complete\s+job \d+$", status.stdout, re.M), status.stdout
+    # submitted again: both complete, nothing goes to the queue
+    again = _liggfoam(cluster, "batch", on_slurm, "--scheduler", "slurm")
+    assert again.returncode == 0 and "0 job(s) submitted" in again.stdout, again.stdout
+
+
+def test_a_run_stopped_before_its_time_limit_is_continued_by_its_next_job(cluster, tmp_path):
+    sweep = _sweep(tmp_path / "chain", paths.CASES / "smoke", LONGER)
+    run_dir = sweep.parent / "runs" / "longer"
+    submitted = _liggfoam(cluster, "batch", sweep, "--scheduler", "slurm")
+    assert submitted.returncode == 0, submitted.stdout + submitted.stderr
+    job = re.search(r"job (\d+)", submitted.stdout).group(1)
+    _wait_for(lambda: len(list((run_dir / "checkpoints").glob("ckpt-*.json"))) >= 2, 120, "two checkpoints")
+    # Slurm's warning before the limit (--signal=B:TERM@grace), sent now
+    subprocess.run(["scancel", "--batch", "--signal=TERM", job], check=True, env=cluster["env"])
+    followed = _liggfoam(cluster, "batch", sweep, "--wait")
+    assert followed.returncode == 0, followed.stdout + followed.stderr
+    jobs = _record(sweep, "longer")["jobs"]
+    assert [j["ended"] for j in jobs] == ["stopped", "complete"]
+    assert jobs[0]["reason"] == f"time limit: continued by job {jobs[1]['id']}" and jobs[1]["after"] == job
+    resumed = json.loads((run_dir / "resumes.json").read_text())
+    assert len(resumed) == 1 and resumed[0]["dem_step"] > 0
+    # the uninterrupted run, here
+    whole = tmp_path / "whole"
+    straight = _liggfoam(cluster, "run", paths.CASES / "smoke", "--out", whole, "--set", "end_time=0.012",
+                         "--set", "checkpoint_every=0.001")
+    assert straight.returncode == 0, straight.stdout + straight.stderr
+    last = max((run_dir / "dem" / "dump").iterdir(), key=lambda p: int(re.sub(r"\D", "", p.name)))
+    assert last.read_bytes() == (whole / "dem" / "dump" / last.name).read_bytes()
+    for series in ("outlet_flux.csv", "outlet_removed.csv"):
+        assert (run_dir / "dem" / series).read_bytes() == (whole / "dem" / series).read_bytes()
+
+
+def test_cancel_stops_a_run_cleanly_and_leaves_nothing_running(cluster, tmp_path):
+    sweep = _sweep(tmp_path / "cancel", paths.CASES / "smoke", LONGER.replace("0.012", "0.05"))
+    run_dir = sweep.parent / "runs" / "longer"
+    submitted = _liggfoam(cluster, "batch", sweep, "--scheduler", "slurm")
+    assert submitted.returncode == 0, submitted.stdout + submitted.stderr
+    _wait_for(lambda: any((run_dir / "checkpoints").glob("ckpt-*.json")), 120, "a checkpoint")
+    cancelled = _liggfoam(cluster, "batch", sweep, "--cancel")
+    assert cancelled.returncode == 0 and "asked to stop" in cancelled.stdout, cancelled.stdout + cancelled.stderr
+    followed = _liggfoam(cluster, "batch", sweep, "--wait")
+    assert followed.returncode == 1, followed.stdout + followed.stderr  # not complete
+    jobs = _record(sweep, "longer")["jobs"]
+    assert len(jobs) == 1 and jobs[0]["ended"] == "stopped" and "cancelled" in jobs[0]["reason"]
+    summary = json.loads((run_dir / "summary.json").read_text())
+    assert summary["status"] == "stopped" and summary["newest_checkpoint"]["dem_step"] > 0
+    assert "resume_with" in summary
+    assert _processes_holding(str(run_dir)) == []
+    status = _liggfoam(cluster, "batch", sweep, "--status")
+    assert re.search(r"^longer\s+stopped\s+job \d+: cancelled", status.stdout, re.M), status.stdout
+
+
+def test_a_run_whose_input_went_bad_is_failed_with_its_reason_and_not_resubmitted(cluster, tmp_path):
+    base = tmp_path / "case"
+    shutil.copytree(paths.CASES / "smoke", base)
+    sweep = _sweep(tmp_path / "bad", base, "[set]\nend_time = 1e-3\n[variants.planted]\nseed = 1\n")
+    # held back two seconds, long enough to spoil its input first
+    submitted = _liggfoam(cluster, "batch", sweep, "--scheduler", "slurm", "--sbatch-arg=--begin=now+2")
+    assert submitted.returncode == 0, submitted.stdout + submitted.stderr
+    text = (base / "case.toml").read_text()
+    (base / "case.toml").write_text(text.replace("nx = 4", "nx = 0"))
+    followed = _liggfoam(cluster, "batch", sweep, "--wait")
+    assert followed.returncode == 1
+    jobs = _record(sweep, "planted")["jobs"]
+    assert len(jobs) == 1 and jobs[0]["ended"] == "failed"
+    assert "nx: must be a whole number >= 1" in jobs[0]["reason"]
+    status = _liggfoam(cluster, "batch", sweep, "--status")
+    assert re.search(r"^planted\s+failed\s+job \d+: .*nx: must be", status.stdout, re.M), status.stdout
+    assert not (sweep.parent / "runs" / "planted").exists()  # nothing was made
+
+
+def test_the_job_script_asks_for_the_runs_cores_and_the_warning(cluster, tmp_path):
+    sweep = _sweep(tmp_path / "script", paths.CASES / "smoke",
+                   "[set]\nend_time = 1e-3\ndem_ranks = 2\n[variants.wide]\nseed = 1\n")
+    from liggfoam.batch import slurm, sweep as sweeps
+    loaded = sweeps.load_sweep(sweep)
+    text = slurm.job_script(loaded, loaded.runs()[0],
+                            slurm.SlurmOptions(partition="local", time="10", extra=("--mem=1G",), grace=90))
+    for line in ("#SBATCH --cpus-per-task=3", "#SBATCH --signal=B:TERM@90", "#SBATCH --partition=local",
+                 "#SBATCH --time=10", "#SBATCH --mem=1G", "#SBATCH --ntasks=1"):
+        assert line in text.splitlines()
+    assert text.splitlines()[-1].startswith("exec ") and "liggfoam.batch.slurm_job" in text
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--partition", "x"], "--partition: needs --scheduler slurm"),
+    (["--scheduler", "slurm", "--parallel", "2"], "--parallel: for local batches"),
+    (["--status", "--cancel"], "do not go together"),
+    (["--scheduler", "slurm", "--sbatch-arg=mem=1G"], "is not one sbatch option"),
+])
+def test_bad_options_exit_2_naming_the_option(cluster, tmp_path, args, message):
+    sweep = _sweep(tmp_path / "opts", paths.CASES / "smoke", "[set]\nend_time = 1e-3\n")
+    result = _liggfoam(cluster, "batch", sweep, *args)
+    assert result.returncode == 2 and message in result.stderr, result.stdout + result.stderr
+    assert not list(sweep.parent.rglob("*.sbatch"))
+
+
+def test_without_slurm_the_error_says_so(tmp_path):
+    sweep = _sweep(tmp_path / "none", paths.CASES / "smoke", "[set]\nend_time = 1e-3\n")
+    env = dict(os.environ, PATH=str(Path(os.__file__).parent))  # a PATH without Slurm's tools
+    result = subprocess.run([str(LIGGFOAM), "batch", str(sweep), "--scheduler", "slurm"], capture_output=True,
+                            text=True, env=env, timeout=120)
+    assert result.returncode == 2 and "sbatch not found" in result.stderr, result.stderr
