@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from liggfoam.bench.dem_steps import dem_steps as bench
+from liggfoam.bench.dem_steps import dem_input
 from liggfoam.runs.liggghts_input import Material
 
 from liggghts_runs import dump_per_atom, run_liggghts
@@ -24,7 +24,7 @@ DUMP = ('dump            d all custom 800 final.txt id x y vx vy f_drag[1]\n'
 
 
 def test_restart_keeps_the_fix_states(tmp_path):
-    full = bench._dem_input(True, True, 800, Material(), n=200, height=4e-3)
+    full = dem_input(True, True, 800, Material(), n=200, height=4e-3)
     tail = "thermo          800\nrun             800\n"
     assert full.endswith(tail)
     run_liggghts(tmp_path, full.replace(tail, DUMP + "thermo 400\nrun 800\n"), name="whole")
