@@ -96,7 +96,6 @@ def _consistency_problems(case: RunCase) -> list[str]:
     ratio = case.cfd_dt / case.dem_dt
     if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-9 * ratio:
         out.append(f"cfd_dt: {case.cfd_dt} s is not a whole multiple of dem_dt {case.dem_dt} s")
-        return out  # the checks below count in exchange intervals
     if abs(case.end_time / case.cfd_dt - round(case.end_time / case.cfd_dt)) > 1e-6:
         out.append(f"end_time: {case.end_time} s is not a whole number of CFD steps of {case.cfd_dt} s")
     if case.checkpoint_every and abs(case.checkpoint_every / case.cfd_dt
@@ -104,7 +103,7 @@ def _consistency_problems(case: RunCase) -> list[str]:
         out.append(f"checkpoint_every: {case.checkpoint_every} s is not a whole number of CFD steps of "
                    f"{case.cfd_dt} s")
     for name in ("thermo_every", "dump_every"):
-        if getattr(case, name) % case.interval:
+        if case.interval >= 1 and getattr(case, name) % case.interval:  # (no interval: reported above)
             out.append(f"{name}: {getattr(case, name)} DEM steps is not a multiple of the exchange "
                        f"interval ({case.interval} DEM steps)")
     # Contact time against the DEM step (at least 10 steps per contact).
