@@ -60,21 +60,30 @@ BAD = [
 ]
 
 
+def _problems(error: CaseError, toml) -> list[str]:
+    """The problem lines of a case error: 'PATH: key: reason', or 'PATH: N
+    problems:' and one indented line each (then, for unknown keys, the known)."""
+    lines = [line for line in str(error).splitlines() if not line.startswith("known keys: ")]
+    assert lines[0].startswith(f"{toml}: ")
+    if len(lines) == 1:
+        return [lines[0][len(f"{toml}: "):]]
+    return [line.strip() for line in lines[1:]]
+
+
 @pytest.mark.parametrize("text, key", BAD, ids=[k for _, k in BAD])
 def test_bad_value_is_rejected_naming_the_key(tmp_path, text, key):
     (tmp_path / "case.toml").write_text(text + "\n")
     with pytest.raises(CaseError) as info:
         load_case(tmp_path)
-    lines = str(info.value).splitlines()[1:]
-    assert any(line.strip().startswith(key + ":") for line in lines), str(info.value)
+    assert any(line.startswith(key + ":") for line in _problems(info.value, tmp_path / "case.toml")), str(info.value)
 
 
 def test_every_problem_at_once(tmp_path):
     (tmp_path / "case.toml").write_text('nx = 0\nrestitution = 2.0\ndrag_model = "x"\ntimeout = -1.0\n')
     with pytest.raises(CaseError) as info:
         load_case(tmp_path)
-    keys = {line.strip().split(":")[0] for line in str(info.value).splitlines()[1:]}
-    assert {"nx", "restitution", "drag_model", "timeout"} <= keys
+    keys = {line.split(":")[0] + ":" for line in _problems(info.value, tmp_path / "case.toml")}
+    assert {"nx:", "restitution:", "drag_model:", "timeout:"} <= keys
 
 
 @pytest.mark.parametrize("text, where", [("nx = 4\nnx = 5\n", "line 2"), ("width = 2.5e-3 m\n", "line 1")])

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
+import errno
 import json
 import signal
 import sys
@@ -44,7 +46,7 @@ def _parse_assignments(pairs: list[str], schema=foam_case.GasCase) -> dict:
         except ValueError:
             errors.append(f"{key}: {value!r} is not a number")
     if errors:
-        raise foam_case.CaseError("invalid --set values:\n  " + "\n  ".join(errors))
+        raise foam_case.CaseError.listing("--set", errors)
     return out
 
 
@@ -74,7 +76,7 @@ def _vectors(args: argparse.Namespace) -> int:
 
 def _run(args: argparse.Namespace) -> int:
     if args.resume:
-        if args.case_dir or args.out or args.force or args.if_needed or args.set or args.end_time \
+        if args.case_dir or args.out or args.force or args.if_needed or args.set or args.end_time is not None \
                 or args.dem_ranks or args.cfd_ranks:
             raise foam_case.CaseError("liggfoam run --resume RUN_DIR takes no case and no other option "
                                       "(a resumed run keeps the inputs it was made with)")
@@ -88,11 +90,13 @@ def _run(args: argparse.Namespace) -> int:
         overrides["dem_ranks"] = args.dem_ranks
     if args.cfd_ranks:
         overrides["cfd_ranks"] = args.cfd_ranks
-    if args.end_time:
+    if args.end_time is not None:
         overrides["end_time"] = args.end_time
     from .runs.case import RunCase
     overrides.update(_parse_assignments(args.set, RunCase))
-    case = load_case(Path(args.case_dir), overrides)
+    case = load_case(Path(args.case_dir), overrides, overrides_from="the command line")
+    for warning in case.warnings():
+        print(f"liggfoam: warning: {warning}", file=sys.stderr)
     from .runs.launch import run
     from .runs.resume import run_if_needed
     out = Path(args.out) if args.out else paths.ROOT / "runs" / case.name
@@ -113,11 +117,31 @@ def _echo(*args, **kwargs):
 def _post(args: argparse.Namespace) -> int:
     from .analysis import post
     from .runs import vtk_output
-    vtk_output.convert_new(Path(args.run_dir))
-    summary = post.post_run(Path(args.run_dir))
+    run_dir = Path(args.run_dir)
+    run_files.load_inputs(run_dir)  # FileNotFoundError (exit 2) for a folder that is not a run
+    out = Path(args.out) if args.out else run_dir / "post"
+    with _written_into(out):
+        if not args.out:
+            vtk_output.convert_new(run_dir)
+        summary = post.post_run(run_dir, out)
     print(_format_post(summary))
-    print(f"written: {Path(args.run_dir) / 'post'}")
+    print(f"written: {out}")
     return 0
+
+
+@contextlib.contextmanager
+def _written_into(folder: Path):
+    """A folder one may not write in is the user's input: exit 2 saying so."""
+    try:
+        yield
+    except PermissionError as error:
+        raise foam_case.CaseError(f"{error.filename or folder}: no permission to write there "
+                                  "(--out writes elsewhere)") from None
+    except OSError as error:
+        if error.errno != errno.EROFS:
+            raise
+        raise foam_case.CaseError(f"{error.filename or folder}: a read-only file system "
+                                  "(--out writes elsewhere)") from None
 
 
 def _format_post(s: dict) -> str:
@@ -138,7 +162,9 @@ def _format_post(s: dict) -> str:
 
 def _report(args: argparse.Namespace) -> int:
     from .analysis import report
-    path = report.make_report(Path(args.run_dir))
+    run_files.load_inputs(Path(args.run_dir))
+    with _written_into(Path(args.out or args.run_dir)):
+        path = report.make_report(Path(args.run_dir), Path(args.out) if args.out else None)
     print(f"report: {path}")
     return 0
 
@@ -292,6 +318,7 @@ def build_parser() -> argparse.ArgumentParser:
                     "clusters and slugs. Writes post/summary.json and CSV files; works on a run still "
                     "going or cut short. Exit 0 on success, 2 if RUN_DIR is not a run.")
     postp.add_argument("run_dir")
+    postp.add_argument("--out", help="folder for summary.json and the CSV files (default RUN_DIR/post)")
     postp.set_defaults(handler=_post)
 
     rep = sub.add_parser(
@@ -300,6 +327,7 @@ def build_parser() -> argparse.ArgumentParser:
                     "no display needed) into RUN_DIR/post and ties them together with the inputs and "
                     "numbers in RUN_DIR/report.html; prints its path.")
     rep.add_argument("run_dir")
+    rep.add_argument("--out", help="folder for report.html and its post/ (default RUN_DIR)")
     rep.set_defaults(handler=_report)
 
     cmp_ = sub.add_parser(

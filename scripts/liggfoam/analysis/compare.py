@@ -84,10 +84,9 @@ def load_runs(folders: list[Path]) -> list[ComparedRun]:
         if not post_file.is_file():
             raise FileNotFoundError(f"{folder}: not post-processed (no post/summary.json); "
                                     f"run 'liggfoam post {folder}' first")
-        summary = run_files.load_summary(folder) or {}
         label = name if names.count(name) == 1 else str(folder)
         runs.append(ComparedRun(folder, label, inputs, json.loads(post_file.read_text()),
-                                _dig(summary, ("timings_s", "wall"))))
+                                run_files.wall_time(folder)))
     return runs
 
 

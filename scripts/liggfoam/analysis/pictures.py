@@ -185,7 +185,7 @@ def _render_panel(mesh, scalars: str, cmap: str, clim, width: float, height: flo
     return image
 
 
-def render_snapshots(run_dir: Path, count: int = 6, column_px: int = 160) -> Path | None:
+def render_snapshots(run_dir: Path, post_dir: Path, count: int = 6, column_px: int = 160) -> Path | None:
     """One figure: for each chosen time, the particles (coloured by v_y) and
     the porosity field side by side, rendered off-screen by pyvista."""
     import pyvista as pv
@@ -224,18 +224,19 @@ def render_snapshots(run_dir: Path, count: int = 6, column_px: int = 160) -> Pat
                  ax=axes[0, :].tolist(), location="left", fraction=0.02, pad=0.02, label="v_y [m/s]")
     fig.colorbar(plt.cm.ScalarMappable(matplotlib.colors.Normalize(0.45, 1.0), "viridis"),
                  ax=axes[0, :].tolist(), location="right", fraction=0.02, pad=0.02, label="eps_3D")
-    path = run_dir / "post" / "snapshots.png"
+    path = Path(post_dir) / "snapshots.png"
     fig.savefig(path, dpi=150, bbox_inches="tight")
     plt.close(fig)
     return path
 
 
-def draw_all(run_dir: Path, summary: dict) -> list[Path]:
-    post_dir = Path(run_dir) / "post"
+def draw_all(run_dir: Path, summary: dict, post_dir: Path | None = None) -> list[Path]:
+    """Every picture of a run, into its post folder (or `post_dir`)."""
+    post_dir = Path(post_dir) if post_dir is not None else Path(run_dir) / "post"
     out = [plot_flux(post_dir, summary), plot_radial_profile(post_dir, summary), plot_probes(post_dir),
            plot_velocity(post_dir, summary), plot_clusters(post_dir),
            plot_cluster_sizes(post_dir, summary), plot_inventory(post_dir)]
-    snap = render_snapshots(run_dir)
+    snap = render_snapshots(run_dir, post_dir)
     if snap:
         out.append(snap)
     return out

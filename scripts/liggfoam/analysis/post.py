@@ -181,12 +181,13 @@ def _finite_or_none(value):
     return value
 
 
-def post_run(run_dir: Path) -> dict:
-    """Every SPEC.md 4 quantity of a run (finished or still going) to RUN_DIR/post."""
+def post_run(run_dir: Path, out: Path | None = None) -> dict:
+    """Every SPEC.md 4 quantity of a run (finished or still going) to `out`
+    (default RUN_DIR/post; another folder for a run one may not write in)."""
     run_dir = Path(run_dir)
     case = run_files.load_inputs(run_dir)
-    out = run_dir / "post"
-    out.mkdir(exist_ok=True)
+    out = Path(out) if out is not None else run_dir / "post"
+    out.mkdir(parents=True, exist_ok=True)
     mat = case.material
     run_summary = run_files.load_summary(run_dir) or {}
 

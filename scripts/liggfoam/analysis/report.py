@@ -25,11 +25,15 @@ def _rows(pairs) -> str:
     return "\n".join(f"<tr><th>{html.escape(k)}</th><td>{_fmt(v)}</td></tr>" for k, v in pairs)
 
 
-def make_report(run_dir: Path) -> Path:
+def make_report(run_dir: Path, out: Path | None = None) -> Path:
+    """OUT/report.html with OUT/post (default OUT: the run folder, which then
+    also gets its ParaView files brought up to date)."""
     run_dir = Path(run_dir).resolve()
-    vtk_output.convert_new(run_dir)
-    summary = post.post_run(run_dir)
-    images = pictures.draw_all(run_dir, summary)
+    out = Path(out).resolve() if out is not None else run_dir
+    if out == run_dir:
+        vtk_output.convert_new(run_dir)
+    summary = post.post_run(run_dir, out / "post")
+    images = pictures.draw_all(run_dir, summary, out / "post")
     run_summary = run_files.load_summary(run_dir) or {}
     inputs = json.loads((run_dir / "inputs.json").read_text())
     timings = run_summary.get("timings_s", {})
@@ -61,7 +65,8 @@ def make_report(run_dir: Path) -> Path:
                 ("exit status", run_summary.get("exit_status")),
                 ("lambda (PCDD)", run_summary.get("lambda")),
                 ("lambda without virtual particles", run_summary.get("lambda_without_virtual")),
-                ("wall time [s]", timings.get("wall")),
+                ("wall time [s], every leg of the run", run_files.wall_time(run_dir)),
+                ("wall time [s], this leg", timings.get("wall")),
                 ("DEM loop [s]", timings.get("dem_loop")),
                 ("DEM waiting for the CFD [s]", timings.get("dem_waiting_for_cfd")),
                 ("CFD execution [s]", timings.get("cfd_execution"))]
@@ -69,7 +74,7 @@ def make_report(run_dir: Path) -> Path:
     run_rows += [(f"DEM, {k} [s]" if k.startswith("liggghts ") else f"DEM, fix {k} [s]", v)
                  for k, v in phases.get("dem", {}).items()]
     run_rows += [(f"CFD, {k} [s]", v) for k, v in phases.get("cfd", {}).items()]
-    figures = "\n".join(f'<figure><img src="{img.relative_to(run_dir)}" alt="{img.stem}">'
+    figures = "\n".join(f'<figure><img src="{img.relative_to(out)}" alt="{img.stem}">'
                         f"<figcaption>{img.name}</figcaption></figure>" for img in images)
     page = f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>liggfoam run {html.escape(summary['case'])}</title>
@@ -86,4 +91,4 @@ figure{{display:inline-block;margin:0.5em;vertical-align:top}}img{{max-width:100
 <h2>Inputs</h2><table>{_rows(sorted(inputs.items()))}</table>
 </body></html>
 """
-    return write_text(run_dir / "report.html", page)
+    return write_text(out / "report.html", page)

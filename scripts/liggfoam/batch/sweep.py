@@ -28,8 +28,10 @@ from __future__ import annotations
 import itertools
 import os
 import re
+import signal
 import subprocess
 import sys
+import threading
 import time
 import tomllib
 from dataclasses import dataclass, replace
@@ -117,16 +119,16 @@ def load_sweep(path: Path, *, check_cases: bool = True) -> Sweep:
         elif not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9_.+-]*", name):
             problems.append(f"variants.{name}: a run folder's name: letters, digits, _ . + - only")
     if problems:
-        raise CaseError(f"invalid sweep file {path}:\n  " + "\n  ".join(problems))
+        raise CaseError.listing(path, problems)
     sweep = Sweep(path, (path.parent / data["base"]).resolve(), (path.parent / data["out"]).resolve(),
                   parallel, dict(data.get("set", {})), dict(vary), dict(variants) or None)
     for item in sweep.runs() if check_cases else ():
         try:
-            load_case(sweep.base, item.values)
+            load_case(sweep.base, item.values, overrides_from="the sweep file")
         except CaseError as error:
             problems.append(f"run {item.name}: {error}")
     if problems:
-        raise CaseError(f"invalid sweep {path}:\n  " + "\n  ".join(problems))
+        raise CaseError.listing(path, problems)
     return sweep
 
 
@@ -153,19 +155,44 @@ def _start(item: SweepRun, log_dir: Path) -> subprocess.Popen:
         cmd += ["--set", f"{key}={value!r}" if isinstance(value, float) else f"{key}={value}"]
     log = open(log_dir / f"{item.name}.log", "a")
     env = dict(os.environ, PYTHONPATH=str(paths.ROOT / "scripts"))  # this copy of the package, installed or not
+    # Its own session: a Ctrl-C at the terminal reaches the batch alone, which
+    # asks each run once to stop (a second signal would kill its codes).
     return subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT, env=env,
-                            preexec_fn=launch.die_with_parent)
+                            start_new_session=True, preexec_fn=launch.die_with_parent)
+
+
+class _StopRequests:
+    """SIGINT or SIGTERM to the batch, or a run stopped by its STOP file: no
+    new run starts, and each running run is asked once to stop cleanly."""
+
+    def __init__(self):
+        self.why = ""
+        self._previous = {}
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            self._previous = {sig: signal.signal(sig, self._note) for sig in (signal.SIGINT, signal.SIGTERM)}
+        return self
+
+    def __exit__(self, *exc):
+        for sig, handler in self._previous.items():
+            signal.signal(sig, handler)
+
+    def _note(self, signum, _frame):
+        self.why = self.why or signal.Signals(signum).name
 
 
 def run_batch(sweep: Sweep, *, echo=print) -> Path:
     """Run every run of the sweep that is not complete, K at a time; write the
-    batch table and plots. Returns the table's path."""
+    batch table and plots. Returns the table's path. Stopped (a signal, or
+    a run's STOP file), the running runs stop with a checkpoint and no other
+    starts: a rerun of the batch goes on from there."""
     from ..analysis import report
 
     sweep.out.mkdir(parents=True, exist_ok=True)
     log_dir = sweep.out / "logs"
     log_dir.mkdir(exist_ok=True)
-    pending, running = [], {}
+    pending, running, asked = [], {}, set()
     for item in sweep.runs():
         state = state_of(item)
         if state == "complete":
@@ -176,22 +203,38 @@ def run_batch(sweep: Sweep, *, echo=print) -> Path:
             raise FileExistsError(f"{item.folder} holds a run of other inputs; move it or change 'out'")
         else:
             pending.append(item)
-    while pending or running:
-        while pending and len(running) < sweep.parallel:
-            item = pending.pop(0)
-            echo(f"start {item.name} ({'resuming after an unfinished run' if state_of(item) == 'incomplete' else 'new'})")
-            running[item.name] = (item, _start(item, log_dir), time.monotonic())
-        for name, (item, proc, started) in list(running.items()):
-            if proc.poll() is None:
-                continue
-            del running[name]
-            took = time.monotonic() - started
-            if proc.returncode == 0:
-                echo(f"done {name} in {took:.0f} s; report {report.make_report(item.folder)}")
-            else:
-                echo(f"FAILED {name} (exit {proc.returncode}, {took:.0f} s): see {log_dir / (name + '.log')}")
-            write_table(sweep)
-        time.sleep(0.5)
+    stopped = []
+    with _StopRequests() as stop:
+        while (pending and not stop.why) or running:
+            while pending and not stop.why and len(running) < sweep.parallel:
+                item = pending.pop(0)
+                echo(f"start {item.name} "
+                     f"({'resuming after an unfinished run' if state_of(item) == 'incomplete' else 'new'})")
+                running[item.name] = (item, _start(item, log_dir), time.monotonic())
+            if stop.why:
+                for name, (_, proc, _) in running.items():
+                    if name not in asked and proc.poll() is None:
+                        proc.send_signal(signal.SIGTERM)  # the launcher's clean stop
+                        asked.add(name)
+            for name, (item, proc, started) in list(running.items()):
+                if proc.poll() is None:
+                    continue
+                del running[name]
+                took = time.monotonic() - started
+                status = (run_files.load_summary(item.folder) or {}).get("status")
+                if proc.returncode == 0:
+                    echo(f"done {name} in {took:.0f} s; report {report.make_report(item.folder)}")
+                elif status == "stopped":
+                    stopped.append(name)
+                    echo(f"stopped {name} after {took:.0f} s, with a checkpoint (resumable)")
+                    stop.why = stop.why or f"{name} was stopped"
+                else:
+                    echo(f"FAILED {name} (exit {proc.returncode}, {took:.0f} s): see {log_dir / (name + '.log')}")
+                write_table(sweep)
+            time.sleep(0.2)
+    if stop.why:
+        echo(f"batch stopped ({stop.why}): {len(stopped)} run(s) stopped with a checkpoint, {len(pending)} not "
+             f"started; continue with: liggfoam batch {sweep.path}")
     return write_table(sweep)
 
 
@@ -207,7 +250,7 @@ def _row(item: SweepRun) -> dict:
     if summary and post_file.is_file():
         import json
         numbers = post_numbers(json.loads(post_file.read_text()))
-        row.update({k: numbers[k] for k in _COLUMNS if k in numbers}, wall_s=summary["timings_s"]["wall"])
+        row.update({k: numbers[k] for k in _COLUMNS if k in numbers}, wall_s=run_files.wall_time(item.folder))
     return row
 
 

@@ -5,13 +5,14 @@ input it makes in dem_input.py, the OpenFOAM case in foam_case.py."""
 
 from __future__ import annotations
 
+import difflib
 import tomllib
 from dataclasses import dataclass, fields
 from pathlib import Path
 
 from ..models import kernels
 from . import dem_input
-from .case_checks import case_problems
+from .case_checks import case_problems, case_warnings
 from .foam_case import CaseError, GasCase
 from .liggghts_input import Material
 
@@ -160,10 +161,14 @@ class RunCase:
         """Every problem of these inputs, one line each (case_checks.py)."""
         return case_problems(self)
 
+    def warnings(self) -> list[str]:
+        """What may run but should make a user look twice (case_checks.py)."""
+        return case_warnings(self)
+
     def validate(self) -> None:
         issues = self.problems()
         if issues:
-            raise CaseError(f"invalid case {self.name!r}:\n  " + "\n  ".join(issues))
+            raise CaseError.listing(f"case {self.name!r}", issues)
 
     # --- what the codes get ---
     def gas_case(self) -> GasCase:
@@ -189,8 +194,10 @@ class RunCase:
         return dem_input.resumed_run(self, address, restart_file)
 
 
-def load_case(path: Path, overrides: dict | None = None) -> RunCase:
-    """A RunCase from CASE_DIR/case.toml (or a .toml file), rejecting unknown keys."""
+def load_case(path: Path, overrides: dict | None = None, *, overrides_from: str = "the overrides") -> RunCase:
+    """A RunCase from CASE_DIR/case.toml (or a .toml file) and `overrides`
+    (their problems say they came from `overrides_from`, e.g. "--set");
+    every problem at once, named by the file's path."""
     path = Path(path)
     toml = path / "case.toml" if path.is_dir() else path
     if not toml.is_file():
@@ -202,17 +209,30 @@ def load_case(path: Path, overrides: dict | None = None) -> RunCase:
         raise CaseError(f"{toml}: not valid TOML: {error}") from None
     except OSError as error:
         raise CaseError(f"{toml}: cannot be read: {error.strerror}") from None
-    values.update(overrides or {})
+    except UnicodeDecodeError as error:
+        raise CaseError(f"{toml}: cannot be read: not UTF-8 text (byte {error.start})") from None
+    overrides = dict(overrides or {})
+    values.update(overrides)
     known = {f.name: f for f in fields(RunCase)}
-    unknown = sorted(set(values) - set(known))
-    problems = [f"{k}: unknown key (known: {', '.join(sorted(known))})" for k in unknown]
-    for key, value in values.items():
-        if key in known and known[key].type in ("float",) and isinstance(value, int):
-            values[key] = float(value)
+
+    def origin(key: str) -> str:
+        return f" (from {overrides_from})" if key in overrides else ""
+
+    problems = [f"{key}: unknown key{origin(key)}{_did_you_mean(key, known)}"
+                for key in sorted(set(values) - set(known))]
     if problems:
-        raise CaseError(f"invalid case file {toml}:\n  " + "\n  ".join(problems))
+        raise CaseError(f"{CaseError.listing(toml, problems)}\nknown keys: {', '.join(sorted(known))}")
+    for key, value in values.items():
+        if known[key].type in ("float",) and isinstance(value, int) and not isinstance(value, bool):
+            values[key] = float(value)
     values.setdefault("name", toml.parent.name)
     case = RunCase(**values)
-    case.validate()
+    problems = case.problems()
+    if problems:
+        raise CaseError.listing(toml, [line + origin(line.split(":")[0]) for line in problems])
     return case
 
+
+def _did_you_mean(key: str, known) -> str:
+    close = difflib.get_close_matches(key, list(known), n=1)
+    return f"; did you mean {close[0]}?" if close else ""

@@ -25,8 +25,23 @@ def case_problems(case: RunCase) -> list[str]:
     return out or _consistency_problems(case)
 
 
+def case_warnings(case: RunCase) -> list[str]:
+    """Inputs that run but are outside what the models are meant for."""
+    out = []
+    dx, dy = case.width / case.nx, case.height / case.ny
+    if min(dx, dy) < 3 * case.diameter:
+        out.append(f"nx, ny: cells of {dx * 1e3:.3g} x {dy * 1e3:.3g} mm are {min(dx, dy) / case.diameter:.2g} "
+                   "particle diameters across; volume averaging (PAF porosity, cell drag) wants about 3 or more")
+    return out
+
+
 def _number(v) -> bool:
+    """A finite number (true and false are not numbers, though Python counts them as 1 and 0)."""
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _whole(v) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
 
 
 def _value_problems(case: RunCase) -> list[str]:
@@ -36,27 +51,25 @@ def _value_problems(case: RunCase) -> list[str]:
                 "max_courant", "max_particle_cfl", "max_overlap")
     for name in positive:
         v = getattr(case, name)
-        if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+        if not (_number(v) and v > 0):
             out.append(f"{name}: must be a positive number, got {v!r}")
     for name in ("nx", "ny", "n_particles", "seed", "thermo_every", "cfd_write_every", "dem_ranks",
                  "cfd_ranks", "feed_rate", "feed_target"):
         v = getattr(case, name)
-        if not (isinstance(v, int) and v >= 1):
+        if not (_whole(v) and v >= 1):
             out.append(f"{name}: must be a whole number >= 1, got {v!r}")
     for name in ("dump_every", "probe_every"):
         v = getattr(case, name)
-        if not (isinstance(v, int) and v >= 0):
+        if not (_whole(v) and v >= 0):
             out.append(f"{name}: must be a whole number >= 0 (0: none), got {v!r}")
-    if not (isinstance(case.outlet_wait, int) and not isinstance(case.outlet_wait, bool)
-            and case.outlet_wait >= 0):
+    if not (_whole(case.outlet_wait) and case.outlet_wait >= 0):
         out.append(f"outlet_wait: must be a whole number of DEM steps >= 0 (0: removed at the next step), "
                    f"got {case.outlet_wait!r}")
-    if not (isinstance(case.checkpoint_every, (int, float)) and math.isfinite(case.checkpoint_every)
-            and case.checkpoint_every >= 0):
+    if not (_number(case.checkpoint_every) and case.checkpoint_every >= 0):
         out.append(f"checkpoint_every: must be a number of seconds >= 0 (0: none), got {case.checkpoint_every!r}")
     for name in ("inlet_velocity", "gravity", "hamaker", "feed_velocity"):
         v = getattr(case, name)
-        if not (isinstance(v, (int, float)) and math.isfinite(v)):
+        if not _number(v):
             out.append(f"{name}: must be a finite number, got {v!r}")
     if _number(case.hamaker) and case.hamaker < 0:
         out.append(f"hamaker: must be >= 0 (0 switches vdW off), got {case.hamaker}")
@@ -96,7 +109,9 @@ def _consistency_problems(case: RunCase) -> list[str]:
     ratio = case.cfd_dt / case.dem_dt
     if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-9 * ratio:
         out.append(f"cfd_dt: {case.cfd_dt} s is not a whole multiple of dem_dt {case.dem_dt} s")
-    if abs(case.end_time / case.cfd_dt - round(case.end_time / case.cfd_dt)) > 1e-6:
+    if round(case.end_time / case.cfd_dt) < 1:
+        out.append(f"end_time: {case.end_time} s is shorter than one CFD step ({case.cfd_dt} s)")
+    elif abs(case.end_time / case.cfd_dt - round(case.end_time / case.cfd_dt)) > 1e-6:
         out.append(f"end_time: {case.end_time} s is not a whole number of CFD steps of {case.cfd_dt} s")
     if case.checkpoint_every and abs(case.checkpoint_every / case.cfd_dt
                                      - round(case.checkpoint_every / case.cfd_dt)) > 1e-6:
@@ -130,6 +145,11 @@ def _consistency_problems(case: RunCase) -> list[str]:
                    "by half a cell")
     if case.feed_zone_height > 0 and case.feed_zone_height < case.diameter:
         out.append(f"feed_zone_height: {case.feed_zone_height} m is lower than a particle")
+    if case.feed_zone_height > case.height:
+        out.append(f"feed_zone_height: {case.feed_zone_height} m is above the riser's top ({case.height} m)")
+    for name in ("width", "height"):
+        if getattr(case, name) <= case.diameter:
+            out.append(f"{name}: {getattr(case, name)} m is not wider than a particle ({case.diameter} m)")
     if case.cfd_ranks > case.ny:
         out.append(f"cfd_ranks: {case.cfd_ranks} ranks cannot share {case.ny} cell rows")
     if case.feed_mode == "rate" and case.feed_target < case.n_particles:

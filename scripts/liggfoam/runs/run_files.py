@@ -65,6 +65,21 @@ def load_summary(run_dir: Path) -> dict | None:
     return json.loads(path.read_text()) if path.is_file() else None
 
 
+def wall_time(run_dir: Path) -> float | None:
+    """Wall seconds of every leg of a run: its summary's and those of the
+    legs a resume set aside (superseded-K/summary.json; a leg killed before
+    it wrote one does not count)."""
+    run_dir = Path(run_dir)
+    legs = [run_dir / "summary.json"] + sorted(run_dir.glob("superseded-*/summary.json"))
+    walls = []
+    for path in legs:
+        try:
+            walls.append(float(json.loads(path.read_text())["timings_s"]["wall"]))
+        except (OSError, ValueError, KeyError, TypeError):
+            continue
+    return sum(walls) if walls else None
+
+
 def run_finished(run_dir: Path) -> bool:
     """True once the launcher has written summary.json (complete or failed)."""
     return (Path(run_dir) / "summary.json").is_file()

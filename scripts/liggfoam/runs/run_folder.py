@@ -15,13 +15,14 @@ from __future__ import annotations
 import contextlib
 import fcntl
 import json
+import os
 import shutil
 from dataclasses import asdict
 from pathlib import Path
 
 from . import disk_space
 from .case import RunCase
-from .foam_case import decompose_case, mesh_case, write_case
+from .foam_case import CaseError, decompose_case, mesh_case, write_case
 
 
 def prepare_run(case: RunCase, run_dir: Path, *, force: bool = False) -> Path:
@@ -33,17 +34,50 @@ def prepare_run(case: RunCase, run_dir: Path, *, force: bool = False) -> Path:
             raise FileExistsError(f"{run_dir} already holds a run and is kept (--force replaces it)")
         ensure_idle(run_dir)
         shutil.rmtree(run_dir)
+    problem = _write_problem(run_dir)
+    if problem:
+        raise CaseError(problem)
     problem = disk_space.room_problem(case, run_dir)
     if problem:
         raise disk_space.RoomError(problem)
-    (run_dir / "dem" / "dump").mkdir(parents=True)
-    (run_dir / "dem" / "checkpoints").mkdir()
-    (run_dir / "inputs.json").write_text(json.dumps(asdict(case), indent=1) + "\n")
-    write_case(run_dir / "cfd", case.gas_case())
-    mesh_case(run_dir / "cfd")
-    if case.cfd_ranks > 1:
-        decompose_case(run_dir / "cfd")
+    made = _first_missing(run_dir)
+    try:
+        (run_dir / "dem" / "dump").mkdir(parents=True)
+        (run_dir / "dem" / "checkpoints").mkdir()
+        (run_dir / "inputs.json").write_text(json.dumps(asdict(case), indent=1) + "\n")
+        write_case(run_dir / "cfd", case.gas_case())
+        mesh_case(run_dir / "cfd")
+        if case.cfd_ranks > 1:
+            decompose_case(run_dir / "cfd")
+    except BaseException:
+        # Half a run folder holds nothing of value and would block the rerun.
+        shutil.rmtree(made if made else run_dir, ignore_errors=True)
+        if not made:
+            run_dir.mkdir(exist_ok=True)  # it was there, empty, before
+        raise
     return run_dir
+
+
+def _first_missing(path: Path) -> Path | None:
+    """The outermost folder of `path` that does not exist yet (None: it does)."""
+    missing = None
+    while not path.exists():
+        missing, path = path, path.parent
+    return missing
+
+
+def _write_problem(run_dir: Path) -> str:
+    """Why the run folder cannot be made or written there ('' if it can)."""
+    existing = run_dir
+    while not existing.exists():
+        existing = existing.parent
+    if not existing.is_dir():
+        return f"{run_dir}: {existing} is a file, not a folder"
+    if os.statvfs(existing).f_flag & os.ST_RDONLY:
+        return f"{run_dir}: {existing} is on a read-only file system"
+    if not os.access(existing, os.W_OK | os.X_OK):
+        return f"{run_dir}: no permission to write in {existing}"
+    return ""
 
 
 def run_state(case: RunCase, run_dir: Path) -> str:
