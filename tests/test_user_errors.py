@@ -121,6 +121,38 @@ def test_post_of_a_run_one_cannot_write_in_names_out_and_out_works(tmp_path):
     assert not (run_dir / "post").exists()
 
 
+def test_keys_lists_every_case_key_with_its_unit_and_default():
+    from dataclasses import fields
+    result = _call("keys")
+    assert result.returncode == 0
+    lines = result.stdout.splitlines()
+    assert lines[0].split() == ["key", "unit", "default", "meaning"]
+    listed = {line.split()[0]: line.split()[1:3] for line in lines[1:]}
+    assert list(listed) == [f.name for f in fields(RunCase)]
+    assert listed["width"] == ["m", "0.0025"] and listed["hamaker"] == ["J", "1e-20"]
+    assert listed["drag_model"] == ["-", "'pcdd'"]
+    assert all(f.metadata["meaning"] and f.metadata["unit"] for f in fields(RunCase))
+
+
+def test_info_says_what_a_run_folder_holds_and_the_default_folder_is_under_the_current_one(tmp_path):
+    done = subprocess.run([*CLI, "run", str(paths.CASES / "smoke"), "--set", "checkpoint_every=0.001"],
+                          capture_output=True, text=True, timeout=300, env=ENV, cwd=tmp_path)
+    assert done.returncode == 0, done.stdout + done.stderr
+    run_dir = tmp_path / "runs" / "smoke"
+    info = _call("info", run_dir)
+    assert info.returncode == 0, info.stderr
+    lines = info.stdout.splitlines()
+    assert lines[0] == f"run {run_dir} (case smoke): complete"
+    assert lines[1].startswith("simulated time 0.002 of 0.002 s, wall time ")
+    assert "checkpoint_every = 0.001" in lines[2] and "n_particles = 200" in lines[2]
+    assert lines[3] == "newest checkpoint: DEM step 8000 (t = 0.002 s)" and len(lines) == 4
+    (run_dir / "summary.json").unlink()  # as a kill leaves it
+    unfinished = _call("info", run_dir).stdout.splitlines()
+    assert unfinished[0].endswith(": unfinished (no summary: killed, or not started)")
+    assert unfinished[-1] == f"continue with: liggfoam run --resume {run_dir}"
+    assert _call("info", tmp_path).returncode == 2
+
+
 def test_cells_smaller_than_three_particles_are_warned_of():
     assert RunCase().warnings() == []
     (warning,) = RunCase(nx=40).warnings()  # 62.5 um cells, 1.2 particle diameters

@@ -99,7 +99,7 @@ def _run(args: argparse.Namespace) -> int:
         print(f"liggfoam: warning: {warning}", file=sys.stderr)
     from .runs.launch import run
     from .runs.resume import run_if_needed
-    out = Path(args.out) if args.out else paths.ROOT / "runs" / case.name
+    out = Path(args.out) if args.out else Path.cwd() / "runs" / case.name
     if args.if_needed:
         summary = run_if_needed(case, out, echo=_echo)
         if summary is None:
@@ -166,6 +166,23 @@ def _report(args: argparse.Namespace) -> int:
     with _written_into(Path(args.out or args.run_dir)):
         path = report.make_report(Path(args.run_dir), Path(args.out) if args.out else None)
     print(f"report: {path}")
+    return 0
+
+
+def _keys(args: argparse.Namespace) -> int:
+    from .runs.case import RunCase
+    rows = [(f.name, f.metadata.get("unit", ""), repr(f.default), f.metadata.get("meaning", ""))
+            for f in fields(RunCase)]
+    widths = [max(len(r[k]) for r in rows + [("key", "unit", "default", "")]) for k in range(3)]
+    print("  ".join(h.ljust(w) for h, w in zip(("key", "unit", "default"), widths)) + "  meaning")
+    for row in rows:
+        print("  ".join(v.ljust(w) for v, w in zip(row[:3], widths)) + "  " + row[3])
+    return 0
+
+
+def _info(args: argparse.Namespace) -> int:
+    from .runs.run_info import format_info, run_info
+    print(format_info(run_info(Path(args.run_dir))))
     return 0
 
 
@@ -329,6 +346,18 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("run_dir")
     rep.add_argument("--out", help="folder for report.html and its post/ (default RUN_DIR)")
     rep.set_defaults(handler=_report)
+
+    keys = sub.add_parser("keys", help="every case key with its unit, default and meaning",
+                          description="The keys a case.toml (or --set) may give, from the one place their "
+                                      "defaults live (scripts/liggfoam/runs/case.py).")
+    keys.set_defaults(handler=_keys)
+
+    info = sub.add_parser("info", help="what a run folder holds: state, time reached, inputs, how to continue",
+                          description="The run's state (running, complete, stopped, failed, unfinished), the "
+                                      "simulated time it reached, the inputs not at their defaults, its newest "
+                                      "checkpoint and the command that continues it. Writes nothing.")
+    info.add_argument("run_dir")
+    info.set_defaults(handler=_info)
 
     cmp_ = sub.add_parser(
         "compare", help="post-processed runs side by side: a table (Markdown, CSV) and overlaid figures",

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import difflib
 import tomllib
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 
 from ..models import kernels
@@ -17,114 +17,105 @@ from .foam_case import CaseError, GasCase
 from .liggghts_input import Material
 
 
+def _key(default, unit: str, meaning: str):
+    """A case key: its default, its unit ('-' for a count, a word or a
+    switch) and what it means; `liggfoam keys` prints them."""
+    return field(default=default, metadata={"unit": unit, "meaning": meaning})
+
+
 @dataclass(frozen=True)
 class RunCase:
-    """Every input of a coupled run. Defaults: SPEC.md's case 1."""
+    """Every input of a coupled run. Defaults: the study's case 1."""
 
-    name: str = "case1"
-    # riser and grid (SPEC.md 1)
-    width: float = 2.5e-3
-    height: float = 40e-3
-    nx: int = 10
-    ny: int = 160
-    # particles and contacts (defaults: liggghts_input.Material, SPEC.md 1)
-    diameter: float = Material.diameter
-    density: float = Material.density
-    kn: float = Material.kn
-    kt: float = Material.kt
-    restitution: float = Material.restitution
-    friction: float = Material.friction
-    rolling_friction: float = Material.rolling_friction  # mu_r of the cdt rolling resistance; 0: none
-    n_particles: int = 8230
-    packing_height: float = -1.0  # initial packing fills [packing_bottom, packing_height]; < 0: to the top
-    packing_bottom: float = 0.0   # m, lower edge of the initial packing
-    seed: int = 1
+    name: str = _key("case1", "-", "the case's name (default: its folder's)")
+    # riser and grid
+    width: float = _key(2.5e-3, "m", "riser width D")
+    height: float = _key(40e-3, "m", "riser height L")
+    nx: int = _key(10, "-", "gas cells across the riser")
+    ny: int = _key(160, "-", "gas cells along the riser")
+    # particles and contacts (defaults: liggghts_input.Material)
+    diameter: float = _key(Material.diameter, "m", "particle diameter d_p (also the slab's thickness)")
+    density: float = _key(Material.density, "kg/m3", "particle density")
+    kn: float = _key(Material.kn, "N/m", "normal contact stiffness (linear spring)")
+    kt: float = _key(Material.kt, "N/m", "tangential contact stiffness")
+    restitution: float = _key(Material.restitution, "-", "coefficient of restitution")
+    friction: float = _key(Material.friction, "-", "sliding friction coefficient")
+    rolling_friction: float = _key(Material.rolling_friction, "-",
+                                   "rolling friction mu_r of LIGGGHTS's cdt model; 0: none (the study's contact)")
+    n_particles: int = _key(8230, "-", "particles at t = 0")
+    packing_height: float = _key(-1.0, "m", "top of the initial random packing; < 0: the riser's top")
+    packing_bottom: float = _key(0.0, "m", "bottom of the initial random packing")
+    seed: int = _key(1, "-", "random seed of the initial packing and of the feed")
     # models
-    hamaker: float = 1.0e-20      # J; 0 switches van der Waals off
-    vdw_cutgap: float = -1.0      # m; < 0: d_p / 2
-    drag_model: str = "pcdd"
-    smoothing_factor: float = 2.5  # h = factor * d_p
-    # lambda of the PCDD porosity: < 0 calibrated on the initial packing
-    # (the bed's solid fraction over the whole riser); a value: as given
-    # (a bed that does not fill the riser: the riser's calibrated value)
-    pcdd_lambda: float = -1.0
-    # virtual particles of the PCDD sums: mirror images across the side
-    # walls (default), also the bottom (walls+bottom), or none
-    mirror: str = "walls"
-    inlet_vdw: bool = False        # van der Waals attraction from the inlet plane y = 0 too
-    # how a particle exchanges momentum with the gas cells: cell (its own
-    # cell both ways), bilinear (four cell centres, the same weights both
-    # ways), wallNodes (older runs only: U towards zero at the walls while
-    # the reaction goes whole into the cell: the wall gas runs ahead)
-    coupling_weights: str = "cell"
-    volume_ramp_steps: int = 50    # CFD steps over which a fed or removed particle's volume comes or goes
-    # how the gas takes the particles' drag: semi-implicit (-Fp - K (U - U^n),
-    # K the drag linearised per cell: stable in dense cells) or explicit
-    # (-Fp: unstable once dt K / (rho_g eps) exceeds about 1)
-    drag_coupling: str = "semi-implicit"
-    # the continuity equation's d(eps)/dt: conserving (the riser's gas volume
-    # changes only by solid coming in or going out) or mapped (as the 3D
-    # porosity changes: moving particles then pulse the pressure)
-    continuity_volume: str = "conserving"
-    # the pressure corrections: direct (to round-off, one CFD rank), PCG
-    # (to the gas case's p_tolerance), auto (direct on one rank, PCG on more)
-    pressure_solver: str = "auto"
-    # two-way: the gas takes the particles' drag back; one-way: the
-    # particles feel the gas and the gas no drag (verification: a particle
-    # settling in gas that stays at rest)
-    momentum_coupling: str = "two-way"
-    eps_min: float = 0.45
+    hamaker: float = _key(1.0e-20, "J", "Hamaker constant of the van der Waals force; 0 switches it off")
+    vdw_cutgap: float = _key(-1.0, "m", "gap beyond which van der Waals is cut off; < 0: d_p / 2")
+    drag_model: str = _key("pcdd", "-", "drag law: pcdd (each particle's own porosity), pcdd-wenyu, "
+                                        "wenyu-cell, gidaspow-cell")
+    smoothing_factor: float = _key(2.5, "-", "PCDD smoothing length h = factor x d_p")
+    pcdd_lambda: float = _key(-1.0, "-", "lambda of the PCDD porosity; < 0: calibrated on the initial packing "
+                                         "(a bed that does not fill the riser: give the riser's value)")
+    mirror: str = _key("walls", "-", "virtual particles of the PCDD sums: mirror images across the side "
+                                     "walls, walls+bottom, or none")
+    inlet_vdw: bool = _key(False, "-", "van der Waals attraction from the inlet plane y = 0 too")
+    coupling_weights: str = _key("cell", "-",
+                                 "particle-gas momentum exchange: cell (its own cell both ways), bilinear (four "
+                                 "cell centres, the same weights both ways), wallNodes (older runs only: the "
+                                 "wall gas runs ahead)")
+    volume_ramp_steps: int = _key(50, "-", "CFD steps over which a fed or removed particle's volume comes or goes")
+    drag_coupling: str = _key("semi-implicit", "-",
+                              "how the gas takes the drag: semi-implicit (-Fp - K (U - U^n), K linearised per "
+                              "cell: stable in dense cells) or explicit (unstable once dt K / (rho_g eps) > 1)")
+    continuity_volume: str = _key("conserving", "-",
+                                  "d(eps)/dt of the continuity equation: conserving (the gas volume changes only "
+                                  "by solid coming in or going out) or mapped (moving particles pulse the pressure)")
+    pressure_solver: str = _key("auto", "-", "pressure corrections: direct (to round-off, one CFD rank), PCG "
+                                             "(to the gas tolerance), auto (direct on one rank, PCG on more)")
+    momentum_coupling: str = _key("two-way", "-", "two-way, or one-way (the gas feels no drag: verification)")
+    eps_min: float = _key(0.45, "-", "lower bound of the 3D porosity")
     # gas
-    inlet_velocity: float = 1.7
-    # the inlet's superficial velocity: 0 until inlet_ramp_start, then rising
-    # linearly to inlet_velocity over inlet_ramp_time (0: at once); a bed
-    # settles, then a fluidization curve
-    inlet_ramp_start: float = 0.0  # s
-    inlet_ramp_time: float = 0.0   # s
-    rho_gas: float = 1.28
-    mu_gas: float = 1.7e-5
-    gravity: float = 9.81
+    inlet_velocity: float = _key(1.7, "m/s", "superficial gas velocity u0 at the inlet")
+    inlet_ramp_start: float = _key(0.0, "s", "the inlet velocity is 0 until this time ...")
+    inlet_ramp_time: float = _key(0.0, "s", "... then rises linearly to inlet_velocity over this time (0: at once)")
+    rho_gas: float = _key(1.28, "kg/m3", "gas density")
+    mu_gas: float = _key(1.7e-5, "Pa s", "gas viscosity")
+    gravity: float = _key(9.81, "m/s2", "gravitational acceleration (downwards)")
     # time
-    dem_dt: float = 2.5e-7
-    cfd_dt: float = 2.0e-6
-    end_time: float = 0.625
-    # outlet and feed (SPEC.md 2)
-    # refill: every particle leaving is fed back; rate: also feed_rate more
-    # per CFD step until feed_target; closed: a top wall, nothing leaves
-    feed_mode: str = "refill"
-    feed_rate: int = 1             # particles per CFD step (rate mode)
-    feed_target: int = 9600        # rate mode: particles to reach
-    feed_zone_height: float = -1.0  # m; fed particles take the lowest free places below it; < 0: the whole riser
-    feed_velocity: float = 0.0     # m/s, vertical velocity of fed particles (SPEC.md 2: at rest)
-    flux_window: float = 0.01      # s, G_s window
-    # DEM steps a particle above the outlet may wait to be removed (and fed
-    # back) at LIGGGHTS's next re-neighbouring, one every few tens of steps
-    # in a riser, instead of forcing one (each costs every neighbour list a
-    # build): 50 steps = 12.5 us, against a residence time of tens of ms.
-    # 0: removed at the next step.
-    outlet_wait: int = 50
+    dem_dt: float = _key(2.5e-7, "s", "DEM time step")
+    cfd_dt: float = _key(2.0e-6, "s", "CFD time step (a whole number of DEM steps: the exchange interval)")
+    end_time: float = _key(0.625, "s", "simulated time of the run")
+    # outlet and feed
+    feed_mode: str = _key("refill", "-", "refill (every particle leaving is fed back), rate (also feed_rate "
+                                         "more per CFD step up to feed_target), closed (a top wall)")
+    feed_rate: int = _key(1, "-", "particles fed per CFD step (rate mode)")
+    feed_target: int = _key(9600, "-", "particles to reach (rate mode)")
+    feed_zone_height: float = _key(-1.0, "m", "fed particles take the lowest free places below it; "
+                                              "< 0: the whole riser")
+    feed_velocity: float = _key(0.0, "m/s", "vertical velocity of fed particles (the study: at rest)")
+    flux_window: float = _key(0.01, "s", "window of the outlet solids flux G_s")
+    # A particle above the outlet may wait for LIGGGHTS's next re-neighbouring
+    # (one every few tens of steps in a riser) instead of forcing one, which
+    # costs every neighbour list a build: 12.5 us against tens of ms.
+    outlet_wait: int = _key(50, "-", "DEM steps a particle above the outlet may wait to be removed; "
+                                     "0: at the next step")
     # output and running
-    thermo_every: int = 800        # DEM steps between progress lines
-    dump_every: int = 8000         # DEM steps between particle dumps; 0: none
-    cfd_write_every: int = 1000    # CFD steps between OpenFOAM writes (and cell-field VTK files)
-    probe_height: float = 0.015125  # m, row of porosity probes (SPEC.md 4 H)
-    probe_every: int = 10          # CFD steps between probe rows; 0: none
-    # the side walls' and the bottom's vertical force on the particles,
-    # averaged over each thermo interval, in the progress columns (a
-    # momentum balance of the riser: liggfoam verify riser-momentum)
-    wall_forces: bool = False
-    checkpoint_every: float = 0.0  # s of simulated time between checkpoints; 0: none
-    dem_ranks: int = 1
-    cfd_ranks: int = 1
-    timeout: float = 120.0         # s, longest wait for the other code
-    # lockstep: the DEM waits for the gas of each CFD step (SPEC.md 3.5);
-    # overlapped: both codes run at once, the gas lagging one CFD step
-    coupling_schedule: str = "lockstep"
-    # numerical guards: the run stops when one is exceeded (naming the step,
-    # the cell or particle, and the value)
-    max_courant: float = 1.0        # gas Courant number u dt / dx of any cell
-    max_particle_cfl: float = 0.2   # |v| dem_dt / d_p of any particle at an exchange
-    max_overlap: float = 0.5        # contact overlap / mean diameter of any pair (every exchange)
+    thermo_every: int = _key(800, "-", "DEM steps between progress lines (LIGGGHTS thermo)")
+    dump_every: int = _key(8000, "-", "DEM steps between particle snapshots; 0: none")
+    cfd_write_every: int = _key(1000, "-", "CFD steps between gas-field writes (and their VTK files)")
+    probe_height: float = _key(0.015125, "m", "height H of the row of porosity probes")
+    probe_every: int = _key(10, "-", "CFD steps between probe rows; 0: none")
+    wall_forces: bool = _key(False, "-", "the walls' vertical force on the particles in the progress columns "
+                                         "(liggfoam verify riser-momentum)")
+    checkpoint_every: float = _key(0.0, "s", "simulated time between checkpoints; 0: none")
+    dem_ranks: int = _key(1, "-", "MPI ranks of LIGGGHTS")
+    cfd_ranks: int = _key(1, "-", "MPI ranks of pcddFoam")
+    timeout: float = _key(120.0, "s", "longest wait of either code for the other")
+    coupling_schedule: str = _key("lockstep", "-", "lockstep (the DEM waits for the gas of each CFD step) or "
+                                                   "overlapped (both codes at once, the gas one CFD step behind)")
+    # numerical guards: the run stops when one is exceeded, naming the step,
+    # the cell or particle and the value
+    max_courant: float = _key(1.0, "-", "largest gas Courant number u dt / dx of any cell")
+    max_particle_cfl: float = _key(0.2, "-", "largest |v| dem_dt / d_p of any particle at an exchange")
+    max_overlap: float = _key(0.5, "-", "largest contact overlap / mean diameter of any pair")
 
     # --- derived ---
     @property

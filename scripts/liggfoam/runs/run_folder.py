@@ -125,6 +125,18 @@ def run_lock(run_dir: Path):
         yield
 
 
+def busy(run_dir: Path) -> bool:
+    """A launcher is running in `run_dir` (looked at without writing there)."""
+    try:
+        with open(Path(run_dir) / ".lock") as lock:
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except FileNotFoundError:
+        return False
+    except BlockingIOError:
+        return True
+    return False
+
+
 def ensure_idle(run_dir: Path) -> None:
     """RunBusy if a launcher is running in `run_dir` (nothing may move it)."""
     if (Path(run_dir) / ".lock").exists():
