@@ -52,14 +52,15 @@ def test_every_output_file_is_there(reported_run):
     for name in expected:
         assert (out / name).is_file(), name
         assert (out / name).stat().st_size > 0 or name == "post/cluster_list.csv", name
-    # one VTK file per particle snapshot and per gas write (smoke: 11 and 4)
+    # one VTK file per particle snapshot and per gas write (smoke: 11 and 4), and the gas at t = 0
     case = run_files.load_inputs(out)
     snaps = run_files.snapshot_files(out)
     assert len(snaps) == case.dem_steps // case.dump_every + 1
     assert len(list((out / "vtk").glob("particles_*.vtu"))) == len(snaps)
     gas_times = run_files.field_times(out)
     assert len(gas_times) == round(case.end_time / case.cfd_dt) // case.cfd_write_every
-    assert len(list((out / "vtk").glob("gas_*.vtu"))) == len(gas_times)
+    assert len(list((out / "vtk").glob("gas_*.vtu"))) == len(gas_times) + 1
+    assert (out / "cfd" / "case.foam").is_file()  # ParaView's OpenFOAM reader
     html = (out / "report.html").read_text()
     for img in ("gs.png", "snapshots.png", "radial_profile.png"):
         assert f'src="post/{img}"' in html
@@ -84,6 +85,39 @@ def test_vtk_files_hold_the_run(reported_run):
     j, i = np.divmod(np.arange(case.nx * case.ny), case.nx)
     np.testing.assert_allclose(centre[:, 0], (i + 0.5) * case.width / case.nx, atol=1e-15)
     np.testing.assert_allclose(centre[:, 1], (j + 0.5) * case.height / case.ny, atol=1e-15)
+
+
+def test_vtk_files_name_their_fields_and_units_from_t_0(reported_run):
+    import pyvista as pv
+    from liggfoam.models import kernels
+    out, _, _ = reported_run
+    case = run_files.load_inputs(out)
+    pvd = (out / "vtk" / "gas.pvd").read_text()
+    assert '<DataSet timestep="0" part="0" file="gas_0.vtu"/>' in pvd
+    start = pv.read(out / "vtk" / "gas_0.vtu")
+    assert set(start.cell_data.keys()) == {"eps", "eps2D", "U", "p", "p_kinematic", "Fp"}
+    fields = json.loads((out / "vtk" / "fields.json").read_text())["units and meaning of every array"]
+    assert set(fields["gas_TIME.vtu"]) == set(start.cell_data.keys())
+    assert fields["gas_TIME.vtu"]["p"][0] == "Pa" and "interstitial" in fields["gas_TIME.vtu"]["U"][1]
+    # t = 0: the porosity of the initial packing, as pcddFoam computes it at the first exchange
+    x, y = case.initial_packing()
+    solid = kernels.paf_solid_fraction(x, y, case.diameter / 2, np.linspace(0, case.width, case.nx + 1),
+                                       np.linspace(0, case.height, case.ny + 1)).T.ravel()
+    np.testing.assert_allclose(start.cell_data["eps2D"], 1 - solid, rtol=0, atol=1e-14)
+    time, folder = run_files.field_times(out)[-1]
+    gas = pv.read(out / "vtk" / f"gas_{folder.name}.vtu")
+    cells = run_files.read_cells(folder, case.nx, case.ny)
+    np.testing.assert_allclose(gas.cell_data["p"], case.rho_gas * cells.p.ravel(), rtol=1e-15)
+    np.testing.assert_array_equal(gas.cell_data["eps2D"], cells.eps2d.ravel())
+    np.testing.assert_array_equal(gas.cell_data["Fp"], cells.fp.reshape(-1, 3))
+    step, path = run_files.snapshot_files(out)[-1]
+    particles = pv.read(out / "vtk" / f"particles_{step}.vtu")
+    assert set(particles.point_data.keys()) == {"id", "velocity", "radius", "eps_i", "drag"}
+    assert set(fields["particles_STEP.vtu"]) == set(particles.point_data.keys())
+    assert meshio.read(out / "vtk" / "gas_0.vtu").cell_data["p"][0].shape == (case.nx * case.ny,)
+    # LIGGGHTS's own dump names its columns
+    header = next(line for line in path.read_text().splitlines() if line.startswith("ITEM: ATOMS"))
+    assert header.split()[2:] == ["id", "x", "y", "vx", "vy", "radius", "v_eps_i", "v_drag_x", "v_drag_y"]
 
 
 def test_probes_equal_the_reference_paf_of_the_dumped_particles(reported_run):

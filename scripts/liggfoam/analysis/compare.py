@@ -156,7 +156,7 @@ def draw(runs: list[ComparedRun], out: Path) -> list[Path]:
 
     fig, ax = plt.subplots(figsize=(6.4, 3.8))
     for n, run in enumerate(runs):
-        stairs(ax, n, run, "gs.csv", "G_s", "window_start", "window_end")
+        stairs(ax, n, run, "gs.csv", "G_s_kg_m2s", "window_start_s", "window_end_s")
         star = post_numbers(run.post)["G_s_star"]
         if star is not None:
             ax.axhline(star, color=f"C{n}", ls=":", lw=0.8)
@@ -165,9 +165,9 @@ def draw(runs: list[ComparedRun], out: Path) -> list[Path]:
     fig, ax = plt.subplots(figsize=(5.6, 3.8))
     for n, run in enumerate(runs):
         prof = run_files.read_columns(run.post_dir / "radial_profile.csv")
-        if prof["r"].size:
-            ax.plot(prof["r"], prof["eps"], "o-", ms=3, color=f"C{n}", label=run.label)
-            ax.plot(prof["r"], prof["correlation_4r6"], "--", lw=0.8, color=f"C{n}")
+        if prof["r_over_R"].size:
+            ax.plot(prof["r_over_R"], prof["eps"], "o-", ms=3, color=f"C{n}", label=run.label)
+            ax.plot(prof["r_over_R"], prof["correlation_4r6"], "--", lw=0.8, color=f"C{n}")
     finish(fig, ax, "r = (x - D/2)/(D/2)", "eps_3D at H, time mean",
            "radial porosity (dashed: 4 r^6 correlation of each eps_bar)", "radial_profile.png")
 
@@ -187,7 +187,7 @@ def draw(runs: list[ComparedRun], out: Path) -> list[Path]:
 
     fig, ax = plt.subplots(figsize=(5.6, 3.8))
     for n, run in enumerate(runs):
-        stairs(ax, n, run, "velocity_histogram.csv", "density", "vy_low", "vy_high")
+        stairs(ax, n, run, "velocity_histogram.csv", "density_s_m", "vy_low_m_s", "vy_high_m_s")
     ax.axvline(0.0, color="k", lw=0.8)
     finish(fig, ax, "v_y [m/s]", "probability density [s/m]", "vertical particle velocity below y = 1 cm",
            "velocity.png")

@@ -30,8 +30,9 @@ def _save(fig, path: Path) -> Path:
 def plot_flux(post_dir: Path, summary: dict) -> Path:
     gs = run_files.read_columns(post_dir / "gs.csv")
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
-    if gs["G_s"].size:
-        ax.stairs(gs["G_s"], np.append(gs["window_start"], gs["window_end"][-1]), label="G_s per window")
+    if gs["G_s_kg_m2s"].size:
+        ax.stairs(gs["G_s_kg_m2s"], np.append(gs["window_start_s"], gs["window_end_s"][-1]),
+                  label="G_s per window")
     start = summary["averaging"]["from"]
     if summary["G_s"]["mean"] is not None:
         ax.axhline(summary["G_s"]["mean"], color="C1", ls="--",
@@ -48,8 +49,8 @@ def plot_flux(post_dir: Path, summary: dict) -> Path:
 def plot_radial_profile(post_dir: Path, summary: dict) -> Path:
     prof = run_files.read_columns(post_dir / "radial_profile.csv")
     fig, ax = plt.subplots(figsize=(5.2, 3.6))
-    ax.plot(prof["r"], prof["eps"], "o-", label="PAF, time mean")
-    ax.plot(prof["r"], prof["correlation_4r6"], "k--",
+    ax.plot(prof["r_over_R"], prof["eps"], "o-", label="PAF, time mean")
+    ax.plot(prof["r_over_R"], prof["correlation_4r6"], "k--",
             label="correlation (4 r^6)")
     eps_bar = summary["porosity_at_H"]["eps_bar"]
     if eps_bar is not None:
@@ -67,7 +68,7 @@ def plot_probes(post_dir: Path) -> Path:
     title = "porosity probes"
     if path.is_file():
         data = run_files.read_columns(path)
-        t = data["time"]
+        t = data["time_s"]
         # Rows every few tens of us: a 1 ms running mean keeps the plot readable
         # (the raw series is probes.csv).
         window = max(1, int(round(1e-3 / np.median(np.diff(t))))) if t.size > 2 else 1
@@ -92,7 +93,8 @@ def plot_velocity(post_dir: Path, summary: dict) -> Path:
     hist = run_files.read_columns(post_dir / "velocity_histogram.csv")
     fig, ax = plt.subplots(figsize=(5.2, 3.6))
     if hist["count"].size:
-        ax.stairs(hist["density"], np.append(hist["vy_low"], hist["vy_high"][-1]), fill=True, alpha=0.6)
+        ax.stairs(hist["density_s_m"], np.append(hist["vy_low_m_s"], hist["vy_high_m_s"][-1]), fill=True,
+                  alpha=0.6)
     ax.axvline(0, color="k", lw=0.8)
     back = summary["backmixing"]
     share = back["fraction_down"]
@@ -106,10 +108,10 @@ def plot_velocity(post_dir: Path, summary: dict) -> Path:
 def plot_clusters(post_dir: Path) -> Path:
     data = run_files.read_columns(post_dir / "clusters.csv")
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
-    if data["time"].size:
-        ax.plot(data["time"], data["clusters_lower"], "o-", ms=3, label="clusters, lower half")
-        ax.plot(data["time"], data["clusters_upper"], "s-", ms=3, label="clusters, upper half")
-        ax.bar(data["time"], data["slugs"], width=0.4 * np.min(np.diff(data["time"])) if data["time"].size > 1
+    if data["time_s"].size:
+        ax.plot(data["time_s"], data["clusters_lower"], "o-", ms=3, label="clusters, lower half")
+        ax.plot(data["time_s"], data["clusters_upper"], "s-", ms=3, label="clusters, upper half")
+        ax.bar(data["time_s"], data["slugs"], width=0.4 * np.min(np.diff(data["time_s"])) if data["time_s"].size > 1
                else 1e-3, color="C3", alpha=0.5, label="slugs")
     ax.set_xlabel("t [s]")
     ax.set_ylabel("count")
@@ -122,7 +124,7 @@ def plot_cluster_sizes(post_dir: Path, summary: dict) -> Path:
     """Distribution of cluster sizes (cells) over the averaged gas outputs."""
     data = run_files.read_columns(post_dir / "cluster_list.csv")
     start = summary["averaging"]["from"]
-    sizes = data["cells"][data["time"] >= start - 1e-12] if data["time"].size else np.zeros(0)
+    sizes = data["cells"][data["time_s"] >= start - 1e-12] if data["time_s"].size else np.zeros(0)
     fig, ax = plt.subplots(figsize=(5.2, 3.6))
     if sizes.size:
         edges = np.arange(0.5, max(sizes.max(), 1) + 1.5)
@@ -137,10 +139,10 @@ def plot_cluster_sizes(post_dir: Path, summary: dict) -> Path:
 def plot_inventory(post_dir: Path) -> Path:
     data = run_files.read_columns(post_dir / "inventory.csv")
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
-    if data["time"].size:
-        ax.plot(data["time"], data["particles"], label="real particles in the riser")
+    if data["time_s"].size:
+        ax.plot(data["time_s"], data["particles"], label="real particles in the riser")
         if "virtual" in data and not np.isnan(data["virtual"]).all():
-            ax.plot(data["time"], data["virtual"], label="virtual (mirror) particles of the PCDD sums")
+            ax.plot(data["time_s"], data["virtual"], label="virtual (mirror) particles of the PCDD sums")
     ax.set_xlabel("t [s]")
     ax.set_ylabel("particles")
     ax.set_title("inventory")
@@ -212,7 +214,7 @@ def render_snapshots(run_dir: Path, post_dir: Path, count: int = 6, column_px: i
     for k, (time, parts, cells) in enumerate(loaded):
         pm = pv.PolyData(np.column_stack([parts["x"], parts["y"], np.zeros(len(parts))]))
         pm["v_y"] = parts["vy"]
-        gm = pv.wrap(vtk_output.gas_mesh(cells, case.width, case.height))
+        gm = pv.wrap(vtk_output.gas_mesh(cells, case))
         left = _render_panel(pm, "v_y", "coolwarm", (-vmax, vmax), case.width, case.height, size, point_px)
         right = _render_panel(gm, "eps", "viridis", (0.45, 1.0), case.width, case.height, size)
         for ax, image, label in ((axes[0, 2 * k], left, "particles"), (axes[0, 2 * k + 1], right, "eps")):

@@ -35,6 +35,9 @@ SLUG_EXTENT = 2.0 / 3.0   # slug: a cluster spanning more than this share of D
 SPEC_AVERAGE_START = 0.2  # s
 BACKMIX_HEIGHT = 0.01     # m: velocity distribution below this height
 PROBE_R = (-0.95, -0.05, 0.05, 0.95)
+# CSV columns carry their unit in the name (_s, _m, _m_s, _kg_m2s; none: a
+# count or a ratio); docs/outputs.md lists them.
+HISTOGRAM_COLUMNS = ["vy_low_m_s", "vy_high_m_s", "count", "density_s_m"]
 
 
 MIN_AVERAGE_SPAN = 0.05   # s: the least time after 0.2 s worth averaging over
@@ -204,17 +207,17 @@ def post_run(run_dir: Path, out: Path | None = None) -> dict:
     g_star = float(kernels.saturated_flux(case.inlet_velocity, mat.diameter, mat.density, case.rho_gas,
                                           case.mu_gas, case.gravity))
     g_mean = flux_mean(flux["window_start"], flux["window_end"], flux["G_s"], t_from)
-    _write_csv(out / "gs.csv", ["window_start", "window_end", "particles_removed", "G_s"],
+    _write_csv(out / "gs.csv", ["window_start_s", "window_end_s", "particles_removed", "G_s_kg_m2s"],
                zip(flux["window_start"], flux["window_end"], flux["particles_removed"].astype(int), flux["G_s"]))
 
     # porosity at H
     profile = radial_profile(probe_eps, probe_r, probe_t, t_from)
-    _write_csv(out / "radial_profile.csv", ["r", "eps", "correlation_4r6"],
+    _write_csv(out / "radial_profile.csv", ["r_over_R", "eps", "correlation_4r6"],
                zip(profile["r"], profile["eps"], profile["correlation"]))
     probes = {}
     if probe_eps.size:
         cols = probe_columns(probe_r)
-        _write_csv(out / "probes.csv", ["time"] + [f"r={w:g}" for w in PROBE_R],
+        _write_csv(out / "probes.csv", ["time_s"] + [f"r={w:g}" for w in PROBE_R],
                    ([t] + list(row) for t, row in zip(probe_t, probe_eps[:, cols])))
         probes = {f"r={w:g}": {"mean": float(probe_eps[probe_t >= t_from, k].mean()) if (probe_t >= t_from).any()
                                else None, "std": float(probe_eps[probe_t >= t_from, k].std())
@@ -236,10 +239,10 @@ def post_run(run_dir: Path, out: Path | None = None) -> dict:
     if vy_all.size:
         edges = np.linspace(min(vy_all.min(), -0.01), max(vy_all.max(), 0.01), 61)
         counts, edges = np.histogram(vy_all, edges)
-        _write_csv(out / "velocity_histogram.csv", ["vy_low", "vy_high", "count", "density"],
+        _write_csv(out / "velocity_histogram.csv", HISTOGRAM_COLUMNS,
                    zip(edges[:-1], edges[1:], counts, counts / (counts.sum() * np.diff(edges))))
     else:
-        _write_csv(out / "velocity_histogram.csv", ["vy_low", "vy_high", "count", "density"], [])
+        _write_csv(out / "velocity_histogram.csv", HISTOGRAM_COLUMNS, [])
     backmixing = {
         "below_y": below,
         "snapshots": len(stats),
@@ -267,9 +270,9 @@ def post_run(run_dir: Path, out: Path | None = None) -> dict:
                                  c["y_centroid"], int(c["slug"])])
     keys = ["clusters", "slugs", "dense_cells", "clusters_lower", "clusters_upper", "mean_cluster_cells",
             "largest_cluster_cells", "feed_layer_cells"]
-    _write_csv(out / "clusters.csv", ["time"] + keys, ([t] + [c[k] for k in keys] for t, c in census_rows))
-    _write_csv(out / "cluster_list.csv", ["time", "cluster", "cells", "area", "width", "height", "x_centroid",
-                                          "y_centroid", "slug"], cluster_rows)
+    _write_csv(out / "clusters.csv", ["time_s"] + keys, ([t] + [c[k] for k in keys] for t, c in census_rows))
+    _write_csv(out / "cluster_list.csv", ["time_s", "cluster", "cells", "area_m2", "width_m", "height_m",
+                                          "x_centroid_m", "y_centroid_m", "slug"], cluster_rows)
     late = [c for t, c in census_rows if t >= t_from - 1e-12]
     clusters = {
         "dense_eps": DENSE_EPS, "slug_extent_of_D": SLUG_EXTENT,
@@ -294,7 +297,8 @@ def post_run(run_dir: Path, out: Path | None = None) -> dict:
     # images of the PCDD sums.
     inv = run_files.inventory_series(run_dir)
     columns = ["time", "particles", "removed", "fed", "feed_top", "virtual"]
-    _write_csv(out / "inventory.csv", columns, zip(*(inv[k] for k in columns)))
+    _write_csv(out / "inventory.csv", ["time_s", "particles", "removed", "fed", "feed_top_m", "virtual"],
+               zip(*(inv[k] for k in columns)))
 
     def late_stat(key, reduce):
         values = inv[key][late_inv]

@@ -262,6 +262,7 @@ def write_case(case_dir: Path, case: GasCase, *, force: bool = False) -> Path:
     case.validate()
     case_dir = copy_template(paths.TEMPLATE_OPENFOAM, case_dir, force=force)
     (case_dir / "system" / "caseParameters").write_text(_HEADER + case.dictionary())
+    (case_dir / "case.foam").touch()  # what ParaView's OpenFOAM reader opens
     return case_dir
 
 

@@ -133,7 +133,8 @@ def read_particles(path: Path, dem_dt: float) -> Particles:
         raise ValueError(f"{path}: {rows.shape[0]} particle rows, header says {count}")
     rows = rows[np.argsort(rows[:, 0], kind="stable")] if count else rows
     wanted = dict(zip(names, rows.T))
-    rename = {"f_drag[1]": "eps", "f_drag[2]": "drag_x", "f_drag[3]": "drag_y"}
+    rename = {"v_eps_i": "eps", "v_drag_x": "drag_x", "v_drag_y": "drag_y",
+              "f_drag[1]": "eps", "f_drag[2]": "drag_x", "f_drag[3]": "drag_y"}  # (runs made before the names)
     columns = {rename.get(k, k): v for k, v in wanted.items()}
     columns["id"] = columns["id"].astype(np.int64)
     return Particles(step, step * dem_dt, columns)
@@ -144,9 +145,11 @@ def read_particles(path: Path, dem_dt: float) -> Particles:
 @dataclass
 class CellFields:
     time: float
-    eps: np.ndarray   # (ny, nx), row j = height
-    u: np.ndarray     # (ny, nx, 3)
+    eps: np.ndarray   # (ny, nx), row j = height: the 3D porosity
+    u: np.ndarray     # (ny, nx, 3), interstitial gas velocity [m/s]
     p: np.ndarray     # (ny, nx), kinematic pressure p/rho [m2/s2]
+    eps2d: np.ndarray | None = None  # (ny, nx), the particles' 2D area porosity
+    fp: np.ndarray | None = None     # (ny, nx, 3), the particles' drag per unit volume [N/m3]
 
 
 def field_times(run_dir: Path) -> list[tuple[float, Path]]:
@@ -178,7 +181,11 @@ def read_cells(folder: Path, nx: int, ny: int) -> CellFields:
             return np.broadcast_to(np.asarray(values, float).reshape(-1), (n, width)).reshape(shape).copy()
         return np.asarray(values, float).reshape(shape)
 
-    return CellFields(float(folder.name), grid(eps), grid(u, 3), grid(p))
+    optional = {}
+    for name, width in (("eps2D", 1), ("Fp", 3)):
+        if (folder / name).is_file():
+            optional[name.lower()] = grid(foam_io.read_internal_field(folder / name), width)
+    return CellFields(float(folder.name), grid(eps), grid(u, 3), grid(p), **optional)
 
 
 # --- series ------------------------------------------------------------------

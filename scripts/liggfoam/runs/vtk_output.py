@@ -1,7 +1,10 @@
 """VTK files of a run for ParaView, written while it runs: one unstructured
 grid per particle snapshot (vertices with velocity, eps_i, radius, drag) and
-one per gas write (quad cells with eps, U, p), each series tied together by
-a .pvd collection so ParaView plays it as a time series.
+one per gas write (quad cells with eps, eps2D, U, p in Pa, Fp), the gas from
+t = 0 (its start and the initial packing's porosity), each series tied
+together by a .pvd collection so ParaView plays it as a time series. What
+every array is and its unit: vtk/fields.json.
+ParaView's own OpenFOAM reader opens RUN_DIR/cfd/case.foam.
 
 Files: RUN_DIR/vtk/particles_STEP.vtu, vtk/gas_TIME.vtu, vtk/particles.pvd,
 vtk/gas.pvd. Conversion is incremental: a snapshot already converted is not
@@ -10,6 +13,7 @@ rewritten, so the launcher calls :func:`convert_new` every few seconds.
 
 from __future__ import annotations
 
+import json
 import os
 from pathlib import Path
 
@@ -17,7 +21,28 @@ import meshio
 import numpy as np
 
 from ..base.atomic_files import write_text
+from ..models import kernels
 from . import run_files
+
+
+#: What every array of the VTK files is, and its unit: vtk/fields.json.
+#: (Not in the files themselves: VTK keeps text as String arrays, which
+#: meshio cannot read.)
+FIELDS = {
+    "particles_STEP.vtu": {
+        "id": ["-", "the particle's LIGGGHTS id"],
+        "velocity": ["m/s", "the particle's velocity"],
+        "radius": ["m", "the particle's radius"],
+        "eps_i": ["-", "the particle's PCDD porosity"],
+        "drag": ["N", "the gas's drag on the particle"]},
+    "gas_TIME.vtu": {
+        "eps": ["-", "3D porosity (from the particle area porosity eps2D)"],
+        "eps2D": ["-", "particle area porosity of the slab"],
+        "U": ["m/s", "interstitial gas velocity (the superficial one is eps U)"],
+        "p": ["Pa", "pressure (pcddFoam's kinematic pressure times rho_g)"],
+        "p_kinematic": ["m2/s2", "pcddFoam's p / rho_g"],
+        "Fp": ["N/m3", "the gas's force on the particles per unit volume (the gas feels -Fp)"]},
+}
 
 
 def _write_atomic(mesh: meshio.Mesh, path: Path) -> None:
@@ -54,11 +79,28 @@ def grid_mesh(nx: int, ny: int, width: float, height: float) -> tuple[np.ndarray
     return points, quads
 
 
-def gas_mesh(cells: run_files.CellFields, width: float, height: float) -> meshio.Mesh:
+def gas_mesh(cells: run_files.CellFields, case) -> meshio.Mesh:
     ny, nx = cells.eps.shape
-    points, quads = grid_mesh(nx, ny, width, height)
-    data = {"eps": [cells.eps.ravel()], "U": [cells.u.reshape(-1, 3)], "p": [cells.p.ravel()]}
+    points, quads = grid_mesh(nx, ny, case.width, case.height)
+    data = {"eps": [cells.eps.ravel()], "U": [cells.u.reshape(-1, 3)], "p": [case.rho_gas * cells.p.ravel()],
+            "p_kinematic": [cells.p.ravel()]}
+    if cells.eps2d is not None:
+        data["eps2D"] = [cells.eps2d.ravel()]
+    if cells.fp is not None:
+        data["Fp"] = [cells.fp.reshape(-1, 3)]
     return meshio.Mesh(points, [("quad", quads)], cell_data=data)
+
+
+def initial_gas(run_dir: Path, case) -> run_files.CellFields:
+    """The gas at t = 0 as pcddFoam starts it: its 0/ fields, and the porosity
+    of the initial packing (PAF, as at the first exchange)."""
+    x, y = case.initial_packing()
+    solid = kernels.paf_solid_fraction(x, y, case.diameter / 2, np.linspace(0, case.width, case.nx + 1),
+                                       np.linspace(0, case.height, case.ny + 1)).T
+    eps2d = 1.0 - solid
+    start = run_files.read_cells(Path(run_dir) / "cfd" / "0", case.nx, case.ny)
+    return run_files.CellFields(0.0, kernels.eps3d_from_eps2d(eps2d, case.eps_min), start.u, start.p, eps2d,
+                                np.zeros((case.ny, case.nx, 3)))
 
 
 def _write_pvd(path: Path, entries: list[tuple[float, str]]) -> None:
@@ -84,13 +126,21 @@ def convert_new(run_dir: Path, case=None) -> int:
             written += 1
         particles.append((step * case.dem_dt, target.name))
     gas = []
+    start = out / "gas_0.vtu"
+    if not start.exists() and (run_dir / "cfd" / "0" / "U").is_file():
+        _write_atomic(gas_mesh(initial_gas(run_dir, case), case), start)
+        written += 1
+    if start.exists():
+        gas.append((0.0, start.name))
     for time, folder in run_files.complete_field_times(run_dir):
         target = out / f"gas_{folder.name}.vtu"
         if not target.exists():
             cells = run_files.read_cells(folder, case.nx, case.ny)
-            _write_atomic(gas_mesh(cells, case.width, case.height), target)
+            _write_atomic(gas_mesh(cells, case), target)
             written += 1
         gas.append((time, target.name))
+    if not (out / "fields.json").exists():
+        write_text(out / "fields.json", json.dumps({"units and meaning of every array": FIELDS}, indent=1) + "\n")
     if written or not (out / "particles.pvd").exists():
         _write_pvd(out / "particles.pvd", particles)
         _write_pvd(out / "gas.pvd", gas)
