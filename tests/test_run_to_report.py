@@ -174,3 +174,33 @@ def test_summary_numbers_are_finite_and_bounded(reported_run):
     assert 0 < inv["virtual_mean"] <= inv["virtual_max"] <= 200
     for row in np.loadtxt(out / "post" / "radial_profile.csv", delimiter=",", skiprows=1):
         assert 0 < row[1] <= 1
+
+
+def test_the_statistics_definitions_are_keys_post_may_change(reported_run, tmp_path):
+    out, _, _ = reported_run
+    own = json.loads((out / "post" / "summary.json").read_text())
+    # smoke's riser (4 mm) is lower than the backmixing height (1 cm): said so
+    assert own["backmixing"]["below_y"] == 0.004 and own["backmixing"]["whole_riser"] is True
+    assert "the whole riser: it is lower than backmixing_height" in (out / "report.html").read_text()
+    looser = subprocess.run([str(LIGGFOAM), "post", str(out), "--out", str(tmp_path / "p"), "--set", "dense_eps=0.99",
+                             "--set", "backmixing_height=0.002"], capture_output=True, text=True, timeout=300)
+    assert looser.returncode == 0, looser.stderr
+    other = json.loads((tmp_path / "p" / "summary.json").read_text())
+    assert other["clusters"]["dense_eps"] == 0.99 and other["backmixing"]["below_y"] == 0.002
+    assert other["backmixing"]["whole_riser"] is False
+    # every cell below 0.99 counts as dense: more dense cells than at 0.85
+    cells = {name: run_files.read_columns(folder / "clusters.csv")["dense_cells"].sum()
+             for name, folder in (("own", out / "post"), ("looser", tmp_path / "p"))}
+    assert cells["looser"] > cells["own"]
+    refused = subprocess.run([str(LIGGFOAM), "post", str(out), "--set", "hamaker=0"], capture_output=True,
+                             text=True, timeout=60)
+    assert refused.returncode == 2 and "not a statistics key" in refused.stderr
+    # a run made before these keys existed is the same run
+    from liggfoam.runs.run_folder import run_state
+    stored = json.loads((out / "inputs.json").read_text())
+    old = tmp_path / "old"
+    old.mkdir()
+    (old / "inputs.json").write_text(json.dumps({k: v for k, v in stored.items()
+                                                 if k not in ("average_from", "dense_eps")}))
+    (old / "summary.json").write_text(json.dumps({"status": "complete"}))
+    assert run_state(run_files.load_inputs(out), old) == "complete"

@@ -123,7 +123,7 @@ def _post(args: argparse.Namespace) -> int:
     with _written_into(out):
         if not args.out:
             vtk_output.convert_new(run_dir)
-        summary = post.post_run(run_dir, out)
+        summary = post.post_run(run_dir, out, _statistics(args.set))
     print(_format_post(summary))
     print(f"written: {out}")
     return 0
@@ -142,6 +142,12 @@ def _written_into(folder: Path):
             raise
         raise foam_case.CaseError(f"{error.filename or folder}: a read-only file system "
                                   "(--out writes elsewhere)") from None
+
+
+def _statistics(pairs: list[str]) -> dict:
+    """--set of post and report: the statistics' keys only."""
+    from .runs.case import RunCase
+    return _parse_assignments(pairs, RunCase)
 
 
 def _format_post(s: dict) -> str:
@@ -164,7 +170,7 @@ def _report(args: argparse.Namespace) -> int:
     from .analysis import report
     run_files.load_inputs(Path(args.run_dir))
     with _written_into(Path(args.out or args.run_dir)):
-        path = report.make_report(Path(args.run_dir), Path(args.out) if args.out else None)
+        path = report.make_report(Path(args.run_dir), Path(args.out) if args.out else None, _statistics(args.set))
     print(f"report: {path}")
     return 0
 
@@ -336,6 +342,9 @@ def build_parser() -> argparse.ArgumentParser:
                     "going or cut short. Exit 0 on success, 2 if RUN_DIR is not a run.")
     postp.add_argument("run_dir")
     postp.add_argument("--out", help="folder for summary.json and the CSV files (default RUN_DIR/post)")
+    postp.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                       help="another definition of a statistic: average_from, backmixing_height, dense_eps, "
+                            "slug_extent (repeatable; the run's own by default)")
     postp.set_defaults(handler=_post)
 
     rep = sub.add_parser(
@@ -345,6 +354,8 @@ def build_parser() -> argparse.ArgumentParser:
                     "numbers in RUN_DIR/report.html; prints its path.")
     rep.add_argument("run_dir")
     rep.add_argument("--out", help="folder for report.html and its post/ (default RUN_DIR)")
+    rep.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                     help="another definition of a statistic, as for post")
     rep.set_defaults(handler=_report)
 
     keys = sub.add_parser("keys", help="every case key with its unit, default and meaning",

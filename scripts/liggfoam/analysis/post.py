@@ -20,6 +20,7 @@ averaged over its second half, and summary.json says which.
 from __future__ import annotations
 
 import json
+import dataclasses
 import math
 from pathlib import Path
 
@@ -29,11 +30,13 @@ from scipy import ndimage
 from ..base.atomic_files import write_csv as _write_csv, write_text
 from ..models import kernels
 from ..runs import run_files
+from ..runs.case import STATISTICS_KEYS, RunCase
+from ..runs.foam_case import CaseError
 
-DENSE_EPS = 0.85          # cluster: connected cells with eps_3D below this
-SLUG_EXTENT = 2.0 / 3.0   # slug: a cluster spanning more than this share of D
-SPEC_AVERAGE_START = 0.2  # s
-BACKMIX_HEIGHT = 0.01     # m: velocity distribution below this height
+# The statistics' definitions are case keys (runs/case.py: average_from,
+# backmixing_height, dense_eps, slug_extent); the study's values:
+DENSE_EPS = RunCase.dense_eps          # cluster: connected cells with eps_3D below this
+SLUG_EXTENT = RunCase.slug_extent      # slug: a cluster spanning more than this share of D
 PROBE_R = (-0.95, -0.05, 0.05, 0.95)
 # CSV columns carry their unit in the name (_s, _m, _m_s, _kg_m2s; none: a
 # count or a ratio); docs/outputs.md lists them.
@@ -43,14 +46,15 @@ HISTOGRAM_COLUMNS = ["vy_low_m_s", "vy_high_m_s", "count", "density_s_m"]
 MIN_AVERAGE_SPAN = 0.05   # s: the least time after 0.2 s worth averaging over
 
 
-def averaging_start(t_end: float) -> tuple[float, str]:
+def averaging_start(t_end: float, start: float = RunCase.average_from) -> tuple[float, str]:
     """Start of the averaging interval for a run reaching t_end, and how it
-    was chosen: t > 0.2 s (SPEC.md 4) once the run has gone 0.05 s past it,
-    else the run's second half."""
-    if t_end >= SPEC_AVERAGE_START + MIN_AVERAGE_SPAN:
-        return SPEC_AVERAGE_START, f"t > 0.2 s (the study's averaging), to {t_end:.4g} s"
+    was chosen: t > start (the study's 0.2 s) once the run has gone 0.05 s
+    past it, else the run's second half."""
+    if t_end >= start + MIN_AVERAGE_SPAN:
+        rule = "the study's averaging" if start == RunCase.average_from else "average_from"
+        return start, f"t > {start:g} s ({rule}), to {t_end:.4g} s"
     return t_end / 2, (f"second half of a run of {t_end:.4g} s (t > {t_end / 2:.4g} s; it ends before "
-                       f"{SPEC_AVERAGE_START + MIN_AVERAGE_SPAN:g} s)")
+                       f"{start + MIN_AVERAGE_SPAN:g} s)")
 
 
 # --- G_s ---------------------------------------------------------------------
@@ -184,11 +188,20 @@ def _finite_or_none(value):
     return value
 
 
-def post_run(run_dir: Path, out: Path | None = None) -> dict:
+def post_run(run_dir: Path, out: Path | None = None, definitions: dict | None = None) -> dict:
     """Every SPEC.md 4 quantity of a run (finished or still going) to `out`
-    (default RUN_DIR/post; another folder for a run one may not write in)."""
+    (default RUN_DIR/post; another folder for a run one may not write in);
+    `definitions`: other values of the statistics' keys than the run's."""
     run_dir = Path(run_dir)
     case = run_files.load_inputs(run_dir)
+    if definitions:
+        unknown = sorted(set(definitions) - set(STATISTICS_KEYS))
+        if unknown:
+            raise CaseError(f"--set {unknown[0]}: not a statistics key (these are: {', '.join(STATISTICS_KEYS)})")
+        case = dataclasses.replace(case, **definitions)
+        problems = [p for p in case.problems() if p.split(":")[0] in STATISTICS_KEYS]
+        if problems:
+            raise CaseError.listing("--set", problems)
     out = Path(out) if out is not None else run_dir / "post"
     out.mkdir(parents=True, exist_ok=True)
     mat = case.material
@@ -201,7 +214,7 @@ def post_run(run_dir: Path, out: Path | None = None) -> dict:
 
     reached = max([0.0] + list(flux["window_end"]) + list(probe_t)
                   + [s * case.dem_dt for s, _ in snapshots] + [t for t, _ in fields])
-    t_from, how = averaging_start(reached)
+    t_from, how = averaging_start(reached, case.average_from)
 
     # G_s
     g_star = float(kernels.saturated_flux(case.inlet_velocity, mat.diameter, mat.density, case.rho_gas,
@@ -225,7 +238,7 @@ def post_run(run_dir: Path, out: Path | None = None) -> dict:
                   for w, k in zip(PROBE_R, cols)}
 
     # backmixing below y = 0.01 m, over the snapshots of the averaging interval
-    below = min(BACKMIX_HEIGHT, case.height)
+    below = min(case.backmixing_height, case.height)
     volume = case.width * below * mat.diameter
     vys, stats = [], []
     for step, path in snapshots:
@@ -245,6 +258,7 @@ def post_run(run_dir: Path, out: Path | None = None) -> dict:
         _write_csv(out / "velocity_histogram.csv", HISTOGRAM_COLUMNS, [])
     backmixing = {
         "below_y": below,
+        "whole_riser": below >= case.height,  # the riser is lower than backmixing_height
         "snapshots": len(stats),
         "particles_sampled": int(vy_all.size),
         "fraction_down": float(np.mean(vy_all < 0)) if vy_all.size else None,
@@ -261,7 +275,8 @@ def post_run(run_dir: Path, out: Path | None = None) -> dict:
     census_rows, cluster_rows = [], []
     for time, folder in fields:
         cells = run_files.read_cells(folder, case.nx, case.ny)
-        found, feed_layer = split_feed_layer(find_clusters(cells.eps, dx, dy), feed_rows)
+        found, feed_layer = split_feed_layer(find_clusters(cells.eps, dx, dy, case.dense_eps, case.slug_extent),
+                                             feed_rows)
         census = cluster_census(found, case.height)
         census["feed_layer_cells"] = feed_layer
         census_rows.append((time, census))
@@ -275,7 +290,7 @@ def post_run(run_dir: Path, out: Path | None = None) -> dict:
                                           "x_centroid_m", "y_centroid_m", "slug"], cluster_rows)
     late = [c for t, c in census_rows if t >= t_from - 1e-12]
     clusters = {
-        "dense_eps": DENSE_EPS, "slug_extent_of_D": SLUG_EXTENT,
+        "dense_eps": case.dense_eps, "slug_extent_of_D": case.slug_extent,
         "feed_zone_rows": feed_rows,
         "feed_layer_note": "dense regions touching the lowest cell row (fed particles start there at rest) "
                            "are not counted as clusters; their cells are the feed_layer_cells column of "

@@ -25,14 +25,15 @@ def _rows(pairs) -> str:
     return "\n".join(f"<tr><th>{html.escape(k)}</th><td>{_fmt(v)}</td></tr>" for k, v in pairs)
 
 
-def make_report(run_dir: Path, out: Path | None = None) -> Path:
+def make_report(run_dir: Path, out: Path | None = None, definitions: dict | None = None) -> Path:
     """OUT/report.html with OUT/post (default OUT: the run folder, which then
-    also gets its ParaView files brought up to date)."""
+    also gets its ParaView files brought up to date); `definitions`: other
+    values of the statistics' keys (post.post_run)."""
     run_dir = Path(run_dir).resolve()
     out = Path(out).resolve() if out is not None else run_dir
     if out == run_dir:
         vtk_output.convert_new(run_dir)
-    summary = post.post_run(run_dir, out / "post")
+    summary = post.post_run(run_dir, out / "post", definitions)
     images = pictures.draw_all(run_dir, summary, out / "post")
     run_summary = run_files.load_summary(run_dir) or {}
     inputs = json.loads((run_dir / "inputs.json").read_text())
@@ -46,7 +47,9 @@ def make_report(run_dir: Path, out: Path | None = None) -> Path:
         ("G_s* correlation [kg/(m2 s)]", g["correlation_G_s_star"]),
         ("G_s / G_s*", g["ratio_to_correlation"]),
         (f"eps_bar at H = {por['height']} m", por["eps_bar"]),
-        (f"share of particles moving down (y < {back['below_y']} m)", back["fraction_down"]),
+        (f"share of particles moving down (y < {back['below_y']} m"
+         + (", the whole riser: it is lower than backmixing_height)" if back.get("whole_riser") else ")"),
+         back["fraction_down"]),
         ("downward solids flux [kg/(m2 s)]", back["downward_flux"]),
         ("net solids flux [kg/(m2 s)]", back["net_flux"]),
         ("mean clusters per gas output", clu["mean_clusters"]),

@@ -17,6 +17,10 @@ from .foam_case import CaseError, GasCase
 from .liggghts_input import Material
 
 
+#: The keys that define post-processing statistics, not the run.
+STATISTICS_KEYS = ("average_from", "backmixing_height", "dense_eps", "slug_extent")
+
+
 def _key(default, unit: str, meaning: str):
     """A case key: its default, its unit ('-' for a count, a word or a
     switch) and what it means; `liggfoam keys` prints them."""
@@ -116,6 +120,14 @@ class RunCase:
     max_courant: float = _key(1.0, "-", "largest gas Courant number u dt / dx of any cell")
     max_particle_cfl: float = _key(0.2, "-", "largest |v| dem_dt / d_p of any particle at an exchange")
     max_overlap: float = _key(0.5, "-", "largest contact overlap / mean diameter of any pair")
+    # what the statistics of liggfoam post mean (the study's); they change
+    # nothing of a run: liggfoam post --set gives others to a finished one
+    average_from: float = _key(0.2, "s", "statistics over t > this (a run ending before it + 0.05 s: its "
+                                         "second half)")
+    backmixing_height: float = _key(0.01, "m", "backmixing: the particles below this height (above the "
+                                               "riser: the whole riser)")
+    dense_eps: float = _key(0.85, "-", "a cluster: connected cells of 3D porosity below this")
+    slug_extent: float = _key(2.0 / 3.0, "-", "a slug: a cluster wider than this share of the riser")
 
     # --- derived ---
     @property

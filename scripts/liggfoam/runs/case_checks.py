@@ -80,6 +80,12 @@ def _value_problems(case: RunCase) -> list[str]:
             out.append(f"{name}: must be a number >= 0, got {getattr(case, name)!r}")
     if not (_number(case.eps_min) and 0 < case.eps_min < 1):
         out.append(f"eps_min: must lie in (0, 1), got {case.eps_min!r}")
+    for name in ("average_from", "backmixing_height"):
+        if not (_number(getattr(case, name)) and getattr(case, name) >= 0):
+            out.append(f"{name}: must be a number >= 0, got {getattr(case, name)!r}")
+    for name in ("dense_eps", "slug_extent"):
+        if not (_number(getattr(case, name)) and 0 < getattr(case, name) < 1):
+            out.append(f"{name}: must lie in (0, 1), got {getattr(case, name)!r}")
     for name in ("packing_height", "vdw_cutgap", "feed_zone_height", "probe_height", "pcdd_lambda"):
         if not _number(getattr(case, name)):
             out.append(f"{name}: must be a number (negative: the default), got {getattr(case, name)!r}")

@@ -18,6 +18,7 @@ run has ended; see :func:`complete_snapshots`).
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 import re
 from dataclasses import dataclass
@@ -40,15 +41,23 @@ BEFORE_THE_INPUT = {
 }
 
 
-def load_inputs(run_dir: Path) -> RunCase:
-    """The RunCase a run was made from (its inputs.json)."""
+def stored_inputs(run_dir: Path) -> dict:
+    """A run's inputs.json, with the inputs added since it was made at the
+    value that reproduces how it ran (BEFORE_THE_INPUT) or, for the others,
+    their defaults (new options whose default is the old behaviour)."""
     path = Path(run_dir) / "inputs.json"
     if not path.is_file():
         raise FileNotFoundError(f"{path}: not a liggfoam run folder (no inputs.json)")
     values = json.loads(path.read_text())
     for key, value in BEFORE_THE_INPUT.items():
         values.setdefault(key, value)
-    return RunCase(**values)
+    defaults = json.loads(json.dumps(dataclasses.asdict(RunCase())))
+    return {**defaults, **values}
+
+
+def load_inputs(run_dir: Path) -> RunCase:
+    """The RunCase a run was made from (its inputs.json)."""
+    return RunCase(**stored_inputs(run_dir))
 
 
 def read_columns(path: Path) -> dict[str, np.ndarray]:

@@ -21,7 +21,8 @@ from dataclasses import asdict
 from pathlib import Path
 
 from . import disk_space
-from .case import RunCase
+from . import run_files
+from .case import STATISTICS_KEYS, RunCase
 from .foam_case import CaseError, decompose_case, mesh_case, write_case
 
 
@@ -88,10 +89,12 @@ def run_state(case: RunCase, run_dir: Path) -> str:
     if not run_dir.exists() or not any(run_dir.iterdir()):
         return "new"
     try:
-        inputs = json.loads((run_dir / "inputs.json").read_text())
-    except (OSError, ValueError):
+        inputs = run_files.stored_inputs(run_dir)
+    except (OSError, ValueError, TypeError):
         return "different"
-    if inputs != json.loads(json.dumps(asdict(case))):
+    wanted = json.loads(json.dumps(asdict(case)))
+    # the statistics' definitions are not the run's: post gives others
+    if any(inputs.get(k) != v for k, v in wanted.items() if k not in STATISTICS_KEYS):
         return "different"
     try:
         status = json.loads((run_dir / "summary.json").read_text()).get("status")
