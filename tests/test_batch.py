@@ -53,7 +53,7 @@ def test_sweep_completes_then_skips(tmp_path):
     for row in rows:
         assert row["status"] == "complete"
         assert float(row["G_s_mean"]) >= 0 and 0 < float(row["eps_bar"]) < 1
-    # the correlation grows with u0 (SPEC.md 4): 40.61 and 56.90 kg/(m2 s)
+    # the correlation grows with u0 (physics.md 4): 40.61 and 56.90 kg/(m2 s)
     assert [round(float(r["G_s_star"]), 2) for r in rows] == [40.61, 56.9]
     for png in ("gs_vs_u0.png", "eps_bar_vs_u0.png"):
         assert (runs / png).stat().st_size > 1000

@@ -1,4 +1,4 @@
-"""Contacts of SPEC.md 3.4 with LIGGGHTS's hooke/stiffness and the damping
+"""Contacts of physics.md 3.4 with LIGGGHTS's hooke/stiffness and the damping
 derived from the restitution in liggfoam.models.contact: the measured normal
 restitution of a head-on particle-particle impact and of a particle-wall
 impact is 0.9 within 0.01; with van der Waals, a pair sticks below the

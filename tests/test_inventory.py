@@ -1,4 +1,4 @@
-"""The inventory holds (SPEC.md 2, "import-and-export balanced"): cases 1
+"""The inventory holds (physics.md 2, "import-and-export balanced"): cases 1
 and 3 at their full particle count, 20 ms, with the case's own LIGGGHTS
 input (contacts, van der Waals, PCDD drag, the feed) and the gas of the
 riser standing in as a uniform upflow at the bed's interstitial velocity

@@ -1,4 +1,4 @@
-"""Reference kernels of SPEC.md (liggfoam.models.kernels) against exact, analytic
+"""Reference kernels of physics.md (liggfoam.models.kernels) against exact, analytic
 and published values. Each test names its independent value and tolerance."""
 
 from __future__ import annotations
@@ -69,7 +69,7 @@ def test_paf_symmetric_positions(where, shares):
 
 
 def test_paf_corner_formula_of_the_source():
-    """SPEC.md 3.1's printed formula for a disc over one cell corner (x1, y1),
+    """physics.md 3.1's printed formula for a disc over one cell corner (x1, y1),
     for the cell the centre lies in. It is the disc area minus the two
     circular segments beyond the two edges through the corner; those overlap
     in the quadrant opposite the cell, so the printed formula is short by
@@ -260,7 +260,7 @@ def test_random_packing():
 
 
 def test_volume_ramps_bring_a_fed_particle_in_and_a_removed_one_out():
-    """SPEC.md 3.3, the toolkit's ramp over N exchanges: a particle present
+    """physics.md 3.3, the toolkit's ramp over N exchanges: a particle present
     from the start counts whole; one that appears counts
     (1 - cos(pi k / N)) / 2 at its k-th exchange; one removed fades from its
     last place with the same weights backwards and is gone after N - 1

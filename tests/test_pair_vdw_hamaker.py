@@ -1,4 +1,4 @@
-"""pair vdw/hamaker (SPEC.md 3.4) between two particles at a set surface gap,
+"""pair vdw/hamaker (physics.md 3.4) between two particles at a set surface gap,
 against the closed form F = H_a d_p / (24 max(s, H0)^2) for equal diameters,
 zero beyond the cut-off gap; attractive, equal and opposite. Checked with
 newton on and off and with the two particles on one rank and on two.

@@ -1,5 +1,5 @@
 """pcddFoam without particles (eps = 1): plain incompressible Navier-Stokes
-in the pseudo-2D riser of SPEC.md 3.3, on a case generated from the template.
+in the pseudo-2D riser of physics.md 3.3, on a case generated from the template.
 
 Independent values: the inlet volume flux u0 D d_p (boundary condition), its
 conservation through the domain, and the plane Poiseuille profile of fully

@@ -1,4 +1,4 @@
-"""pcddFoam with particles (standalone, SPEC.md 3.1 and 3.3): PAF voidage
+"""pcddFoam with particles (standalone, physics.md 3.1 and 3.3): PAF voidage
 against the reference kernels and vectors, gas mass conservation with moving
 particles, the momentum balance of a fixed bed with prescribed forces, the
 interstitial velocity u0/eps of a uniform lattice, and the interpolation of
@@ -252,7 +252,7 @@ def _riser_particles_in_every_edge_cell(case: GasCase, rng):
 @pytest.mark.parametrize("scheme", ["cell", "bilinear", "wallNodes"])
 def test_the_gas_a_particle_feels_and_its_reaction_use_the_same_cells(tmp_path, pcdd_foam, scheme):
     """Random gas velocity and pressure per cell, random particle forces, a
-    particle in every wall and corner cell. Consistency (SPEC.md 3.3): for
+    particle in every wall and corner cell. Consistency (physics.md 3.3): for
     each cell, sum over particles of weight x force = the cell's momentum
     source x its volume, and the gas at each particle = sum of weight x cell
     value, for U, grad(p) and the porosity, with the reference weights of

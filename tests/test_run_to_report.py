@@ -160,7 +160,7 @@ def test_summary_numbers_are_finite_and_bounded(reported_run):
     assert "second half" in s["averaging"]["rule"]
     g = s["G_s"]
     assert math.isfinite(g["mean"]) and g["mean"] >= 0
-    assert g["correlation_G_s_star"] == pytest.approx(56.899, rel=1e-4)  # 3 m/s, SPEC.md 4
+    assert g["correlation_G_s_star"] == pytest.approx(56.899, rel=1e-4)  # 3 m/s, physics.md 4
     eps_bar = s["porosity_at_H"]["eps_bar"]
     assert 0 < eps_bar < 1
     for probe in s["porosity_at_H"]["probes"].values():

@@ -1,4 +1,4 @@
-"""The particles at the side walls and their gas (SPEC.md 3.3): a bed at
+"""The particles at the side walls and their gas (physics.md 3.3): a bed at
 the study's loading (8230 particles in 2.5 x 40 mm, here 2058 in a
 2.5 x 10 mm riser with the same grid spacing), u0 = 1.7 m/s, the feed
 holding the count, 10 ms coupled. Independent values: the single-phase

@@ -1,4 +1,4 @@
-// The drag laws of SPEC.md 3.2 behind one interface, each a pure function of
+// The drag laws of physics.md 3.2 behind one interface, each a pure function of
 // the slip velocity u - v, the porosity, the particle diameter and the gas.
 // Reference: liggfoam.kernels.drag_force (same names, same formulas).
 //

@@ -247,7 +247,7 @@ void FixPcddDrag::init() {
     const double rmax = largest_radius();
     if (!(rmax > 0.0))
       error->all(FLERR, "fix pcdd/drag: no particles and no insertion fix: give the smoothing length with 'h'");
-    smoothing_length_ = 2.5 * 2.0 * rmax;  // SPEC.md 1: h = 2.5 d_p
+    smoothing_length_ = 2.5 * 2.0 * rmax;  // physics.md 1: h = 2.5 d_p
   }
   if (domain_width_ < 0.0) {
     domain_width_ = domain->boxhi[0] - domain->boxlo[0];
@@ -288,7 +288,7 @@ void FixPcddDrag::setup(int vflag) {
 }
 
 void FixPcddDrag::calibrate(const std::vector<double> &sums) {
-  // SPEC.md 3.2: mean over the N particles of lambda * sum_j W pi d_j^2 / 6
+  // physics.md 3.2: mean over the N particles of lambda * sum_j W pi d_j^2 / 6
   // equals eps_ts = (sum_j pi d_j^2 / 6) / (D L), the bed's solid fraction.
   const int *mask = atom->mask;
   // Without the mirror images too, for the log (one more sum, once).

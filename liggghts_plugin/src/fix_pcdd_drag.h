@@ -1,4 +1,4 @@
-// fix pcdd/drag: the gas-particle forces of SPEC.md 3.2 and 3.4 on every
+// fix pcdd/drag: the gas-particle forces of physics.md 3.2 and 3.4 on every
 // particle of the group: the local porosity eps_i from the SPH kernel sum
 // over the particle's neighbourhood (PCDD), the drag of the chosen law, and
 // the pressure-gradient force -V_p grad(p). The gas (velocity, pressure

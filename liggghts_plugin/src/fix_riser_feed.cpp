@@ -471,7 +471,7 @@ void FixRiserFeed::exchange_particles(bool rate_insertion) {
     if (after < target_) count += std::min<bigint>(rate_count_, target_ - after);
   }
   if (count > 0) feed(count);
-  // From the target on, as in refill mode (SPEC.md 2).
+  // From the target on, as in refill mode (physics.md 2).
   if (rate_mode_ && !target_reached_ && atom->natoms >= target_) target_reached_ = true;
   if (nremoved > 0 || count > 0) {
     atom->nghost = 0;

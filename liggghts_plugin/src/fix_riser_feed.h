@@ -1,4 +1,4 @@
-// fix riser/feed: the outlet and the feed of the riser (SPEC.md 2).
+// fix riser/feed: the outlet and the feed of the riser (physics.md 2).
 // Particles whose centre crosses the outlet plane are removed, each removal
 // recorded (step, time, id, mass) and the outlet solid flux G_s written per
 // time window; particles are fed at the lowest free places of the feed zone

@@ -1,5 +1,5 @@
 // fix wall/vdw: van der Waals attraction between particles and the riser's
-// walls (SPEC.md 3.4): twice the pair value, F = H_a R / (6 max(s, H0)^2)
+// walls (physics.md 3.4): twice the pair value, F = H_a R / (6 max(s, H0)^2)
 // with s = distance to the wall - R (for a diameter d_p: H_a d_p / (12 s^2)),
 // towards the wall, for gaps below the cut-off.
 //

@@ -1,4 +1,4 @@
-// pair vdw/hamaker: van der Waals attraction between spheres (SPEC.md 3.4),
+// pair vdw/hamaker: van der Waals attraction between spheres (physics.md 3.4),
 //   F = H_a R_eff / (6 max(s, H0)^2),  R_eff = R_i R_j / (R_i + R_j),
 // which for equal diameters d_p is the study's H_a d_p / (24 max(s, H0)^2),
 // acting along the line of centres for surface gaps s below a cut-off gap

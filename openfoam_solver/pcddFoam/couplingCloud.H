@@ -9,7 +9,7 @@ Description
     the gas exerts on each (drag), and what is computed from them each CFD
     step:
 
-    - the PAF voidage of every cell (SPEC.md 3.1): exact disc-cell areas,
+    - the PAF voidage of every cell (physics.md 3.1): exact disc-cell areas,
       eps2D = 1 - solid area fraction, eps = eps3D bounded below by epsMin;
     - the momentum source Fp [N/m3] and the gas at every particle (velocity,
       pressure gradient, porosity), with the same cell weights both ways

@@ -12,7 +12,7 @@ IOdictionary transportProperties
     )
 );
 
-// Density and dynamic viscosity of the gas, as SPEC.md gives them.
+// Density and dynamic viscosity of the gas, as physics.md gives them.
 const dimensionedScalar rhoGas("rho", dimDensity, transportProperties);
 const dimensionedScalar muGas("mu", dimDynamicViscosity, transportProperties);
 

@@ -6,7 +6,7 @@ Application
 
 Description
     Transient solver for the gas phase of CFD-DEM in a pseudo-2D riser: the
-    volume-averaged incompressible Navier-Stokes equations (SPEC.md 3.3)
+    volume-averaged incompressible Navier-Stokes equations (physics.md 3.3)
 
         d(eps)/dt + div(eps U) = 0   (d(eps)/dt: couplingCloud::setVolumeRate)
         d(eps U)/dt + div(eps U U)
@@ -14,7 +14,7 @@ Description
 
     with p the kinematic pressure [m2/s2] (p/rho_gas), eps the gas volume
     fraction of each cell from the particles' exact area fraction (PAF,
-    SPEC.md 3.1) or, without particles, from 0/eps, and Fp the particle
+    physics.md 3.1) or, without particles, from 0/eps, and Fp the particle
     forces per unit volume. PIMPLE pressure-velocity coupling (the source
     study uses SIMPLER). Particles: constant/couplingProperties.
 

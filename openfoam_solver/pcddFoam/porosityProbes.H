@@ -5,11 +5,11 @@ Class
     Foam::porosityProbes
 
 Description
-    Porosity probes across the riser at one height (SPEC.md 4): a row of
+    Porosity probes across the riser at one height (physics.md 4): a row of
     equal bins spanning the width, each the exact PAF eps_3D of the
     particles in it (unbounded: these are for reporting, not for the gas
     model). With 20 bins, the bin centres are r = -0.95, -0.85, ..., 0.95,
-    r = (x - D/2)/(D/2), so the SPEC's probes at r = +-0.95 and +-0.05 are
+    r = (x - D/2)/(D/2), so the study's probes at r = +-0.95 and +-0.05 are
     columns of the table and the time-averaged row is the radial profile.
 
     Read from the optional probes sub-dictionary of couplingProperties:

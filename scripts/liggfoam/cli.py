@@ -303,7 +303,7 @@ def build_parser() -> argparse.ArgumentParser:
     gas = sub.add_parser(
         "gas-case", help="generate (and optionally run) a gas-only pcddFoam case from the template",
         description="Render cases/template/openfoam into CASE_DIR with the given parameters "
-                    "(defaults: SPEC.md's riser and gas), run blockMesh, and with --run pcddFoam. "
+                    "(defaults: physics.md's riser and gas), run blockMesh, and with --run pcddFoam. "
                     "Parameters: " + ", ".join(f.name for f in fields(foam_case.GasCase)))
     gas.add_argument("case_dir")
     gas.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
@@ -335,7 +335,7 @@ def build_parser() -> argparse.ArgumentParser:
     runp.set_defaults(handler=_run)
 
     postp = sub.add_parser(
-        "post", help="post-process a run: every SPEC.md 4 quantity to RUN_DIR/post",
+        "post", help="post-process a run: every physics.md 4 quantity to RUN_DIR/post",
         description="G_s(t) and its mean beside the G_s* correlation, the radial porosity profile at H "
                     "with eps_bar and the 4 r^6 correlation, porosity probes, backmixing below y = 0.01 m, "
                     "clusters and slugs. Writes post/summary.json and CSV files; works on a run still "
@@ -430,7 +430,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     vec = sub.add_parser(
         "vectors", help="write (or --check) the shared test vectors in coupling/vectors",
-        description="Reference inputs and outputs of every SPEC.md kernel, from liggfoam.models.kernels, "
+        description="Reference inputs and outputs of every physics.md kernel, from liggfoam.models.kernels, "
                     "for C++ tests and in-house kernels. Reproducible bit for bit.")
     vec.add_argument("--out", default=str(vectors.VECTORS_DIR), help="folder to write to")
     vec.add_argument("--check", action="store_true",

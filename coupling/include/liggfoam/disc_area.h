@@ -1,5 +1,5 @@
 // Exact area of a disc inside a rectangle, and the particle-area-fraction
-// (PAF) field of a uniform grid (SPEC.md 3.1). Header-only, no dependency:
+// (PAF) field of a uniform grid (physics.md 3.1). Header-only, no dependency:
 // used by pcddFoam and its tests. Reference: liggfoam.kernels.paf_solid_fraction
 // (the same closed form).
 #ifndef LIGGFOAM_DISC_AREA_H
@@ -106,7 +106,7 @@ inline void add_disc(const UniformGrid &g, double cx, double cy, double r, std::
   }
 }
 
-// SPEC.md 3.1: eps_3D = 1 - 2/sqrt(pi sqrt 3) (1 - eps_2D)^1.5, bounded below.
+// physics.md 3.1: eps_3D = 1 - 2/sqrt(pi sqrt 3) (1 - eps_2D)^1.5, bounded below.
 inline double eps3d_from_eps2d(double eps2d, double eps_min) {
   const double solid = std::max(1.0 - eps2d, 0.0);
   return std::max(1.0 - 2.0 / std::sqrt(M_PI * std::sqrt(3.0)) * solid * std::sqrt(solid), eps_min);

@@ -1,5 +1,5 @@
 """Pictures of a post-processed run (RUN_DIR/post/*.png), no display needed:
-matplotlib (Agg) plots of every SPEC.md 4 quantity, and pyvista off-screen
+matplotlib (Agg) plots of every physics.md 4 quantity, and pyvista off-screen
 snapshots of the particles coloured by vertical velocity beside the cell
 porosity field."""
 

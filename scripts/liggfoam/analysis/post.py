@@ -1,4 +1,4 @@
-"""Post-processing of a run: every quantity of SPEC.md 4 from its files.
+"""Post-processing of a run: every quantity of physics.md 4 from its files.
 
 The analyses are plain functions of arrays (tested on synthetic data with
 known answers); :func:`post_run` applies them to a run folder and writes
@@ -13,7 +13,7 @@ RUN_DIR/post/summary.json and one CSV per quantity:
     cluster_list.csv       every cluster: time, cells, area, extents, centroid, slug
     inventory.csv          particles in the riser, removed, fed, highest feed place, virtual particles (thermo rows)
 
-Averages are over t > 0.2 s (SPEC.md 4); a run that did not reach 0.25 s is
+Averages are over t > 0.2 s (physics.md 4); a run that did not reach 0.25 s is
 averaged over its second half, and summary.json says which.
 """
 
@@ -74,7 +74,7 @@ def flux_mean(window_start, window_end, g_s, t_from: float) -> float:
 
 def radial_profile(eps_rows, r, times, t_from: float) -> dict:
     """Time mean of probe rows (times x bins) after t_from: eps(r), eps_bar (the
-    cross-sectional mean of equal bins) and the SPEC.md 4 correlation at r."""
+    cross-sectional mean of equal bins) and the physics.md 4 correlation at r."""
     eps_rows, times = np.asarray(eps_rows, float), np.asarray(times, float)
     pick = times >= t_from - 1e-12
     if not pick.any():
@@ -189,7 +189,7 @@ def _finite_or_none(value):
 
 
 def post_run(run_dir: Path, out: Path | None = None, definitions: dict | None = None) -> dict:
-    """Every SPEC.md 4 quantity of a run (finished or still going) to `out`
+    """Every physics.md 4 quantity of a run (finished or still going) to `out`
     (default RUN_DIR/post; another folder for a run one may not write in);
     `definitions`: other values of the statistics' keys than the run's."""
     run_dir = Path(run_dir)

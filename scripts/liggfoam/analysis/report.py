@@ -1,5 +1,5 @@
 """report.html of a run: the inputs, the run's status and timings, every
-SPEC.md 4 number beside its correlation, and the pictures. Post-processes
+physics.md 4 number beside its correlation, and the pictures. Post-processes
 first (liggfoam.analysis.post), so ``liggfoam report RUN_DIR`` is all a user runs."""
 
 from __future__ import annotations

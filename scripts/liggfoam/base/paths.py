@@ -24,8 +24,8 @@ def executable(name: str) -> Path:
 
 
 def openfoam_env(base: dict[str, str] | None = None) -> dict[str, str]:
-    """Environment for running OpenFOAM's and the toolkit's solvers (DESIGN.md: only
-    WM_PROJECT_DIR is needed with Debian's packages)."""
+    """Environment for running OpenFOAM's and the toolkit's solvers (with
+    Debian's packages only WM_PROJECT_DIR is needed)."""
     env = dict(os.environ if base is None else base)
     env["WM_PROJECT_DIR"] = str(OPENFOAM_PROJECT_DIR)
     # Without a project version OpenFOAM prints a warning for every etc lookup.

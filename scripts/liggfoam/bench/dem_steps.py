@@ -1,7 +1,7 @@
 """Benchmarks: cost of the parts of a run, as ratios on the same machine.
 
 ``dem_step_costs`` times the DEM side on case 1's initial state (8230
-particles at random in the riser, SPEC.md 2): stock LIGGGHTS with contacts
+particles at random in the riser, physics.md 2): stock LIGGGHTS with contacts
 only, liggghts-pcdd with the same input, then with van der Waals, then with
 PCDD drag in a frozen uniform gas. Each variant runs ``repeats`` times and
 reports the median time per step (LIGGGHTS's own loop time, so start-up and

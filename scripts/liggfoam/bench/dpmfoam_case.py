@@ -20,7 +20,7 @@ from ..runs.case import RunCase
 from ..runs.foam_case import _HEADER, copy_template, run_tool
 
 TEMPLATE_DPMFOAM = paths.CASES / "template" / "dpmfoam"
-POISSON = 0.35              # not in SPEC.md; enters only through E* (the modulus is matched)
+POISSON = 0.35              # not in physics.md; enters only through E* (the modulus is matched)
 REFERENCE_SPEED = 1.0       # m/s: relative impact speed at which the contact times match
 
 DIFFERENCES = (
@@ -33,7 +33,7 @@ DIFFERENCES = (
     "drag: WenYuDrag on the cell's particle volume fraction (DPMFoam's alpha.air, sphere volume "
     "over cell volume) instead of PCDD on each particle's own neighbourhood, and not PAF voidage",
     "walls: wallSpringSliderDashpot with the same modulus and damping; the feed and outlet "
-    "recycling of SPEC.md 2 is not modelled (particles leave through the outlet and are gone)",
+    "recycling of physics.md 2 is not modelled (particles leave through the outlet and are gone)",
     "particles tracked in the 2-D plane of the one-cell-thick mesh (empty front and back)",
 )
 

@@ -1,4 +1,4 @@
-"""Shared test vectors: inputs and reference outputs of the kernels of SPEC.md,
+"""Shared test vectors: inputs and reference outputs of the kernels of physics.md,
 written to ``coupling/vectors/*.json`` for the C++ tests (LIGGGHTS styles,
 pcddFoam) and for users' in-house kernels.
 
@@ -22,7 +22,7 @@ from ..models import kernels as k
 VECTORS_DIR = ROOT / "coupling" / "vectors"
 FORMAT_VERSION = 1
 
-# SPEC.md 1: the riser, grid and materials every vector set uses.
+# physics.md 1: the riser, grid and materials every vector set uses.
 D, L, NX, NY = 2.5e-3, 40e-3, 10, 160
 D_P, RHO_G, MU_G, HAMAKER = 54e-6, 1.28, 1.7e-5, 1.0e-20
 H = 2.5 * D_P
@@ -34,7 +34,7 @@ def _floats(a) -> list:
 
 def _paf_particles() -> tuple[np.ndarray, np.ndarray]:
     """Centres on cell edges, on cell corners, on and across the domain walls,
-    and random ones: every position class of SPEC.md 3.1."""
+    and random ones: every position class of physics.md 3.1."""
     xe, ye = np.linspace(0, D, NX + 1), np.linspace(0, L, NY + 1)
     r = D_P / 2
     special = [
@@ -64,7 +64,7 @@ def paf_vectors() -> dict:
         # Cells smaller than the disc (a post-processing grid), non-uniform in y.
         "fine": (np.linspace(0, 2.0e-4, 11), np.array([0, 1e-5, 3e-5, 6e-5, 1e-4, 1.5e-4, 2.0e-4])),
     }
-    out = {"description": "PAF solid area fraction (SPEC.md 3.1) per cell, shape (nx, ny), "
+    out = {"description": "PAF solid area fraction (physics.md 3.1) per cell, shape (nx, ny), "
                           "x index slowest; eps3d with eps_min = 0.45",
            "x": _floats(x), "y": _floats(y), "radius": _floats(radius), "grids": {}}
     for name, (xe, ye) in grids.items():
@@ -104,7 +104,7 @@ def porosity_vectors() -> dict:
     x = np.concatenate([x[outside], cluster[:, 0]])
     y = np.concatenate([y[outside], cluster[:, 1]])
     lam = k.pcdd_lambda(x, y, D_P, H, width, height)
-    out = {"description": "PCDD (SPEC.md 3.2): random discs with a close-packed cluster; lambda "
+    out = {"description": "PCDD (physics.md 3.2): random discs with a close-packed cluster; lambda "
                           "calibrated on this state, eps_i bounded to [0.45, 1], quintic kernel "
                           "with h = 2.5 d_p; 'mirror' holds the same with the virtual particles "
                           "(mirror images within 3h) of the side walls, and of the bottom too",
@@ -122,7 +122,7 @@ def porosity_vectors() -> dict:
 
 def kernel_vectors() -> dict:
     q = np.concatenate([np.linspace(0, 3.2, 33), [0.999999, 1.000001, 1.999999, 2.000001, 2.999999]])
-    return {"description": "Morris quintic 2D kernel (SPEC.md 3.2): W, dW/dr, d2W/dr2 at r = q h",
+    return {"description": "Morris quintic 2D kernel (physics.md 3.2): W, dW/dr, d2W/dr2 at r = q h",
             "h": H, "q": _floats(q),
             "W": _floats(k.morris_quintic_2d(q * H, H)),
             "dW": _floats(k.morris_quintic_2d(q * H, H, 1)),
@@ -138,7 +138,7 @@ def drag_vectors() -> dict:
     u[0] = v[0]  # zero slip
     u[1] = v[1] + np.array([0.0, 1e-6])  # near-Stokes
     u[2] = v[2] + np.array([30.0, 40.0])  # Re above 1000 for the Wen-Yu branch
-    out = {"description": "Drag force per particle (SPEC.md 3.2), N, for each model",
+    out = {"description": "Drag force per particle (physics.md 3.2), N, for each model",
            "d_p": D_P, "rho_g": RHO_G, "mu_g": MU_G,
            "u": _floats(u), "v": _floats(v), "eps": _floats(eps), "force": {}}
     for model in k.DRAG_MODELS:
@@ -149,7 +149,7 @@ def drag_vectors() -> dict:
 def vdw_vectors() -> dict:
     gaps = np.array([0.0, 0.1e-9, k.H0, 1e-9, 4e-9, 1e-8, 1e-7, 1e-6, 1e-5, 2.6e-5, D_P / 2, 3e-5])
     cut = D_P / 2
-    return {"description": "van der Waals force magnitude (SPEC.md 3.4), N; cut-off gap d_p/2",
+    return {"description": "van der Waals force magnitude (physics.md 3.4), N; cut-off gap d_p/2",
             "hamaker": HAMAKER, "d_p": D_P, "h0": k.H0, "cutoff_gap": cut, "gap": _floats(gaps),
             "pair": _floats(k.vdw_force(gaps, HAMAKER, D_P, cutoff=cut)),
             "wall": _floats(k.vdw_force(gaps, HAMAKER, D_P, wall=True, cutoff=cut))}

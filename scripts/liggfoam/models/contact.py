@@ -1,4 +1,4 @@
-"""Contact parameters of the linear spring-dashpot model (SPEC.md 3.4) for
+"""Contact parameters of the linear spring-dashpot model (physics.md 3.4) for
 LIGGGHTS's ``model hooke/stiffness``.
 
 For a linear spring k and dashpot c between effective mass m_eff,

@@ -1,4 +1,4 @@
-"""Reference kernels: every formula of SPEC.md, in numpy, readable and exact.
+"""Reference kernels: every formula of physics.md, in numpy, readable and exact.
 
 The toolkit's C++ kernels (LIGGGHTS styles, pcddFoam) and a user's in-house
 kernels are checked against these; post-processing uses them to evaluate
@@ -11,11 +11,11 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
-#: 2 / sqrt(pi sqrt(3)) of the 2D-to-3D porosity conversion (SPEC.md 3.1).
+#: 2 / sqrt(pi sqrt(3)) of the 2D-to-3D porosity conversion (physics.md 3.1).
 EPS_2D_TO_3D = 2.0 / np.sqrt(np.pi * np.sqrt(3.0))
-#: Minimum porosity eps_mf (SPEC.md 1).
+#: Minimum porosity eps_mf (physics.md 1).
 EPS_MIN = 0.45
-#: vdW cut-off distance H0 (SPEC.md 1).
+#: vdW cut-off distance H0 (physics.md 1).
 H0 = 0.4e-9
 
 DRAG_MODELS = ("pcdd", "pcdd-wenyu", "wenyu-cell", "gidaspow-cell")
@@ -23,7 +23,7 @@ DRAG_MODELS = ("pcdd", "pcdd-wenyu", "wenyu-cell", "gidaspow-cell")
 GIDASPOW_SWITCH = 0.8
 
 
-# --- PAF: exact disc-rectangle intersection (SPEC.md 3.1) -------------------
+# --- PAF: exact disc-rectangle intersection (physics.md 3.1) -------------------
 
 def _chord_primitive(x, radius):
     """S(x) = integral of sqrt(R^2 - t^2) dt from 0 to x, for |x| <= R."""
@@ -71,7 +71,7 @@ def disc_rectangle_area(cx, cy, radius, x0, x1, y0, y1):
 def paf_solid_fraction(x, y, radius, x_edges, y_edges, weights=None):
     """Solid area fraction of every cell of a rectilinear grid, shape (nx, ny).
 
-    SPEC.md 3.1: the sum over particles of the exact area of each disc inside
+    physics.md 3.1: the sum over particles of the exact area of each disc inside
     the cell, divided by the cell area. Discs crossing the domain boundary
     count only their part inside it. ``radius`` is a scalar or per particle;
     ``weights`` (per particle, default 1) scale each disc's area (a volume
@@ -130,7 +130,7 @@ def ramp_weight(age, steps):
 
 
 class VolumeRamps:
-    """The fed and removed particles' volumes as the gas sees them (SPEC.md
+    """The fed and removed particles' volumes as the gas sees them (physics.md
     3.3: no volume pulse in the continuity equation), the reference of
     pcddFoam's volumeRampSteps. Call :meth:`update` once per exchange with
     that exchange's particles (ids increasing); it returns the discs of the
@@ -167,12 +167,12 @@ class VolumeRamps:
 
 
 def eps3d_from_eps2d(eps2d, eps_min=EPS_MIN):
-    """SPEC.md 3.1: eps_3D = 1 - 2/sqrt(pi sqrt 3) (1 - eps_2D)^1.5, bounded below by eps_min."""
+    """physics.md 3.1: eps_3D = 1 - 2/sqrt(pi sqrt 3) (1 - eps_2D)^1.5, bounded below by eps_min."""
     solid2d = np.clip(1.0 - np.asarray(eps2d, float), 0.0, None)
     return np.maximum(1.0 - EPS_2D_TO_3D * solid2d**1.5, eps_min)
 
 
-# --- PCDD: SPH kernel, local porosity (SPEC.md 3.2) ---------------------------
+# --- PCDD: SPH kernel, local porosity (physics.md 3.2) ---------------------------
 
 def morris_quintic_2d(r, h, derivative=0):
     """Quintic spline kernel of Morris (1996), 2D normalisation, support 3h.
@@ -195,7 +195,7 @@ MIRRORS = ("walls", "walls+bottom", "none")
 
 
 def mirror_images(x, y, h, width, mirror="walls"):
-    """The virtual particles of SPEC.md 3.2: the mirror image across each side
+    """The virtual particles of physics.md 3.2: the mirror image across each side
     wall (x = 0, x = width) of every particle within the kernel's reach 3h of
     it; with ``walls+bottom`` also across y = 0 (and, at the corners, the
     image of that image). Returns (ix, iy, source index)."""
@@ -242,12 +242,12 @@ def _kernel_sums(x, y, h, width=None, mirror="none"):
 
 
 def total_solid_fraction(n, d_p, domain_width, domain_height):
-    """eps_ts = N (pi d_p^3 / 6) / (D L d_p) of SPEC.md 3.2."""
+    """eps_ts = N (pi d_p^3 / 6) / (D L d_p) of physics.md 3.2."""
     return n * (np.pi * d_p**3 / 6.0) / (domain_width * domain_height * d_p)
 
 
 def pcdd_lambda(x, y, d_p, h, domain_width, domain_height, mirror="none"):
-    """Calibration of SPEC.md 3.2: lambda such that the mean over the N particles
+    """Calibration of physics.md 3.2: lambda such that the mean over the N particles
     of lambda sum_j W pi d_p^2 / 6 is the bed's total solid fraction eps_ts
     (the sums with the virtual particles of ``mirror``)."""
     n = np.asarray(x).size
@@ -264,7 +264,7 @@ def pcdd_porosity(x, y, d_p, h, lam, eps_min=EPS_MIN, width=None, mirror="none")
     return np.clip(1.0 - solid, eps_min, 1.0)
 
 
-# --- Particle-gas coupling weights (SPEC.md 3.3) ------------------------------
+# --- Particle-gas coupling weights (physics.md 3.3) ------------------------------
 
 COUPLING_WEIGHTS = ("cell", "bilinear")
 
@@ -305,7 +305,7 @@ def coupling_weights(x, y, x_edges, y_edges, scheme="cell"):
     return cells, weights
 
 
-# --- Drag (SPEC.md 3.2) -------------------------------------------------------
+# --- Drag (physics.md 3.2) -------------------------------------------------------
 
 def _schiller_naumann(re):
     re = np.asarray(re, float)
@@ -355,7 +355,7 @@ def drag_force(u, v, eps, d_p, rho_g, mu_g, model="pcdd"):
     return np.where(moving, magnitude_per_slip, 0.0)[..., None] * slip
 
 
-# --- van der Waals (SPEC.md 3.4) ----------------------------------------------
+# --- van der Waals (physics.md 3.4) ----------------------------------------------
 
 def vdw_force(gap, hamaker, d_p, h0=H0, wall=False, cutoff=None):
     """Magnitude of the van der Waals attraction H_a d_p / (24 max(s, H0)^2);
@@ -369,7 +369,7 @@ def vdw_force(gap, hamaker, d_p, h0=H0, wall=False, cutoff=None):
     return force
 
 
-# --- Correlations (SPEC.md 4) ---------------------------------------------------
+# --- Correlations (physics.md 4) ---------------------------------------------------
 
 def saturated_flux(u0, d_p, rho_p, rho_g, mu_g, g=9.81):
     """Saturated carrying capacity G_s* [kg/(m2 s)]:

@@ -1,4 +1,4 @@
-"""A run's inputs (SPEC.md 1-3): one typed parameter set with its defaults
+"""A run's inputs (physics.md 1-3): one typed parameter set with its defaults
 (the study's case 1), the quantities that follow from them, and reading it
 from a case's ``case.toml``. Its checks are in case_checks.py, the LIGGGHTS
 input it makes in dem_input.py, the OpenFOAM case in foam_case.py."""

@@ -3,7 +3,7 @@
 The template in ``cases/template/openfoam`` reads every number from
 ``system/caseParameters``; this module writes that dictionary from a typed,
 validated :class:`GasCase` and copies the template beside it. Defaults are
-the riser and gas of SPEC.md 1.
+the riser and gas of physics.md 1.
 """
 
 from __future__ import annotations
@@ -77,7 +77,7 @@ def coupling_option_problems(inputs, ranks) -> list[str]:
 
 @dataclass(frozen=True)
 class GasCase:
-    """Gas-side inputs of a pseudo-2D riser run (SPEC.md 1 and 3.3), SI units."""
+    """Gas-side inputs of a pseudo-2D riser run (physics.md 1 and 3.3), SI units."""
 
     width: float = 2.5e-3          # riser width D [m]
     height: float = 40e-3          # riser height L [m]
@@ -99,7 +99,7 @@ class GasCase:
     particle_file: str = "constant/particles"
     particle_directory: str = "constant/particleSeries"
     ranks: int = 1                 # MPI ranks (decomposePar into slabs of cell rows)
-    probe_height: float = 0.015125  # porosity probe row (SPEC.md 4 H) [m]
+    probe_height: float = 0.015125  # porosity probe row (physics.md 4 H) [m]
     probe_bins: int = 20           # bins across: centres at r = -0.95 ... 0.95
     probe_every: int = 0           # CFD steps between probe rows; 0: off
     max_courant: float = 1.0       # gas Courant number that stops the run

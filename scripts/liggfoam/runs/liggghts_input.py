@@ -1,8 +1,8 @@
-"""Pieces of LIGGGHTS input scripts for the pseudo-2D riser (SPEC.md 1, 3.4).
+"""Pieces of LIGGGHTS input scripts for the pseudo-2D riser (physics.md 1, 3.4).
 
 The slab is one particle diameter thick in z with the particle centres in
 its mid-plane; z is a fixed boundary (a periodic z would make every particle
-touch its own image, DESIGN.md), z force and velocity are zeroed, and the
+touch its own image), z force and velocity are zeroed, and the
 walls are of atom type 2 so that particle-wall contacts get their own
 damping (see :mod:`liggfoam.models.contact`).
 """
@@ -18,7 +18,7 @@ PARTICLE_TYPE, WALL_TYPE = 1, 2
 
 @dataclass(frozen=True)
 class Material:
-    """Particles and contacts of SPEC.md 1."""
+    """Particles and contacts of physics.md 1."""
     diameter: float = 54e-6
     density: float = 930.0
     kn: float = 10.0

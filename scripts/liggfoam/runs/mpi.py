@@ -1,7 +1,7 @@
 """Launching the codes under Open MPI.
 
 Open MPI pins every separately started ``mpirun`` to core 0 by default, so
-two codes of one run would share a core (DESIGN.md): every launch here
+two codes of one run would share a core (measured): every launch here
 passes ``--bind-to none``. Root may run Open MPI only when allowed
 explicitly; the toolkit runs as root on its build machines.
 """
