@@ -48,7 +48,9 @@ def test_every_output_file_is_there(reported_run):
     expected += [f"post/{n}" for n in ("summary.json", "gs.csv", "radial_profile.csv", "probes.csv",
                                        "velocity_histogram.csv", "clusters.csv", "cluster_list.csv",
                                        "gs.png", "radial_profile.png", "probes.png", "velocity.png",
-                                       "clusters.png", "cluster_sizes.png", "inventory.png", "inventory.csv", "snapshots.png")]
+                                       "clusters.png", "cluster_sizes.png", "inventory.png", "inventory.csv",
+                                       "snapshots.png", "axial_profile.csv", "solids_map.csv",
+                                       "axial_profile.png", "solids_map.png")]
     for name in expected:
         assert (out / name).is_file(), name
         assert (out / name).stat().st_size > 0 or name == "post/cluster_list.csv", name
@@ -143,13 +145,34 @@ def test_probes_equal_the_reference_paf_of_the_dumped_particles(reported_run):
 
 def test_pictures_are_not_blank(reported_run):
     out, _, _ = reported_run
-    for png in (out / "post").glob("*.png"):
+    pngs = sorted((out / "post").glob("*.png"))
+    assert len(pngs) == 10
+    html = (out / "report.html").read_text()
+    for png in pngs:
+        assert png.with_suffix(".svg").stat().st_size > 1000, png.name   # for a paper
+        assert f'src="post/{png.name}"' in html and "<figcaption><b>" + png.name in html
         image = matplotlib.image.imread(png)[..., :3]
         colours = np.unique((image.reshape(-1, 3) * 255).astype(np.uint8), axis=0)
         assert image.std() > 0.05, png.name           # not a flat picture
         assert len(colours) > 20, png.name            # lines, text, colour maps
         dark = (image.mean(axis=2) < 0.5).mean()
         assert 0.002 < dark < 0.6, png.name           # something drawn, not all black
+
+
+def test_the_axial_profile_holds_the_particles_and_the_pressure(reported_run):
+    # The weight line at the bottom row is every particle's weight per cross-section
+    # (time mean over the averaged snapshots, all 200 particles in the riser).
+    out, _, _ = reported_run
+    case = run_files.load_inputs(out)
+    profile = run_files.read_columns(out / "post" / "axial_profile.csv")
+    assert profile["y_m"].size == case.ny
+    weight = 200 * case.density * math.pi * case.diameter ** 3 / 6 * case.gravity / (case.width * case.diameter)
+    assert 0.8 * weight < profile["weight_above_Pa"][0] <= weight * (1 + 1e-12)
+    assert np.all(np.diff(profile["weight_above_Pa"]) <= 1e-12)      # less above each higher row
+    assert profile["p_Pa"][0] > profile["p_Pa"][-1] > -1.0             # the gas's pressure falls upwards
+    solids = run_files.read_columns(out / "post" / "solids_map.csv")
+    assert solids["x_m"].size == case.nx * case.ny and np.all((0 <= solids["solids_fraction"]) &
+                                                             (solids["solids_fraction"] < 0.55))
 
 
 def test_summary_numbers_are_finite_and_bounded(reported_run):

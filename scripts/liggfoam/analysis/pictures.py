@@ -21,25 +21,34 @@ os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
 
 
 def _save(fig, path: Path) -> Path:
+    """PNG for the report, and SVG beside it for a paper."""
     fig.tight_layout()
     fig.savefig(path, dpi=110)
+    fig.savefig(path.with_suffix(".svg"))
     plt.close(fig)
     return path
+
+
+def _nothing_to_show(ax, text: str) -> None:
+    ax.text(0.5, 0.5, text, ha="center", va="center", transform=ax.transAxes, color="0.35")
 
 
 def plot_flux(post_dir: Path, summary: dict) -> Path:
     gs = run_files.read_columns(post_dir / "gs.csv")
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
     if gs["G_s_kg_m2s"].size:
-        ax.stairs(gs["G_s_kg_m2s"], np.append(gs["window_start_s"], gs["window_end_s"][-1]),
-                  label="G_s per window")
+        # no baseline: the line ends at the last window instead of dropping to 0
+        ax.stairs(gs["G_s_kg_m2s"], 1e3 * np.append(gs["window_start_s"], gs["window_end_s"][-1]),
+                  baseline=None, label="G_s per window")
+    else:
+        _nothing_to_show(ax, "no flux window closed yet")
     start = summary["averaging"]["from"]
     if summary["G_s"]["mean"] is not None:
         ax.axhline(summary["G_s"]["mean"], color="C1", ls="--",
                    label=f"mean for t > {start:.3g} s: {summary['G_s']['mean']:.3g}")
     ax.axhline(summary["G_s"]["correlation_G_s_star"], color="C2", ls=":",
                label=f"correlation G_s* = {summary['G_s']['correlation_G_s_star']:.3g}")
-    ax.set_xlabel("t [s]")
+    ax.set_xlabel("t [ms]")
     ax.set_ylabel("G_s [kg/(m² s)]")
     ax.set_title("outlet solids flux")
     ax.legend(fontsize=8)
@@ -72,17 +81,19 @@ def plot_probes(post_dir: Path) -> Path:
         # Rows every few tens of us: a 1 ms running mean keeps the plot readable
         # (the raw series is probes.csv).
         window = max(1, int(round(1e-3 / np.median(np.diff(t))))) if t.size > 2 else 1
-        if window > 1 and t.size > window:
-            title += " (1 ms running mean)"
-        for name, values in data.items():
-            if name == "time":
-                continue
-            if window > 1 and t.size > window:
+        smooth = window > 1 and t.size > window
+        if smooth:
+            title += ": the series, and its 1 ms running mean"
+        for n, (name, values) in enumerate((k, v) for k, v in data.items() if k != "time_s"):
+            ax.plot(1e3 * t, values, lw=0.5, alpha=0.35 if smooth else 1.0, color=f"C{n}",
+                    label=None if smooth else name)
+            if smooth:
                 kernel = np.ones(window) / window
-                ax.plot(t[window - 1:], np.convolve(values, kernel, mode="valid"), lw=0.9, label=name)
-            else:
-                ax.plot(t, values, lw=0.8, label=name)
-    ax.set_xlabel("t [s]")
+                ax.plot(1e3 * t[window - 1:], np.convolve(values, kernel, mode="valid"), lw=1.1,
+                        color=f"C{n}", label=name)
+    else:
+        _nothing_to_show(ax, "no probe rows (probe_every = 0)")
+    ax.set_xlabel("t [ms]")
     ax.set_ylabel("eps_3D at H")
     ax.set_title(title)
     ax.legend(fontsize=8, ncol=4)
@@ -105,9 +116,15 @@ def plot_velocity(post_dir: Path, summary: dict) -> Path:
     return _save(fig, post_dir / "velocity.png")
 
 
-def plot_clusters(post_dir: Path) -> Path:
+def plot_clusters(post_dir: Path, summary: dict) -> Path:
     data = run_files.read_columns(post_dir / "clusters.csv")
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    clu = summary["clusters"]
+    if not data["time_s"].size:
+        _nothing_to_show(ax, "no gas output yet")
+    elif not (data["clusters"].any() or data["slugs"].any()):
+        _nothing_to_show(ax, f"no cluster (eps_3D < {clu['dense_eps']:g}) in any of the {data['time_s'].size} "
+                             "gas outputs")
     if data["time_s"].size:
         ax.plot(data["time_s"], data["clusters_lower"], "o-", ms=3, label="clusters, lower half")
         ax.plot(data["time_s"], data["clusters_upper"], "s-", ms=3, label="clusters, upper half")
@@ -115,7 +132,7 @@ def plot_clusters(post_dir: Path) -> Path:
                else 1e-3, color="C3", alpha=0.5, label="slugs")
     ax.set_xlabel("t [s]")
     ax.set_ylabel("count")
-    ax.set_title("clusters (eps < 0.85) and slugs (> 2/3 D)")
+    ax.set_title(f"clusters (eps_3D < {clu['dense_eps']:g}) and slugs (wider than {clu['slug_extent_of_D']:.3g} D)")
     ax.legend(fontsize=8)
     return _save(fig, post_dir / "clusters.png")
 
@@ -130,6 +147,8 @@ def plot_cluster_sizes(post_dir: Path, summary: dict) -> Path:
         edges = np.arange(0.5, max(sizes.max(), 1) + 1.5)
         ax.hist(sizes, bins=edges if edges.size < 60 else 40, color="C0", alpha=0.8)
         ax.set_yscale("log")
+    else:
+        _nothing_to_show(ax, "no cluster in the averaged outputs")
     ax.set_xlabel("cluster size [cells]")
     ax.set_ylabel("clusters")
     ax.set_title(f"cluster sizes, t > {start:.3g} s")
@@ -150,20 +169,82 @@ def plot_inventory(post_dir: Path) -> Path:
     return _save(fig, post_dir / "inventory.png")
 
 
-def snapshot_pairs(run_dir: Path, count: int = 6) -> list[tuple[float, Path, Path]]:
-    """Up to ``count`` times, evenly spread, with both a particle snapshot and a
-    gas field: (time, particle file, gas folder)."""
+def snapshot_times(run_dir: Path, count: int = 6) -> list[tuple[float, Path, object]]:
+    """t = 0 and ``count`` more times spread evenly to the end, each with a
+    particle snapshot and the gas of the same time: (time, particle file,
+    cell fields). The gas at t = 0 is its start with the initial packing's
+    porosity (vtk_output.initial_gas)."""
+    from ..runs import vtk_output
+
     case = run_files.load_inputs(run_dir)
     gas = {round(t / case.cfd_dt): folder for t, folder in run_files.complete_field_times(run_dir)}
-    pairs = []
+    first, later = None, []
     for step, path in run_files.complete_snapshots(run_dir):
         key = round(step * case.dem_dt / case.cfd_dt)
-        if step > 0 and key in gas:
-            pairs.append((step * case.dem_dt, path, gas[key]))
-    if len(pairs) > count:
-        pick = np.unique(np.linspace(0, len(pairs) - 1, count).round().astype(int))
-        pairs = [pairs[k] for k in pick]
-    return pairs
+        if step == 0 and (Path(run_dir) / "cfd" / "0" / "U").is_file():
+            first = (0.0, path, None)
+        elif key in gas:
+            later.append((step * case.dem_dt, path, gas[key]))
+    if len(later) > count:
+        pick = np.unique(np.linspace(0, len(later) - 1, count).round().astype(int))
+        later = [later[k] for k in pick]
+    chosen = ([first] if first else []) + later
+    return [(t, p, vtk_output.initial_gas(run_dir, case) if folder is None
+             else run_files.read_cells(folder, case.nx, case.ny)) for t, p, folder in chosen]
+
+
+def plot_axial_profile(post_dir: Path, summary: dict) -> Path:
+    """Time-mean solids fraction and pressure along the riser, the pressure
+    beside the weight of the particles above each height."""
+    data = run_files.read_columns(post_dir / "axial_profile.csv")
+    fig, (left, right) = plt.subplots(1, 2, figsize=(7.2, 4.2), sharey=True)
+    y = 1e3 * data["y_m"]
+    start = summary["averaging"]["from"]
+    if data["y_m"].size and np.isfinite(data["solids_fraction"]).any():
+        left.plot(data["solids_fraction"], y, color="C0")
+        right.plot(data["p_Pa"], y, color="C1", label="gas pressure (outlet: 0)")
+        right.plot(data["weight_above_Pa"], y, "k--", lw=0.9, label="weight of the particles above")
+        right.legend(fontsize=8)
+    else:
+        _nothing_to_show(left, "no gas output in the averaging interval")
+    left.set_xlabel("solids fraction 1 - eps_3D, cross-section mean")
+    left.set_ylabel("y [mm]")
+    right.set_xlabel("p [Pa], cross-section mean")
+    fig.suptitle(f"along the riser, time mean over t > {start:.3g} s", fontsize=10)
+    return _save(fig, post_dir / "axial_profile.png")
+
+
+def plot_solids_map(post_dir: Path, summary: dict, width: float, height: float) -> Path:
+    """Time-mean solids fraction of every cell, and the solids' time-mean
+    velocity over it (arrows; every cell a particle visited)."""
+    data = run_files.read_columns(post_dir / "solids_map.csv")
+    xs, ys = np.unique(data["x_m"]), np.unique(data["y_m"])
+    nx, ny = xs.size, ys.size
+    fig, (left, right) = plt.subplots(1, 2, figsize=(4.4, 8.4), sharey=True)
+    extent = (0, 1e3 * width, 0, 1e3 * height)
+    start = summary["averaging"]["from"]
+    if nx and np.isfinite(data["solids_fraction"]).any():
+        solids = data["solids_fraction"].reshape(ny, nx)
+        image = left.imshow(solids, origin="lower", extent=extent, aspect="equal", cmap="magma_r",
+                            vmin=0, vmax=max(0.05, float(np.nanmax(solids))))
+        fig.colorbar(image, ax=left, location="bottom", pad=0.08, label="1 - eps_3D")
+        right.imshow(solids, origin="lower", extent=extent, aspect="equal", cmap="Greys", vmin=0,
+                     vmax=max(0.05, float(np.nanmax(solids))) * 2)
+        vx, vy = data["vx_m_s"].reshape(ny, nx), data["vy_m_s"].reshape(ny, nx)
+        every = max(1, ny // 40)  # about 40 rows of arrows
+        gx, gy = np.meshgrid(1e3 * xs, 1e3 * ys)
+        right.quiver(gx[::every], gy[::every], vx[::every], vy[::every],
+                     np.where(vy[::every] < 0, 1.0, 0.0), cmap="coolwarm", clim=(0, 1), angles="xy",
+                     width=0.012)
+    else:
+        _nothing_to_show(left, "no output in the averaging interval")
+    left.set_title("solids fraction", fontsize=9)
+    right.set_title("solids velocity\n(red: downwards)", fontsize=9)
+    for ax in (left, right):
+        ax.set_xlabel("x [mm]")
+    left.set_ylabel("y [mm]")
+    fig.suptitle(f"time mean, t > {start:.3g} s", fontsize=10)
+    return _save(fig, post_dir / "solids_map.png")
 
 
 def _render_panel(mesh, scalars: str, cmap: str, clim, width: float, height: float, size, point_px=None):
@@ -188,46 +269,59 @@ def _render_panel(mesh, scalars: str, cmap: str, clim, width: float, height: flo
 
 
 def render_snapshots(run_dir: Path, post_dir: Path, count: int = 6, column_px: int = 160) -> Path | None:
-    """One figure: for each chosen time, the particles (coloured by v_y) and
-    the porosity field side by side, rendered off-screen by pyvista."""
+    """One figure: at t = 0 and ``count`` times to the end, the particles
+    (coloured by v_y) and the porosity field side by side, rendered
+    off-screen by pyvista, on axes in mm."""
     import pyvista as pv
 
     from ..runs import vtk_output
 
     run_dir = Path(run_dir)
     case = run_files.load_inputs(run_dir)
-    pairs = snapshot_pairs(run_dir, count)
-    if not pairs:
+    chosen = snapshot_times(run_dir, count)
+    if not chosen:
         return None
     aspect = case.height / case.width
     size = (column_px, int(min(max(column_px * aspect, 300), 2400)))
-    loaded = []
-    for time, ppath, gpath in pairs:
-        parts = run_files.read_particles(ppath, case.dem_dt)
-        cells = run_files.read_cells(gpath, case.nx, case.ny)
-        loaded.append((time, parts, cells))
+    loaded = [(time, run_files.read_particles(ppath, case.dem_dt), cells) for time, ppath, cells in chosen]
+    # what the camera sees (_render_panel), in mm: the riser's height and 1 %
+    span_y = 1e3 * case.height * 1.01
+    span_x = span_y * size[0] / size[1]
+    extent = (1e3 * case.width / 2 - span_x / 2, 1e3 * case.width / 2 + span_x / 2,
+              1e3 * case.height / 2 - span_y / 2, 1e3 * case.height / 2 + span_y / 2)
     vmax = max(float(np.percentile(np.abs(p["vy"]), 98)) if len(p) else 0.0 for _, p, _ in loaded) or 1.0
     # The column is 'size[1] / aspect' pixels wide at this zoom: a particle is d_p of it.
     # (drawn at least 3 px wide, so that a dilute riser still shows its particles).
     point_px = max(3.0, size[1] / aspect * case.diameter / case.width)
-    fig, axes = plt.subplots(1, 2 * len(loaded), figsize=(1.2 * 2 * len(loaded) + 1.5, 11), squeeze=False)
+    panel_height = min(11.0, 1.2 * size[1] / size[0])  # a short riser gets a short figure
+    fig, axes = plt.subplots(1, 2 * len(loaded), figsize=(1.2 * 2 * len(loaded) + 1.5, panel_height + 1.6),
+                             squeeze=False)
     for k, (time, parts, cells) in enumerate(loaded):
         pm = pv.PolyData(np.column_stack([parts["x"], parts["y"], np.zeros(len(parts))]))
         pm["v_y"] = parts["vy"]
         gm = pv.wrap(vtk_output.gas_mesh(cells, case))
         left = _render_panel(pm, "v_y", "coolwarm", (-vmax, vmax), case.width, case.height, size, point_px)
         right = _render_panel(gm, "eps", "viridis", (0.45, 1.0), case.width, case.height, size)
-        for ax, image, label in ((axes[0, 2 * k], left, "particles"), (axes[0, 2 * k + 1], right, "eps")):
-            ax.imshow(image)
-            ax.set_xticks([])
-            ax.set_yticks([])
+        for n, (ax, image, label) in enumerate(((axes[0, 2 * k], left, "particles"),
+                                                 (axes[0, 2 * k + 1], right, "eps"))):
+            ax.imshow(image, extent=extent)
+            ax.set_xticks([0, round(1e3 * case.width, 2)])
+            ax.tick_params(labelsize=6)
+            if k or n:
+                ax.set_yticklabels([])
+            else:
+                ax.set_ylabel("y [mm]")
             ax.set_title(f"{label}\n{time * 1e3:.1f} ms", fontsize=8)
-    fig.colorbar(plt.cm.ScalarMappable(matplotlib.colors.Normalize(-vmax, vmax), "coolwarm"),
-                 ax=axes[0, :].tolist(), location="left", fraction=0.02, pad=0.02, label="v_y [m/s]")
-    fig.colorbar(plt.cm.ScalarMappable(matplotlib.colors.Normalize(0.45, 1.0), "viridis"),
-                 ax=axes[0, :].tolist(), location="right", fraction=0.02, pad=0.02, label="eps_3D")
+    axes[0, 0].set_xlabel("x [mm]", fontsize=7)
+    fig.subplots_adjust(bottom=0.16, top=0.92, wspace=0.15)
+    for left_edge, mappable, label in (
+            (0.12, plt.cm.ScalarMappable(matplotlib.colors.Normalize(-vmax, vmax), "coolwarm"), "particles: v_y [m/s]"),
+            (0.56, plt.cm.ScalarMappable(matplotlib.colors.Normalize(0.45, 1.0), "viridis"), "gas: eps_3D")):
+        fig.colorbar(mappable, cax=fig.add_axes([left_edge, 0.05, 0.32, 0.015]), orientation="horizontal",
+                     label=label)
     path = Path(post_dir) / "snapshots.png"
     fig.savefig(path, dpi=150, bbox_inches="tight")
+    fig.savefig(path.with_suffix(".svg"), bbox_inches="tight")
     plt.close(fig)
     return path
 
@@ -235,9 +329,11 @@ def render_snapshots(run_dir: Path, post_dir: Path, count: int = 6, column_px: i
 def draw_all(run_dir: Path, summary: dict, post_dir: Path | None = None) -> list[Path]:
     """Every picture of a run, into its post folder (or `post_dir`)."""
     post_dir = Path(post_dir) if post_dir is not None else Path(run_dir) / "post"
+    case = run_files.load_inputs(run_dir)
     out = [plot_flux(post_dir, summary), plot_radial_profile(post_dir, summary), plot_probes(post_dir),
-           plot_velocity(post_dir, summary), plot_clusters(post_dir),
-           plot_cluster_sizes(post_dir, summary), plot_inventory(post_dir)]
+           plot_velocity(post_dir, summary), plot_clusters(post_dir, summary),
+           plot_cluster_sizes(post_dir, summary), plot_inventory(post_dir), plot_axial_profile(post_dir, summary),
+           plot_solids_map(post_dir, summary, case.width, case.height)]
     snap = render_snapshots(run_dir, post_dir)
     if snap:
         out.append(snap)

@@ -188,6 +188,46 @@ def _finite_or_none(value):
     return value
 
 
+def time_mean_fields(case, fields, snapshots, t_from: float) -> dict:
+    """Over the averaging interval, on the gas cells (ny, nx): the porosity
+    eps_3D and the pressure [Pa] of the gas outputs, the solids' mass-mean
+    velocity [m/s] of the particle snapshots (NaN in a cell no particle
+    visited), and per cell row the weight of the particles above it per
+    riser cross-section [Pa]. (NaN everywhere if the interval holds none.)"""
+    ny, nx = case.ny, case.nx
+    dx, dy = case.width / nx, case.height / ny
+    eps_sum, p_sum, n_fields = np.zeros((ny, nx)), np.zeros((ny, nx)), 0
+    for time, folder in fields:
+        if time >= t_from - 1e-12:
+            cells = run_files.read_cells(folder, nx, ny)
+            eps_sum += cells.eps
+            p_sum += case.rho_gas * cells.p
+            n_fields += 1
+    mass, px, py = np.zeros((ny, nx)), np.zeros((ny, nx)), np.zeros((ny, nx))
+    y_edges = np.arange(ny + 1) * dy
+    weight, n_snaps = np.zeros(ny), 0
+    for step, path in snapshots:
+        if step * case.dem_dt < t_from - 1e-12:
+            continue
+        parts = run_files.read_particles(path, case.dem_dt)
+        m = case.density * math.pi * (2 * parts["radius"]) ** 3 / 6
+        i = np.clip((parts["x"] / dx).astype(int), 0, nx - 1)
+        j = np.clip((parts["y"] / dy).astype(int), 0, ny - 1)
+        np.add.at(mass, (j, i), m)
+        np.add.at(px, (j, i), m * parts["vx"])
+        np.add.at(py, (j, i), m * parts["vy"])
+        # the weight above each row's centre, per area of the riser's cross-section
+        above = np.array([m[parts["y"] > y].sum() for y in (y_edges[:-1] + dy / 2)])
+        weight += above * case.gravity / (case.width * case.diameter)
+        n_snaps += 1
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return {"x": (np.arange(nx) + 0.5) * dx, "y": (np.arange(ny) + 0.5) * dy,
+                "eps": eps_sum / n_fields if n_fields else np.full((ny, nx), np.nan),
+                "p": p_sum / n_fields if n_fields else np.full((ny, nx), np.nan),
+                "vx": np.where(mass > 0, px / mass, np.nan), "vy": np.where(mass > 0, py / mass, np.nan),
+                "weight_above": weight / n_snaps if n_snaps else np.full(ny, np.nan)}
+
+
 def post_run(run_dir: Path, out: Path | None = None, definitions: dict | None = None) -> dict:
     """Every physics.md 4 quantity of a run (finished or still going) to `out`
     (default RUN_DIR/post; another folder for a run one may not write in);
@@ -306,6 +346,15 @@ def post_run(run_dir: Path, out: Path | None = None, definitions: dict | None = 
         "synchronisation_note": "Pearson correlation of the cluster counts of the lower and upper halves "
                                 "over all gas output times (None: fewer than 3 times or a constant count)",
     }
+
+    # the time-mean fields: along the riser, and over the riser's cells
+    means = time_mean_fields(case, fields, snapshots, t_from)
+    _write_csv(out / "axial_profile.csv", ["y_m", "solids_fraction", "p_Pa", "weight_above_Pa"],
+               zip(means["y"], 1.0 - means["eps"].mean(axis=1), means["p"].mean(axis=1), means["weight_above"]))
+    j, i = np.divmod(np.arange(case.nx * case.ny), case.nx)
+    _write_csv(out / "solids_map.csv", ["x_m", "y_m", "solids_fraction", "vx_m_s", "vy_m_s"],
+               zip(means["x"][i], means["y"][j], 1.0 - means["eps"].ravel(), means["vx"].ravel(),
+                   means["vy"].ravel()))
 
     # inventory: the feed holds the count (each particle that leaves is fed
     # back at the lowest free place); the virtual particles are the mirror

@@ -25,6 +25,54 @@ def _rows(pairs) -> str:
     return "\n".join(f"<tr><th>{html.escape(k)}</th><td>{_fmt(v)}</td></tr>" for k, v in pairs)
 
 
+#: What each picture shows, under it in the report.
+CAPTIONS = {
+    "gs": "Outlet solids flux G_s per flux window against time, its mean over the averaging interval, and "
+          "the carrying capacity G_s* of the correlation.",
+    "radial_profile": "Time-mean porosity across the riser at the probe height (exact PAF in bins), its "
+                      "cross-section mean eps_bar, and the 4 r^6 correlation at that eps_bar.",
+    "probes": "Porosity at the probe height near the walls (r = -0.95, 0.95) and at the axis (r = -0.05, "
+              "0.05): the series, and its running mean.",
+    "velocity": "Vertical velocity of the particles below the backmixing height, over the averaged "
+                "snapshots: the share moving down is the backmixing.",
+    "clusters": "Clusters (connected cells denser than the threshold) in the lower and upper halves of the "
+                "riser, and slugs (clusters across most of the riser), at every gas output.",
+    "cluster_sizes": "Sizes of the clusters over the averaged gas outputs.",
+    "inventory": "Real particles in the riser (the feed holds the count) and the virtual (mirror) particles "
+                 "of the PCDD sums, against time.",
+    "axial_profile": "Time-mean solids fraction and gas pressure along the riser (cross-section means); the "
+                     "dashed line is the weight of the particles above each height per cross-section: the "
+                     "pressure drop beyond it is wall friction and the solids' acceleration.",
+    "solids_map": "Time-mean solids fraction of every cell, and the particles' time-mean velocity over it "
+                  "(red arrows: moving down on average): the core-annulus structure, if any.",
+    "snapshots": "The particles (coloured by v_y) and the gas porosity side by side at t = 0 and at times "
+                 "spread to the end of the run.",
+}
+
+
+def _exit_words(codes: dict | None) -> str:
+    """{'dem': 0, 'cfd': -9} as 'LIGGGHTS: success; pcddFoam: killed by signal 9'."""
+    if not codes:
+        return "n/a (no summary: the run is going or was killed)"
+
+    def word(code):
+        if code is None:
+            return "did not exit"
+        if code == 0:
+            return "success"
+        return f"killed by signal {-code}" if code < 0 else f"error (exit status {code})"
+    return f"LIGGGHTS: {word(codes.get('dem'))}; pcddFoam: {word(codes.get('cfd'))}"
+
+
+def _input_rows(inputs: dict) -> list[tuple[str, str]]:
+    """The inputs with their units (the case's own field metadata)."""
+    from dataclasses import fields
+
+    from ..runs.case import RunCase
+    units = {f.name: f.metadata.get("unit", "") for f in fields(RunCase)}
+    return [(f"{k} [{units[k]}]" if units.get(k, "-") not in ("-", "") else k, v) for k, v in sorted(inputs.items())]
+
+
 def make_report(run_dir: Path, out: Path | None = None, definitions: dict | None = None) -> Path:
     """OUT/report.html with OUT/post (default OUT: the run folder, which then
     also gets its ParaView files brought up to date); `definitions`: other
@@ -65,20 +113,21 @@ def make_report(run_dir: Path, out: Path | None = None, definitions: dict | None
     probes = [(f"eps at H, {k} (mean, std)", f"{_fmt(v['mean'])} ± {_fmt(v['std'])}")
               for k, v in por["probes"].items()]
     run_rows = [("status", run_summary.get("status", "running or cut short")),
-                ("exit status", run_summary.get("exit_status")),
+                ("how the codes ended", _exit_words(run_summary.get("exit_status"))),
                 ("lambda (PCDD)", run_summary.get("lambda")),
                 ("lambda without virtual particles", run_summary.get("lambda_without_virtual")),
                 ("wall time [s], every leg of the run", run_files.wall_time(run_dir)),
                 ("wall time [s], this leg", timings.get("wall")),
-                ("DEM loop [s]", timings.get("dem_loop")),
-                ("DEM waiting for the CFD [s]", timings.get("dem_waiting_for_cfd")),
-                ("CFD execution [s]", timings.get("cfd_execution"))]
+                ("of which the DEM's loop [s] (wall)", timings.get("dem_loop")),
+                ("of which the DEM waited for the CFD [s] (wall)", timings.get("dem_waiting_for_cfd")),
+                ("the CFD's execution [s] (wall, beside the DEM)", timings.get("cfd_execution"))]
     phases = timings.get("phases", {})
     run_rows += [(f"DEM, {k} [s]" if k.startswith("liggghts ") else f"DEM, fix {k} [s]", v)
                  for k, v in phases.get("dem", {}).items()]
     run_rows += [(f"CFD, {k} [s]", v) for k, v in phases.get("cfd", {}).items()]
     figures = "\n".join(f'<figure><img src="{img.relative_to(out)}" alt="{img.stem}">'
-                        f"<figcaption>{img.name}</figcaption></figure>" for img in images)
+                        f"<figcaption><b>{img.name}</b> (also .svg): "
+                        f"{html.escape(CAPTIONS.get(img.stem, ''))}</figcaption></figure>" for img in images)
     page = f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>liggfoam run {html.escape(summary['case'])}</title>
 <style>body{{font-family:sans-serif;max-width:1100px;margin:2em auto}}table{{border-collapse:collapse;margin:1em 0}}
@@ -91,7 +140,7 @@ figure{{display:inline-block;margin:0.5em;vertical-align:top}}img{{max-width:100
 <h2>Results</h2><table>{_rows(results + probes)}</table>
 <h2>Run</h2><table>{_rows(run_rows)}</table>
 <h2>Pictures</h2>{figures}
-<h2>Inputs</h2><table>{_rows(sorted(inputs.items()))}</table>
+<h2>Inputs</h2><table>{_rows(_input_rows(inputs))}</table>
 </body></html>
 """
     return write_text(out / "report.html", page)
