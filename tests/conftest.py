@@ -41,9 +41,10 @@ def thermo_rows(log_text: str) -> list[list[str]]:
     return rows
 
 
-def processes_of(folder: Path) -> list[int]:
+def processes_of(folder: Path, *, environment: bool = False) -> list[int]:
     """PIDs whose command line or working directory is in `folder` (LIGGGHTS
-    runs in RUN_DIR/dem with relative paths; pcddFoam gets -case RUN_DIR/cfd)."""
+    runs in RUN_DIR/dem with relative paths; pcddFoam gets -case RUN_DIR/cfd),
+    or (environment) whose environment names it (a Slurm daemon's jobs)."""
     found = []
     folder = str(folder)
     for proc in Path("/proc").iterdir():
@@ -52,8 +53,9 @@ def processes_of(folder: Path) -> list[int]:
         try:
             cmdline = (proc / "cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")
             cwd = os.readlink(proc / "cwd")
+            environ = (proc / "environ").read_bytes().decode(errors="replace") if environment else ""
         except OSError:
             continue
-        if "pytest" not in cmdline and (folder in cmdline or cwd.startswith(folder)):
+        if "pytest" not in cmdline and (folder in cmdline or cwd.startswith(folder) or folder in environ):
             found.append(int(proc.name))
     return found

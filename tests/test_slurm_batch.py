@@ -24,28 +24,13 @@ import pytest
 
 from liggfoam.base import paths
 
+from conftest import processes_of
+
 LIGGFOAM = paths.ROOT / ".venv" / "bin" / "liggfoam"
 SLURM_LOCAL = paths.ROOT / "tools" / "slurm_local.sh"
 # A run's outputs that are the same to the byte wherever it ran (the logs and
 # the LIGGGHTS input hold the machine's paths and timings).
 NOT_COMPARED = {"log.liggghts", "screen.txt", "log.pcddFoam", "log.blockMesh", "in.liggghts"}
-
-
-def _processes_holding(text: str) -> list[str]:
-    """Processes whose command line, working folder or environment name `text`."""
-    found = []
-    for proc in Path("/proc").iterdir():
-        if not proc.name.isdigit() or int(proc.name) == os.getpid():
-            continue
-        try:
-            cmdline = (proc / "cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")
-            cwd = os.readlink(proc / "cwd")
-            environ = (proc / "environ").read_bytes().decode(errors="replace")
-        except OSError:
-            continue
-        if text in cmdline or cwd.startswith(text) or text in environ:
-            found.append(f"{proc.name}: {cmdline.strip()[:120]}")
-    return found
 
 
 def _port_free(port: int) -> bool:
@@ -73,9 +58,9 @@ def cluster(tmp_path_factory):
                           timeout=180)
     assert down.returncode == 0, down.stdout + down.stderr
     deadline = time.monotonic() + 20
-    while _processes_holding(str(folder)) and time.monotonic() < deadline:
+    while processes_of(folder, environment=True) and time.monotonic() < deadline:
         time.sleep(0.5)
-    assert _processes_holding(str(folder)) == [], "left running"
+    assert processes_of(folder, environment=True) == [], "left running"
     assert all(_port_free(p) for p in ports), f"a port of the cluster is still taken: {ports}"
 
 
@@ -181,7 +166,7 @@ def test_cancel_stops_a_run_cleanly_and_leaves_nothing_running(cluster, tmp_path
     summary = json.loads((run_dir / "summary.json").read_text())
     assert summary["status"] == "stopped" and summary["newest_checkpoint"]["dem_step"] > 0
     assert "resume_with" in summary
-    assert _processes_holding(str(run_dir)) == []
+    assert processes_of(run_dir, environment=True) == []
     status = _liggfoam(cluster, "batch", sweep, "--status")
     assert re.search(r"^longer\s+stopped\s+job \d+: cancelled", status.stdout, re.M), status.stdout
 
