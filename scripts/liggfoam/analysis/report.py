@@ -137,6 +137,9 @@ figure{{display:inline-block;margin:0.5em;vertical-align:top}}img{{max-width:100
 <p>Run folder <code>{html.escape(str(run_dir))}</code>. Numbers in <code>post/summary.json</code>, series in
 <code>post/*.csv</code>, VTK files for ParaView in <code>vtk/</code> (open <code>particles.pvd</code> and
 <code>gas.pvd</code>).</p>
+<p>What each number means: the toolkit's <code>docs/physics.md</code> (section 4) and
+<code>docs/outputs.md</code>; the study: CFD-DEM Simulation of Slugging and Non-Slugging Fast Fluidization of
+Fine Particles in a Micro Riser, Processes 2023, 11(10), 2977.</p>
 <h2>Results</h2><table>{_rows(results + probes)}</table>
 <h2>Run</h2><table>{_rows(run_rows)}</table>
 <h2>Pictures</h2>{figures}
