@@ -117,9 +117,10 @@ def test_vtk_files_name_their_fields_and_units_from_t_0(reported_run):
     assert set(particles.point_data.keys()) == {"id", "velocity", "radius", "eps_i", "drag"}
     assert set(fields["particles_STEP.vtu"]) == set(particles.point_data.keys())
     assert meshio.read(out / "vtk" / "gas_0.vtu").cell_data["p"][0].shape == (case.nx * case.ny,)
-    # LIGGGHTS's own dump names its columns
-    header = next(line for line in path.read_text().splitlines() if line.startswith("ITEM: ATOMS"))
-    assert header.split()[2:] == ["id", "x", "y", "vx", "vy", "radius", "v_eps_i", "v_drag_x", "v_drag_y"]
+    # the VTK file names what LIGGGHTS's dump calls f_drag[1..3], with the same values
+    parts = run_files.read_particles(path, case.dem_dt)
+    np.testing.assert_array_equal(particles.point_data["eps_i"], parts["eps"])
+    assert len(np.unique(parts["eps"])) > len(parts) // 2  # a value per particle
 
 
 def test_probes_equal_the_reference_paf_of_the_dumped_particles(reported_run):

@@ -16,6 +16,10 @@ import numpy as np  # noqa: E402
 
 from ..runs import run_files  # noqa: E402
 
+# The same run draws the same SVG bytes (no date, fixed element ids).
+matplotlib.rcParams["svg.hashsalt"] = "liggfoam"
+_SVG = {"metadata": {"Date": None}}
+
 # VTK's default window wants an X server; EGL renders without one.
 os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
 
@@ -24,7 +28,7 @@ def _save(fig, path: Path) -> Path:
     """PNG for the report, and SVG beside it for a paper."""
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    fig.savefig(path.with_suffix(".svg"))
+    fig.savefig(path.with_suffix(".svg"), **_SVG)
     plt.close(fig)
     return path
 
@@ -321,7 +325,7 @@ def render_snapshots(run_dir: Path, post_dir: Path, count: int = 6, column_px: i
                      label=label)
     path = Path(post_dir) / "snapshots.png"
     fig.savefig(path, dpi=150, bbox_inches="tight")
-    fig.savefig(path.with_suffix(".svg"), bbox_inches="tight")
+    fig.savefig(path.with_suffix(".svg"), bbox_inches="tight", **_SVG)
     plt.close(fig)
     return path
 

@@ -94,12 +94,13 @@ def _output(case: RunCase) -> str:
     # larger ids (seen under valgrind). Readers sort by id themselves.
     # One file per snapshot (dump/particles_STEP.txt), so that each is
     # complete once the next one appears: the launcher turns them into
-    # VTK while the run goes. The columns of fix pcdd/drag get names
-    # (LIGGGHTS's dump header then says v_eps_i, not f_drag[1]).
-    dump = ("variable        eps_i atom f_drag[1]\nvariable        drag_x atom f_drag[2]\n"
-            "variable        drag_y atom f_drag[3]\n"
-            f"dump            particles all custom {case.dump_every} dump/particles_*.txt "
-            "id x y vx vy radius v_eps_i v_drag_x v_drag_y\n"
+    # VTK while the run goes. f_drag[1] is eps_i, [2..3] the drag: LIGGGHTS
+    # 3.8 cannot rename a dump column, and an atom-style variable of
+    # f_drag[1] takes the fix's global vector, not its per-particle column
+    # (measured: the same value for every particle), so the names are the
+    # VTK files' and the readers'.
+    dump = (f"dump            particles all custom {case.dump_every} dump/particles_*.txt "
+            "id x y vx vy radius f_drag[1] f_drag[2] f_drag[3]\n"
             'dump_modify     particles format "%d %.10g %.10g %.10g %.10g %.6g %.8g %.6g %.6g"\n'
             if case.dump_every else "")
     return ("variable        vym equal vcm(all,y)\n"

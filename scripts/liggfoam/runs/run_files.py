@@ -142,8 +142,7 @@ def read_particles(path: Path, dem_dt: float) -> Particles:
         raise ValueError(f"{path}: {rows.shape[0]} particle rows, header says {count}")
     rows = rows[np.argsort(rows[:, 0], kind="stable")] if count else rows
     wanted = dict(zip(names, rows.T))
-    rename = {"v_eps_i": "eps", "v_drag_x": "drag_x", "v_drag_y": "drag_y",
-              "f_drag[1]": "eps", "f_drag[2]": "drag_x", "f_drag[3]": "drag_y"}  # (runs made before the names)
+    rename = {"f_drag[1]": "eps", "f_drag[2]": "drag_x", "f_drag[3]": "drag_y"}
     columns = {rename.get(k, k): v for k, v in wanted.items()}
     columns["id"] = columns["id"].astype(np.int64)
     return Particles(step, step * dem_dt, columns)
