@@ -128,7 +128,7 @@ def markdown(header: list[str], rows: list[list]) -> str:
     notes = ", ".join(f"{name} [{unit}]" for name, unit in units.items() if name in header)
     return ("\n".join(lines) + "\n\nUnits: " + notes + ", wall_s [s]. eps_wall, eps_core: the means of the "
             "probes at r = -0.95 and 0.95, and at -0.05 and 0.05 (porosity at H); wall_s: the wall time of "
-            "the run's last start (of a resumed run, since the resume).\n")
+            "every leg of the run (a resumed run: summed over its legs).\n")
 
 
 def draw(runs: list[ComparedRun], out: Path) -> list[Path]:
