@@ -224,31 +224,37 @@ def plot_solids_map(post_dir: Path, summary: dict, width: float, height: float) 
     data = run_files.read_columns(post_dir / "solids_map.csv")
     xs, ys = np.unique(data["x_m"]), np.unique(data["y_m"])
     nx, ny = xs.size, ys.size
-    fig, (left, right) = plt.subplots(1, 2, figsize=(4.4, 8.4), sharey=True)
+    fig, (left, right) = plt.subplots(1, 2, figsize=(4.6, 8.4), sharey=True)
     extent = (0, 1e3 * width, 0, 1e3 * height)
     start = summary["averaging"]["from"]
     if nx and np.isfinite(data["solids_fraction"]).any():
         solids = data["solids_fraction"].reshape(ny, nx)
-        image = left.imshow(solids, origin="lower", extent=extent, aspect="equal", cmap="magma_r",
-                            vmin=0, vmax=max(0.05, float(np.nanmax(solids))))
-        fig.colorbar(image, ax=left, location="bottom", pad=0.08, label="1 - eps_3D")
-        right.imshow(solids, origin="lower", extent=extent, aspect="equal", cmap="Greys", vmin=0,
-                     vmax=max(0.05, float(np.nanmax(solids))) * 2)
+        top = max(0.05, float(np.nanmax(solids)))
+        image = left.imshow(solids, origin="lower", extent=extent, aspect="equal", cmap="magma_r", vmin=0, vmax=top)
+        right.imshow(solids, origin="lower", extent=extent, aspect="equal", cmap="Greys", vmin=0, vmax=2 * top)
+        # one arrow per cell column, about 40 rows of them; the fastest is one row long
         vx, vy = data["vx_m_s"].reshape(ny, nx), data["vy_m_s"].reshape(ny, nx)
-        every = max(1, ny // 40)  # about 40 rows of arrows
+        every = max(1, ny // 40)
         gx, gy = np.meshgrid(1e3 * xs, 1e3 * ys)
+        speed = float(np.nanmax(np.hypot(vx, vy))) or 1.0
+        row_mm = 1e3 * height / ny * every
         right.quiver(gx[::every], gy[::every], vx[::every], vy[::every],
-                     np.where(vy[::every] < 0, 1.0, 0.0), cmap="coolwarm", clim=(0, 1), angles="xy",
-                     width=0.012)
+                              np.where(vy[::every] < 0, 1.0, 0.0), cmap="coolwarm", clim=(0, 1), angles="xy",
+                              scale_units="xy", scale=speed / row_mm, width=0.02, headwidth=3)
+        right.set_title(f"solids velocity\n(red: down; longest {speed:.2g} m/s)", fontsize=8)
+        fig.colorbar(image, ax=[left, right], location="top", fraction=0.02, pad=0.05, aspect=20,
+                     label="solids fraction 1 - eps_3D")
     else:
         _nothing_to_show(left, "no output in the averaging interval")
-    left.set_title("solids fraction", fontsize=9)
-    right.set_title("solids velocity\n(red: downwards)", fontsize=9)
+    left.set_title("solids fraction", fontsize=8)
     for ax in (left, right):
         ax.set_xlabel("x [mm]")
     left.set_ylabel("y [mm]")
-    fig.suptitle(f"time mean, t > {start:.3g} s", fontsize=10)
-    return _save(fig, post_dir / "solids_map.png")
+    fig.suptitle(f"time mean, t > {start:.3g} s", fontsize=10, y=0.995)
+    fig.savefig(post_dir / "solids_map.png", dpi=110)
+    fig.savefig(post_dir / "solids_map.svg", **_SVG)
+    plt.close(fig)
+    return post_dir / "solids_map.png"
 
 
 def _render_panel(mesh, scalars: str, cmap: str, clim, width: float, height: float, size, point_px=None):
