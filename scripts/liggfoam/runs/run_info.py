@@ -43,14 +43,19 @@ def run_info(run_dir: Path) -> dict:
 
 def format_info(info: dict) -> str:
     reached = "n/a" if info["simulated_time"] is None else f"{info['simulated_time']:.6g}"
+    running = info["state"] == "running"
+    legs = "its earlier legs' " if running else ""  # the leg going on has no summary yet
     lines = [f"run {info['run']} (case {info['case']}): {info['state']}",
              f"simulated time {reached} of {info['end_time']:.6g} s"
-             + (f", wall time {info['wall_s']:.0f} s" if info["wall_s"] else ""),
+             + (f", {legs}wall time {info['wall_s']:.0f} s" if info["wall_s"] else ""),
              "inputs not at their defaults: " + (", ".join(f"{k} = {v!r}" for k, v in
                                                           info["inputs_not_default"].items()) or "none")]
     newest = info["newest_checkpoint"]
-    lines.append("newest checkpoint: " + (f"DEM step {newest['dem_step']} (t = {newest['cfd_time']} s)"
-                                          if newest else "none"))
+    if running:  # its files may be in the middle of being written
+        lines.append("newest checkpoint: not checked while the run goes on")
+    else:
+        lines.append("newest checkpoint: " + (f"DEM step {newest['dem_step']} (t = {newest['cfd_time']} s)"
+                                              if newest else "none"))
     if "continue_with" in info:
         lines.append(f"continue with: {info['continue_with']}")
     return "\n".join(lines)
