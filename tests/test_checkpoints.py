@@ -45,6 +45,13 @@ def test_each_checkpoint_pairs_the_dem_restart_with_the_gas_of_its_step(checkpoi
     assert summary["newest_checkpoint"] == {"dem_step": 8000, "cfd_time": "0.002"}
 
 
+def test_the_summary_names_no_path_outside_the_run_folder(checkpointed_run):
+    # A run folder is moved, archived and published: its logs are named from inside it.
+    out, _case, summary = checkpointed_run
+    assert summary["logs"] == {"dem": "dem/log.liggghts", "cfd": "cfd/log.pcddFoam"}
+    assert str(out.resolve()) not in (out / "summary.json").read_text()
+
+
 def test_a_checkpoint_cut_short_or_changed_is_passed_over(checkpointed_run, tmp_path):
     import shutil
     out, _case, _summary = checkpointed_run

@@ -276,7 +276,8 @@ class _CoupledRun:
                                                    "last_G_s", "exchanges")},
             # Timings are those of this process pair (a resumed run: since the resume).
             "timings_s": _timings(wall, dem_info, dem_text, cfd_text),
-            "logs": {"dem": str(self.dem_log), "cfd": str(self.cfd_log)},
+            # relative to the run folder: it may be moved or published
+            "logs": {"dem": str(self.dem_log.relative_to(run_dir)), "cfd": str(self.cfd_log.relative_to(run_dir))},
         }
         if self.stop_reason:
             summary["stop_reason"] = self.stop_reason
