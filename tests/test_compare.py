@@ -91,3 +91,18 @@ def test_an_existing_comparison_is_not_overwritten(two_runs):
     again = _liggfoam("compare", *runs, "--out", out)
     assert again.returncode == 2 and "--force" in again.stderr
     assert _liggfoam("compare", *runs, "--out", out, "--force").returncode == 0
+
+
+def test_a_kept_runs_tables_compare_as_the_run(two_runs):
+    # tools/keep_run_tables.sh keeps a record's runs without their fields: the
+    # table and figures drawn from the kept copy are the run's own.
+    root, runs = two_runs
+    kept = root / "kept" / runs[0].name
+    result = subprocess.run([str(paths.ROOT / "tools" / "keep_run_tables.sh"), str(runs[0]), str(kept)],
+                            capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    for folders, out in (((runs[0], runs[1]), root / "cmp_run"), ((kept, runs[1]), root / "cmp_kept")):
+        result = _liggfoam("compare", *folders, "--out", out)
+        assert result.returncode == 0, result.stdout + result.stderr
+    assert (root / "cmp_kept" / "compare.csv").read_text() == (root / "cmp_run" / "compare.csv").read_text()
+    assert not (kept / "dem").exists() and not (kept / "cfd").exists()

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -131,6 +132,34 @@ def markdown(header: list[str], rows: list[list]) -> str:
             "every leg of the run (a resumed run: summed over its legs).\n")
 
 
+# The post-processing tables draw() reads (with post/summary.json).
+GS_TABLE, PROFILE_TABLE, VELOCITY_TABLE = "gs.csv", "radial_profile.csv", "velocity_histogram.csv"
+
+
+def keep_tables(run_dir: Path, dest: Path) -> Path:
+    """Copies what compare reads of a complete, post-processed run to DEST (a
+    record without the run's fields): inputs.json, summary.json, post/summary.json
+    and the tables; the legs a resume set aside keep only their status and
+    timings (the wall time sums them)."""
+    run_dir, dest = Path(run_dir), Path(dest)
+    if not (run_dir / "post" / "summary.json").is_file():
+        raise FileNotFoundError(f"{run_dir}: not post-processed (no post/summary.json)")
+    if (run_files.load_summary(run_dir) or {}).get("status") != "complete":
+        raise RuntimeError(f"{run_dir}: not a complete run")
+    (dest / "post").mkdir(parents=True, exist_ok=True)
+    shutil.copy2(run_dir / "inputs.json", dest)
+    for name in ("summary.json", GS_TABLE, PROFILE_TABLE, VELOCITY_TABLE):
+        shutil.copy2(run_dir / "post" / name, dest / "post")
+    for leg in run_files.leg_summaries(run_dir):
+        kept = json.loads(leg.read_text())
+        if leg.parent != run_dir:
+            kept = {k: kept[k] for k in ("status", "timings_s") if k in kept}
+        target = dest / leg.relative_to(run_dir)
+        target.parent.mkdir(parents=True, exist_ok=True)
+        write_text(target, json.dumps(kept, indent=1) + "\n")
+    return dest
+
+
 def draw(runs: list[ComparedRun], out: Path) -> list[Path]:
     import matplotlib
     matplotlib.use("Agg")
@@ -156,7 +185,7 @@ def draw(runs: list[ComparedRun], out: Path) -> list[Path]:
 
     fig, ax = plt.subplots(figsize=(6.4, 3.8))
     for n, run in enumerate(runs):
-        stairs(ax, n, run, "gs.csv", "G_s_kg_m2s", "window_start_s", "window_end_s")
+        stairs(ax, n, run, GS_TABLE, "G_s_kg_m2s", "window_start_s", "window_end_s")
         star = post_numbers(run.post)["G_s_star"]
         if star is not None:
             ax.axhline(star, color=f"C{n}", ls=":", lw=0.8)
@@ -164,7 +193,7 @@ def draw(runs: list[ComparedRun], out: Path) -> list[Path]:
 
     fig, ax = plt.subplots(figsize=(5.6, 3.8))
     for n, run in enumerate(runs):
-        prof = run_files.read_columns(run.post_dir / "radial_profile.csv")
+        prof = run_files.read_columns(run.post_dir / PROFILE_TABLE)
         if prof["r_over_R"].size:
             ax.plot(prof["r_over_R"], prof["eps"], "o-", ms=3, color=f"C{n}", label=run.label)
             ax.plot(prof["r_over_R"], prof["correlation_4r6"], "--", lw=0.8, color=f"C{n}")
@@ -187,7 +216,7 @@ def draw(runs: list[ComparedRun], out: Path) -> list[Path]:
 
     fig, ax = plt.subplots(figsize=(5.6, 3.8))
     for n, run in enumerate(runs):
-        stairs(ax, n, run, "velocity_histogram.csv", "density_s_m", "vy_low_m_s", "vy_high_m_s")
+        stairs(ax, n, run, VELOCITY_TABLE, "density_s_m", "vy_low_m_s", "vy_high_m_s")
     ax.axvline(0.0, color="k", lw=0.8)
     finish(fig, ax, "v_y [m/s]", "probability density [s/m]", "vertical particle velocity below y = 1 cm",
            "velocity.png")

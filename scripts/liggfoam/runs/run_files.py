@@ -74,14 +74,18 @@ def load_summary(run_dir: Path) -> dict | None:
     return json.loads(path.read_text()) if path.is_file() else None
 
 
+def leg_summaries(run_dir: Path) -> list[Path]:
+    """summary.json of a run and of every leg a resume set aside (superseded-K/)."""
+    run_dir = Path(run_dir)
+    return [run_dir / "summary.json"] + sorted(run_dir.glob("superseded-*/summary.json"))
+
+
 def wall_time(run_dir: Path) -> float | None:
     """Wall seconds of every leg of a run: its summary's and those of the
     legs a resume set aside (superseded-K/summary.json; a leg killed before
     it wrote one does not count)."""
-    run_dir = Path(run_dir)
-    legs = [run_dir / "summary.json"] + sorted(run_dir.glob("superseded-*/summary.json"))
     walls = []
-    for path in legs:
+    for path in leg_summaries(run_dir):
         try:
             walls.append(float(json.loads(path.read_text())["timings_s"]["wall"]))
         except (OSError, ValueError, KeyError, TypeError):
