@@ -186,10 +186,16 @@ def draw(runs: list[ComparedRun], out: Path) -> list[Path]:
     fig, ax = plt.subplots(figsize=(6.4, 3.8))
     for n, run in enumerate(runs):
         stairs(ax, n, run, GS_TABLE, "G_s_kg_m2s", "window_start_s", "window_end_s")
-        star = post_numbers(run.post)["G_s_star"]
-        if star is not None:
-            ax.axhline(star, color=f"C{n}", ls=":", lw=0.8)
-    finish(fig, ax, "t [s]", "G_s [kg/(m² s)]", "outlet solids flux per window (dotted: each run's G_s*)", "gs.png")
+        numbers = post_numbers(run.post)
+        if numbers["G_s_star"] is not None:
+            ax.axhline(numbers["G_s_star"], color=f"C{n}", ls=":", lw=0.8)
+        # the mean the table gives, over the window it is taken on: the windows
+        # scatter by more than the runs differ
+        if None not in (numbers["G_s_mean"], numbers["averaged_from"], numbers["simulated_time"]):
+            ax.hlines(numbers["G_s_mean"], numbers["averaged_from"], numbers["simulated_time"],
+                      color=f"C{n}", lw=2.5)
+    finish(fig, ax, "t [s]", "G_s [kg/(m² s)]",
+           "outlet solids flux per window (thick: its mean; dotted: G_s*)", "gs.png")
 
     fig, ax = plt.subplots(figsize=(5.6, 3.8))
     for n, run in enumerate(runs):
