@@ -20,6 +20,7 @@ import numpy as np
 
 from ..base.atomic_files import write_csv, write_text
 from ..runs import run_files
+from .post import GS_TABLE, PROFILE_TABLE, VELOCITY_TABLE
 
 # (column, unit, where it is in post/summary.json)
 NUMBERS = (
@@ -130,10 +131,6 @@ def markdown(header: list[str], rows: list[list]) -> str:
     return ("\n".join(lines) + "\n\nUnits: " + notes + ", wall_s [s]. eps_wall, eps_core: the means of the "
             "probes at r = -0.95 and 0.95, and at -0.05 and 0.05 (porosity at H); wall_s: the wall time of "
             "every leg of the run (a resumed run: summed over its legs).\n")
-
-
-# The post-processing tables draw() reads (with post/summary.json).
-GS_TABLE, PROFILE_TABLE, VELOCITY_TABLE = "gs.csv", "radial_profile.csv", "velocity_histogram.csv"
 
 
 def keep_tables(run_dir: Path, dest: Path) -> Path:

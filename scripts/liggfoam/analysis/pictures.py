@@ -15,6 +15,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ..runs import run_files  # noqa: E402
+from .post import GS_TABLE, PROBES_TABLE, PROFILE_TABLE, VELOCITY_TABLE  # noqa: E402
 
 # The same run draws the same SVG bytes (no date, fixed element ids).
 matplotlib.rcParams["svg.hashsalt"] = "liggfoam"
@@ -38,7 +39,7 @@ def _nothing_to_show(ax, text: str) -> None:
 
 
 def plot_flux(post_dir: Path, summary: dict) -> Path:
-    gs = run_files.read_columns(post_dir / "gs.csv")
+    gs = run_files.read_columns(post_dir / GS_TABLE)
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
     if gs["G_s_kg_m2s"].size:
         # no baseline: the line ends at the last window instead of dropping to 0
@@ -60,7 +61,7 @@ def plot_flux(post_dir: Path, summary: dict) -> Path:
 
 
 def plot_radial_profile(post_dir: Path, summary: dict) -> Path:
-    prof = run_files.read_columns(post_dir / "radial_profile.csv")
+    prof = run_files.read_columns(post_dir / PROFILE_TABLE)
     fig, ax = plt.subplots(figsize=(5.2, 3.6))
     ax.plot(prof["r_over_R"], prof["eps"], "o-", label="PAF, time mean")
     ax.plot(prof["r_over_R"], prof["correlation_4r6"], "k--",
@@ -77,7 +78,7 @@ def plot_radial_profile(post_dir: Path, summary: dict) -> Path:
 
 def plot_probes(post_dir: Path) -> Path:
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
-    path = post_dir / "probes.csv"
+    path = post_dir / PROBES_TABLE
     title = "porosity probes"
     if path.is_file():
         data = run_files.read_columns(path)
@@ -105,7 +106,7 @@ def plot_probes(post_dir: Path) -> Path:
 
 
 def plot_velocity(post_dir: Path, summary: dict) -> Path:
-    hist = run_files.read_columns(post_dir / "velocity_histogram.csv")
+    hist = run_files.read_columns(post_dir / VELOCITY_TABLE)
     fig, ax = plt.subplots(figsize=(5.2, 3.6))
     if hist["count"].size:
         ax.stairs(hist["density_s_m"], np.append(hist["vy_low_m_s"], hist["vy_high_m_s"][-1]), fill=True,

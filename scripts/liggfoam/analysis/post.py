@@ -41,6 +41,9 @@ PROBE_R = (-0.95, -0.05, 0.05, 0.95)
 # CSV columns carry their unit in the name (_s, _m, _m_s, _kg_m2s; none: a
 # count or a ratio); docs/outputs.md lists them.
 HISTOGRAM_COLUMNS = ["vy_low_m_s", "vy_high_m_s", "count", "density_s_m"]
+# The tables the pictures and compare read back (with summary.json).
+GS_TABLE, PROFILE_TABLE, VELOCITY_TABLE = "gs.csv", "radial_profile.csv", "velocity_histogram.csv"
+PROBES_TABLE = "probes.csv"
 
 
 MIN_AVERAGE_SPAN = 0.05   # s: the least time after 0.2 s worth averaging over
@@ -260,17 +263,17 @@ def post_run(run_dir: Path, out: Path | None = None, definitions: dict | None = 
     g_star = float(kernels.saturated_flux(case.inlet_velocity, mat.diameter, mat.density, case.rho_gas,
                                           case.mu_gas, case.gravity))
     g_mean = flux_mean(flux["window_start"], flux["window_end"], flux["G_s"], t_from)
-    _write_csv(out / "gs.csv", ["window_start_s", "window_end_s", "particles_removed", "G_s_kg_m2s"],
+    _write_csv(out / GS_TABLE, ["window_start_s", "window_end_s", "particles_removed", "G_s_kg_m2s"],
                zip(flux["window_start"], flux["window_end"], flux["particles_removed"].astype(int), flux["G_s"]))
 
     # porosity at H
     profile = radial_profile(probe_eps, probe_r, probe_t, t_from)
-    _write_csv(out / "radial_profile.csv", ["r_over_R", "eps", "correlation_4r6"],
+    _write_csv(out / PROFILE_TABLE, ["r_over_R", "eps", "correlation_4r6"],
                zip(profile["r"], profile["eps"], profile["correlation"]))
     probes = {}
     if probe_eps.size:
         cols = probe_columns(probe_r)
-        _write_csv(out / "probes.csv", ["time_s"] + [f"r={w:g}" for w in PROBE_R],
+        _write_csv(out / PROBES_TABLE, ["time_s"] + [f"r={w:g}" for w in PROBE_R],
                    ([t] + list(row) for t, row in zip(probe_t, probe_eps[:, cols])))
         probes = {f"r={w:g}": {"mean": float(probe_eps[probe_t >= t_from, k].mean()) if (probe_t >= t_from).any()
                                else None, "std": float(probe_eps[probe_t >= t_from, k].std())
@@ -292,10 +295,10 @@ def post_run(run_dir: Path, out: Path | None = None, definitions: dict | None = 
     if vy_all.size:
         edges = np.linspace(min(vy_all.min(), -0.01), max(vy_all.max(), 0.01), 61)
         counts, edges = np.histogram(vy_all, edges)
-        _write_csv(out / "velocity_histogram.csv", HISTOGRAM_COLUMNS,
+        _write_csv(out / VELOCITY_TABLE, HISTOGRAM_COLUMNS,
                    zip(edges[:-1], edges[1:], counts, counts / (counts.sum() * np.diff(edges))))
     else:
-        _write_csv(out / "velocity_histogram.csv", HISTOGRAM_COLUMNS, [])
+        _write_csv(out / VELOCITY_TABLE, HISTOGRAM_COLUMNS, [])
     backmixing = {
         "below_y": below,
         "whole_riser": below >= case.height,  # the riser is lower than backmixing_height
