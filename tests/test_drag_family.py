@@ -185,6 +185,24 @@ def test_emms_omega_at_the_published_points():
         assert drag.emms_correction(e) == pytest.approx(ratio, rel=0.03), e
 
 
+def test_wen_yu_drag_alone_and_whole_force():
+    """Wen & Yu's drag alone is Gidaspow's law above eps = 0.8 (the same
+    beta, eps^-2.65) to round-off; their whole force (eps^-4.7, the older
+    names' form) is it over eps^1.05. In a packed bed at eps = 0.45 and low
+    Re the drag alone is 0.12 eps^-1.65 / (1 - eps) = 0.81 of Ergun's, the
+    whole force 1.88 times it."""
+    speed = np.array([1e-4, 0.01, 0.3, 2.0])
+    for eps in (0.8, 0.85, 0.92, 0.99, 1.0):
+        e = np.full(speed.shape, eps)
+        alone = drag.wen_yu_law(speed, e, D_P, RHO, MU)
+        np.testing.assert_allclose(drag.gidaspow_law(speed, e, D_P, RHO, MU), alone, rtol=1e-13)
+        np.testing.assert_allclose(drag.wen_yu_total_law(speed, e, D_P, RHO, MU), alone / eps**1.05, rtol=1e-13)
+    slow, eps = np.array([1e-6]), np.array([0.45])
+    ergun = drag.gidaspow_law(slow, eps, D_P, RHO, MU)
+    assert drag.wen_yu_law(slow, eps, D_P, RHO, MU) / ergun == pytest.approx(0.12 * 0.45**-1.65 / 0.55, rel=1e-4)
+    assert drag.wen_yu_total_law(slow, eps, D_P, RHO, MU) / ergun == pytest.approx(1.88, rel=0.01)
+
+
 def test_filtered_correction_on_this_grid():
     """At the riser's 250 um cells (filter (dx dy d_p)^(1/3) = 150 um, D = 0.195
     with v_t = 86.8 mm/s) the correction lies in 0.8-0.95 over the solid
@@ -292,7 +310,7 @@ def test_fix_pcdd_drag_applies_the_choice(tmp_path, law, porosity):
 
 
 @pytest.mark.parametrize("words, message", [
-    ("law stokes", "unknown law 'stokes' (known: study, wen-yu, gidaspow, di-felice, beetstra)"),
+    ("law stokes", f"unknown law 'stokes' (known: {', '.join(drag.LAWS)})"),
     ("porosity mean", "porosity must be pcdd, cell, got 'mean'"),
     ("correction filtered filter_size 1e-4", "correction filtered needs terminal_velocity, gravity"),
     ("correction constant factor x", "correction constant: factor needs a number"),
@@ -318,7 +336,8 @@ def test_an_older_run_loads_with_its_choice(tmp_path):
     (tmp_path / "inputs.json").write_text(json.dumps({"drag_model": "wenyu-cell", "seed": 3, "outlet_wait": 50,
                                                       "pressure_solver": "auto"}))
     case = run_files.load_inputs(tmp_path)
-    assert (case.drag_law, case.drag_porosity, case.drag_correction, case.drag_model) == ("wen-yu", "cell", "none", "")
-    assert asdict(case) == asdict(RunCase(drag_law="wen-yu", drag_porosity="cell", seed=3))
+    assert (case.drag_law, case.drag_porosity, case.drag_correction, case.drag_model) == (
+        "wen-yu-total", "cell", "none", "")
+    assert asdict(case) == asdict(RunCase(drag_law="wen-yu-total", drag_porosity="cell", seed=3))
     clash = RunCase(drag_model="pcdd", drag_law="beetstra")
     assert any("drag_model: 'pcdd' is an older name" in p and "drag_law = 'beetstra'" in p for p in clash.problems())

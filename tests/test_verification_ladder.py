@@ -6,7 +6,9 @@ runs of LIGGGHTS and pcddFoam whose answer is known.
   within 1 % of the terminal velocity at every logged time;
 - packed-bed: a settled bed, gas at half of Ergun's u_mf, Gidaspow's drag
   (Ergun in a bed this dense); the pressure gradient inside the bed within
-  10 % of Ergun's at the bed's porosity;
+  10 % of Ergun's at the bed's porosity, and for two solids the interior
+  against the law times the pseudo-2D mapping's factor, the loss at the
+  bed's surface a fixed part of a row;
 - fluidization: the study's drag, the inlet ramped through u_mf; the
   plateau's pressure drop within 3 % of the bed's buoyant weight per area,
   u_mf read from the curve within 20 % of the drag law's own;
@@ -66,8 +68,10 @@ def test_settling_particle_follows_the_integrated_drag_law(settling):
 
 
 # Terminal velocities [mm/s] of the laws at eps_i = 0.85 (from the reference
-# kernels): they differ by 2 % (Di Felice, Gidaspow) to a factor 2.
-TERMINAL_AT_085 = {"study": 61.8, "wen-yu": 45.7, "gidaspow": 53.9, "di-felice": 52.7, "beetstra": 31.7}
+# kernels): they differ by 2 % (Di Felice, Gidaspow) to a factor 2, except
+# Wen & Yu's drag alone and Gidaspow's, one law above eps = 0.8.
+TERMINAL_AT_085 = {"study": 61.8, "wen-yu": 53.9, "wen-yu-total": 45.7, "gidaspow": 53.9, "di-felice": 52.7,
+                   "beetstra": 31.7}
 
 
 @pytest.mark.parametrize("law", list(TERMINAL_AT_085))
@@ -110,12 +114,36 @@ def test_consistent_pseudo_2d_brings_two_way_settling_towards_the_law(two_way_se
     assert ratio["consistent"] == pytest.approx(1.22, abs=0.1), ratio
 
 
+@pytest.fixture(scope="module")
+def packed_bed_glass(tmp_path_factory):
+    return _run_and_verify(tmp_path_factory, "packed_bed_glass", "packed-bed")
+
+
 def test_packed_bed_pressure_gradient_is_ergun(packed_bed):
     assert packed_bed["drag"] == "law gidaspow porosity cell correction none"
     assert packed_bed["interior_rows"] >= 1, "the bed must be two cell rows deep below its surface"
     assert packed_bed["ratio_to_ergun"] == pytest.approx(1.0, abs=0.10), packed_bed
     # below minimum fluidization: the gas carries less than the bed's weight
     assert packed_bed["pressure_drop"] < 0.8 * packed_bed["buoyant_weight_per_area"]
+
+
+@pytest.mark.parametrize("bed", ["packed_bed", "packed_bed_glass"])
+def test_where_a_packed_bed_departs_from_its_law(bed, request):
+    """Two solids (54 um FCC, Geldart A, cells 4.6 d_p, 3.5 rows of bed;
+    150 um glass, Geldart B, cells 6 d_p, 6 rows), Gidaspow's law: its
+    fixed-bed gradient is Ergun's (the law integrated by verification's own
+    kernel, to 1e-9); inside the bed the gas carries the law times the
+    pseudo-2D mapping's factor (2/3)(1 - eps_2D) / (1 - eps_3D) of its
+    cells, measured 0.4 % apart on both (tolerance 1.5 %: a drag reaction
+    lost or doubled, or the slip taken superficial, is tens of per cent);
+    the whole bed misses about a third of a row at its surface whatever its
+    depth, measured 0.29 and 0.34 rows (bounds 0.1-0.5 rows: a surface
+    cell that carries no drag, or none lost, fails)."""
+    result = request.getfixturevalue(bed)
+    assert result["law_gradient"] == pytest.approx(result["ergun_gradient"], rel=1e-9)
+    assert result["ratio_to_law"] == pytest.approx(result["interior_count_factor"], rel=0.015), result
+    assert 0.1 < result["surface_loss_rows"] < 0.5, result
+    assert result["interior_cells_at_eps_min"] == 1.0
 
 
 def test_fluidized_bed_carries_its_buoyant_weight(fluidization):
@@ -148,3 +176,8 @@ def test_riser_pressure_drop_is_its_momentum_balance(riser_momentum):
     # the gas's own balance (the drag it takes, the pressure on its solid
     # volume) closes too: measured 0.3 %
     assert abs(r["gas_balance"]["imbalance_over_pressure_drop"]) < 0.05, r["gas_balance"]
+
+
+def test_every_law_has_a_settling_rung():
+    from liggfoam.models import drag
+    assert set(TERMINAL_AT_085) == set(drag.LAWS)

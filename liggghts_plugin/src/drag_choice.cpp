@@ -33,8 +33,8 @@ bool parse_number(const char *text, double &value) {
 const std::vector<DragAlias> &drag_aliases() {
   static const std::vector<DragAlias> aliases = {
       {"pcdd", &study_drag_law, DragPorosity::pcdd},
-      {"pcdd-wenyu", &wen_yu_drag_law, DragPorosity::pcdd},
-      {"wenyu-cell", &wen_yu_drag_law, DragPorosity::cell},
+      {"pcdd-wenyu", &wen_yu_total_drag_law, DragPorosity::pcdd},
+      {"wenyu-cell", &wen_yu_total_drag_law, DragPorosity::cell},
       {"gidaspow-cell", &gidaspow_drag_law, DragPorosity::cell},
   };
   return aliases;

@@ -54,8 +54,8 @@ struct DragLaw {
 };
 
 // Each law's record, defined in its own file (drag_law_NAME.cpp).
-extern const DragLaw study_drag_law, wen_yu_drag_law, gidaspow_drag_law, di_felice_drag_law,
-    beetstra_drag_law;
+extern const DragLaw study_drag_law, wen_yu_drag_law, wen_yu_total_drag_law, gidaspow_drag_law,
+    di_felice_drag_law, beetstra_drag_law;
 
 // Every law, in the order `liggfoam keys` lists them; nullptr if unknown.
 const std::vector<const DragLaw *> &drag_laws();

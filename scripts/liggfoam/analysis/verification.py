@@ -216,6 +216,96 @@ def interior_gradient(row_porosity: np.ndarray, row_pressure: np.ndarray, case: 
     return float(gradient), float(row_porosity[:top + 1].mean()), top
 
 
+def law_gradient_cells(case: RunCase, eps: np.ndarray, seen: np.ndarray) -> np.ndarray:
+    """-dp/dy [Pa/m] the run's drag law gives a fixed 3D bed, cell by cell:
+    the gas at the inlet's superficial velocity (interstitial u0 / eps)
+    through particles at rest, (1 - eps) / V_p of them per volume, each
+    taking F_d at the porosity its law sees (``seen``: the cell's for a
+    cell law, its particles' mean eps_i for PCDD), the gas's share eps of
+    the pressure gradient carrying them: eps dp/dy = -(1 - eps) F_d / V_p.
+    With Gidaspow's law below eps = 0.8 it is Ergun's. A cell without
+    particles (seen = nan) carries nothing."""
+    eps, seen = np.asarray(eps, float), np.asarray(seen, float)
+    held = np.isfinite(seen) & (eps < 1.0)
+    out = np.zeros(eps.shape)
+    if held.any():
+        gas = np.zeros((int(held.sum()), 2))
+        gas[:, 1] = case.inlet_velocity / eps[held]
+        drag = case.drag_choice.force(gas, np.zeros_like(gas), seen[held], case.diameter, case.rho_gas,
+                                      case.mu_gas)[:, 1]
+        out[held] = (1.0 - eps[held]) * drag / (eps[held] * particle_volume(case.diameter))
+    return out
+
+
+def bed_structure(run_dir: Path, case: RunCase, times: np.ndarray) -> dict:
+    """Where a fixed bed's pressure drop departs from its drag law's, from
+    each time in ``times`` at which both the gas fields and a particle
+    snapshot were written:
+
+    - the law cell by cell (``law_gradient_cells``), summed up the column
+      (its whole-bed drop) and over the bed's interior rows (those of
+      ``interior_gradient``);
+    - the pseudo-2D mapping inside the bed: the drag the gas takes there
+      over the 3D bed's, (2/3)(1 - eps_2D) / (1 - eps_3D) (1 with
+      pseudo_2d consistent), the share of cells at the eps_min bound, the
+      particles' own eps_i against their cells';
+    - channelling: the gas's superficial flux eps U_y in the two wall
+      columns over the core's, in the interior rows, and the 2D porosity
+      there (the 3D porosity at its bound hides it);
+    - rows: each row's porosity, pressure and law gradient (a figure's
+      profile)."""
+    snapshots = {round(step * case.dem_dt, 9): path for step, path in run_files.complete_snapshots(run_dir)}
+    folders = {round(float(folder.name), 9): folder for folder in foam_io.time_folders(run_dir / "cfd")}
+    dx, dy = case.width / case.nx, case.height / case.ny
+    third = 2.0 / 3.0
+    keys = ("law_gradient", "law_cells_pressure_drop", "count_factor", "cells_at_eps_min", "particle_porosity",
+            "wall_flux_over_core", "wall_eps2d", "core_eps2d")
+    found = {key: [] for key in keys}
+    rows = {}
+    for t in times:
+        if round(t, 9) not in snapshots or round(t, 9) not in folders:
+            continue
+        folder = folders[round(t, 9)]
+        cells = run_files.read_cells(folder, case.nx, case.ny)
+        particles = run_files.read_particles(snapshots[round(t, 9)], case.dem_dt)
+        ix = np.clip((particles["x"] / dx).astype(int), 0, case.nx - 1)
+        iy = np.clip((particles["y"] / dy).astype(int), 0, case.ny - 1)
+        count = np.zeros((case.ny, case.nx))
+        summed = np.zeros((case.ny, case.nx))
+        np.add.at(count, (iy, ix), 1.0)
+        np.add.at(summed, (iy, ix), particles["eps"])
+        with np.errstate(invalid="ignore", divide="ignore"):
+            mean_eps_i = np.where(count > 0, summed / count, np.nan)
+        eps = cells.eps
+        seen = np.where(count > 0, eps if case.drag_porosity == "cell" else mean_eps_i, np.nan)
+        law = law_gradient_cells(case, eps, seen)
+        p = cells.p * case.rho_gas
+        _, _, top = interior_gradient(eps.mean(axis=1), p.mean(axis=1), case)
+        if top < 1:
+            continue
+        inside = slice(0, top + 1)
+        eps2d = cells.eps2d if cells.eps2d is not None else 1.0 - count * math.pi * case.diameter**2 / 4 / (dx * dy)
+        flux = eps * cells.u[:, :, 1]
+        found["law_gradient"].append(float(law[inside].mean()))
+        found["law_cells_pressure_drop"].append(float(law.sum()) * dy / case.nx)
+        factor = (np.ones(top + 1) if case.pseudo_2d == "consistent"
+                  else third * (1.0 - eps2d[inside]) / (1.0 - eps[inside]))
+        found["count_factor"].append(float(factor.mean()))
+        found["cells_at_eps_min"].append(float(np.mean(eps[inside] <= case.eps_min + 1e-9)))
+        found["particle_porosity"].append(float(np.nanmean(mean_eps_i[inside])))
+        found["wall_flux_over_core"].append(float(flux[inside][:, [0, -1]].mean() / flux[inside][:, 1:-1].mean()))
+        found["wall_eps2d"].append(float(eps2d[inside][:, [0, -1]].mean()))
+        found["core_eps2d"].append(float(eps2d[inside][:, 1:-1].mean()))
+        rows = {"row_height": ((np.arange(case.ny) + 0.5) * dy).tolist(), "row_porosity": eps.mean(axis=1).tolist(),
+                "row_pressure": p.mean(axis=1).tolist(), "row_law_gradient": law.mean(axis=1).tolist(),
+                "inlet_pressure": float(foam_io.read_patch_field(folder / "p", "inlet").mean()) * case.rho_gas}
+    if not found["law_gradient"]:
+        raise ValueError(f"{run_dir}: no time with both the gas fields and a particle snapshot in the bed's "
+                         f"steady window (dump_every DEM steps must be a multiple of cfd_write_every CFD steps)")
+    return {**{key: float(np.mean(values)) for key, values in found.items()}, "samples": len(found["law_gradient"]),
+            "rows": rows}
+
+
 # --- the checks ---------------------------------------------------------------
 
 def check_settling(run_dir: Path) -> dict:
@@ -257,6 +347,24 @@ def check_packed_bed(run_dir: Path, settle_after: float = 0.01) -> dict:
     gradient = float(table["interior_gradient"][steady].mean())
     interior_eps = float(table["interior_porosity"][steady].mean())
     ergun = ergun_gradient(case.inlet_velocity, interior_eps, case)
+    structure = bed_structure(run_dir, case, table["time"][steady])
+    law, law_cells = structure["law_gradient"], structure["law_cells_pressure_drop"]
+    dy = case.height / case.ny
+    structure_numbers = {
+        "law_gradient": law, "ratio_to_law": gradient / law,
+        "gas_weight_gradient": case.rho_gas * case.gravity,
+        "law_cells_pressure_drop": law_cells, "ratio_to_law_cells": drop / law_cells,
+        # what the whole bed misses beyond the interior's own ratio to its
+        # law, in rows of the interior's measured gradient: a loss at the
+        # bed's surface is a fixed part of a row whatever the bed's depth
+        "surface_loss_rows": (gradient / law * law_cells - drop) / (gradient * dy),
+        "interior_count_factor": structure["count_factor"],
+        "interior_cells_at_eps_min": structure["cells_at_eps_min"],
+        "interior_particle_porosity": structure["particle_porosity"],
+        "wall_flux_over_core": structure["wall_flux_over_core"],
+        "wall_eps2d": structure["wall_eps2d"], "core_eps2d": structure["core_eps2d"],
+        "structure_samples": structure["samples"],
+    }
     return {
         "kind": "packed-bed", "drag": case.drag_choice.liggghts_words(), "velocity": case.inlet_velocity,
         "interior_gradient": gradient, "interior_porosity": interior_eps,
@@ -269,7 +377,8 @@ def check_packed_bed(run_dir: Path, settle_after: float = 0.01) -> dict:
         "buoyant_weight_per_area": buoyant_weight_per_area(case),
         "ergun_minimum_fluidization": ergun_minimum_fluidization(eps, case),
         "averaged_from": float(table["time"][steady][0]),
-        "series": {key: values.tolist() for key, values in table.items()},
+        **structure_numbers,
+        "series": {**{key: values.tolist() for key, values in table.items()}, **structure["rows"]},
     }
 
 
@@ -459,7 +568,11 @@ def draw(result: dict, path: Path) -> Path:
     import matplotlib.pyplot as plt
 
     series = result["series"]
-    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    if result["kind"] == "packed-bed" and "row_pressure" in series:
+        fig, (ax, profile) = plt.subplots(1, 2, figsize=(11.0, 4.2))
+        _draw_bed_profile(profile, result)
+    else:
+        fig, ax = plt.subplots(figsize=(6.4, 4.0))
     if result["kind"] == "settling":
         t = np.array(series["time"]) * 1e3
         ax.plot(t, -np.array(series["velocity"]) * 1e3, lw=2.5, label=f"coupled run ({result['momentum_coupling']})")
@@ -515,6 +628,34 @@ def draw(result: dict, path: Path) -> Path:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def _draw_bed_profile(ax, result: dict) -> None:
+    """The last sampled time's pressure along the column (row means, less
+    the gas column's weight, from the top of the figure's range) against
+    the drag law's, integrated cell by cell from the same row down: where
+    the two part is where the bed loses drag."""
+    series = result["series"]
+    y = np.array(series["row_height"])
+    porosity = np.array(series["row_porosity"])
+    held = np.nonzero(porosity < 0.999)[0]
+    last = min(len(y) - 1, int(held[-1]) + 2) if held.size else len(y) - 1
+    dy = y[1] - y[0]
+    g = result["gas_weight_gradient"]
+    measured = np.array(series["row_pressure"]) + g * y
+    measured = measured[:last + 1] - measured[last]
+    law = np.array(series["row_law_gradient"])[:last + 1] * dy
+    # from row j's centre to the top row's: half of j, the rows between, half of the top
+    integrated = np.array([law[j:].sum() - 0.5 * (law[j] + law[last]) for j in range(last + 1)])
+    ax.plot(measured, y[:last + 1] * 1e3, "o-", ms=4, label="run: row pressure")
+    ax.plot(integrated, y[:last + 1] * 1e3, "k--", label="the drag law, cell by cell")
+    ax2 = ax.twiny()
+    ax2.plot(porosity[:last + 1], y[:last + 1] * 1e3, color="C2", lw=1, alpha=0.7)
+    ax2.set_xlabel("row porosity eps_3D (green)", color="C2")
+    ax.set(xlabel="pressure above the top row's, less the gas weight [Pa]", ylabel="height [mm]",
+           title=f"whole bed {result['ratio_to_law_cells']:.3f} x the law; "
+                 f"surface loss {result['surface_loss_rows']:.2f} row")
+    ax.legend(fontsize=8, loc="upper right")
 
 
 def verify(kind: str, run_dir: Path, out: Path | None = None) -> list[Path]:

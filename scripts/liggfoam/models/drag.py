@@ -45,9 +45,22 @@ def study_law(speed, eps, d_p, rho_g, mu_g):
 
 
 def wen_yu_law(speed, eps, d_p, rho_g, mu_g):
-    """Wen & Yu (1966) as physics.md 3.2 gives it: the isolated sphere's drag at
-    the superficial slip times eps^-4.7, F = pi/8 d_p^2 C_d rho eps^2 |u-v| (u-v) eps^-4.7,
-    C_d of Schiller-Naumann at Re = eps rho |u-v| d_p / mu."""
+    """Wen & Yu (1966), the drag alone (the form of Gidaspow's beta, eps^-2.65):
+    the isolated sphere's drag at the superficial slip times eps^-3.65,
+    F = pi/8 d_p^2 C_d rho eps^2 |u-v| (u-v) eps^-3.65, C_d of Schiller-Naumann
+    at Re = eps rho |u-v| d_p / mu. With the particle's -V_p grad p applied
+    apart, a homogeneous suspension feels F / eps in all, Wen & Yu's eps^-4.65."""
+    speed = _positive(speed)
+    cd = schiller_naumann(eps * rho_g * speed * d_p / mu_g)
+    return np.pi / 8.0 * d_p**2 * cd * rho_g * eps**2 * speed * eps**-3.65
+
+
+def wen_yu_total_law(speed, eps, d_p, rho_g, mu_g):
+    """Wen & Yu's whole fluid-particle force, eps^-4.7 on the superficial slip
+    (their Richardson-Zaki exponent), as the older names pcdd-wenyu and
+    wenyu-cell apply it: used as the drag beside the particle's own
+    -V_p grad p, it counts the pressure's share twice (1 / eps^1.05 times
+    ``wen_yu_law``; twice Ergun's in a packed bed)."""
     speed = _positive(speed)
     cd = schiller_naumann(eps * rho_g * speed * d_p / mu_g)
     return np.pi / 8.0 * d_p**2 * cd * rho_g * eps**2 * speed * eps**-4.7
@@ -183,7 +196,10 @@ class Correction:
 
 LAWS = {law.name: law for law in (
     Law("study", "the study's printed law (PCDD drag, physics.md 3.2)", study_law),
-    Law("wen-yu", "Wen & Yu (1966): Schiller-Naumann times eps^-4.7", wen_yu_law),
+    Law("wen-yu", "Wen & Yu (1966), the drag alone: Schiller-Naumann at the superficial slip times eps^-3.65",
+        wen_yu_law),
+    Law("wen-yu-total", "Wen & Yu's whole force, eps^-4.7, beside -V_p grad p (the older pcdd-wenyu, wenyu-cell)",
+        wen_yu_total_law),
     Law("gidaspow", "Gidaspow (1994): Ergun below eps = 0.8, Wen & Yu above", gidaspow_law),
     Law("di-felice", "Di Felice (1994): eps^-chi(Re)", di_felice_law),
     Law("beetstra", "Beetstra, van der Hoef & Kuipers (2007), from lattice-Boltzmann simulations", beetstra_law),
@@ -211,8 +227,8 @@ CORRECTIONS = {c.name: c for c in (
 #: The older names of whole choices: (law, porosity), no correction.
 ALIASES = {
     "pcdd": ("study", "pcdd"),
-    "pcdd-wenyu": ("wen-yu", "pcdd"),
-    "wenyu-cell": ("wen-yu", "cell"),
+    "pcdd-wenyu": ("wen-yu-total", "pcdd"),
+    "wenyu-cell": ("wen-yu-total", "cell"),
     "gidaspow-cell": ("gidaspow", "cell"),
 }
 
