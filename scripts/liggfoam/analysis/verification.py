@@ -245,6 +245,9 @@ def bed_structure(run_dir: Path, case: RunCase, times: np.ndarray) -> dict:
     - the law cell by cell (``law_gradient_cells``), summed up the column
       (its whole-bed drop) and over the bed's interior rows (those of
       ``interior_gradient``);
+    - the drag the particles feel (the dump's), each over its cell's eps,
+      per slab area: the pressure drop that carries it if the gas's
+      momentum balance holds cell by cell;
     - the pseudo-2D mapping inside the bed: the drag the gas takes there
       over the 3D bed's, (2/3)(1 - eps_2D) / (1 - eps_3D) (1 with
       pseudo_2d consistent), the share of cells at the eps_min bound, the
@@ -258,8 +261,8 @@ def bed_structure(run_dir: Path, case: RunCase, times: np.ndarray) -> dict:
     folders = {round(float(folder.name), 9): folder for folder in foam_io.time_folders(run_dir / "cfd")}
     dx, dy = case.width / case.nx, case.height / case.ny
     third = 2.0 / 3.0
-    keys = ("law_gradient", "law_cells_pressure_drop", "count_factor", "cells_at_eps_min", "particle_porosity",
-            "wall_flux_over_core", "wall_eps2d", "core_eps2d")
+    keys = ("law_gradient", "law_cells_pressure_drop", "particle_drag_pressure_drop", "count_factor",
+            "cells_at_eps_min", "particle_porosity", "wall_flux_over_core", "wall_eps2d", "core_eps2d")
     found = {key: [] for key in keys}
     rows = {}
     for t in times:
@@ -288,6 +291,10 @@ def bed_structure(run_dir: Path, case: RunCase, times: np.ndarray) -> dict:
         flux = eps * cells.u[:, :, 1]
         found["law_gradient"].append(float(law[inside].mean()))
         found["law_cells_pressure_drop"].append(float(law.sum()) * dy / case.nx)
+        # the drag the particles feel, as the pressure drop that would carry
+        # it: each one's over its cell's gas share eps, per slab area
+        found["particle_drag_pressure_drop"].append(
+            float(np.sum(particles["drag_y"] / eps[iy, ix])) / (case.width * case.diameter))
         factor = (np.ones(top + 1) if case.pseudo_2d == "consistent"
                   else third * (1.0 - eps2d[inside]) / (1.0 - eps[inside]))
         found["count_factor"].append(float(factor.mean()))
@@ -354,6 +361,8 @@ def check_packed_bed(run_dir: Path, settle_after: float = 0.01) -> dict:
         "law_gradient": law, "ratio_to_law": gradient / law,
         "gas_weight_gradient": case.rho_gas * case.gravity,
         "law_cells_pressure_drop": law_cells, "ratio_to_law_cells": drop / law_cells,
+        "particle_drag_pressure_drop": structure["particle_drag_pressure_drop"],
+        "ratio_to_particle_drag": drop / structure["particle_drag_pressure_drop"],
         # what the whole bed misses beyond the interior's own ratio to its
         # law, in rows of the interior's measured gradient: a loss at the
         # bed's surface is a fixed part of a row whatever the bed's depth
