@@ -138,12 +138,17 @@ def test_where_a_packed_bed_departs_from_its_law(bed, request):
     lost or doubled, or the slip taken superficial, is tens of per cent);
     the whole bed misses about a third of a row at its surface whatever its
     depth, measured 0.29 and 0.34 rows (bounds 0.1-0.5 rows: a surface
-    cell that carries no drag, or none lost, fails)."""
+    cell that carries no drag, or none lost, fails); and the gas's cell
+    velocity follows its face fluxes between the bed's cells (rms 3-7 % of
+    u0, bound 12 %: the glass bed at a tenth of its CFD time step, where
+    the two decouple, measures 29 %)."""
     result = request.getfixturevalue(bed)
     assert result["law_gradient"] == pytest.approx(result["ergun_gradient"], rel=1e-9)
     assert result["ratio_to_law"] == pytest.approx(result["interior_count_factor"], rel=0.015), result
     assert 0.1 < result["surface_loss_rows"] < 0.5, result
     assert result["interior_cells_at_eps_min"] == 1.0
+    assert result["face_flux_mismatch"]["dense_faces"] > 100
+    assert result["face_flux_mismatch"]["dense_rms"] < 0.12, result["face_flux_mismatch"]
 
 
 def test_fluidized_bed_carries_its_buoyant_weight(fluidization):

@@ -237,6 +237,41 @@ def law_gradient_cells(case: RunCase, eps: np.ndarray, seen: np.ndarray) -> np.n
     return out
 
 
+def face_flux_consistency(run_dir: Path, case: RunCase, folders: list[Path], dense_below: float = 0.8) -> dict:
+    """How far the gas's cell-centred velocity, which the particles see, is
+    from the face fluxes, which the pressure equation keeps conservative:
+    on every internal face normal to y, the cells' eps U_y interpolated to
+    the face times its area, less epsPhi, over u0 times the area. Mean and
+    rms over the written times in ``folders``, for the faces between dense
+    cells (face porosity below ``dense_below``) and for all. A gas solution
+    whose cell velocity has decoupled from its fluxes (a CFD time step
+    short against the bed's drag relaxation) shows tens of per cent."""
+    mesh = Path(run_dir) / "cfd" / "constant" / "polyMesh"
+    neighbour = foam_io.read_label_list(mesh / "neighbour")
+    owner = foam_io.read_label_list(mesh / "owner")[:neighbour.size]
+    # blockMesh numbers the cells i + nx j: a face whose neighbour is nx on is normal to y
+    vertical = (neighbour - owner) == case.nx
+    area = case.width / case.nx * case.diameter
+    found = {"dense": [], "all": []}
+    for folder in folders:
+        eps = foam_io.read_internal_field(folder / "eps")
+        uy = foam_io.read_internal_field(folder / "U")[:, 1]
+        flux = foam_io.read_internal_field(folder / "epsPhi")[:neighbour.size]
+        a, b = owner[vertical], neighbour[vertical]
+        mismatch = ((0.5 * (eps[a] * uy[a] + eps[b] * uy[b]) * area - flux[vertical])
+                    / (case.inlet_velocity * area))
+        dense = 0.5 * (eps[a] + eps[b]) < dense_below
+        found["all"].append(mismatch)
+        found["dense"].append(mismatch[dense])
+    out = {}
+    for name, parts in found.items():
+        values = np.concatenate(parts) if parts else np.zeros(0)
+        out[f"{name}_mean"] = float(values.mean()) if values.size else float("nan")
+        out[f"{name}_rms"] = float(np.sqrt(np.mean(values**2))) if values.size else float("nan")
+        out[f"{name}_faces"] = int(values.size)
+    return out
+
+
 def bed_structure(run_dir: Path, case: RunCase, times: np.ndarray) -> dict:
     """Where a fixed bed's pressure drop departs from its drag law's, from
     each time in ``times`` at which both the gas fields and a particle
@@ -355,6 +390,9 @@ def check_packed_bed(run_dir: Path, settle_after: float = 0.01) -> dict:
     interior_eps = float(table["interior_porosity"][steady].mean())
     ergun = ergun_gradient(case.inlet_velocity, interior_eps, case)
     structure = bed_structure(run_dir, case, table["time"][steady])
+    folders = {round(float(f.name), 9): f for f in foam_io.time_folders(run_dir / "cfd")}
+    consistency = face_flux_consistency(run_dir, case, [folders[round(t, 9)] for t in table["time"][steady]
+                                                       if round(t, 9) in folders])
     law, law_cells = structure["law_gradient"], structure["law_cells_pressure_drop"]
     dy = case.height / case.ny
     structure_numbers = {
@@ -373,6 +411,8 @@ def check_packed_bed(run_dir: Path, settle_after: float = 0.01) -> dict:
         "wall_flux_over_core": structure["wall_flux_over_core"],
         "wall_eps2d": structure["wall_eps2d"], "core_eps2d": structure["core_eps2d"],
         "structure_samples": structure["samples"],
+        # the cells' eps U_y at the y-faces less the face flux, over u0
+        "face_flux_mismatch": consistency,
     }
     return {
         "kind": "packed-bed", "drag": case.drag_choice.liggghts_words(), "velocity": case.inlet_velocity,

@@ -53,6 +53,21 @@ def read_patch_field(path: Path, patch: str) -> np.ndarray:
     return values
 
 
+def read_label_list(path: Path) -> np.ndarray:
+    """An OpenFOAM labelList file (polyMesh/owner, neighbour) as integers."""
+    text = Path(path).read_text()
+    body = text[text.index("}", text.index("FoamFile")) + 1:]
+    body = re.sub(r"//.*", "", body)
+    head = re.compile(r"\s*(\d+)\s*\(").match(body)
+    if not head:
+        raise ValueError(f"{path}: no label list")
+    count = int(head.group(1))
+    values = np.array(body[head.end():body.index(")", head.end())].split(), dtype=np.int64)
+    if values.size != count:
+        raise ValueError(f"{path}: expected {count} labels, found {values.size}")
+    return values
+
+
 def time_folders(case_dir: Path) -> list[Path]:
     """The case's time folders, in time order (0 included)."""
     out = []
