@@ -190,12 +190,13 @@ def _keys(args: argparse.Namespace) -> int:
 def _drag_family() -> str:
     """The drag choices (drag_law x drag_porosity x drag_correction) and their parameters."""
     from .models import drag
+    width = max(len(name) for name in (*drag.LAWS, *drag.POROSITIES, *drag.CORRECTIONS))
     lines = ["drag choices (docs/physics.md 3.2a):", "  drag_law:"]
-    lines += [f"    {name:<10} {law.meaning}" for name, law in drag.LAWS.items()]
-    lines += ["  drag_porosity:"] + [f"    {name:<10} {meaning}" for name, meaning in drag.POROSITIES.items()]
+    lines += [f"    {name:<{width}} {law.meaning}" for name, law in drag.LAWS.items()]
+    lines += ["  drag_porosity:"] + [f"    {name:<{width}} {meaning}" for name, meaning in drag.POROSITIES.items()]
     lines += ["  drag_correction:"]
     for name, c in drag.CORRECTIONS.items():
-        lines.append(f"    {name:<10} {c.meaning}")
+        lines.append(f"    {name:<{width}} {c.meaning}")
         lines += [f"      {p.name} [{p.unit}]: {p.meaning}, from {p.case_key}" for p in c.parameters]
     lines += ["  drag_model (older names):"]
     lines += [f"    {name:<14} = drag_law {law}, drag_porosity {porosity}" for name, (law, porosity) in drag.ALIASES.items()]
