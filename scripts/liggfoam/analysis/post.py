@@ -234,8 +234,7 @@ def time_mean_fields(case, fields, snapshots, t_from: float) -> dict:
             continue
         parts = run_files.read_particles(path, case.dem_dt)
         m = case.density * math.pi * (2 * parts["radius"]) ** 3 / 6
-        i = np.clip((parts["x"] / dx).astype(int), 0, nx - 1)
-        j = np.clip((parts["y"] / dy).astype(int), 0, ny - 1)
+        j, i = run_files.particle_cells(parts, nx, ny, case.width, case.height)
         np.add.at(mass, (j, i), m)
         np.add.at(px, (j, i), m * parts["vx"])
         np.add.at(py, (j, i), m * parts["vy"])

@@ -251,13 +251,13 @@ def face_flux_consistency(run_dir: Path, case: RunCase, folders: list[Path], den
     owner = foam_io.read_label_list(mesh / "owner")[:neighbour.size]
     # blockMesh numbers the cells i + nx j: a face whose neighbour is nx on is normal to y
     vertical = (neighbour - owner) == case.nx
+    a, b = owner[vertical], neighbour[vertical]
     area = case.width / case.nx * case.diameter
     found = {"dense": [], "all": []}
     for folder in folders:
         eps = foam_io.read_internal_field(folder / "eps")
         uy = foam_io.read_internal_field(folder / "U")[:, 1]
         flux = foam_io.read_internal_field(folder / "epsPhi")[:neighbour.size]
-        a, b = owner[vertical], neighbour[vertical]
         mismatch = ((0.5 * (eps[a] * uy[a] + eps[b] * uy[b]) * area - flux[vertical])
                     / (case.inlet_velocity * area))
         dense = 0.5 * (eps[a] + eps[b]) < dense_below
@@ -272,10 +272,10 @@ def face_flux_consistency(run_dir: Path, case: RunCase, folders: list[Path], den
     return out
 
 
-def bed_structure(run_dir: Path, case: RunCase, times: np.ndarray) -> dict:
+def bed_structure(run_dir: Path, case: RunCase, folders: dict[float, Path]) -> dict:
     """Where a fixed bed's pressure drop departs from its drag law's, from
-    each time in ``times`` at which both the gas fields and a particle
-    snapshot were written:
+    each gas time folder in ``folders`` (by time) at which a particle
+    snapshot was written too:
 
     - the law cell by cell (``law_gradient_cells``), summed up the column
       (its whole-bed drop) and over the bed's interior rows (those of
@@ -293,21 +293,18 @@ def bed_structure(run_dir: Path, case: RunCase, times: np.ndarray) -> dict:
     - rows: each row's porosity, pressure and law gradient (a figure's
       profile)."""
     snapshots = {round(step * case.dem_dt, 9): path for step, path in run_files.complete_snapshots(run_dir)}
-    folders = {round(float(folder.name), 9): folder for folder in foam_io.time_folders(run_dir / "cfd")}
     dx, dy = case.width / case.nx, case.height / case.ny
     third = 2.0 / 3.0
     keys = ("law_gradient", "law_cells_pressure_drop", "particle_drag_pressure_drop", "count_factor",
             "cells_at_eps_min", "particle_porosity", "wall_flux_over_core", "wall_eps2d", "core_eps2d")
     found = {key: [] for key in keys}
     rows = {}
-    for t in times:
-        if round(t, 9) not in snapshots or round(t, 9) not in folders:
+    for t, folder in folders.items():
+        if t not in snapshots:
             continue
-        folder = folders[round(t, 9)]
         cells = run_files.read_cells(folder, case.nx, case.ny)
         particles = run_files.read_particles(snapshots[round(t, 9)], case.dem_dt)
-        ix = np.clip((particles["x"] / dx).astype(int), 0, case.nx - 1)
-        iy = np.clip((particles["y"] / dy).astype(int), 0, case.ny - 1)
+        iy, ix = run_files.particle_cells(particles, case.nx, case.ny, case.width, case.height)
         count = np.zeros((case.ny, case.nx))
         summed = np.zeros((case.ny, case.nx))
         np.add.at(count, (iy, ix), 1.0)
@@ -339,8 +336,7 @@ def bed_structure(run_dir: Path, case: RunCase, times: np.ndarray) -> dict:
         found["wall_eps2d"].append(float(eps2d[inside][:, [0, -1]].mean()))
         found["core_eps2d"].append(float(eps2d[inside][:, 1:-1].mean()))
         rows = {"row_height": ((np.arange(case.ny) + 0.5) * dy).tolist(), "row_porosity": eps.mean(axis=1).tolist(),
-                "row_pressure": p.mean(axis=1).tolist(), "row_law_gradient": law.mean(axis=1).tolist(),
-                "inlet_pressure": float(foam_io.read_patch_field(folder / "p", "inlet").mean()) * case.rho_gas}
+                "row_pressure": p.mean(axis=1).tolist(), "row_law_gradient": law.mean(axis=1).tolist()}
     if not found["law_gradient"]:
         raise ValueError(f"{run_dir}: no time with both the gas fields and a particle snapshot in the bed's "
                          f"steady window (dump_every DEM steps must be a multiple of cfd_write_every CFD steps)")
@@ -389,10 +385,10 @@ def check_packed_bed(run_dir: Path, settle_after: float = 0.01) -> dict:
     gradient = float(table["interior_gradient"][steady].mean())
     interior_eps = float(table["interior_porosity"][steady].mean())
     ergun = ergun_gradient(case.inlet_velocity, interior_eps, case)
-    structure = bed_structure(run_dir, case, table["time"][steady])
-    folders = {round(float(f.name), 9): f for f in foam_io.time_folders(run_dir / "cfd")}
-    consistency = face_flux_consistency(run_dir, case, [folders[round(t, 9)] for t in table["time"][steady]
-                                                       if round(t, 9) in folders])
+    written = {round(float(f.name), 9): f for f in foam_io.time_folders(run_dir / "cfd")}
+    folders = {round(t, 9): written[round(t, 9)] for t in table["time"][steady]}
+    structure = bed_structure(run_dir, case, folders)
+    consistency = face_flux_consistency(run_dir, case, list(folders.values()))
     law, law_cells = structure["law_gradient"], structure["law_cells_pressure_drop"]
     dy = case.height / case.ny
     structure_numbers = {
@@ -529,8 +525,7 @@ def check_riser_momentum(run_dir: Path, window_from: float = 0.5) -> dict:
         eps, uy = cells.eps, cells.u[:, :, 1]
         particles = run_files.read_particles(snapshot, case.dem_dt)
         counts.append(len(particles))
-        ix = np.clip((particles["x"] / dx).astype(int), 0, case.nx - 1)
-        iy = np.clip((particles["y"] / dy).astype(int), 0, case.ny - 1)
+        iy, ix = run_files.particle_cells(particles, case.nx, case.ny, case.width, case.height)
         count = np.zeros((case.ny, case.nx))
         np.add.at(count, (iy, ix), 1.0)
         gradient = _vertical_gradient(p, np.asarray(p_in, float), np.asarray(p_out, float), dy)

@@ -50,9 +50,7 @@ def wen_yu_law(speed, eps, d_p, rho_g, mu_g):
     F = pi/8 d_p^2 C_d rho eps^2 |u-v| (u-v) eps^-3.65, C_d of Schiller-Naumann
     at Re = eps rho |u-v| d_p / mu. With the particle's -V_p grad p applied
     apart, a homogeneous suspension feels F / eps in all, Wen & Yu's eps^-4.65."""
-    speed = _positive(speed)
-    cd = schiller_naumann(eps * rho_g * speed * d_p / mu_g)
-    return np.pi / 8.0 * d_p**2 * cd * rho_g * eps**2 * speed * eps**-3.65
+    return _wen_yu(speed, eps, d_p, rho_g, mu_g, 3.65)
 
 
 def wen_yu_total_law(speed, eps, d_p, rho_g, mu_g):
@@ -61,9 +59,14 @@ def wen_yu_total_law(speed, eps, d_p, rho_g, mu_g):
     wenyu-cell apply it: used as the drag beside the particle's own
     -V_p grad p, it counts the pressure's share twice (1 / eps^1.05 times
     ``wen_yu_law``; twice Ergun's in a packed bed)."""
+    return _wen_yu(speed, eps, d_p, rho_g, mu_g, 4.7)
+
+
+def _wen_yu(speed, eps, d_p, rho_g, mu_g, exponent):
+    """pi/8 d_p^2 C_d rho eps^2 |u-v| eps^-exponent, C_d of Schiller-Naumann at Re = eps rho |u-v| d_p / mu."""
     speed = _positive(speed)
     cd = schiller_naumann(eps * rho_g * speed * d_p / mu_g)
-    return np.pi / 8.0 * d_p**2 * cd * rho_g * eps**2 * speed * eps**-4.7
+    return np.pi / 8.0 * d_p**2 * cd * rho_g * eps**2 * speed * eps**-exponent
 
 
 #: Porosity below which Gidaspow's law is Ergun's, above it Wen & Yu's.

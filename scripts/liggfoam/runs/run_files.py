@@ -186,6 +186,14 @@ def complete_field_times(run_dir: Path) -> list[tuple[float, Path]]:
     return times if run_finished(run_dir) else times[:-1]
 
 
+def particle_cells(particles: Particles, nx: int, ny: int, width: float, height: float):
+    """The gas cell (row j, column i) of each particle of a snapshot, on the
+    riser's nx x ny grid (a particle on the top or side edge in the last)."""
+    i = np.clip((particles["x"] / (width / nx)).astype(int), 0, nx - 1)
+    j = np.clip((particles["y"] / (height / ny)).astype(int), 0, ny - 1)
+    return j, i
+
+
 def read_cells(folder: Path, nx: int, ny: int) -> CellFields:
     """A time folder's eps, U and p on the nx x ny grid. blockMesh numbers the
     cells of the riser's single block i + nx j (x fastest)."""
