@@ -260,6 +260,14 @@ void FixPcddDrag::init() {
     domain_width_ = domain->boxhi[0] - domain->boxlo[0];
     domain_height_ = domain->boxhi[1] - domain->boxlo[1];
   }
+  periodic_y_ = domain->yperiodic;
+  if (periodic_y_ && comm->nprocs > 1)
+    error->all(FLERR, "fix pcdd/drag: a y-periodic box runs on one rank (the kernel sums make their own images "
+                      "across the seam)");
+  if (periodic_y_ && mirror_ == Mirror::walls_bottom)
+    error->all(FLERR, "fix pcdd/drag: mirror walls+bottom needs a bottom wall; a y-periodic box has none");
+  if (periodic_y_ && 4.0 * 3.0 * smoothing_length_ > domain->boxhi[1] - domain->boxlo[1])
+    error->all(FLERR, "fix pcdd/drag: a y-periodic box must be at least four kernel reaches (12 h) tall");
   // The kernel sum reaches 3h: the ghost atoms of a rank must cover that.
   // For granular atoms LIGGGHTS sends only atoms within half the ghost
   // cut-off plus half the skin of a sub-domain face (comm's "gran opt", it

@@ -118,7 +118,15 @@ class FixPcddDrag : public LAMMPS_NS::Fix {
 
   // The neighbourhood (fix_pcdd_drag_neighbourhood.cpp): a Verlet list of
   // the pairs within the kernel's reach plus a skin, kept over updates.
-  enum Image { IMAGE_LEFT = 1, IMAGE_RIGHT = 2, IMAGE_BOTTOM = 4 };  // mirrored across; 0: the particle
+  // Mirrored across a wall (left, right, bottom), or one period up or down
+  // (a y-periodic box: the particles beyond the seam); 0: the particle.
+  enum Image { IMAGE_LEFT = 1, IMAGE_RIGHT = 2, IMAGE_BOTTOM = 4, IMAGE_UP = 8, IMAGE_DOWN = 16 };
+  static constexpr int MIRRORED = IMAGE_LEFT | IMAGE_RIGHT | IMAGE_BOTTOM;
+  // A y-periodic box (one rank): the sums pair each particle with the
+  // images one period away of those within the reach of the seam, and
+  // LIGGGHTS's periodic ghosts (the same particles) are left out.
+  bool periodic_y_ = false;
+  int member_source_count() const;  // local + ghost atoms, or local only when periodic
   struct FreshMember {  // a particle (or image) inserted since the list's build
     double x, y, radius, fixed_area;
     int atom;  // -1 for an image
@@ -165,7 +173,10 @@ class FixPcddDrag : public LAMMPS_NS::Fix {
   int atom_of_tag(int tag) const;     // local or ghost index of a group atom; -1 if none
   void image_position(int image, double x, double y, double &ix, double &iy) const;
   // Calls add(x, y, image) for every mirror image of a particle at (x, y)
-  // within `reach` of a mirroring wall; returns their number.
+  // within `reach` of a mirroring wall and, in a y-periodic box, for its
+  // image one period away when within `reach` of the seam (and that
+  // image's mirror images); returns the number of mirror images of the
+  // particle itself (its virtual particles).
   template <class Add> int for_each_image(Mirror mirror, double x, double y, double reach, Add add) const;
   std::vector<double> kernel_sums_of_new();  // the same for atoms inserted since the last update
   // Stops the run naming the pair of real particles that overlap most, if

@@ -21,6 +21,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <tuple>
 
 #include "atom.h"
 #include "comm.h"
@@ -56,9 +57,9 @@ double FixPcddDrag::slab_solid_area(double radius) { return M_PI * 4.0 * radius 
 
 template <class Add>
 int FixPcddDrag::for_each_image(Mirror mirror, double x, double y, double reach, Add add) const {
-  if (mirror == Mirror::none) return 0;
-  const double xlo = domain->boxlo[0], xhi = domain->boxhi[0], ylo = domain->boxlo[1];
-  const bool left = x - xlo < reach, right = xhi - x < reach;
+  const double xlo = domain->boxlo[0], xhi = domain->boxhi[0], ylo = domain->boxlo[1], yhi = domain->boxhi[1];
+  const bool mirrored = mirror != Mirror::none;
+  const bool left = mirrored && x - xlo < reach, right = mirrored && xhi - x < reach;
   const bool bottom = mirror == Mirror::walls_bottom && y - ylo < reach;
   int n = 0;
   if (left) add(2.0 * xlo - x, y, IMAGE_LEFT), ++n;
@@ -69,12 +70,32 @@ int FixPcddDrag::for_each_image(Mirror mirror, double x, double y, double reach,
     if (left) add(2.0 * xlo - x, 2.0 * ylo - y, IMAGE_LEFT | IMAGE_BOTTOM), ++n;
     if (right) add(2.0 * xhi - x, 2.0 * ylo - y, IMAGE_RIGHT | IMAGE_BOTTOM), ++n;
   }
+  if (periodic_y_) {
+    // The particle seen from beyond the seam: one period up when near the
+    // bottom, down when near the top, with the mirror images of that image.
+    const double period = yhi - ylo;
+    for (const auto &[near, shift, kind] : {std::tuple{y - ylo < reach, period, IMAGE_UP},
+                                            std::tuple{yhi - y < reach, -period, IMAGE_DOWN}}) {
+      if (!near) continue;
+      add(x, y + shift, kind);
+      if (left) add(2.0 * xlo - x, y + shift, IMAGE_LEFT | kind);
+      if (right) add(2.0 * xhi - x, y + shift, IMAGE_RIGHT | kind);
+    }
+  }
   return n;
 }
 
 void FixPcddDrag::image_position(int image, double x, double y, double &ix, double &iy) const {
   ix = image & IMAGE_LEFT ? 2.0 * domain->boxlo[0] - x : image & IMAGE_RIGHT ? 2.0 * domain->boxhi[0] - x : x;
-  iy = image & IMAGE_BOTTOM ? 2.0 * domain->boxlo[1] - y : y;
+  const double period = domain->boxhi[1] - domain->boxlo[1];
+  iy = image & IMAGE_BOTTOM ? 2.0 * domain->boxlo[1] - y
+       : image & IMAGE_UP   ? y + period
+       : image & IMAGE_DOWN ? y - period
+                            : y;
+}
+
+int FixPcddDrag::member_source_count() const {
+  return periodic_y_ ? atom->nlocal : atom->nlocal + atom->nghost;
 }
 
 int FixPcddDrag::atom_of_tag(int tag) const {
@@ -87,7 +108,7 @@ int FixPcddDrag::atom_of_tag(int tag) const {
 void FixPcddDrag::build_list(Mirror mirror) {
   double **x = atom->x;
   const int *mask = atom->mask;
-  const int nall = atom->nlocal + atom->nghost;
+  const int nall = member_source_count();
   NeighbourList &l = list_;
   const double cut = 3.0 * smoothing_length_ + l.skin, cut2 = cut * cut;
 
@@ -207,7 +228,8 @@ bool FixPcddDrag::refresh_list(Mirror mirror) {
       l.penalty[s] = 0.0;
     } else {
       image_position(l.image[s], x[i][0], x[i][1], l.px[s], l.py[s]);
-      l.penalty[s] = IMAGE_PENALTY;
+      // an image across the seam is a real particle: its overlaps count
+      l.penalty[s] = l.image[s] & MIRRORED ? IMAGE_PENALTY : 0.0;
     }
     l.radius[s] = radius[i];
     l.fixed_area[s] = slab_solid_area(radius[i]) * fixed_per_area;
@@ -215,7 +237,7 @@ bool FixPcddDrag::refresh_list(Mirror mirror) {
 
   // Atoms new to the list (inserted since the build), with their images.
   const int *mask = atom->mask;
-  const int nall = atom->nlocal + atom->nghost;
+  const int nall = member_source_count();
   std::vector<char> &listed = l.listed;
   listed.assign(nall, 0);
   for (int s = 0; s < members; ++s)
@@ -375,7 +397,7 @@ std::vector<double> FixPcddDrag::kernel_sums_of_new() {
   double **x = atom->x;
   const double *radius = atom->radius;
   const int *mask = atom->mask;
-  const int nlocal = atom->nlocal, nall = atom->nlocal + atom->nghost;
+  const int nlocal = atom->nlocal, nall = member_source_count();
   const double h = smoothing_length_, inv_h = 1.0 / h, reach = 3.0 * h;
   const double fixed_per_area = morris_quintic_2d_norm(h) * FIXED_UNIT;
   std::vector<double> sums(nlocal, 0.0);

@@ -22,11 +22,13 @@ volScalarField rAU(1.0/UEqn.A());
 surfaceScalarField rAUf("Dp", fvc::interpolate(rAU));
 
 // Body forces as face fluxes, so that they balance the pressure gradient
-// face by face: gravity on the gas (eps g) and the reaction of the particle
-// forces (-Fp/rho_gas).
+// face by face: gravity on the gas (eps g), a periodic riser's mean
+// pressure gradient (eps G, meanFlowDrive; zero otherwise) and the reaction
+// of the particle forces (-Fp/rho_gas).
+const dimensionedVector bodyAcceleration("bodyAcceleration", dimAcceleration, g.value() + drive.acceleration());
 surfaceScalarField phiForces
 (
-    rAUf*epsf*(g & mesh.Sf()) - fvc::flux(rAU*Fp/rhoGas)
+    rAUf*epsf*(bodyAcceleration & mesh.Sf()) - fvc::flux(rAU*Fp/rhoGas)
 );
 
 if (pimple.momentumPredictor())

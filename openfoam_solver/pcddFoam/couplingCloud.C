@@ -30,7 +30,9 @@ Foam::couplingCloud::couplingCloud(const fvMesh& mesh, const dictionary& dict)
     {
         g.get<label>("nx"), g.get<label>("ny"),
         g.get<scalar>("x0"), g.get<scalar>("x1"),
-        g.get<scalar>("y0"), g.get<scalar>("y1")
+        g.get<scalar>("y0"), g.get<scalar>("y1"),
+        // a periodic riser: the top row's neighbour is the bottom row
+        g.getOrDefault<bool>("periodic", false)
     };
     if (grid_.nx < 1 || grid_.ny < 1 || grid_.x1 <= grid_.x0 || grid_.y1 <= grid_.y0)
     {
@@ -53,6 +55,12 @@ Foam::couplingCloud::couplingCloud(const fvMesh& mesh, const dictionary& dict)
     {
         FatalIOErrorInFunction(dict)
             << "couplingWeights must be cell, bilinear or wallNodes, got " << weights
+            << exit(FatalIOError);
+    }
+    if (grid_.periodic_y && weights_ == weightScheme::wallNodes)
+    {
+        FatalIOErrorInFunction(dict)
+            << "couplingWeights wallNodes needs an inlet and an outlet: a periodic riser takes cell or bilinear"
             << exit(FatalIOError);
     }
     const word continuity = dict.getOrDefault<word>("continuityVolume", "conserving");
@@ -411,14 +419,20 @@ void Foam::couplingCloud::setStencils()
         }
         return;
     }
-    std::vector<double> xs(grid_.nx), ys(grid_.ny);
+    // Periodic: one more row of centres beyond each end, standing for the
+    // row at the other end, so that a particle near the seam weighs both.
+    const label extra = grid_.periodic_y ? 1 : 0;
+    std::vector<double> xs(grid_.nx), ys(grid_.ny + 2*extra);
     for (label i = 0; i < grid_.nx; ++i) xs[i] = grid_.x0 + (i + 0.5)*grid_.dx();
-    for (label j = 0; j < grid_.ny; ++j) ys[j] = grid_.y0 + (j + 0.5)*grid_.dy();
+    for (label j = 0; j < label(ys.size()); ++j) ys[j] = grid_.y0 + (j - extra + 0.5)*grid_.dy();
+    auto row = [&](label j) { return (j - extra + grid_.ny) % grid_.ny; };
     for (size_t p = 0; p < n; ++p)
     {
-        const liggfoam::BilinearWeights w = liggfoam::bilinear_weights(xs, ys, x_[p], y_[p]);
+        const liggfoam::BilinearWeights w =
+            liggfoam::bilinear_weights(xs, ys, x_[p], grid_.wrapped_y(y_[p]));
+        const label j0 = row(w.j0), j1 = row(w.j1);
         const label cells[kStencil] =
-            {w.i0 + grid_.nx*w.j0, w.i1 + grid_.nx*w.j0, w.i0 + grid_.nx*w.j1, w.i1 + grid_.nx*w.j1};
+            {w.i0 + grid_.nx*j0, w.i1 + grid_.nx*j0, w.i0 + grid_.nx*j1, w.i1 + grid_.nx*j1};
         const double weights[kStencil] = {w.w00, w.w10, w.w01, w.w11};
         for (int k = 0; k < kStencil; ++k)
         {

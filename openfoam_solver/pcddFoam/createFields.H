@@ -106,6 +106,15 @@ IOdictionary couplingProperties
 }
 
 couplingCloud cloud(mesh, couplingProperties);
+
+// A periodic riser's mean pressure gradient (off in an open riser); a
+// continued run goes on with the gradient of its time folder.
+meanFlowDrive drive(mesh, couplingProperties);
+if (drive.read(runTime.timePath()))
+{
+    Info<< "meanFlowDrive: G = " << drive.acceleration().y() << " m/s2 from "
+        << runTime.timePath()/"meanFlowDrive" << nl << endl;
+}
 // A coupled run continued from a checkpoint's time folder goes on with its
 // volume ramps (fed and removed particles); none in 0/.
 if (args.found("couple") && cloud.readRampState(runTime.timePath()))

@@ -14,13 +14,15 @@
         gSum(mag(epsRate + fvc::div(epsPhi))().primitiveField()*mesh.V());
 
     // Pressure drop over the riser: area-weighted mean pressure of the
-    // inlet face minus that of the outlet [Pa].
+    // inlet face minus that of the outlet [Pa]; a periodic riser's is its
+    // driving gradient's over the period (p itself is periodic there).
     const scalar inletArea = gSum(mesh.magSf().boundaryField()[inletPatch]);
     const scalar outletArea = gSum(mesh.magSf().boundaryField()[outletPatch]);
     const scalar pressureDrop = rhoGas.value()*
     (
         gSum(p.boundaryField()[inletPatch]*mesh.magSf().boundaryField()[inletPatch])/inletArea
       - gSum(p.boundaryField()[outletPatch]*mesh.magSf().boundaryField()[outletPatch])/outletArea
+      + drive.acceleration().y()*mesh.bounds().span().y()
     );
 
     Info<< "massBalance: inlet = " << inflow

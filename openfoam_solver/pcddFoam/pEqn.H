@@ -14,6 +14,11 @@
 
     phiHbyA += phiForces;
 
+    // A periodic riser: the mean pressure gradient that holds u0, in the
+    // flux before the projection (meanFlowDrive).
+    drive.constrainFlux(phiHbyA, phiForces, epsf, rAUf, runTime.value(), firstCorrection);
+    firstCorrection = false;
+
     // The pressure term of the momentum equation is eps grad(p), so the
     // interstitial flux is phiHbyA - epsf rAUf snGrad(p) |Sf| and the gas
     // volume flux epsf times that.

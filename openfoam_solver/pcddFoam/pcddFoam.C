@@ -31,6 +31,7 @@ Description
 #include "phaseTimer.H"
 #include "gasFieldGuard.H"
 #include "fluxReconstruction.H"
+#include "meanFlowDrive.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
@@ -82,7 +83,7 @@ int main(int argc, char *argv[])
     {
         // The gas at the particles and the cell fields it comes from (and
         // the source the particles' forces make), as the solver has them.
-        volVectorField gradP("gradP", rhoGas*fvc::grad(p));
+        volVectorField gradP(drive.pressureGradient(p, rhoGas));
         cloud.writeParticleGas(runTime.timePath()/"particleGas", U, gradP, eps);
         gradP.write();
         Fp.write();
@@ -143,6 +144,7 @@ int main(int argc, char *argv[])
         // continued from the newest checkpoint before the fault).
         runTime.writeNow();
         cloud.writeRampState(runTime.timePath());
+        drive.write(runTime.timePath());
         Info<< "pcddFoam: the fields at the fault are in " << runTime.timePath() << endl;
         if (link) link->abort(message);
         FatalErrorInFunction << message.c_str() << exit(FatalError);
@@ -168,7 +170,7 @@ int main(int argc, char *argv[])
             // not their appearance (a continued run has it from its time
             // folder).
             if (link->exchanges() == 1) cloud.setVoidage(eps2D, eps);
-            const volVectorField gradP("gradP", rhoGas*fvc::grad(p));
+            const volVectorField gradP(drive.pressureGradient(p, rhoGas));
             link->sendInitial(cloud, U, gradP, eps);
         }
 
@@ -218,6 +220,7 @@ int main(int argc, char *argv[])
         }
 
         timer.start(gasSolve);
+        bool firstCorrection = true;  // the drive's first of the step (meanFlowDrive)
         while (pimple.loop())
         {
             #include "UEqn.H"
@@ -229,6 +232,7 @@ int main(int argc, char *argv[])
         }
 
         #include "massBalance.H"
+        drive.report(epsPhi, U, eps, nu, rhoGas, runTime.value());
 
         stopOnProblem
         ({
@@ -237,12 +241,12 @@ int main(int argc, char *argv[])
         });
 
         timer.start(writing);
-        runTime.write();
+        if (runTime.write()) drive.write(runTime.timePath());
 
         timer.start(gasAtParticles);
         if (link)
         {
-            const volVectorField gradP("gradP", rhoGas*fvc::grad(p));
+            const volVectorField gradP(drive.pressureGradient(p, rhoGas));
             link->prepare(cloud, U, gradP, eps);
             timer.start(sending);
             link->post();
@@ -253,12 +257,13 @@ int main(int argc, char *argv[])
             {
                 runTime.writeNow();
                 cloud.writeRampState(runTime.timePath());
+                drive.write(runTime.timePath());
             }
         }
         else if (runTime.writeTime() && cloud.size())
         {
             // What the DEM side would receive: gas at the particles.
-            const volVectorField gradP("gradP", rhoGas*fvc::grad(p));
+            const volVectorField gradP(drive.pressureGradient(p, rhoGas));
             cloud.writeParticleGas(runTime.timePath()/"particleGas", U, gradP, eps);
         }
 
@@ -272,6 +277,7 @@ int main(int argc, char *argv[])
     {
         runTime.writeNow();
         cloud.writeRampState(runTime.timePath());
+        drive.write(runTime.timePath());
         link->finish();
     }
 

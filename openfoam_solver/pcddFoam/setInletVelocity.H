@@ -2,7 +2,8 @@
 // superficial velocity may follow a ramp (inletRampStart, inletRampTime):
 // 0 before the start, rising linearly to u0 over the ramp time, u0 after
 // (a settled bed, then a fluidization curve); runTime is the end of the
-// step being solved.
+// step being solved. A periodic riser has no inlet (meanFlowDrive).
+if (!drive.active())
 {
     const scalar sinceStart = runTime.value() - inletRampStart;
     const scalar share =

@@ -40,24 +40,32 @@ inline double disc_rectangle_area(double cx, double cy, double r, double x0, dou
 }
 
 // A uniform nx x ny grid over [x0, x1] x [y0, y1], cells numbered i + nx j.
+// periodic_y: y1 is y0 again (a periodic riser), so that a position beyond
+// either end belongs to the cells at the other.
 struct UniformGrid {
   int nx, ny;
   double x0, x1, y0, y1;
+  bool periodic_y = false;
   double dx() const { return (x1 - x0) / nx; }
   double dy() const { return (y1 - y0) / ny; }
+  // y brought into [y0, y1) when periodic (LIGGGHTS lets a particle pass an
+  // end by up to half its skin between re-neighbourings); unchanged otherwise.
+  double wrapped_y(double y) const {
+    if (!periodic_y || (y >= y0 && y < y1)) return y;
+    const double period = y1 - y0;
+    const double w = y - period * std::floor((y - y0) / period);
+    return w < y1 ? w : y0;
+  }
   int cell_of(double x, double y) const {
     const int i = std::clamp(static_cast<int>(std::floor((x - x0) / dx())), 0, nx - 1);
-    const int j = std::clamp(static_cast<int>(std::floor((y - y0) / dy())), 0, ny - 1);
+    const int j = std::clamp(static_cast<int>(std::floor((wrapped_y(y) - y0) / dy())), 0, ny - 1);
     return i + nx * j;
   }
 };
 
-// Add the solid area fraction of one disc to `solid` (size nx ny): the exact
-// area of the disc in every cell it touches over the cell area. A disc that
-// crosses the domain boundary adds only its part inside. `scale` weighs the
-// disc (a particle whose volume is brought in or out over several steps).
-inline void add_disc(const UniformGrid &g, double cx, double cy, double r, std::vector<double> &solid,
-                     double scale = 1.0) {
+// The disc's part inside the grid (add_disc without the periodic seam).
+inline void add_clipped_disc(const UniformGrid &g, double cx, double cy, double r, std::vector<double> &solid,
+                             double scale) {
   const double dx = g.dx(), dy = g.dy(), cell_area = dx * dy;
   const int i0 = std::max(0, static_cast<int>(std::floor((cx - r - g.x0) / dx)));
   const int i1 = std::min(g.nx - 1, static_cast<int>(std::floor((cx + r - g.x0) / dx)));
@@ -104,6 +112,21 @@ inline void add_disc(const UniformGrid &g, double cx, double cy, double r, std::
       solid[i + g.nx * j] += disc_rectangle_area(cx, cy, r, xlo, xhi, ylo, yhi) / cell_area * scale;
     }
   }
+}
+
+// Add the solid area fraction of one disc to `solid` (size nx ny): the exact
+// area of the disc in every cell it touches over the cell area. A disc that
+// crosses the domain boundary adds only its part inside; on a periodic grid
+// the part beyond an end comes in at the other (the disc and its image one
+// period away, each clipped). `scale` weighs the disc (a particle whose
+// volume is brought in or out over several steps).
+inline void add_disc(const UniformGrid &g, double cx, double cy, double r, std::vector<double> &solid,
+                     double scale = 1.0) {
+  if (!g.periodic_y) return add_clipped_disc(g, cx, cy, r, solid, scale);
+  const double y = g.wrapped_y(cy), period = g.y1 - g.y0;
+  add_clipped_disc(g, cx, y, r, solid, scale);
+  if (y - r < g.y0) add_clipped_disc(g, cx, y + period, r, solid, scale);
+  if (y + r > g.y1) add_clipped_disc(g, cx, y - period, r, solid, scale);
 }
 
 // physics.md 3.1: eps_3D = 1 - 2/sqrt(pi sqrt 3) (1 - eps_2D)^1.5, bounded below.

@@ -6,6 +6,7 @@ input it makes in dem_input.py, the OpenFOAM case in foam_case.py."""
 from __future__ import annotations
 
 import difflib
+import math
 import tomllib
 from dataclasses import dataclass, field, fields
 from pathlib import Path
@@ -34,6 +35,9 @@ class RunCase:
 
     name: str = _key("case1", "-", "the case's name (default: its folder's)")
     # riser and grid
+    riser: str = _key("open", "-", "open (the gas in at the bottom and out at the top, the solids fed back: "
+                                   "physics.md 2) or periodic (y periodic: a developed riser of a fixed "
+                                   "inventory, the gas driven by a mean pressure gradient holding u0)")
     width: float = _key(2.5e-3, "m", "riser width D")
     height: float = _key(40e-3, "m", "riser height L")
     nx: int = _key(10, "-", "gas cells across the riser")
@@ -47,7 +51,10 @@ class RunCase:
     friction: float = _key(Material.friction, "-", "sliding friction coefficient")
     rolling_friction: float = _key(Material.rolling_friction, "-",
                                    "rolling friction mu_r of LIGGGHTS's cdt model; 0: none (the study's contact)")
-    n_particles: int = _key(8230, "-", "particles at t = 0")
+    n_particles: int = _key(8230, "-", "particles at t = 0 (a periodic riser: from solid_fraction)")
+    solid_fraction: float = _key(-1.0, "-", "a periodic riser's inventory as its mean slab solid fraction "
+                                            "N pi d_p^2 / (4 D L); < 0: case 1's (n_particles in the default "
+                                            "riser)")
     packing_height: float = _key(-1.0, "m", "top of the initial random packing; < 0: the riser's top")
     packing_bottom: float = _key(0.0, "m", "bottom of the initial random packing")
     seed: int = _key(1, "-", "random seed of the initial packing and of the feed")
@@ -146,6 +153,10 @@ class RunCase:
     budget_dilute_eps: float = _key(0.95, "-", "... at or above this in the dilute phase (between: intermediate)")
 
     def __post_init__(self):
+        # A periodic riser's inventory follows from its solid fraction
+        # (case_checks refuses an n_particles given beside it).
+        if self.riser == "periodic" and self.n_particles == _DEFAULTS["n_particles"]:
+            object.__setattr__(self, "n_particles", self.periodic_inventory())
         # An older name becomes the parts it stands for, unless they are set
         # otherwise (then case_checks names the conflict).
         if self.drag_model in drag.ALIASES:
@@ -154,6 +165,30 @@ class RunCase:
                 for key, value in wanted.items():
                     object.__setattr__(self, key, value)
                 object.__setattr__(self, "drag_model", "")
+
+    def slab_solids_density(self) -> float:
+        """The particles' mass per slab volume D L d_p [kg/m3] at the initial
+        count (a periodic riser's holds): times their mean v_y, the solids'
+        mean flux on the slab basis."""
+        return self.n_particles * self.material.mass / (self.width * self.height * self.diameter)
+
+    def periodic_solid_fraction(self) -> float:
+        """The periodic riser's mean slab solid fraction: solid_fraction, or
+        case 1's (the default inventory in the default riser)."""
+        if self.solid_fraction > 0:
+            return self.solid_fraction
+        return (_DEFAULTS["n_particles"] * math.pi * _DEFAULTS["diameter"] ** 2 / 4
+                / (_DEFAULTS["width"] * _DEFAULTS["height"]))
+
+    def periodic_inventory(self) -> int:
+        """The particles of a periodic riser at its solid fraction (nearest
+        whole number; case 1's fraction in a 10 mm period: 2058)."""
+        try:
+            count = self.periodic_solid_fraction() * self.width * self.height / (math.pi * self.diameter ** 2 / 4)
+        except (TypeError, ZeroDivisionError):
+            return self.n_particles  # case_checks names the bad value
+        # 1e-9: a half that rounding put just below (8230 / 4 = 2057.5)
+        return int(math.floor(count + 0.5 + 1e-9)) if math.isfinite(count) else self.n_particles
 
     def drag_alias_parts(self) -> dict:
         law, porosity = drag.ALIASES[self.drag_model]
@@ -235,7 +270,8 @@ class RunCase:
                        drag_coupling=self.drag_coupling, continuity_volume=self.continuity_volume,
                        pseudo_2d=self.pseudo_2d,
                        pressure_solver=self.pressure_solver, momentum_coupling=self.momentum_coupling,
-                       inlet_ramp_start=self.inlet_ramp_start, inlet_ramp_time=self.inlet_ramp_time)
+                       inlet_ramp_start=self.inlet_ramp_start, inlet_ramp_time=self.inlet_ramp_time,
+                       riser=self.riser)
 
     def liggghts_input(self, address: str) -> str:
         """The LIGGGHTS input of a run from the initial packing (dem_input.py)."""
@@ -244,6 +280,10 @@ class RunCase:
     def resumed_liggghts_input(self, address: str, restart_file: str) -> str:
         """The LIGGGHTS input that continues a run from a restart file (dem_input.py)."""
         return dem_input.resumed_run(self, address, restart_file)
+
+
+#: Every key's default (RunCase's own).
+_DEFAULTS = {f.name: f.default for f in fields(RunCase)}
 
 
 def load_case(path: Path, overrides: dict | None = None, *, overrides_from: str = "the overrides") -> RunCase:

@@ -89,7 +89,8 @@ def _value_problems(case: RunCase) -> list[str]:
     for name in ("dense_eps", "slug_extent", "budget_dense_eps", "budget_dilute_eps"):
         if not (_number(getattr(case, name)) and 0 < getattr(case, name) < 1):
             out.append(f"{name}: must lie in (0, 1), got {getattr(case, name)!r}")
-    for name in ("packing_height", "vdw_cutgap", "feed_zone_height", "probe_height", "pcdd_lambda"):
+    for name in ("packing_height", "vdw_cutgap", "feed_zone_height", "probe_height", "pcdd_lambda",
+                 "solid_fraction"):
         if not _number(getattr(case, name)):
             out.append(f"{name}: must be a number (negative: the default), got {getattr(case, name)!r}")
     return out
@@ -175,4 +176,30 @@ def _consistency_problems(case: RunCase) -> list[str]:
         out.append(f"cfd_ranks: {case.cfd_ranks} ranks cannot share {case.ny} cell rows")
     if case.feed_mode == "rate" and case.feed_target < case.n_particles:
         out.append(f"feed_target: {case.feed_target} is below the initial {case.n_particles} particles")
+    if case.riser == "periodic":
+        out += _periodic_problems(case)
+    return out
+
+
+def _periodic_problems(case: RunCase) -> list[str]:
+    """What a periodic riser (no feed, no outlet, y periodic) cannot take."""
+    out = []
+    if not (_number(case.solid_fraction) and case.solid_fraction != 0 and case.solid_fraction < 0.5):
+        out.append(f"solid_fraction: must be a number in (0, 0.5) (< 0: case 1's), got {case.solid_fraction!r}")
+    elif case.n_particles != case.periodic_inventory():
+        out.append(f"n_particles: a periodic riser's inventory comes from solid_fraction "
+                   f"({case.periodic_inventory()} particles here); give that instead")
+    if case.feed_mode != "refill":
+        out.append(f"feed_mode: a periodic riser has no feed and no outlet, got {case.feed_mode!r}")
+    if case.mirror == "walls+bottom":
+        out.append("mirror: a periodic riser has no bottom wall: walls or none")
+    if case.inlet_vdw:
+        out.append("inlet_vdw: a periodic riser has no inlet plane")
+    if case.dem_ranks != 1:
+        out.append(f"dem_ranks: a periodic riser runs LIGGGHTS on one rank (the PCDD sums make their own "
+                   f"images across the seam), got {case.dem_ranks}")
+    reach = 3 * case.smoothing_factor * case.diameter
+    if case.height < 4 * reach:
+        out.append(f"height: a period of {case.height} m is shorter than four PCDD kernel reaches "
+                   f"({4 * reach:.3g} m): a particle would meet its own image")
     return out

@@ -20,9 +20,11 @@ def parse_dem_log(text: str) -> dict:
     if table and len(table["step"]):
         last = {k: float(v[-1]) for k, v in table.items()}
         out.update(step=int(last["step"]), time=last["time"], particles=int(last["particles"]),
-                   removed=int(last["removed"]), fed=int(last["fed"]), last_G_s=last["last_G_s"],
                    mean_vy=last["mean_vy"], exchanges=int(last["exchanges"]), exchange_wait_s=last["wait_s"],
                    exchange_pack_s=last["pack_s"], dem_cpu_s=last["cpu_s"])
+        # the feed's columns (a periodic riser has no feed: none)
+        if "removed" in last:
+            out.update(removed=int(last["removed"]), fed=int(last["fed"]), last_G_s=last["last_G_s"])
         if "virtual" in table:
             out["virtual_mean"] = float(table["virtual"].mean())
             out["virtual_max"] = int(table["virtual"].max())
@@ -84,8 +86,12 @@ def progress_line(case: RunCase, dem_log: Path, started: float, start_step: int 
     rate = (info["step"] - start_step) / elapsed if elapsed > 0 else 0.0
     eta = (case.dem_steps - info["step"]) / rate if rate > 0 else float("inf")
     bar = "#" * int(30 * frac) + "-" * (30 - int(30 * frac))
+    if "last_G_s" in info:
+        flux = f"last G_s {info['last_G_s']:.3g} kg/m2s"
+    else:  # a periodic riser: the solids' mean flux over the period (slab basis)
+        flux = f"solids flux {case.slab_solids_density() * info['mean_vy']:.3g} kg/m2s"
     return (f"[{bar}] t = {info['time']:.4g}/{case.end_time:.4g} s, {rate:.0f} DEM steps/s, "
-            f"ETA {eta:.0f} s, {info['particles']} particles, last G_s {info['last_G_s']:.3g} kg/m2s")
+            f"ETA {eta:.0f} s, {info['particles']} particles, {flux}")
 
 
 def error_lines(*logs: Path) -> list[str]:

@@ -27,7 +27,8 @@ def new_run(case: RunCase, address: str) -> str:
     x, y = case.initial_packing()
     return (f"# liggfoam run of case {case.name}: generated, do not edit (edit case.toml)\n"
             + header(case.width, case.height, case.material, ghost_reach=3 * h if case.dem_ranks > 1 else None,
-                     pair_reach=case.diameter + (_vdw_cutgap(case) if case.hamaker > 0 else 0.0))
+                     pair_reach=case.diameter + (_vdw_cutgap(case) if case.hamaker > 0 else 0.0),
+                     periodic_y=case.riser == "periodic")
             + _contacts(case)
             + f"timestep        {case.dem_dt!r}\n"
             + create_particles(x, y, case.material)
@@ -52,12 +53,15 @@ def _contacts(case: RunCase) -> str:
     else:
         pair = f"pair_style      gran {mat.contact_model}\npair_coeff      * *\n"
         wall_vdw = ""
-    return (pair + walls(case.width, case.height, mat, top=case.feed_mode == "closed", store_force=case.wall_forces)
+    open_riser = case.riser != "periodic"
+    return (pair + walls(case.width, case.height, mat, top=open_riser and case.feed_mode == "closed",
+                         bottom=open_riser, store_force=case.wall_forces)
             + wall_vdw)
 
 
 def _fixes(case: RunCase, address: str) -> str:
-    """Drag, gravity, the outlet and feed, the coupling, the integration, the slab."""
+    """Drag, gravity, the outlet and feed (none in a periodic riser), the
+    coupling, the integration, the slab."""
     h = case.smoothing_factor * case.diameter
     zone = case.feed_zone_height if case.feed_zone_height > 0 else case.height
     feed = (f"mode rate {case.feed_rate} {case.interval} {case.feed_target}"
@@ -69,10 +73,10 @@ def _fixes(case: RunCase, address: str) -> str:
             f"mirror {case.mirror} max_overlap {case.max_overlap!r}"
             + (f" lambda {case.pcdd_lambda!r}" if case.pcdd_lambda > 0 else "") + "\n"
             + f"fix             gravity all gravity {case.gravity!r} vector 0.0 -1.0 0.0\n"
-            + f"fix             feed all riser/feed{outlet} zone 0.0 {zone!r} {feed} seed {case.seed} "
-              f"velocity 0.0 {float(case.feed_velocity)!r} "
-              f"window {case.flux_window!r} wait {case.outlet_wait} flux outlet_flux.csv "
-              "removals outlet_removed.csv\n"
+            + (f"fix             feed all riser/feed{outlet} zone 0.0 {zone!r} {feed} seed {case.seed} "
+               f"velocity 0.0 {float(case.feed_velocity)!r} "
+               f"window {case.flux_window!r} wait {case.outlet_wait} flux outlet_flux.csv "
+               "removals outlet_removed.csv\n" if case.riser != "periodic" else "")
             + f"fix             couple all couple/socket {address} drag drag grid {case.nx} {case.ny} "
               f"interval {case.interval} timeout {case.timeout!r} "
               f"capacity {max(case.n_particles, case.feed_target) * 2} "
@@ -82,13 +86,17 @@ def _fixes(case: RunCase, address: str) -> str:
 
 def _output(case: RunCase) -> str:
     """The progress columns (thermo) and the particle snapshots."""
-    # walls 0, 1, 2: x = 0, x = D, y = 0 (liggghts_input.walls)
+    # walls 0, 1, 2: x = 0, x = D, y = 0 (liggghts_input.walls; a periodic
+    # riser has no wall 2)
+    walls = range(2 if case.riser == "periodic" else 3)
     wall_force_means = (
-        "compute         wallfsum all reduce sum f_force_wall0[2] f_force_wall1[2] f_force_wall2[2]\n"
+        "compute         wallfsum all reduce sum " + " ".join(f"f_force_wall{n}[2]" for n in walls) + "\n"
         f"fix             wallf all ave/time 1 {case.thermo_every} {case.thermo_every} "
-        "c_wallfsum[1] c_wallfsum[2] c_wallfsum[3]\n" if case.wall_forces else "")
+        + " ".join(f"c_wallfsum[{n + 1}]" for n in walls) + "\n" if case.wall_forces else "")
     # (an id short enough for LIGGGHTS's eight-character column headers)
-    wall_force_columns = " f_wallf[1] f_wallf[2] f_wallf[3]" if case.wall_forces else ""
+    wall_force_columns = "".join(f" f_wallf[{n + 1}]" for n in walls) if case.wall_forces else ""
+    # a periodic riser has no feed (fix riser/feed's columns)
+    feed_columns = "" if case.riser == "periodic" else " f_feed[1] f_feed[2] f_feed[4] f_feed[5]"
     # No 'dump_modify sort id': LIGGGHTS 3.8 sizes its sort buffer by the
     # ids of the first dump and writes past it once fed particles get
     # larger ids (seen under valgrind). Readers sort by id themselves.
@@ -109,7 +117,7 @@ def _output(case: RunCase) -> str:
             if case.dump_every else "")
     return ("variable        vym equal vcm(all,y)\n"
             + wall_force_means
-            + "thermo_style    custom step time atoms f_feed[1] f_feed[2] f_feed[4] f_feed[5] v_vym f_drag "
+            + f"thermo_style    custom step time atoms{feed_columns} v_vym f_drag "
               f"f_drag[4] f_couple[1] f_couple[2] f_couple[3]{wall_force_columns} cpu\n"
             # flush: the progress line and 'liggfoam post' read the log while the run goes
             + f"thermo_modify   format float %.10g flush yes\nthermo          {case.thermo_every}\n"

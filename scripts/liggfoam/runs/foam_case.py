@@ -43,6 +43,10 @@ CONTINUITY_VOLUMES = ("conserving", "mapped")
 #: physics.md 3.2b): the study's reading (all of it) or consistent (each
 #: cell's times (1 - eps_3D) / ((2/3)(1 - eps_2D))).
 PSEUDO_2D_READINGS = ("study", "consistent")
+#: The riser's ends: open (the gas in at the bottom, out at the top,
+#: physics.md 2) or periodic (y periodic, the gas driven by a mean pressure
+#: gradient holding u0: pcddFoam's meanFlowDrive).
+RISERS = ("open", "periodic")
 #: The pressure corrections' solver: direct (pcddFoam's banded LDL^T,
 #: to round-off, one rank), PCG (to p_tolerance, any rank count), auto
 #: (direct on one rank, PCG on more).
@@ -75,6 +79,14 @@ def coupling_option_problems(inputs, ranks) -> list[str]:
         out.append(f"pressure_solver: must be one of {', '.join(PRESSURE_SOLVERS)}, got {inputs.pressure_solver!r}")
     elif inputs.pressure_solver == "direct" and isinstance(ranks, int) and ranks > 1:
         out.append(f"pressure_solver: direct solves one rank's matrix; with {ranks} CFD ranks use PCG or auto")
+    elif inputs.pressure_solver == "direct" and inputs.riser == "periodic":
+        out.append("pressure_solver: direct solves a banded matrix; a periodic riser's couples its ends: "
+                   "use PCG or auto")
+    if inputs.riser not in RISERS:
+        out.append(f"riser: must be one of {', '.join(RISERS)}, got {inputs.riser!r}")
+    elif inputs.riser == "periodic" and inputs.coupling_weights == "wallNodes":
+        out.append("coupling_weights: wallNodes needs an inlet and an outlet; a periodic riser takes cell or "
+                   "bilinear")
     steps = inputs.volume_ramp_steps
     if not (isinstance(steps, int) and not isinstance(steps, bool) and steps >= 0):
         out.append(f"volume_ramp_steps: must be a whole number >= 0 (0: at once), got {steps!r}")
@@ -138,11 +150,15 @@ class GasCase:
     # linearly to u0 over inlet_ramp_time (0: at once)
     inlet_ramp_start: float = 0.0  # s
     inlet_ramp_time: float = 0.0   # s
+    # open: inlet at the bottom, outlet at the top; periodic: y periodic, the
+    # gas driven by the mean pressure gradient that holds u0 (and its ramp)
+    riser: str = "open"
 
     @property
     def pressure_solver_name(self) -> str:
         """The OpenFOAM solver of the pressure corrections."""
-        direct = self.pressure_solver == "direct" or (self.pressure_solver == "auto" and self.ranks == 1)
+        direct = self.pressure_solver == "direct" or (self.pressure_solver == "auto" and self.ranks == 1
+                                                      and self.riser != "periodic")
         return "bandedCholesky" if direct else "PCG"
 
     def problems(self) -> list[str]:
@@ -231,6 +247,8 @@ class GasCase:
             "inletRampStart": float(self.inlet_ramp_start),
             "inletRampTime": float(self.inlet_ramp_time),
             "pSolver": self.pressure_solver_name,
+            "riser": self.riser,
+            "periodicY": "true" if self.riser == "periodic" else "false",
         }
         lines = [f"{key:<18}{value if isinstance(value, str) else repr(value)};"
                  for key, value in entries.items()]

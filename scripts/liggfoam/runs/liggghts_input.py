@@ -48,7 +48,7 @@ class Material:
 
 def header(width: float, height: float, material: Material, *, newton: str = "off",
            skin: float | None = None, ghost_reach: float | None = None,
-           pair_reach: float | None = None) -> str:
+           pair_reach: float | None = None, periodic_y: bool = False) -> str:
     """atom style, box (the riser as a slab), neighbour settings, contact
     properties for two atom types. Tangential damping uses the same gamma.
 
@@ -63,7 +63,9 @@ def header(width: float, height: float, material: Material, *, newton: str = "of
     ``ghost_reach``: how far beyond its sub-domain a rank must see particles
     (3h for fix pcdd/drag). LIGGGHTS sends granular ghosts only within half
     the ghost cut-off (plus half the skin and the radius), so the cut-off
-    written is twice the reach."""
+    written is twice the reach.
+
+    ``periodic_y``: y is a periodic boundary (a periodic riser)."""
     thickness = material.diameter
     g_pp, g_pw = material.gammas()
     skin = 0.5 * material.diameter if skin is None else skin
@@ -77,7 +79,7 @@ def header(width: float, height: float, material: Material, *, newton: str = "of
     return f"""\
 atom_style      granular
 atom_modify     map array
-boundary        f f f
+boundary        f {"p" if periodic_y else "f"} f
 newton          {newton}
 {comm}
 units           si
@@ -96,9 +98,9 @@ fix             mu all property/global coefficientFriction peratomtypepair 2 {pa
        if material.rolling_friction > 0 else "")
 
 
-def walls(width: float, height: float, material: Material, *, top: bool = True,
+def walls(width: float, height: float, material: Material, *, top: bool = True, bottom: bool = True,
           store_force: bool = False) -> str:
-    """Granular walls of type 2 on the riser's sides, bottom and (top);
+    """Granular walls of type 2 on the riser's sides, (bottom) and (top);
     ``store_force``: each keeps the force it exerts on each particle
     (LIGGGHTS's per-atom f_force_wallN), for a momentum balance.
 
@@ -107,7 +109,9 @@ def walls(width: float, height: float, material: Material, *, top: bool = True,
     zero overlap, where they exert no force; yet each would test every
     particle every step (measured: two z-plane walls cost a third of the DEM
     step of case 1, with identical trajectories without them)."""
-    planes = [("xplane", 0.0), ("xplane", width), ("yplane", 0.0)]
+    planes = [("xplane", 0.0), ("xplane", width)]
+    if bottom:
+        planes.append(("yplane", 0.0))
     if top:
         planes.append(("yplane", height))
     return "".join(
