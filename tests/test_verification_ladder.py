@@ -19,6 +19,7 @@ runs of LIGGGHTS and pcddFoam whose answer is known.
 from __future__ import annotations
 
 import json
+import math
 import subprocess
 
 import pytest
@@ -37,7 +38,16 @@ def _run_and_verify(tmp_path_factory, case: str, kind: str, *settings: str) -> d
     check = subprocess.run([str(LIGGFOAM), "verify", kind, str(out)], capture_output=True, text=True, timeout=300)
     assert check.returncode == 0, check.stdout + check.stderr
     assert (out / "post" / "verification.png").stat().st_size > 10_000
-    return json.loads((out / "post" / "verification.json").read_text())
+    return {**json.loads((out / "post" / "verification.json").read_text()), "run_dir": str(out)}
+
+
+def _verify_again(result: dict, kind: str) -> dict:
+    """Another rung's check on the run of a fixture (into RUN_DIR/post_KIND)."""
+    out = f"{result['run_dir']}/post_{kind}"
+    check = subprocess.run([str(LIGGFOAM), "verify", kind, result["run_dir"], "--out", out], capture_output=True,
+                           text=True, timeout=300)
+    assert check.returncode == 0, check.stdout + check.stderr
+    return json.loads(open(f"{out}/verification.json").read())
 
 
 @pytest.fixture(scope="module")
@@ -163,6 +173,20 @@ def test_fluidized_bed_carries_its_buoyant_weight(fluidization):
     # fixed-bed slope; a drag law off by its porosity factor (eps_i^-1.7 =
     # 2.8 here) or by the pressure force's share (a factor 2) fails.
     assert fluidization["minimum_fluidization"] == pytest.approx(fluidization["law_minimum_fluidization"], rel=0.2)
+
+
+def test_a_cohesionless_plug_first_moves_at_its_weight(fluidization):
+    """The fluidization rung's bed (no attraction) as a plug lifted by the
+    ramped gas: it first moves (its mean velocity above 1 % of the Stokes
+    terminal velocity) once the gas's pressure drop across it reaches its
+    buoyant weight per area, within the progress rows' resolution of the
+    ramp (5 %) and below Janssen's bound of what the walls could add."""
+    plug = _verify_again(fluidization, "plug")
+    # Rankine's K in its other form, tan^2(45 deg - phi/2), tan phi = 0.3
+    rankine = math.tan(math.pi / 4 - math.atan(plug["friction"]) / 2) ** 2
+    assert plug["janssen_a"] == pytest.approx(2 * plug["friction"] * rankine * plug["aspect_ratio"], rel=1e-12)
+    assert 0.95 <= plug["onset_over_weight"] <= plug["janssen_bound_over_weight"] + 0.05, plug
+    assert plug["onset_velocity"] < fluidization["minimum_fluidization"] * 1.2
 
 
 @pytest.fixture(scope="module")

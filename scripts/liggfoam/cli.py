@@ -408,9 +408,12 @@ def build_parser() -> argparse.ArgumentParser:
                     "against Ergun with the bed's porosity; fluidization: the pressure drop against the "
                     "velocity, its plateau against the bed's buoyant weight per area and u_mf against Wen & Yu "
                     "and Ergun; riser-momentum: the pressure drop of a riser against its weights, wall friction, momentum "
-                    "out and the pseudo-2D pressure-force mismatch. Prints the numbers, writes verification.json and verification.png into OUT "
+                    "out and the pseudo-2D pressure-force mismatch; plug: the pressure drop across a plug when it "
+                    "first moves, in its buoyant weight per area, against Janssen's bound of the walls' hold. "
+                    "Prints the numbers, writes verification.json and verification.png into OUT "
                     "(default RUN_DIR/post).")
-    ver.add_argument("kind", choices=("settling", "packed-bed", "fluidization", "riser-momentum"))
+    from .analysis.verification import KINDS as verification_kinds
+    ver.add_argument("kind", choices=verification_kinds)
     ver.add_argument("run_dir")
     ver.add_argument("--out", help="folder for verification.json and .png (default RUN_DIR/post)")
     ver.set_defaults(handler=_verify)

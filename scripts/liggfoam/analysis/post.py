@@ -33,6 +33,7 @@ from ..base.atomic_files import write_csv as _write_csv, write_text
 from ..models import kernels
 from ..runs import run_files
 from . import force_budget
+from . import periodic as periodic_flow
 from ..runs.case import STATISTICS_KEYS, RunCase
 from ..runs.foam_case import CaseError
 
@@ -145,35 +146,59 @@ def downward_statistics(y, vy, mass, below: float, volume: float) -> dict:
 # --- clusters and slugs ----------------------------------------------------------
 
 def find_clusters(eps, dx: float, dy: float, threshold: float = DENSE_EPS,
-                  slug_extent: float = SLUG_EXTENT) -> list[dict]:
+                  slug_extent: float = SLUG_EXTENT, periodic: bool = False) -> list[dict]:
     """Connected regions (sharing a face) of cells with eps < threshold on an
     (ny, nx) grid. Each: cells, area, width and height (extent of the cells it
-    covers), centroid, rows, and slug = width > slug_extent * D."""
+    covers), centroid, rows, and slug = width > slug_extent * D. ``periodic``:
+    the top row's faces meet the bottom row's (a periodic riser), so a region
+    across the seam is one, its rows counted from its lower part upwards."""
     eps = np.asarray(eps, float)
     ny, nx = eps.shape
     labels, count = ndimage.label(eps < threshold)  # 4-connectivity by default
+    if periodic and count:
+        labels = _joined_across_seam(labels, count)
     out = []
-    for k, box in enumerate(ndimage.find_objects(labels), start=1):
-        mask = labels[box] == k
-        rows, cols = np.nonzero(mask)
-        rows, cols = rows + box[0].start, cols + box[1].start
+    for k in np.unique(labels[labels > 0]):
+        rows, cols = np.nonzero(labels == k)
+        if periodic and rows.min() == 0 and rows.max() == ny - 1 and len(np.unique(rows)) < ny:
+            # across the seam: the rows above the largest empty gap come first
+            present = np.unique(rows)
+            gap = int(np.argmax(np.diff(present)))
+            rows = np.where(rows > present[gap], rows - ny, rows)
         width = (cols.max() - cols.min() + 1) * dx
         out.append({
-            "cells": int(mask.sum()),
-            "area": float(mask.sum() * dx * dy),
+            "cells": int(rows.size),
+            "area": float(rows.size * dx * dy),
             "width": float(width),
             "height": float((rows.max() - rows.min() + 1) * dy),
             "x_centroid": float((cols.mean() + 0.5) * dx),
-            "y_centroid": float((rows.mean() + 0.5) * dy),
+            "y_centroid": float(((rows.mean() + 0.5) * dy) % (ny * dy)),
             "row_min": int(rows.min()), "row_max": int(rows.max()),
             "slug": bool(width > slug_extent * nx * dx + 1e-12),
         })
     return out
 
 
+def _joined_across_seam(labels, count):
+    """Labels with the regions that touch across the top-bottom seam made one."""
+    parent = np.arange(count + 1)
+
+    def root(a):
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        return a
+    for a, b in zip(labels[0], labels[-1]):
+        if a and b:
+            parent[root(a)] = root(b)
+    return np.vectorize(root)(labels) * (labels > 0)
+
+
 def split_feed_layer(clusters: list[dict], feed_rows: int) -> tuple[list[dict], int]:
     """The clusters clear of the feed zone's lowest ``feed_rows`` cell rows, and
     the cells of the dense regions touching it (the feed layer)."""
+    if feed_rows <= 0:
+        return clusters, 0
     layer = sum(c["cells"] for c in clusters if c["row_min"] < feed_rows)
     return [c for c in clusters if c["row_min"] >= feed_rows], layer
 
@@ -343,12 +368,13 @@ def post_run(run_dir: Path, out: Path | None = None, definitions: dict | None = 
     # Dense cells connected to the lowest cell row are the feed layer, not
     # clusters: fed particles start there (the lowest free places) at rest.
     dx, dy = case.width / case.nx, case.height / case.ny
-    feed_rows = 1
+    periodic = case.riser == "periodic"
+    feed_rows = 0 if periodic else 1  # a periodic riser has no feed
     census_rows, cluster_rows = [], []
     for time, folder in fields:
         cells = run_files.read_cells(folder, case.nx, case.ny)
-        found, feed_layer = split_feed_layer(find_clusters(cells.eps, dx, dy, case.dense_eps, case.slug_extent),
-                                             feed_rows)
+        found, feed_layer = split_feed_layer(find_clusters(cells.eps, dx, dy, case.dense_eps, case.slug_extent,
+                                                           periodic), feed_rows)
         census = cluster_census(found, case.height)
         census["feed_layer_cells"] = feed_layer
         census_rows.append((time, census))
@@ -410,6 +436,11 @@ def post_run(run_dir: Path, out: Path | None = None, definitions: dict | None = 
         "virtual_max": late_stat("virtual", np.nanmax),
     }
 
+    developed = None
+    if periodic:
+        developed, tables = periodic_flow.developed_flow(case, run_dir, snapshots, fields, t_from)
+        _write_periodic_tables(out, tables, case)
+
     summary = {
         # the run folder's name, not its path: the summary lives in it and
         # may be copied or committed elsewhere (no machine's paths)
@@ -431,7 +462,38 @@ def post_run(run_dir: Path, out: Path | None = None, definitions: dict | None = 
         "force_budget": budget,
         "inventory": inventory,
         "inputs": {"inlet_velocity": case.inlet_velocity, "hamaker": case.hamaker,
-                   "drag": case.drag_choice.liggghts_words(), "n_particles": case.n_particles, "feed_mode": case.feed_mode},
+                   "drag": case.drag_choice.liggghts_words(), "n_particles": case.n_particles, "feed_mode": case.feed_mode,
+                   "riser": case.riser},
     }
+    if developed is not None:
+        summary["developed"] = _json_ready(developed)
     write_text(out / "summary.json", json.dumps(summary, indent=1) + "\n")
     return summary
+
+
+def _json_ready(value):
+    """NaN and infinities as None, numpy numbers as Python's, through dicts and lists."""
+    if isinstance(value, dict):
+        return {k: _json_ready(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_ready(v) for v in value]
+    if isinstance(value, (np.floating, float)):
+        return _finite_or_none(float(value))
+    if isinstance(value, np.integer):
+        return int(value)
+    return value
+
+
+def _write_periodic_tables(out: Path, tables: dict, case) -> None:
+    """A periodic run's tables: the drive (every CFD step of the first
+    hundred, where the controller settles, then one per progress row), the
+    solids' flux, the radial profiles."""
+    drive = tables["drive"]
+    every = max(1, case.thermo_every // case.interval)
+    steps = np.arange(len(drive["time_s"]))
+    keep = (steps < 100) | ((steps + 1) % every == 0)
+    _write_csv(out / "periodic_drive.csv", list(drive), zip(*(np.asarray(v)[keep] for v in drive.values())))
+    solids = tables["solids"]
+    _write_csv(out / "periodic_solids.csv", list(solids), zip(*solids.values()))
+    profile = tables["profile"]
+    _write_csv(out / "periodic_profile.csv", list(profile), zip(*profile.values()))

@@ -42,7 +42,7 @@ from ..models import kernels
 from ..runs import run_files
 from ..runs.case import RunCase
 
-KINDS = ("settling", "packed-bed", "fluidization", "riser-momentum")
+KINDS = ("settling", "packed-bed", "fluidization", "riser-momentum", "plug")
 
 
 # --- independent values -------------------------------------------------------
@@ -598,8 +598,78 @@ def check_riser_momentum(run_dir: Path, window_from: float = 0.5) -> dict:
     }
 
 
+def janssen_exponent(case: RunCase, plug_height: float) -> float:
+    """a = 2 mu_w K h / D of a plug of height h in a slot of width D (two
+    walls), wall friction mu_w and Rankine's K = (1 - sin phi) / (1 + sin phi),
+    tan phi the particles' friction."""
+    mu = case.friction
+    sin_phi = mu / math.sqrt(1.0 + mu * mu)
+    return 2.0 * mu * (1.0 - sin_phi) / (1.0 + sin_phi) * plug_height / case.width
+
+
+def janssen_wall_share(case: RunCase, plug_height: float) -> float:
+    """Janssen's share of a resting plug's weight the side walls carry: a
+    slot of width D (two walls), wall friction mu_w and Rankine's
+    K = (1 - sin phi) / (1 + sin phi) with tan phi the particles' friction,
+    1 - (1 - exp(-a)) / a with a = 2 mu_w K h / D. Lifted by the gas, a plug
+    is held by the walls by at most this share more than its weight."""
+    a = janssen_exponent(case, plug_height)
+    return 1.0 - (1.0 - math.exp(-a)) / a if a > 0 else 0.0
+
+
+def plug_onset(times, mean_vy, pressure_times, pressure_drop, start: float, moving: float) -> tuple[float, float]:
+    """(time, pressure drop) when a plug first moves after ``start``: the first
+    progress row whose mean upward particle velocity exceeds ``moving``
+    [m/s], and the gas's pressure drop of that step. NaN if it never does."""
+    times, mean_vy = np.asarray(times, float), np.asarray(mean_vy, float)
+    after = np.nonzero((times > start) & (mean_vy > moving))[0]
+    if not after.size:
+        return math.nan, math.nan
+    t = float(times[after[0]])
+    return t, float(np.interp(t, pressure_times, pressure_drop))
+
+
+def check_plug(run_dir: Path, moving_share: float = 0.01) -> dict:
+    """The gas's pressure drop across a plug resting on the riser's bottom
+    when the plug first moves (its mean velocity above ``moving_share`` of
+    the particles' Stokes terminal velocity), in units of its buoyant weight
+    per area, against 1 (a cohesionless plug, lifted by a body force: with
+    both ends free the walls cannot hold it) and Janssen's upper bound
+    1 + the walls' share of its weight at rest."""
+    run_dir = Path(run_dir)
+    case = run_files.load_inputs(run_dir)
+    thermo = run_files.thermo_table((run_dir / "dem" / "log.liggghts").read_text(errors="replace"))
+    balance = foam_io.read_log_records(run_dir / "cfd" / "log.pcddFoam", "massBalance")
+    step = np.arange(1, len(balance) + 1) * case.cfd_dt
+    # the part the particles make: less the gas column's weight
+    drop = np.array([rec["pressureDrop"] for rec in balance]) - case.rho_gas * case.gravity * case.height
+    weight = buoyant_weight_per_area(case)
+    moving = moving_share * stokes_terminal_velocity(case)
+    t, onset = plug_onset(thermo["time"], thermo["mean_vy"], step, drop, case.inlet_ramp_start, moving)
+    # the plug at rest: its height from the snapshot nearest the ramp's start
+    snapshots = run_files.complete_snapshots(run_dir)
+    plug_height = math.nan
+    if snapshots:
+        _, path = min(snapshots, key=lambda item: abs(item[0] * case.dem_dt - case.inlet_ramp_start))
+        y = run_files.read_particles(path, case.dem_dt)["y"]
+        plug_height = float(np.quantile(y, 0.99) + case.diameter / 2)
+    share = janssen_wall_share(case, plug_height) if math.isfinite(plug_height) else math.nan
+    return {
+        "kind": "plug", "drag": case.drag_choice.liggghts_words(), "hamaker": case.hamaker,
+        "rolling_friction": case.rolling_friction, "friction": case.friction,
+        "buoyant_weight_per_area": weight, "plug_height": plug_height, "aspect_ratio": plug_height / case.width,
+        "moving_velocity": moving, "onset_time": t, "onset_velocity": float(inlet_velocity_at(case, t))
+        if math.isfinite(t) else math.nan,
+        "onset_pressure_drop": onset, "onset_over_weight": onset / weight,
+        "janssen_a": janssen_exponent(case, plug_height) if math.isfinite(plug_height) else math.nan,
+        "janssen_wall_share": share, "janssen_bound_over_weight": 1.0 + share,
+        "series": {"time": thermo["time"].tolist(), "mean_vy": thermo["mean_vy"].tolist(),
+                   "pressure_time": step[::10].tolist(), "pressure_drop": drop[::10].tolist()},
+    }
+
+
 CHECKS = {"settling": check_settling, "packed-bed": check_packed_bed, "fluidization": check_fluidization,
-          "riser-momentum": check_riser_momentum}
+          "riser-momentum": check_riser_momentum, "plug": check_plug}
 
 
 # --- figures and files ----------------------------------------------------------
@@ -636,6 +706,22 @@ def draw(result: dict, path: Path) -> Path:
         ax.set(xlabel="time [ms]", ylabel="dp/dy less the gas weight [Pa/m]",
                title=f"Packed bed, {result['drag']} drag: {result['ratio_to_ergun']:.3f} x Ergun")
         ax.set_ylim(bottom=0)
+    elif result["kind"] == "plug":
+        t = np.array(series["pressure_time"]) * 1e3
+        weight = result["buoyant_weight_per_area"]
+        ax.plot(t, np.array(series["pressure_drop"]) / weight, label="pressure drop across the plug / its weight")
+        twin = ax.twinx()
+        twin.plot(np.array(series["time"]) * 1e3, np.array(series["mean_vy"]) * 1e3, color="C1",
+                  label="plug's mean velocity")
+        twin.set_ylabel("mean particle velocity [mm/s]")
+        ax.axhline(1.0, color="k", ls="--", lw=1, label="its buoyant weight")
+        ax.axhline(result["janssen_bound_over_weight"], color="C2", ls=":", label="Janssen's bound of the walls' hold")
+        if math.isfinite(result["onset_time"]):
+            ax.axvline(result["onset_time"] * 1e3, color="C3", lw=1,
+                       label=f"first moves: {result['onset_over_weight']:.3f} x its weight")
+        ax.set(xlabel="time [ms]", ylabel="pressure drop / buoyant weight per area",
+               title=f"A plug lifted by the gas, H_a = {result['hamaker']:g} J, mu_r = {result['rolling_friction']:g}")
+        ax.set_ylim(0, max(2.0, 1.2 * result["janssen_bound_over_weight"]))
     elif result["kind"] == "riser-momentum":
         names = ("solids_weight", "gas_weight", "wall_friction_on_solids", "wall_friction_on_gas",
                  "solids_momentum_out", "gas_momentum_out_less_in", "momentum_change", "pseudo_2d_pressure_force")

@@ -64,18 +64,30 @@ def disc_rectangle_area(cx, cy, radius, x0, x1, y0, y1):
     return q(x1, y1) - q(x0, y1) - q(x1, y0) + q(x0, y0)
 
 
-def paf_solid_fraction(x, y, radius, x_edges, y_edges, weights=None):
+def paf_solid_fraction(x, y, radius, x_edges, y_edges, weights=None, periodic=False):
     """Solid area fraction of every cell of a rectilinear grid, shape (nx, ny).
 
     physics.md 3.1: the sum over particles of the exact area of each disc inside
     the cell, divided by the cell area. Discs crossing the domain boundary
-    count only their part inside it. ``radius`` is a scalar or per particle;
-    ``weights`` (per particle, default 1) scale each disc's area (a volume
-    coming in or going out: :class:`VolumeRamps`).
+    count only their part inside it; ``periodic`` (a periodic riser): the
+    part beyond the top or bottom edge comes in at the other (each disc and
+    its image one period away, both clipped). ``radius`` is a scalar or per
+    particle; ``weights`` (per particle, default 1) scale each disc's area (a
+    volume coming in or going out: :class:`VolumeRamps`).
     """
     x = np.asarray(x, float).ravel()
     y = np.asarray(y, float).ravel()
     radius = np.broadcast_to(np.asarray(radius, float), x.shape)
+    if periodic and x.size:
+        y0, y1 = float(y_edges[0]), float(y_edges[-1])
+        period = y1 - y0
+        y = y0 + np.mod(y - y0, period)
+        w = np.ones_like(x) if weights is None else np.broadcast_to(np.asarray(weights, float), x.shape)
+        low, high = y - radius < y0, y + radius > y1
+        x = np.concatenate([x, x[low], x[high]])
+        y = np.concatenate([y, y[low] + period, y[high] - period])
+        radius = np.concatenate([radius, radius[low], radius[high]])
+        weights = np.concatenate([w, w[low], w[high]])
     xe = np.asarray(x_edges, float)
     ye = np.asarray(y_edges, float)
     nx, ny = xe.size - 1, ye.size - 1
@@ -227,9 +239,41 @@ def mirror_images(x, y, h, width, mirror="walls"):
     return tuple(np.concatenate(c) for c in zip(*parts))
 
 
-def _kernel_sums(x, y, h, width=None, mirror="none"):
+def periodic_images(x, y, h, period, width=None, mirror="none"):
+    """A periodic riser's particles seen across its seam (physics.md 2, "A
+    developed riser"): every particle within the kernel's reach 3h of y = 0
+    one ``period`` up, every one within it of y = period one period down, and
+    (``mirror``) the mirror images of those across the side walls. Returns
+    (ix, iy, source index)."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    index = np.arange(x.size)
+    reach = 3.0 * h
+    low, high = y < reach, period - y < reach
+    ix = np.concatenate([x[low], x[high]])
+    iy = np.concatenate([y[low] + period, y[high] - period])
+    source = np.concatenate([index[low], index[high]])
+    if mirror != "none":
+        mx, my, k = mirror_images(ix, iy, h, width, "walls")
+        ix, iy, source = np.concatenate([ix, mx]), np.concatenate([iy, my]), np.concatenate([source, source[k]])
+    return ix, iy, source
+
+
+def _add_image_terms(sums, points, ix, iy, h):
+    """The kernel terms of images (ix, iy) at each particle within their reach."""
+    if not ix.size:
+        return
+    near = cKDTree(np.column_stack([ix, iy])).query_ball_point(points, 3.0 * h)
+    for i, images in enumerate(near):  # few images per particle, only near the walls or the seam
+        if images:
+            r = np.hypot(ix[images] - points[i, 0], iy[images] - points[i, 1])
+            sums[i] += morris_quintic_2d(r, h).sum()
+
+
+def _kernel_sums(x, y, h, width=None, mirror="none", period=None):
     """sum_j W(|r_i - r_j|, h) for every particle i, the self term included,
-    and (``mirror``, needs ``width``) the virtual particles' terms."""
+    and (``mirror``, needs ``width``) the virtual particles' terms; with a
+    ``period`` (a periodic riser) also the terms of the particles across the
+    seam (:func:`periodic_images`)."""
     points = np.column_stack([np.asarray(x, float), np.asarray(y, float)])
     n = len(points)
     sums = np.full(n, float(morris_quintic_2d(0.0, h)))
@@ -242,12 +286,10 @@ def _kernel_sums(x, y, h, width=None, mirror="none"):
             sums += np.bincount(pairs[:, 1], weights=w, minlength=n)
     if mirror != "none" and n:
         ix, iy, _ = mirror_images(points[:, 0], points[:, 1], h, width, mirror)
-        if ix.size:
-            near = cKDTree(np.column_stack([ix, iy])).query_ball_point(points, 3.0 * h)
-            for i, images in enumerate(near):  # few images per particle, only near the walls
-                if images:
-                    r = np.hypot(ix[images] - points[i, 0], iy[images] - points[i, 1])
-                    sums[i] += morris_quintic_2d(r, h).sum()
+        _add_image_terms(sums, points, ix, iy, h)
+    if period is not None and n:
+        ix, iy, _ = periodic_images(points[:, 0], points[:, 1], h, period, width, mirror)
+        _add_image_terms(sums, points, ix, iy, h)
     return sums
 
 
@@ -256,21 +298,23 @@ def total_solid_fraction(n, d_p, domain_width, domain_height):
     return n * (np.pi * d_p**3 / 6.0) / (domain_width * domain_height * d_p)
 
 
-def pcdd_lambda(x, y, d_p, h, domain_width, domain_height, mirror="none"):
+def pcdd_lambda(x, y, d_p, h, domain_width, domain_height, mirror="none", periodic=False):
     """Calibration of physics.md 3.2: lambda such that the mean over the N particles
     of lambda sum_j W pi d_p^2 / 6 is the bed's total solid fraction eps_ts
-    (the sums with the virtual particles of ``mirror``)."""
+    (the sums with the virtual particles of ``mirror``; ``periodic``: the
+    domain's height is a period)."""
     n = np.asarray(x).size
     eps_ts = total_solid_fraction(n, d_p, domain_width, domain_height)
-    sums = _kernel_sums(x, y, h, domain_width, mirror)
+    sums = _kernel_sums(x, y, h, domain_width, mirror, domain_height if periodic else None)
     return 6.0 * n * eps_ts / (np.pi * d_p * d_p * sums.sum())
 
 
-def pcdd_porosity(x, y, d_p, h, lam, eps_min=EPS_MIN, width=None, mirror="none"):
+def pcdd_porosity(x, y, d_p, h, lam, eps_min=EPS_MIN, width=None, mirror="none", period=None):
     """eps_i = 1 - lambda sum_j W(r_ij, h) pi d_p^2 / 6, bounded to [eps_min, 1];
     the sum over the real particles and the virtual ones of ``mirror``
-    (across the walls x = 0 and x = ``width``)."""
-    solid = lam * _kernel_sums(x, y, h, width, mirror) * np.pi * d_p * d_p / 6.0
+    (across the walls x = 0 and x = ``width``) and, with a ``period`` (a
+    periodic riser of that height), those across its seam."""
+    solid = lam * _kernel_sums(x, y, h, width, mirror, period) * np.pi * d_p * d_p / 6.0
     return np.clip(1.0 - solid, eps_min, 1.0)
 
 

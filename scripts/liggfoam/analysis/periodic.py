@@ -1,0 +1,234 @@
+"""A periodic riser's developed flow (physics.md 2, "A developed riser").
+
+With no inlet and no outlet, a periodic riser's solids flux is their mean
+momentum over the period, not a count at an outlet; what holds them back
+is read from the momentum balance of the whole period, and what its
+clusters do to the drag from the heterogeneity index. The pieces are plain
+functions of arrays; :func:`developed_flow` applies them to a run folder.
+
+    drive series       pcddFoam's meanFlowDrive line of every CFD step: the
+                       gas's superficial velocity from the face fluxes, the
+                       driving pressure gradient dp/dy [Pa/m], the walls'
+                       force on the gas [N]
+    solids flux        N m <v_y> / (D L d_p) on the slab basis; each
+                       particle's mass times the pseudo-2D weight of the gas
+                       porosity at it on the 3D-equivalent one
+    momentum balance   the drive on gas and particles, -dp/dy (eps V + N V_p),
+                       against both phases' weight and the walls' hold on
+                       each, per slab volume
+    heterogeneity      the mean drag on the solids over the homogeneous law
+                       at the mean state (the porosity a homogeneous
+                       suspension of the inventory gives the law, the slip
+                       u0 / eps_bar - <v_y>), and over the law at each
+                       particle's own porosity and slip (the uncorrected
+                       law: 1 without a correction, the correction's mean
+                       factor with one)
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+
+import numpy as np
+
+from ..models import drag, kernels
+from ..runs import run_files
+
+_DRIVE = re.compile(r"^meanFlowDrive: superficial = (\S+) cells = (\S+) predicted = (\S+) target = (\S+) "
+                    r"\[m/s\] dpdy = (\S+) \[Pa/m\] wallForceOnGas = (\S+) \[N\]", re.MULTILINE)
+_TIME = re.compile(r"^Time = (\S+)$", re.MULTILINE)
+DRIVE_COLUMNS = ("superficial", "cells", "predicted", "target", "dpdy", "wall_force_gas")
+
+
+def drive_series(log_text: str) -> dict[str, np.ndarray]:
+    """The meanFlowDrive lines of a pcddFoam log, each with the time of its
+    step (a continued run's log repeats some steps: the last line of a time
+    wins), in time order."""
+    times = [(m.start(), float(m.group(1))) for m in _TIME.finditer(log_text)]
+    starts = np.array([s for s, _ in times])
+    values = {}
+    for m in _DRIVE.finditer(log_text):
+        k = int(np.searchsorted(starts, m.start())) - 1
+        if k >= 0:
+            values[times[k][1]] = [float(v) for v in m.groups()]
+    order = sorted(values)
+    rows = np.array([values[t] for t in order], float).reshape(-1, len(DRIVE_COLUMNS))
+    return {"time": np.array(order, float), **{name: rows[:, i] for i, name in enumerate(DRIVE_COLUMNS)}}
+
+
+def settling_steps(superficial, target, tolerance: float = 0.005) -> int | None:
+    """CFD steps until the superficial velocity stays within `tolerance`
+    (relative) of its target for good; None if it never does."""
+    superficial, target = np.asarray(superficial, float), np.asarray(target, float)
+    off = np.abs(superficial - target) > tolerance * np.abs(target)
+    if off[-1:].any() or not len(off):
+        return None
+    return int(np.nonzero(off)[0][-1] + 1) if off.any() else 0
+
+
+def homogeneous_porosity(choice: drag.DragChoice, solid_fraction_2d: float, eps_min: float) -> float:
+    """The porosity the drag law sees in a homogeneous suspension of the
+    inventory: pcdd, 1 - (2/3) phi_2D (lambda is calibrated so that the
+    particles' mean is the slab's solid volume fraction); cell, the PAF
+    mapping's eps_3D of phi_2D (physics.md 3.1)."""
+    if choice.porosity == "pcdd":
+        return max(1.0 - 2.0 / 3.0 * solid_fraction_2d, eps_min)
+    return float(max(1.0 - kernels.EPS_2D_TO_3D * solid_fraction_2d ** 1.5, eps_min))
+
+
+def law_drag(choice: drag.DragChoice, slip, eps, d_p, rho_g, mu_g):
+    """The uncorrected law's drag magnitude |F| at speed |slip| and porosity eps."""
+    speed = np.abs(np.asarray(slip, float))
+    return drag.LAWS[choice.law].per_slip(speed, np.asarray(eps, float), d_p, rho_g, mu_g) * speed
+
+
+def momentum_balance(case, eps_gas: float, dpdy: float, wall_particles: float, wall_gas: float,
+                     solids_acceleration: float = 0.0) -> dict:
+    """Per slab volume D L d_p [N/m3]: the driving pressure gradient's force
+    on the gas and the particles, the weight of each phase, the walls' force
+    on each (negative: holding back), the rate of change of the solids'
+    momentum (their mean acceleration [m/s2] times their mass), and the
+    ratio of the drive to what it carries: to the weights and the walls (1
+    when stationary) and to those and the solids' acceleration (1 at any
+    time: the period's momentum balance)."""
+    volume = case.width * case.height * case.diameter
+    solids_volume = case.n_particles * math.pi * case.diameter ** 3 / 6
+    drive = -dpdy * (eps_gas + solids_volume / volume)
+    weight_solids = case.slab_solids_density() * case.gravity
+    weight_gas = case.rho_gas * eps_gas * case.gravity
+    hold = -(wall_particles + wall_gas) / volume
+    carried = weight_solids + weight_gas + hold
+    accelerating = case.slab_solids_density() * solids_acceleration
+    return {"drive_N_m3": drive, "weight_solids_N_m3": weight_solids, "weight_gas_N_m3": weight_gas,
+            "wall_hold_particles_N_m3": -wall_particles / volume, "wall_hold_gas_N_m3": -wall_gas / volume,
+            "solids_momentum_rate_N_m3": accelerating,
+            "drive_over_weight_and_walls": drive / carried if carried else math.nan,
+            "drive_over_weight_walls_and_acceleration": (drive / (carried + accelerating)
+                                                         if carried + accelerating else math.nan),
+            "pressure_gradient_over_mixture_weight": -dpdy / (weight_solids + weight_gas)}
+
+
+def _window_mean(times, values, t_from, t_to=math.inf):
+    times, values = np.asarray(times, float), np.asarray(values, float)
+    pick = (times >= t_from - 1e-12) & (times <= t_to + 1e-12)
+    return float(values[pick].mean()) if pick.any() else math.nan, pick
+
+
+def developed_flow(case, run_dir: Path, snapshots, fields, t_from: float,
+                   t_to: float = math.inf) -> tuple[dict, dict]:
+    """The developed flow of a periodic run over t_from <= t <= t_to: (summary, tables)."""
+    def inside(t):
+        return t_from - 1e-12 <= t <= t_to + 1e-12
+
+    run_dir = Path(run_dir)
+    log = run_dir / "cfd" / "log.pcddFoam"
+    drive = drive_series(log.read_text(errors="replace") if log.is_file() else "")
+    dem_log = run_dir / "dem" / "log.liggghts"
+    thermo = run_files.thermo_table(dem_log.read_text(errors="replace")) if dem_log.is_file() else {}
+    volume = case.width * case.height * case.diameter
+    choice = case.drag_choice
+    mass = case.material.mass
+
+    # the solids' mean velocity and flux (thermo rows: the mean at the row's step)
+    t_thermo = thermo.get("time", np.zeros(0))
+    v_mean, late = _window_mean(t_thermo, thermo.get("mean_vy", np.zeros(0)), t_from, t_to)
+    halves = np.array_split(thermo["mean_vy"][late], 2) if late.sum() >= 2 else []
+    flux_halves = [case.slab_solids_density() * float(h.mean()) for h in halves]
+    # their mean acceleration over the window: the change of <v_y> between its ends
+    rows = np.nonzero(late)[0]
+    acceleration = ((thermo["mean_vy"][rows[-1]] - thermo["mean_vy"][rows[0]]) / (t_thermo[rows[-1]] - t_thermo[rows[0]])
+                    if rows.size >= 2 else 0.0)
+    wall_particles = math.nan
+    if "wall_fy_left" in thermo:
+        wall_particles, _ = _window_mean(t_thermo, thermo["wall_fy_left"] + thermo["wall_fy_right"], t_from, t_to)
+
+    # the gas: its porosity over the riser, the drive
+    eps_means, eps_cols, gas_cells = [], [], {}
+    for time, folder in fields:
+        if inside(time):
+            cells = run_files.read_cells(folder, case.nx, case.ny)
+            eps_means.append(float(cells.eps.mean()))
+            eps_cols.append(cells.eps.mean(axis=0))
+            gas_cells[round(time / case.cfd_dt)] = cells
+    eps_gas = float(np.mean(eps_means)) if eps_means else math.nan
+    dpdy, late_drive = _window_mean(drive["time"], drive["dpdy"], t_from, t_to)
+    wall_gas, _ = _window_mean(drive["time"], drive["wall_force_gas"], t_from, t_to)
+    superficial, _ = _window_mean(drive["time"], drive["superficial"], t_from, t_to)
+    worst = (float(np.max(np.abs(drive["superficial"][late_drive] / drive["target"][late_drive] - 1.0)))
+             if late_drive.any() else math.nan)
+
+    # the particles: the 3D-equivalent flux, the drag against the law, profiles, moving down
+    dx = case.width / case.nx
+    g3d, drag_mean, own_law, down, down_flux = [], [], [], [], []
+    vy_sum, m_sum = np.zeros(case.nx), np.zeros(case.nx)
+    for step, path in snapshots:
+        if not inside(step * case.dem_dt):
+            continue
+        parts = run_files.read_particles(path, case.dem_dt)
+        vy = parts["vy"]
+        if "cell_eps" in parts.columns:
+            g3d.append(float(np.sum(mass * kernels.pseudo_2d_weight(parts["cell_eps"]) * vy) / volume))
+        down.append(float(np.mean(vy < 0)))
+        down_flux.append(float(np.sum(mass * -vy[vy < 0]) / volume))
+        column = np.clip((parts["x"] / dx).astype(int), 0, case.nx - 1)
+        np.add.at(vy_sum, column, vy)
+        np.add.at(m_sum, column, 1.0)
+        drag_mean.append(float(parts["drag_y"].mean()))
+        cells = gas_cells.get(round(step / case.interval))
+        if cells is not None:
+            j, i = run_files.particle_cells(parts, case.nx, case.ny, case.width, case.height)
+            slip = cells.u[j, i, 1] - vy
+            eps = parts["eps"] if choice.porosity == "pcdd" else parts["cell_eps"]
+            own = law_drag(choice, slip, np.maximum(eps, case.eps_min), case.diameter, case.rho_gas,
+                           case.mu_gas) * np.sign(slip)
+            own_law.append(float(own.mean()))
+    phi_2d = case.n_particles * math.pi * case.diameter ** 2 / 4 / (case.width * case.height)
+    eps_law = homogeneous_porosity(choice, phi_2d, case.eps_min)
+    slip_mean = case.inlet_velocity / eps_gas - v_mean if eps_gas > 0 else math.nan
+    homogeneous = float(law_drag(choice, slip_mean, eps_law, case.diameter, case.rho_gas, case.mu_gas))
+    measured = float(np.mean(drag_mean)) if drag_mean else math.nan
+    g_star = float(kernels.saturated_flux(case.inlet_velocity, case.diameter, case.density, case.rho_gas,
+                                          case.mu_gas, case.gravity))
+    g_slab = case.slab_solids_density() * v_mean
+    g_3d = float(np.mean(g3d)) if g3d else math.nan
+
+    def ratio(a, b):
+        return a / b if b and math.isfinite(a) and math.isfinite(b) else math.nan
+
+    summary = {
+        "solids_mean_vy_m_s": v_mean,
+        "G_s_slab": g_slab, "G_s_3d": g_3d, "correlation_G_s_star": g_star,
+        "ratio_slab_to_correlation": ratio(g_slab, g_star), "ratio_3d_to_correlation": ratio(g_3d, g_star),
+        "G_s_slab_halves": flux_halves,
+        "stationarity": "the slab flux over the first and second halves of the averaging window",
+        "gas_mean_porosity": eps_gas,
+        "gas_interstitial_m_s": case.inlet_velocity / eps_gas if eps_gas > 0 else math.nan,
+        "mean_slip_m_s": slip_mean,
+        "superficial_mean_m_s": superficial, "superficial_worst_relative_error": worst,
+        "controller_settling_steps": settling_steps(drive["superficial"], drive["target"]),
+        "driving_pressure_gradient_Pa_m": -dpdy,
+        "momentum_balance": momentum_balance(case, eps_gas, dpdy, 0.0 if math.isnan(wall_particles)
+                                             else wall_particles, wall_gas, acceleration),
+        "wall_forces_recorded": not math.isnan(wall_particles),
+        "heterogeneity": {
+            "mean_drag_N": measured, "law_at_mean_state_N": homogeneous, "law_porosity": eps_law,
+            "index_mean_state": ratio(measured, homogeneous),
+            "law_at_own_state_N": float(np.mean(own_law)) if own_law else math.nan,
+            "index_own_state": ratio(measured, float(np.mean(own_law))) if own_law else math.nan,
+        },
+        "share_moving_down": float(np.mean(down)) if down else math.nan,
+        "downward_flux_kg_m2s": float(np.mean(down_flux)) if down_flux else math.nan,
+        "snapshots": len(drag_mean), "gas_fields": len(eps_means),
+    }
+    x = (np.arange(case.nx) + 0.5) * dx
+    with np.errstate(invalid="ignore"):
+        profile = {"x_m": x, "r_over_R": (x - case.width / 2) / (case.width / 2),
+                   "eps": np.mean(eps_cols, axis=0) if eps_cols else np.full(case.nx, np.nan),
+                   "solids_vy_m_s": np.where(m_sum > 0, vy_sum / np.where(m_sum > 0, m_sum, 1), np.nan)}
+    series = {"time_s": drive["time"], "superficial_m_s": drive["superficial"], "target_m_s": drive["target"],
+              "dpdy_Pa_m": drive["dpdy"], "wall_force_gas_N": drive["wall_force_gas"]}
+    solids = {"time_s": t_thermo, "mean_vy_m_s": thermo.get("mean_vy", np.zeros(0)),
+              "G_s_slab_kg_m2s": case.slab_solids_density() * thermo.get("mean_vy", np.zeros(0))}
+    return summary, {"profile": profile, "drive": series, "solids": solids}
