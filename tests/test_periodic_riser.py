@@ -30,6 +30,7 @@ from liggghts_runs import run_liggghts
 MAT = Material()
 R = MAT.diameter / 2
 H = 2.5 * MAT.diameter
+LATTICE = 400  # particles of the coupled run: 20 x 20
 
 
 # --- the case -----------------------------------------------------------------------
@@ -221,12 +222,14 @@ def test_the_drive_of_a_periodic_channel_is_plane_poiseuille(tmp_path, pcdd_foam
 
 @pytest.fixture(scope="module")
 def periodic_run(tmp_path_factory):
-    """A short periodic riser, 2.5 x 2.5 mm (10 x 10 cells), case 1's
-    inventory per area (514 particles), u0 = 1.7 m/s, to 0.08 s: the
-    solids reach their developed velocity in about 0.05 s."""
+    """A short periodic riser, 2.5 x 2.5 mm (10 x 10 cells), 400 particles
+    on a lattice (2 x 2 in every cell: a homogeneous suspension of slab solid
+    fraction 0.147), u0 = 1.7 m/s, to 0.08 s: the solids reach their
+    developed velocity in about 0.05 s."""
     out = tmp_path_factory.mktemp("periodic") / "run"
     case = load_case(paths.CASES / "periodic", {
         "height": 2.5e-3, "ny": 10, "probe_height": 1.125e-3, "end_time": 0.08, "average_from": 0.05,
+        "packing": "lattice", "solid_fraction": LATTICE * math.pi * R * R / 2.5e-3**2,
         "dump_every": 4000, "cfd_write_every": 500, "thermo_every": 800, "probe_every": 0,
         "coupling_schedule": "overlapped"})
     started = time.monotonic()
@@ -238,9 +241,9 @@ def periodic_run(tmp_path_factory):
 
 def test_a_periodic_run_keeps_its_count_and_holds_u0(periodic_run):
     out, case, summary = periodic_run
-    assert case.n_particles == 514
+    assert case.n_particles == LATTICE
     table = run_files.thermo_table((out / "dem" / "log.liggghts").read_text())
-    np.testing.assert_array_equal(table["particles"], 514)
+    np.testing.assert_array_equal(table["particles"], LATTICE)
     drive = periodic.drive_series((out / "cfd" / "log.pcddFoam").read_text())
     settled = periodic.settling_steps(drive["superficial"], drive["target"])
     assert settled is not None and settled <= 5, settled
@@ -270,12 +273,13 @@ def test_the_periods_momentum_balance(periodic_run):
 
 
 def test_a_homogeneous_suspension_has_a_heterogeneity_index_of_one(periodic_run):
-    """At 1 ms (particles from a random packing, moving at a tenth of the
-    gas's speed, no clusters yet) the mean drag over the law at the mean
-    state is 1 within the spread the neighbourhoods themselves give: the
-    second-order term 1/2 (f''/f) Var(eps_i) of the law's curvature in
-    porosity, plus 1/2 (f''/f) Var(slip) of its curvature in slip, three
-    times over, plus 1 % for the gas's start-up."""
+    """At 1 ms (the lattice moving at a tenth of the gas's speed, no clusters)
+    the mean drag over the law at the mean state is 1 within what the
+    particles' own states depart from the mean state, taken through the
+    law's derivatives: the first-order terms (f_eps/f)(<eps_i> - eps_bar) and
+    (f_s/f)(<s_i> - s_bar) (the walls' slower gas) and the second-order ones
+    1/2 (f''/f) Var, three times over, plus 0.5 %; and that bound is itself
+    small (a homogeneous suspension: below 5 %)."""
     out, case, _ = periodic_run
     at = 1e-3
     snapshots = [(s, p) for s, p in run_files.complete_snapshots(out) if abs(s * case.dem_dt - at) < 1e-12]
@@ -288,21 +292,25 @@ def test_a_homogeneous_suspension_has_a_heterogeneity_index_of_one(periodic_run)
     cells = run_files.read_cells(fields[0][1], case.nx, case.ny)
     j, i = run_files.particle_cells(parts, case.nx, case.ny, case.width, case.height)
     slip = cells.u[j, i, 1] - parts["vy"]
-    eps_bar, slip_bar = early["heterogeneity"]["law_porosity"], early["mean_slip_m_s"]
+    eps_bar = early["heterogeneity"]["law_porosity"]
+    slip_bar = case.inlet_velocity / early["gas_mean_porosity"] - parts["vy"].mean()
 
     def law(s, e):
         return float(periodic.law_drag(case.drag_choice, s, e, case.diameter, case.rho_gas, case.mu_gas))
     f0, de, ds = law(slip_bar, eps_bar), 1e-3, 1e-3 * slip_bar
-    curvature_eps = (law(slip_bar, eps_bar + de) - 2 * f0 + law(slip_bar, eps_bar - de)) / de**2 / f0
-    curvature_slip = (law(slip_bar + ds, eps_bar) - 2 * f0 + law(slip_bar - ds, eps_bar)) / ds**2 / f0
-    spread = abs(0.5 * curvature_eps * parts["eps"].var()) + abs(0.5 * curvature_slip * slip.var())
-    assert abs(index - 1) < 3 * spread + 0.01, (index, spread)
-    assert parts["eps"].mean() == pytest.approx(eps_bar, abs=0.01)
+    d_eps = (law(slip_bar, eps_bar + de) - law(slip_bar, eps_bar - de)) / (2 * de) / f0
+    d_slip = (law(slip_bar + ds, eps_bar) - law(slip_bar - ds, eps_bar)) / (2 * ds) / f0
+    dd_eps = (law(slip_bar, eps_bar + de) - 2 * f0 + law(slip_bar, eps_bar - de)) / de**2 / f0
+    dd_slip = (law(slip_bar + ds, eps_bar) - 2 * f0 + law(slip_bar - ds, eps_bar)) / ds**2 / f0
+    spread = (abs(d_eps * (parts["eps"].mean() - eps_bar)) + abs(d_slip * (slip.mean() - slip_bar))
+              + abs(0.5 * dd_eps * parts["eps"].var()) + abs(0.5 * dd_slip * slip.var()))
+    assert spread < 0.05, spread
+    assert abs(index - 1) < 3 * spread + 0.005, (index, spread)
     # the index fails on a wrong homogeneous porosity: the cell's instead of the PCDD one
     cell_eps = periodic.homogeneous_porosity(drag.DragChoice(porosity="cell"),
                                              case.n_particles * math.pi * R * R / (case.width * case.height),
                                              case.eps_min)
-    assert abs(early["heterogeneity"]["mean_drag_N"] / law(slip_bar, cell_eps) - 1) > 3 * spread + 0.01
+    assert abs(early["heterogeneity"]["mean_drag_N"] / law(slip_bar, cell_eps) - 1) > 3 * spread + 0.005
     # and at the particles' own states the law gives their drag (no correction)
     assert early["heterogeneity"]["index_own_state"] == pytest.approx(1.0, abs=0.02)
 

@@ -302,3 +302,38 @@ def test_an_overlapped_run_resumes_within_one_exchange_of_lag(tmp_path):
     result = _compare_with_reference(whole, run_dir, 4000, exact=False)
     print(f"\n  overlapped, resumed from 4000: G_s windows {result['G_s']}, mean v_y {result['mean_vy'][0]:.6g} "
           f"(uninterrupted {result['mean_vy'][1]:.6g})")
+
+
+PERIODIC_SETTINGS = ["--set", "height=2.5e-3", "--set", "ny=10", "--set", "probe_height=1.125e-3",
+                     "--set", "end_time=2e-3", "--set", "checkpoint_every=5e-4", "--set", "dump_every=800",
+                     "--set", "cfd_write_every=250", "--set", "thermo_every=400", "--set", "probe_every=0",
+                     "--set", "coupling_schedule=lockstep"]
+
+
+def test_a_periodic_run_resumes_exactly(tmp_path):
+    """A periodic riser killed after a checkpoint and resumed: its mean
+    pressure gradient is the checkpoint's (TIME/meanFlowDrive), so the
+    particles and the gas at the end are the uninterrupted run's, byte for
+    byte."""
+    periodic = paths.CASES / "periodic"
+    whole = tmp_path / "whole"
+    done = _cli("run", str(periodic), "--out", str(whole), *PERIODIC_SETTINGS)
+    assert done.returncode == 0, done.stdout[-2000:]
+    run_dir = tmp_path / "run"
+    launcher = subprocess.Popen(CLI + ["run", str(periodic), "--out", str(run_dir), *PERIODIC_SETTINGS],
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 120
+    while _thermo_step(run_dir) < 4400:
+        assert launcher.poll() is None and time.monotonic() < deadline
+        time.sleep(0.003)
+    os.kill(launcher.pid, signal.SIGKILL)
+    launcher.wait(60)
+    _wait_until_no_code_runs(run_dir)
+    assert (run_dir / "cfd" / "0.001" / "meanFlowDrive").is_file()
+    done = _cli("run", "--resume", str(run_dir))
+    assert done.returncode == 0, done.stdout[-3000:]
+    assert json.loads((run_dir / "summary.json").read_text())["resumed"][-1]["dem_step"] == 4000
+    final = f"dem/dump/particles_{END_STEP}.txt"
+    assert _snapshot_rows(run_dir / final) == _snapshot_rows(whole / final)
+    for name in ("cfd/0.002/U", "cfd/0.002/p", "cfd/0.002/eps", "cfd/0.002/meanFlowDrive"):
+        assert (run_dir / name).read_bytes() == (whole / name).read_bytes(), name

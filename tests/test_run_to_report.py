@@ -171,6 +171,16 @@ def test_the_axial_profile_holds_the_particles_and_the_pressure(reported_run):
     assert 0.8 * weight < profile["weight_above_Pa"][0] <= weight * (1 + 1e-12)
     assert np.all(np.diff(profile["weight_above_Pa"]) <= 1e-12)      # less above each higher row
     assert profile["p_Pa"][0] > profile["p_Pa"][-1] > -1.0             # the gas's pressure falls upwards
+    # the rows' solids flux is the particles' momentum per slab volume, row by row
+    t_from = json.loads((out / "post" / "summary.json").read_text())["averaging"]["from"]
+    momentum, snaps = 0.0, 0
+    for step, path in run_files.complete_snapshots(out):
+        if step * case.dem_dt >= t_from - 1e-12:
+            parts = run_files.read_particles(path, case.dem_dt)
+            momentum += float(np.sum(case.density * math.pi * (2 * parts["radius"]) ** 3 / 6 * parts["vy"]))
+            snaps += 1
+    assert profile["solids_flux_kg_m2s"].mean() == pytest.approx(
+        momentum / snaps / (case.width * case.height * case.diameter), rel=1e-9)
     solids = run_files.read_columns(out / "post" / "solids_map.csv")
     assert solids["x_m"].size == case.nx * case.ny and np.all((0 <= solids["solids_fraction"]) &
                                                              (solids["solids_fraction"] < 0.55))

@@ -20,7 +20,7 @@ import numpy as np
 
 from ..base.atomic_files import write_csv, write_text
 from ..runs import run_files
-from .post import GS_TABLE, PROFILE_TABLE, VELOCITY_TABLE
+from .post import GS_TABLE, PERIODIC_TABLES, PROFILE_TABLE, VELOCITY_TABLE
 
 # (column, unit, where it is in post/summary.json)
 NUMBERS = (
@@ -46,6 +46,13 @@ NUMBERS = (
     ("dense_share", "", ("force_budget", "by_porosity", "dense", "share")),
     ("dense_drag_in_weights", "m g", ("force_budget", "by_porosity", "dense", "drag")),
     ("dense_pressure_in_weights", "m g", ("force_budget", "by_porosity", "dense", "pressure")),
+    # a periodic riser's developed flow (docs/physics.md 2a)
+    ("developed_G_s_slab", "kg/(m2 s)", ("developed", "G_s_slab")),
+    ("developed_G_s_3d", "kg/(m2 s)", ("developed", "G_s_3d")),
+    ("developed_ratio_3d", "", ("developed", "ratio_3d_to_correlation")),
+    ("mean_slip", "m/s", ("developed", "mean_slip_m_s")),
+    ("heterogeneity_index", "", ("developed", "heterogeneity", "index_mean_state")),
+    ("share_moving_down", "", ("developed", "share_moving_down")),
     ("min_in_riser", "", ("inventory", "min_in_riser")),
     ("virtual_mean", "", ("inventory", "virtual_mean")),
     ("virtual_max", "", ("inventory", "virtual_max")),
@@ -156,6 +163,9 @@ def keep_tables(run_dir: Path, dest: Path) -> Path:
     shutil.copy2(run_dir / "inputs.json", dest)
     for name in ("summary.json", GS_TABLE, PROFILE_TABLE, VELOCITY_TABLE):
         shutil.copy2(run_dir / "post" / name, dest / "post")
+    for name in PERIODIC_TABLES:  # a periodic riser's
+        if (run_dir / "post" / name).is_file():
+            shutil.copy2(run_dir / "post" / name, dest / "post")
     for leg in run_files.leg_summaries(run_dir):
         kept = json.loads(leg.read_text())
         if leg.parent != run_dir:

@@ -19,7 +19,8 @@ functions of arrays; :func:`developed_flow` applies them to a run folder.
     heterogeneity      the mean drag on the solids over the homogeneous law
                        at the mean state (the porosity a homogeneous
                        suspension of the inventory gives the law, the slip
-                       u0 / eps_bar - <v_y>), and over the law at each
+                       u0 / eps_bar - <v_y> of each particle snapshot, at
+                       the instant of its drag), and over the law at each
                        particle's own porosity and slip (the uncorrected
                        law: 1 without a correction, the correction's mean
                        factor with one)
@@ -161,7 +162,7 @@ def developed_flow(case, run_dir: Path, snapshots, fields, t_from: float,
 
     # the particles: the 3D-equivalent flux, the drag against the law, profiles, moving down
     dx = case.width / case.nx
-    g3d, drag_mean, own_law, down, down_flux = [], [], [], [], []
+    g3d, drag_mean, own_law, down, down_flux, snapshot_vy = [], [], [], [], [], []
     vy_sum, m_sum = np.zeros(case.nx), np.zeros(case.nx)
     for step, path in snapshots:
         if not inside(step * case.dem_dt):
@@ -176,6 +177,7 @@ def developed_flow(case, run_dir: Path, snapshots, fields, t_from: float,
         np.add.at(vy_sum, column, vy)
         np.add.at(m_sum, column, 1.0)
         drag_mean.append(float(parts["drag_y"].mean()))
+        snapshot_vy.append(float(vy.mean()))
         cells = gas_cells.get(round(step / case.interval))
         if cells is not None:
             j, i = run_files.particle_cells(parts, case.nx, case.ny, case.width, case.height)
@@ -187,7 +189,11 @@ def developed_flow(case, run_dir: Path, snapshots, fields, t_from: float,
     phi_2d = case.n_particles * math.pi * case.diameter ** 2 / 4 / (case.width * case.height)
     eps_law = homogeneous_porosity(choice, phi_2d, case.eps_min)
     slip_mean = case.inlet_velocity / eps_gas - v_mean if eps_gas > 0 else math.nan
-    homogeneous = float(law_drag(choice, slip_mean, eps_law, case.diameter, case.rho_gas, case.mu_gas))
+    # the law at each snapshot's mean state (its solids' mean velocity: the
+    # same instant as its drag), over the snapshots
+    snapshot_slip = case.inlet_velocity / eps_gas - np.array(snapshot_vy) if eps_gas > 0 else np.array([])
+    homogeneous = (float(np.mean(law_drag(choice, snapshot_slip, eps_law, case.diameter, case.rho_gas,
+                                          case.mu_gas))) if snapshot_slip.size else math.nan)
     measured = float(np.mean(drag_mean)) if drag_mean else math.nan
     g_star = float(kernels.saturated_flux(case.inlet_velocity, case.diameter, case.density, case.rho_gas,
                                           case.mu_gas, case.gravity))

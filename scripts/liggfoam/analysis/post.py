@@ -48,6 +48,7 @@ HISTOGRAM_COLUMNS = ["vy_low_m_s", "vy_high_m_s", "count", "density_s_m"]
 # The tables the pictures and compare read back (with summary.json).
 GS_TABLE, PROFILE_TABLE, VELOCITY_TABLE = "gs.csv", "radial_profile.csv", "velocity_histogram.csv"
 BUDGET_TABLE = "force_budget.csv"
+PERIODIC_TABLES = ("periodic_drive.csv", "periodic_solids.csv", "periodic_profile.csv")
 PROBES_TABLE = "probes.csv"
 
 
@@ -267,8 +268,14 @@ def time_mean_fields(case, fields, snapshots, t_from: float) -> dict:
         above = np.array([m[parts["y"] > y].sum() for y in (y_edges[:-1] + dy / 2)])
         weight += above * case.gravity / (case.width * case.diameter)
         n_snaps += 1
+    row_mass, row_momentum = mass.sum(axis=1), py.sum(axis=1)
+    row_volume = case.width * dy * case.diameter
     with np.errstate(invalid="ignore", divide="ignore"):
         return {"x": (np.arange(nx) + 0.5) * dx, "y": (np.arange(ny) + 0.5) * dy,
+                # per cell row: the solids' mass-mean vertical velocity and their
+                # flux through the row (slab basis), sum(m v_y) / (D dy d_p)
+                "row_vy": np.where(row_mass > 0, row_momentum / row_mass, np.nan),
+                "row_flux": row_momentum / row_volume / n_snaps if n_snaps else np.full(ny, np.nan),
                 "eps": eps_sum / n_fields if n_fields else np.full((ny, nx), np.nan),
                 "p": p_sum / n_fields if n_fields else np.full((ny, nx), np.nan),
                 "vx": np.where(mass > 0, px / mass, np.nan), "vy": np.where(mass > 0, py / mass, np.nan),
@@ -407,8 +414,10 @@ def post_run(run_dir: Path, out: Path | None = None, definitions: dict | None = 
 
     # the time-mean fields: along the riser, and over the riser's cells
     means = time_mean_fields(case, fields, snapshots, t_from)
-    _write_csv(out / "axial_profile.csv", ["y_m", "solids_fraction", "p_Pa", "weight_above_Pa"],
-               zip(means["y"], 1.0 - means["eps"].mean(axis=1), means["p"].mean(axis=1), means["weight_above"]))
+    _write_csv(out / "axial_profile.csv", ["y_m", "solids_fraction", "p_Pa", "weight_above_Pa", "solids_vy_m_s",
+                                            "solids_flux_kg_m2s"],
+               zip(means["y"], 1.0 - means["eps"].mean(axis=1), means["p"].mean(axis=1), means["weight_above"],
+                   means["row_vy"], means["row_flux"]))
     j, i = np.divmod(np.arange(case.nx * case.ny), case.nx)
     _write_csv(out / "solids_map.csv", ["x_m", "y_m", "solids_fraction", "vx_m_s", "vy_m_s"],
                zip(means["x"][i], means["y"][j], 1.0 - means["eps"].ravel(), means["vx"].ravel(),
@@ -492,8 +501,9 @@ def _write_periodic_tables(out: Path, tables: dict, case) -> None:
     every = max(1, case.thermo_every // case.interval)
     steps = np.arange(len(drive["time_s"]))
     keep = (steps < 100) | ((steps + 1) % every == 0)
-    _write_csv(out / "periodic_drive.csv", list(drive), zip(*(np.asarray(v)[keep] for v in drive.values())))
+    drive_table, solids_table, profile_table = PERIODIC_TABLES
+    _write_csv(out / drive_table, list(drive), zip(*(np.asarray(v)[keep] for v in drive.values())))
     solids = tables["solids"]
-    _write_csv(out / "periodic_solids.csv", list(solids), zip(*solids.values()))
+    _write_csv(out / solids_table, list(solids), zip(*solids.values()))
     profile = tables["profile"]
-    _write_csv(out / "periodic_profile.csv", list(profile), zip(*profile.values()))
+    _write_csv(out / profile_table, list(profile), zip(*profile.values()))

@@ -27,6 +27,31 @@ def _budget_rows(budget: dict | None) -> list[tuple[str, str]]:
     return rows
 
 
+def _developed_rows(developed: dict | None) -> list[tuple[str, str]]:
+    """A periodic riser's developed flow (docs/physics.md 2a)."""
+    if not developed:
+        return []
+    balance, index = developed["momentum_balance"], developed["heterogeneity"]
+    return [
+        ("developed: solids flux per slab area [kg/(m2 s)], / G_s*",
+         f"{_fmt(developed['G_s_slab'])}, {_fmt(developed['ratio_slab_to_correlation'])}"),
+        ("developed: solids flux, 3D-equivalent [kg/(m2 s)], / G_s*",
+         f"{_fmt(developed['G_s_3d'])}, {_fmt(developed['ratio_3d_to_correlation'])}"),
+        ("developed: slab flux over the window's halves", ", ".join(_fmt(v) for v in developed["G_s_slab_halves"])),
+        ("developed: solids' mean velocity, mean slip [m/s]",
+         f"{_fmt(developed['solids_mean_vy_m_s'])}, {_fmt(developed['mean_slip_m_s'])}"),
+        ("developed: driving pressure gradient [Pa/m], / mixture weight",
+         f"{_fmt(developed['driving_pressure_gradient_Pa_m'])}, "
+         f"{_fmt(balance['pressure_gradient_over_mixture_weight'])}"),
+        ("developed: drive / (weights + walls' hold)", balance["drive_over_weight_and_walls"]),
+        ("developed: heterogeneity index (mean state, own state)",
+         f"{_fmt(index['index_mean_state'])}, {_fmt(index['index_own_state'])}"),
+        ("developed: share of particles moving down", developed["share_moving_down"]),
+        ("developed: superficial gas velocity [m/s], worst relative error",
+         f"{_fmt(developed['superficial_mean_m_s'])}, {_fmt(developed['superficial_worst_relative_error'])}"),
+    ]
+
+
 def _fmt(value) -> str:
     if value is None:
         return "n/a"
@@ -125,6 +150,7 @@ def make_report(run_dir: Path, out: Path | None = None, definitions: dict | None
         ("virtual (mirror) particles: mean, max", "{}, {}".format(
             *(_fmt(summary["inventory"].get(k)) for k in ("virtual_mean", "virtual_max")))),
         *_budget_rows(summary.get("force_budget")),
+        *_developed_rows(summary.get("developed")),
         ("highest place a particle was fed at [m]", summary["inventory"].get("highest_feed_place_m")),
     ]
     probes = [(f"eps at H, {k} (mean, std)", f"{_fmt(v['mean'])} ± {_fmt(v['std'])}")

@@ -8,6 +8,8 @@ particles.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from scipy.spatial import cKDTree
 
@@ -392,6 +394,22 @@ def radial_porosity(r, eps_bar):
 
 
 # --- Initial state ---------------------------------------------------------------
+
+def lattice_packing(n, width, height, d_p):
+    """n disc centres on a rectangular lattice over [0, width] x [0, height]:
+    columns = round(sqrt(n width / height)), as many rows as n needs, each
+    centre in the middle of its lattice cell, filled row by row from the
+    bottom (a full lattice when n is columns x rows: the homogeneous
+    suspension). Raises if neighbours would overlap."""
+    columns = max(1, round(math.sqrt(n * width / height)))
+    rows = -(-n // columns)
+    sx, sy = width / columns, height / rows
+    if min(sx, sy) < d_p:
+        raise ValueError(f"a lattice of {n} discs of {d_p} m in {width} x {height} m overlaps "
+                         f"(spacing {min(sx, sy):.3g} m)")
+    k = np.arange(n)
+    return (k % columns + 0.5) * sx, (k // columns + 0.5) * sy
+
 
 def random_packing(n, width, height, d_p, seed, margin=0.0, batch=None):
     """Reproducible random non-overlapping disc centres in [0, width] x [0, height].

@@ -57,6 +57,9 @@ class RunCase:
                                             "riser)")
     packing_height: float = _key(-1.0, "m", "top of the initial random packing; < 0: the riser's top")
     packing_bottom: float = _key(0.0, "m", "bottom of the initial random packing")
+    packing: str = _key("random", "-", "the initial packing: random (random sequential addition, no overlap) "
+                                       "or lattice (a rectangular lattice, filled row by row: a homogeneous "
+                                       "suspension)")
     seed: int = _key(1, "-", "random seed of the initial packing and of the feed")
     # models
     hamaker: float = _key(1.0e-20, "J", "Hamaker constant of the van der Waals force; 0 switches it off")
@@ -237,10 +240,14 @@ class RunCase:
         return list(range(every, self.dem_steps, every)) + [self.dem_steps] if every else []
 
     def initial_packing(self):
-        """The particles' centres at t = 0: random, non-overlapping, reproducible by the seed."""
+        """The particles' centres at t = 0: random, non-overlapping, reproducible
+        by the seed, or on a lattice (``packing``)."""
         fill = self.packing_height if self.packing_height > 0 else self.height
-        x, y = kernels.random_packing(self.n_particles, self.width, fill - self.packing_bottom, self.diameter,
-                                      self.seed)
+        if self.packing == "lattice":
+            x, y = kernels.lattice_packing(self.n_particles, self.width, fill - self.packing_bottom, self.diameter)
+        else:
+            x, y = kernels.random_packing(self.n_particles, self.width, fill - self.packing_bottom, self.diameter,
+                                          self.seed)
         return x, y + self.packing_bottom
 
     def problems(self) -> list[str]:

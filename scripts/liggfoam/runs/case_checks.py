@@ -16,6 +16,7 @@ if TYPE_CHECKING:
     from .case import RunCase
 
 FEED_MODES = ("refill", "rate", "closed")
+PACKINGS = ("random", "lattice")
 
 
 def case_problems(case: RunCase) -> list[str]:
@@ -112,6 +113,8 @@ def _option_problems(case: RunCase) -> list[str]:
         out.append(f"drag_correction_factor: must be a number > 0, got {case.drag_correction_factor!r}")
     if not _number(case.drag_filter_size):
         out.append(f"drag_filter_size: must be a number (negative: the cell's), got {case.drag_filter_size!r}")
+    if case.packing not in PACKINGS:
+        out.append(f"packing: must be one of {', '.join(PACKINGS)}, got {case.packing!r}")
     if case.feed_mode not in FEED_MODES:
         out.append(f"feed_mode: must be one of {', '.join(FEED_MODES)}, got {case.feed_mode!r}")
     if case.mirror not in kernels.MIRRORS:
@@ -151,7 +154,7 @@ def _consistency_problems(case: RunCase) -> list[str]:
     fill = case.packing_height if case.packing_height > 0 else case.height
     bottom = case.packing_bottom if _number(case.packing_bottom) and 0 <= case.packing_bottom < fill else 0.0
     solid = case.n_particles * math.pi * case.diameter**2 / 4 / (case.width * (fill - bottom))
-    if solid > 0.5:
+    if solid > 0.5 and case.packing == "random":
         out.append(f"n_particles: {case.n_particles} discs cover {solid:.0%} of the packing region; "
                    "random packing cannot place more than about 50 %")
     if case.packing_height > case.height:
