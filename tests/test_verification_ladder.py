@@ -175,18 +175,28 @@ def test_fluidized_bed_carries_its_buoyant_weight(fluidization):
     assert fluidization["minimum_fluidization"] == pytest.approx(fluidization["law_minimum_fluidization"], rel=0.2)
 
 
-def test_a_cohesionless_plug_first_moves_at_its_weight(fluidization):
-    """The fluidization rung's bed (no attraction) as a plug lifted by the
-    ramped gas: it first moves (its mean velocity above 1 % of the Stokes
-    terminal velocity) once the gas's pressure drop across it reaches its
-    buoyant weight per area, within the progress rows' resolution of the
-    ramp (5 %) and below Janssen's bound of what the walls could add."""
-    plug = _verify_again(fluidization, "plug")
+@pytest.fixture(scope="module")
+def plug(tmp_path_factory):
+    # the plug rung's plug cut to 20 rows (1.1 mm, 920 particles) in a
+    # shorter riser, 10 ms at rest, the ramp to 20 mm/s over 40 ms (it moves
+    # at about 9 mm/s)
+    return _run_and_verify(tmp_path_factory, "plug", "plug", "n_particles=920",
+                           f"packing_height={20 * 2.5e-3 / 46!r}", "height=4e-3", "ny=16", "inlet_velocity=0.02",
+                           "inlet_ramp_start=0.01", "inlet_ramp_time=0.04", "end_time=0.04")
+
+
+def test_a_cohesionless_plug_first_moves_at_its_weight(plug):
+    """A plug packed at rest, no attraction, lifted by the ramped gas: it
+    first moves (its mean velocity above 1 % of the Stokes terminal
+    velocity) once the gas's pressure drop across it reaches its buoyant
+    weight per area: a body force with both ends free, which the walls
+    cannot hold (0.97), and below Janssen's bound of what they could add at
+    most (the walls' share of the plug's weight at rest)."""
     # Rankine's K in its other form, tan^2(45 deg - phi/2), tan phi = 0.3
     rankine = math.tan(math.pi / 4 - math.atan(plug["friction"]) / 2) ** 2
     assert plug["janssen_a"] == pytest.approx(2 * plug["friction"] * rankine * plug["aspect_ratio"], rel=1e-12)
-    assert 0.95 <= plug["onset_over_weight"] <= plug["janssen_bound_over_weight"] + 0.05, plug
-    assert plug["onset_velocity"] < fluidization["minimum_fluidization"] * 1.2
+    assert plug["plug_height"] == pytest.approx(20 * 2.5e-3 / 46, rel=0.02)
+    assert 0.97 <= plug["onset_over_weight"] <= plug["janssen_bound_over_weight"], plug
 
 
 @pytest.fixture(scope="module")
