@@ -8,13 +8,14 @@ period's momentum balance and the homogeneous law for a coupled run."""
 
 from __future__ import annotations
 
+import csv
 import math
 import time
 
 import numpy as np
 import pytest
 
-from liggfoam.analysis import periodic, post
+from liggfoam.analysis import compare, periodic, post
 from liggfoam.base.foam_io import read_internal_field, time_folders
 from liggfoam.models import drag
 from liggfoam.models import kernels as k
@@ -313,6 +314,27 @@ def test_a_homogeneous_suspension_has_a_heterogeneity_index_of_one(periodic_run)
     assert abs(early["heterogeneity"]["mean_drag_N"] / law(slip_bar, cell_eps) - 1) > 3 * spread + 0.005
     # and at the particles' own states the law gives their drag (no correction)
     assert early["heterogeneity"]["index_own_state"] == pytest.approx(1.0, abs=0.02)
+
+
+def test_compare_shows_the_developed_flow(periodic_run, tmp_path):
+    """liggfoam compare of a periodic run: its row holds the developed flow as
+    post/summary.json gives it (not an outlet's flux, which it has none of),
+    and the developed figures are drawn."""
+    out, _, summary = periodic_run
+    compare.compare([out], tmp_path / "cmp")
+    row = next(csv.DictReader(open(tmp_path / "cmp" / "compare.csv")))
+    developed = summary["developed"]
+    for column, want in (("developed_G_s_slab", developed["G_s_slab"]),
+                         ("developed_G_s_slab_second_half", developed["G_s_slab_halves"][1]),
+                         ("mean_slip", developed["mean_slip_m_s"]),
+                         ("heterogeneity_index", developed["heterogeneity"]["index_mean_state"]),
+                         ("drive_over_weight_and_walls",
+                          developed["momentum_balance"]["drive_over_weight_and_walls"])):
+        assert float(row[column]) == pytest.approx(want, rel=1e-9), column
+    assert "G_s_mean" not in row
+    assert (tmp_path / "cmp" / "periodic_solids.png").stat().st_size > 10_000
+    assert (tmp_path / "cmp" / "periodic_profile.png").stat().st_size > 10_000
+    assert not (tmp_path / "cmp" / "gs.png").exists()
 
 
 # --- post: clusters across the seam, the drive's log ------------------------------------------

@@ -394,7 +394,8 @@ def build_parser() -> argparse.ArgumentParser:
                     "slugs, the inventory and virtual particles, the wall time, and the inputs that differ "
                     "between the runs. Writes OUT/compare.md, OUT/compare.csv and OUT/gs.png, "
                     "radial_profile.png, probes.png, velocity.png (G_s(t), radial profiles with the "
-                    "correlation, probe statistics, velocity distributions overlaid). Exit 2 if a folder is "
+                    "correlation, probe statistics, velocity distributions overlaid); periodic runs give their "
+                    "developed flow and periodic_solids.png, periodic_profile.png. Exit 2 if a folder is "
                     "not a post-processed run or OUT holds a comparison (without --force).")
     cmp_.add_argument("run_dirs", nargs="+", metavar="RUN_DIR")
     cmp_.add_argument("--out", default="compare", help="folder for the table and figures (default ./compare)")

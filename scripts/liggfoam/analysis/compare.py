@@ -6,7 +6,9 @@ clusters and slugs, the inventory and virtual particles, the wall time)
 with the inputs that differ between the runs, as Markdown and CSV, and
 overlaid figures of G_s(t), the radial porosity profile (with the
 correlation), the probes' means and spreads and the vertical velocity
-distribution below 1 cm. Every run must have been post-processed
+distribution below 1 cm; for periodic risers the developed flow (the
+solids' flux, slip, drive and heterogeneity index) and its flux against
+time and radial profiles. Every run must have been post-processed
 (`liggfoam post` or `liggfoam report`)."""
 
 from __future__ import annotations
@@ -20,7 +22,8 @@ import numpy as np
 
 from ..base.atomic_files import write_csv, write_text
 from ..runs import run_files
-from .post import GS_TABLE, PERIODIC_TABLES, PROFILE_TABLE, VELOCITY_TABLE
+from .post import (GS_TABLE, PERIODIC_PROFILE_TABLE, PERIODIC_SOLIDS_TABLE, PERIODIC_TABLES, PROFILE_TABLE,
+                   VELOCITY_TABLE)
 
 # (column, unit, where it is in post/summary.json)
 NUMBERS = (
@@ -48,11 +51,18 @@ NUMBERS = (
     ("dense_pressure_in_weights", "m g", ("force_budget", "by_porosity", "dense", "pressure")),
     # a periodic riser's developed flow (docs/physics.md 2a)
     ("developed_G_s_slab", "kg/(m2 s)", ("developed", "G_s_slab")),
+    ("developed_ratio_slab", "", ("developed", "ratio_slab_to_correlation")),
     ("developed_G_s_3d", "kg/(m2 s)", ("developed", "G_s_3d")),
     ("developed_ratio_3d", "", ("developed", "ratio_3d_to_correlation")),
+    ("solids_mean_vy", "m/s", ("developed", "solids_mean_vy_m_s")),
     ("mean_slip", "m/s", ("developed", "mean_slip_m_s")),
+    ("gas_mean_porosity", "", ("developed", "gas_mean_porosity")),
+    ("drive_over_mixture_weight", "", ("developed", "momentum_balance", "pressure_gradient_over_mixture_weight")),
+    ("drive_over_weight_and_walls", "", ("developed", "momentum_balance", "drive_over_weight_and_walls")),
     ("heterogeneity_index", "", ("developed", "heterogeneity", "index_mean_state")),
+    ("heterogeneity_own_state", "", ("developed", "heterogeneity", "index_own_state")),
     ("share_moving_down", "", ("developed", "share_moving_down")),
+    ("superficial_worst_error", "", ("developed", "superficial_worst_relative_error")),
     ("min_in_riser", "", ("inventory", "min_in_riser")),
     ("virtual_mean", "", ("inventory", "virtual_mean")),
     ("virtual_max", "", ("inventory", "virtual_max")),
@@ -74,6 +84,8 @@ def post_numbers(post: dict) -> dict:
     core = [out["eps_r-0.05"], out["eps_r+0.05"]]
     out["eps_wall"] = sum(wall) / 2 if None not in wall else None
     out["eps_core"] = sum(core) / 2 if None not in core else None
+    halves = _dig(post, ("developed", "G_s_slab_halves")) or [None, None]
+    out["developed_G_s_slab_first_half"], out["developed_G_s_slab_second_half"] = halves
     return out
 
 
@@ -120,13 +132,36 @@ TABLE_COLUMNS = ("G_s_mean", "G_s_star", "G_s_over_G_s_star", "G_s_3d_mean", "G_
                  "simulated_time", "averaged_from")
 
 
+# a periodic riser's (no outlet: its flux is the solids' mean momentum)
+DEVELOPED_COLUMNS = ("developed_G_s_slab", "developed_ratio_slab", "developed_G_s_3d", "developed_ratio_3d",
+                     "developed_G_s_slab_first_half", "developed_G_s_slab_second_half", "solids_mean_vy",
+                     "mean_slip", "gas_mean_porosity", "drive_over_mixture_weight", "drive_over_weight_and_walls",
+                     "heterogeneity_index", "heterogeneity_own_state", "share_moving_down", "mean_clusters",
+                     "mean_slugs", "superficial_worst_error", "simulated_time", "averaged_from")
+
+
+def _is_periodic(run: ComparedRun) -> bool:
+    return run.post.get("developed") is not None
+
+
+def table_columns(runs: list[ComparedRun]) -> tuple[str, ...]:
+    """An open riser's columns, a periodic riser's, or both for a mix."""
+    periodic = [_is_periodic(run) for run in runs]
+    if all(periodic):
+        return DEVELOPED_COLUMNS
+    if any(periodic):
+        return TABLE_COLUMNS + tuple(c for c in DEVELOPED_COLUMNS if c not in TABLE_COLUMNS)
+    return TABLE_COLUMNS
+
+
 def table(runs: list[ComparedRun]) -> tuple[list[str], list[list]]:
     inputs = differing_inputs(runs)
-    header = ["run"] + inputs + list(TABLE_COLUMNS) + ["wall_s"]
+    columns = table_columns(runs)
+    header = ["run"] + inputs + list(columns) + ["wall_s"]
     rows = []
     for run in runs:
         numbers = post_numbers(run.post)
-        rows.append([run.label] + [run.inputs.get(k) for k in inputs] + [numbers[c] for c in TABLE_COLUMNS]
+        rows.append([run.label] + [run.inputs.get(k) for k in inputs] + [numbers[c] for c in columns]
                     + [run.wall_s])
     return header, rows
 
@@ -199,8 +234,9 @@ def draw(runs: list[ComparedRun], out: Path) -> list[Path]:
             ax.stairs(table[value], np.append(table[low], table[high][-1]), color=f"C{n}", baseline=None,
                       label=run.label)
 
+    open_risers = [(n, run) for n, run in enumerate(runs) if not _is_periodic(run)]
     fig, ax = plt.subplots(figsize=(6.4, 3.8))
-    for n, run in enumerate(runs):
+    for n, run in open_risers:  # a periodic riser has no outlet
         stairs(ax, n, run, GS_TABLE, "G_s_kg_m2s", "window_start_s", "window_end_s")
         numbers = post_numbers(run.post)
         if numbers["G_s_star"] is not None:
@@ -210,8 +246,11 @@ def draw(runs: list[ComparedRun], out: Path) -> list[Path]:
         if None not in (numbers["G_s_mean"], numbers["averaged_from"], numbers["simulated_time"]):
             ax.hlines(numbers["G_s_mean"], numbers["averaged_from"], numbers["simulated_time"],
                       color=f"C{n}", lw=2.5)
-    finish(fig, ax, "t [s]", "G_s [kg/(m² s)]",
-           "outlet solids flux per window (thick: its mean; dotted: G_s*)", "gs.png")
+    if open_risers:
+        finish(fig, ax, "t [s]", "G_s [kg/(m² s)]",
+               "outlet solids flux per window (thick: its mean; dotted: G_s*)", "gs.png")
+    else:
+        plt.close(fig)
 
     fig, ax = plt.subplots(figsize=(5.6, 3.8))
     for n, run in enumerate(runs):
@@ -242,7 +281,45 @@ def draw(runs: list[ComparedRun], out: Path) -> list[Path]:
     ax.axvline(0.0, color="k", lw=0.8)
     finish(fig, ax, "v_y [m/s]", "probability density [s/m]", "vertical particle velocity below y = 1 cm",
            "velocity.png")
+    periodic = [(n, run) for n, run in enumerate(runs) if _is_periodic(run)]
+    if periodic:
+        paths += _draw_developed(plt, periodic, out)
     return paths
+
+
+def _draw_developed(plt, runs: list[tuple[int, ComparedRun]], out: Path) -> list[Path]:
+    """A periodic riser's solids flux against time (thick: its mean over the
+    averaging window; dotted: G_s*), and its time-mean radial profiles of
+    the gas porosity and the solids' velocity."""
+    fig, ax = plt.subplots(figsize=(6.4, 3.8))
+    for n, run in runs:
+        solids = run_files.read_columns(run.post_dir / PERIODIC_SOLIDS_TABLE)
+        ax.plot(solids["time_s"], solids["G_s_slab_kg_m2s"], color=f"C{n}", lw=1.0, label=run.label)
+        developed, numbers = run.post["developed"], post_numbers(run.post)
+        if numbers["averaged_from"] is not None and numbers["simulated_time"] is not None:
+            ax.hlines(developed["G_s_slab"], numbers["averaged_from"], numbers["simulated_time"],
+                      color=f"C{n}", lw=2.5)
+        ax.axhline(developed["correlation_G_s_star"], color=f"C{n}", ls=":", lw=0.8)
+    ax.set(xlabel="t [s]", ylabel="G_s per slab area [kg/(m² s)]",
+           title="periodic riser: solids flux (thick: its mean; dotted: G_s*)")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "periodic_solids.png", dpi=110)
+    plt.close(fig)
+
+    fig, (eps, vy) = plt.subplots(1, 2, figsize=(10.0, 3.8))
+    for n, run in runs:
+        prof = run_files.read_columns(run.post_dir / PERIODIC_PROFILE_TABLE)
+        eps.plot(prof["r_over_R"], prof["eps"], "o-", ms=3, color=f"C{n}", label=run.label)
+        vy.plot(prof["r_over_R"], prof["solids_vy_m_s"], "o-", ms=3, color=f"C{n}", label=run.label)
+    eps.set(xlabel="r = (x - D/2)/(D/2)", ylabel="eps_3D, time and period mean", title="gas porosity")
+    vy.axhline(0.0, color="k", lw=0.8)
+    vy.set(xlabel="r = (x - D/2)/(D/2)", ylabel="v_y [m/s], time and period mean", title="solids' velocity")
+    vy.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "periodic_profile.png", dpi=110)
+    plt.close(fig)
+    return [out / "periodic_solids.png", out / "periodic_profile.png"]
 
 
 def compare(folders: list[Path], out: Path, *, force: bool = False) -> list[Path]:

@@ -48,7 +48,9 @@ HISTOGRAM_COLUMNS = ["vy_low_m_s", "vy_high_m_s", "count", "density_s_m"]
 # The tables the pictures and compare read back (with summary.json).
 GS_TABLE, PROFILE_TABLE, VELOCITY_TABLE = "gs.csv", "radial_profile.csv", "velocity_histogram.csv"
 BUDGET_TABLE = "force_budget.csv"
-PERIODIC_TABLES = ("periodic_drive.csv", "periodic_solids.csv", "periodic_profile.csv")
+PERIODIC_DRIVE_TABLE, PERIODIC_SOLIDS_TABLE, PERIODIC_PROFILE_TABLE = (
+    "periodic_drive.csv", "periodic_solids.csv", "periodic_profile.csv")
+PERIODIC_TABLES = (PERIODIC_DRIVE_TABLE, PERIODIC_SOLIDS_TABLE, PERIODIC_PROFILE_TABLE)
 PROBES_TABLE = "probes.csv"
 
 
