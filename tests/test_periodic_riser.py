@@ -293,6 +293,7 @@ def test_a_homogeneous_suspension_has_a_heterogeneity_index_of_one(periodic_run)
     cells = run_files.read_cells(fields[0][1], case.nx, case.ny)
     j, i = run_files.particle_cells(parts, case.nx, case.ny, case.width, case.height)
     slip = cells.u[j, i, 1] - parts["vy"]
+    assert early["particle_mean_slip_m_s"] == pytest.approx(slip.mean(), rel=1e-12)
     eps_bar = early["heterogeneity"]["law_porosity"]
     slip_bar = case.inlet_velocity / early["gas_mean_porosity"] - parts["vy"].mean()
 

@@ -56,6 +56,7 @@ NUMBERS = (
     ("developed_ratio_3d", "", ("developed", "ratio_3d_to_correlation")),
     ("solids_mean_vy", "m/s", ("developed", "solids_mean_vy_m_s")),
     ("mean_slip", "m/s", ("developed", "mean_slip_m_s")),
+    ("particle_mean_slip", "m/s", ("developed", "particle_mean_slip_m_s")),
     ("gas_mean_porosity", "", ("developed", "gas_mean_porosity")),
     ("drive_over_mixture_weight", "", ("developed", "momentum_balance", "pressure_gradient_over_mixture_weight")),
     ("drive_over_weight_and_walls", "", ("developed", "momentum_balance", "drive_over_weight_and_walls")),
@@ -135,7 +136,7 @@ TABLE_COLUMNS = ("G_s_mean", "G_s_star", "G_s_over_G_s_star", "G_s_3d_mean", "G_
 # a periodic riser's (no outlet: its flux is the solids' mean momentum)
 DEVELOPED_COLUMNS = ("developed_G_s_slab", "developed_ratio_slab", "developed_G_s_3d", "developed_ratio_3d",
                      "developed_G_s_slab_first_half", "developed_G_s_slab_second_half", "solids_mean_vy",
-                     "mean_slip", "gas_mean_porosity", "drive_over_mixture_weight", "drive_over_weight_and_walls",
+                     "mean_slip", "particle_mean_slip", "gas_mean_porosity", "drive_over_mixture_weight", "drive_over_weight_and_walls",
                      "heterogeneity_index", "heterogeneity_own_state", "share_moving_down", "mean_clusters",
                      "mean_slugs", "superficial_worst_error", "simulated_time", "averaged_from")
 

@@ -162,7 +162,7 @@ def developed_flow(case, run_dir: Path, snapshots, fields, t_from: float,
 
     # the particles: the 3D-equivalent flux, the drag against the law, profiles, moving down
     dx = case.width / case.nx
-    g3d, drag_mean, own_law, down, down_flux, snapshot_vy = [], [], [], [], [], []
+    g3d, drag_mean, own_law, own_slip, down, down_flux, snapshot_vy = [], [], [], [], [], [], []
     vy_sum, m_sum = np.zeros(case.nx), np.zeros(case.nx)
     for step, path in snapshots:
         if not inside(step * case.dem_dt):
@@ -182,6 +182,7 @@ def developed_flow(case, run_dir: Path, snapshots, fields, t_from: float,
         if cells is not None:
             j, i = run_files.particle_cells(parts, case.nx, case.ny, case.width, case.height)
             slip = cells.u[j, i, 1] - vy
+            own_slip.append(float(slip.mean()))
             eps = parts["eps"] if choice.porosity == "pcdd" else parts["cell_eps"]
             own = law_drag(choice, slip, np.maximum(eps, case.eps_min), case.diameter, case.rho_gas,
                            case.mu_gas) * np.sign(slip)
@@ -212,6 +213,8 @@ def developed_flow(case, run_dir: Path, snapshots, fields, t_from: float,
         "gas_mean_porosity": eps_gas,
         "gas_interstitial_m_s": case.inlet_velocity / eps_gas if eps_gas > 0 else math.nan,
         "mean_slip_m_s": slip_mean,
+        # the slip the particles feel: the gas in each one's cell less its velocity
+        "particle_mean_slip_m_s": float(np.mean(own_slip)) if own_slip else math.nan,
         "superficial_mean_m_s": superficial, "superficial_worst_relative_error": worst,
         "controller_settling_steps": settling_steps(drive["superficial"], drive["target"]),
         "driving_pressure_gradient_Pa_m": -dpdy,

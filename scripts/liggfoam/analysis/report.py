@@ -38,8 +38,9 @@ def _developed_rows(developed: dict | None) -> list[tuple[str, str]]:
         ("developed: solids flux, 3D-equivalent [kg/(m2 s)], / G_s*",
          f"{_fmt(developed['G_s_3d'])}, {_fmt(developed['ratio_3d_to_correlation'])}"),
         ("developed: slab flux over the window's halves", ", ".join(_fmt(v) for v in developed["G_s_slab_halves"])),
-        ("developed: solids' mean velocity, mean slip [m/s]",
-         f"{_fmt(developed['solids_mean_vy_m_s'])}, {_fmt(developed['mean_slip_m_s'])}"),
+        ("developed: solids' mean velocity, mean slip, the particles' own slip [m/s]",
+         f"{_fmt(developed['solids_mean_vy_m_s'])}, {_fmt(developed['mean_slip_m_s'])}, "
+         f"{_fmt(developed.get('particle_mean_slip_m_s'))}"),
         ("developed: driving pressure gradient [Pa/m], / mixture weight",
          f"{_fmt(developed['driving_pressure_gradient_Pa_m'])}, "
          f"{_fmt(balance['pressure_gradient_over_mixture_weight'])}"),
