@@ -82,7 +82,11 @@ def test_vtk_files_hold_the_run(reported_run):
     assert gas.cells_dict["quad"].shape == (case.nx * case.ny, 4)
     cells = run_files.read_cells(folder, case.nx, case.ny)
     np.testing.assert_array_equal(gas.cell_data["eps"][0], cells.eps.ravel())
-    # the quads are the cells: the centre of quad i + nx j is the cell centre
+    # the quads are the cells: the centre of quad i + nx j is the cell centre;
+    # both at the slab's mid-plane, where LIGGGHTS holds the particles' centres
+    # and inside the gas mesh of cfd/case.foam (z from 0 to d_p)
+    np.testing.assert_array_equal(mesh.points[:, 2], case.diameter / 2)
+    np.testing.assert_array_equal(gas.points[:, 2], case.diameter / 2)
     centre = gas.points[gas.cells_dict["quad"]].mean(axis=1)
     j, i = np.divmod(np.arange(case.nx * case.ny), case.nx)
     np.testing.assert_allclose(centre[:, 0], (i + 0.5) * case.width / case.nx, atol=1e-15)
@@ -238,3 +242,60 @@ def test_the_statistics_definitions_are_keys_post_may_change(reported_run, tmp_p
                                                  if k not in ("average_from", "dense_eps")}))
     (old / "summary.json").write_text(json.dumps({"status": "complete"}))
     assert run_state(run_files.load_inputs(out), old) == "complete"
+
+
+def test_two_conversions_at_once_leave_every_vtk_file_whole(reported_run, tmp_path):
+    """The launcher's VTK conversion and a ``post`` on the running run at once:
+    two writers of one VTU file at the same moment (two threads released by
+    a barrier, a 400,000-particle file so that their writes overlap, ten
+    times) both succeed and leave a whole file and no temporary; then two
+    converters of the whole run at once leave every file readable with the
+    run's counts. With one fixed temporary name per file, the second writer
+    found its temporary renamed away by the first."""
+    import shutil
+    import threading
+    from liggfoam.runs import vtk_output
+    out, _, _ = reported_run
+    case = run_files.load_inputs(out)
+    step, path = run_files.snapshot_files(out)[-1]
+    one = vtk_output.particle_mesh(run_files.read_particles(path, case.dem_dt), case.diameter / 2)
+    copies = -(-400_000 // len(one.points))
+    big = meshio.Mesh(np.tile(one.points, (copies, 1)),
+                      [("vertex", np.arange(copies * len(one.points)).reshape(-1, 1))],
+                      point_data={k: np.concatenate([v] * copies) for k, v in one.point_data.items()})
+    target = tmp_path / "big.vtu"
+    for _ in range(10):
+        barrier, failures = threading.Barrier(2), []
+
+        def write():
+            barrier.wait()
+            try:
+                vtk_output.write_mesh(big, target)
+            except OSError as error:
+                failures.append(error)
+        both = [threading.Thread(target=write) for _ in range(2)]
+        for thread in both:
+            thread.start()
+        for thread in both:
+            thread.join()
+        assert not failures, failures
+        assert len(meshio.read(target).points) == len(big.points)
+    assert [p.name for p in tmp_path.iterdir()] == ["big.vtu"]
+
+    run = tmp_path / "run"
+    shutil.copytree(out, run, ignore=shutil.ignore_patterns("post", "report.html", "vtk"))
+    code = "import sys; from liggfoam.runs import vtk_output; vtk_output.convert_new(sys.argv[1])"
+    python = paths.ROOT / ".venv" / "bin" / "python"
+    both = [subprocess.Popen([str(python), "-c", code, str(run)], stderr=subprocess.PIPE, text=True)
+            for _ in range(2)]
+    errors = [p.communicate(timeout=300)[1] for p in both]
+    assert [p.returncode for p in both] == [0, 0], errors
+    names = sorted(path.name for path in (run / "vtk").iterdir())
+    assert not [n for n in names if n.endswith(".tmp")], names
+    snaps = run_files.snapshot_files(run)
+    assert len([n for n in names if n.startswith("particles_") and n.endswith(".vtu")]) == len(snaps)
+    for step, path in snaps:
+        assert len(meshio.read(run / "vtk" / f"particles_{step}.vtu").points) == len(
+            run_files.read_particles(path, case.dem_dt))
+    for time, folder in run_files.field_times(run):
+        assert meshio.read(run / "vtk" / f"gas_{folder.name}.vtu").cells_dict["quad"].shape[0] == case.nx * case.ny

@@ -217,8 +217,9 @@ def test_bad_options_exit_2_naming_the_option(cluster, tmp_path, args, message):
 
 
 def test_without_slurm_the_error_says_so(tmp_path):
+    """A missing tool is no bad input: exit 1 (2 is the user's input's), with the cause."""
     sweep = _sweep(tmp_path / "none", paths.CASES / "smoke", "[set]\nend_time = 1e-3\n")
     env = dict(os.environ, PATH=str(Path(os.__file__).parent))  # a PATH without Slurm's tools
     result = subprocess.run([str(LIGGFOAM), "batch", str(sweep), "--scheduler", "slurm"], capture_output=True,
                             text=True, env=env, timeout=120)
-    assert result.returncode == 2 and "sbatch not found" in result.stderr, result.stderr
+    assert result.returncode == 1 and "sbatch not found" in result.stderr, result.stderr

@@ -494,9 +494,12 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.handler(args)
-    except (foam_case.CaseError, FileExistsError, FileNotFoundError, RuntimeError, disk_space.RoomError) as error:
+    except (foam_case.CaseError, FileExistsError, FileNotFoundError, disk_space.RoomError) as error:
         print(f"liggfoam: error: {error}", file=sys.stderr)
-        return 2
+        return 2  # the user's input: a case, a folder, a name
+    except RuntimeError as error:
+        print(f"liggfoam: error: {error}", file=sys.stderr)
+        return 1  # a tool that failed (blockMesh, sbatch, a code's run)
 
 
 if __name__ == "__main__":

@@ -22,6 +22,7 @@ import numpy as np
 
 from ..base.atomic_files import write_csv, write_text
 from ..runs import run_files
+from ..runs.foam_case import CaseError
 from .post import (GS_TABLE, PERIODIC_PROFILE_TABLE, PERIODIC_SOLIDS_TABLE, PERIODIC_TABLES, PROFILE_TABLE,
                    VELOCITY_TABLE)
 
@@ -194,7 +195,7 @@ def keep_tables(run_dir: Path, dest: Path) -> Path:
     if not (run_dir / "post" / "summary.json").is_file():
         raise FileNotFoundError(f"{run_dir}: not post-processed (no post/summary.json)")
     if (run_files.load_summary(run_dir) or {}).get("status") != "complete":
-        raise RuntimeError(f"{run_dir}: not a complete run")
+        raise CaseError(f"{run_dir}: not a complete run")
     (dest / "post").mkdir(parents=True, exist_ok=True)
     shutil.copy2(run_dir / "inputs.json", dest)
     for name in ("summary.json", GS_TABLE, PROFILE_TABLE, VELOCITY_TABLE):
@@ -327,7 +328,7 @@ def _draw_developed(plt, runs: list[tuple[int, ComparedRun]], out: Path) -> list
 def compare(folders: list[Path], out: Path, *, force: bool = False) -> list[Path]:
     """Writes OUT/compare.md, OUT/compare.csv and the figures; returns their paths."""
     if len(folders) < 1:
-        raise RuntimeError("compare needs at least one run folder")
+        raise CaseError("compare needs at least one run folder")
     runs = load_runs([Path(f) for f in folders])
     out = Path(out)
     if (out / "compare.csv").exists() and not force:

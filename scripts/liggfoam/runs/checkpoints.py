@@ -106,7 +106,7 @@ def write_manifests(run_dir: Path, case, *, settled_only: bool, ended: bool = Fa
                 "files": {str(p.relative_to(run_dir)): {"bytes": p.stat().st_size, "sha256": _sha256(p)}
                           for p in files}}
         manifest.parent.mkdir(exist_ok=True)
-        write_text(manifest, json.dumps(body, indent=1) + "\n")
+        write_text(manifest, json.dumps(body, indent=1) + "\n", durable=True)
         written.append(manifest)
     return written
 

@@ -291,7 +291,7 @@ class _CoupledRun:
         summary["resumed"] = resume_history(run_dir)
         if status != "complete" and newest:
             summary["resume_with"] = f"liggfoam run --resume {run_dir}"
-        write_text(run_dir / "summary.json", json.dumps(summary, indent=1) + "\n")  # never half a summary
+        write_text(run_dir / "summary.json", json.dumps(summary, indent=1) + "\n", durable=True)  # never half a summary
         _convert_outputs(run_dir, case, self.echo)  # the last snapshots, now complete
         self.echo(f"\n{summary['status']}: DEM exit {codes['dem']}, CFD exit {codes['cfd']}; "
                   f"{run_dir / 'summary.json'}"

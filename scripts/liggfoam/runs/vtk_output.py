@@ -14,13 +14,12 @@ rewritten, so the launcher calls :func:`convert_new` every few seconds.
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
 import meshio
 import numpy as np
 
-from ..base.atomic_files import write_text
+from ..base.atomic_files import replacing, write_text
 from ..models import kernels
 from . import run_files
 
@@ -45,16 +44,19 @@ FIELDS = {
 }
 
 
-def _write_atomic(mesh: meshio.Mesh, path: Path) -> None:
-    # A reader (ParaView, the report) never sees half a file.
-    tmp = path.with_name(path.stem + ".tmp" + path.suffix)
-    meshio.write(tmp, mesh, binary=True, compression=None)
-    os.replace(tmp, path)
+def write_mesh(mesh: meshio.Mesh, path: Path) -> None:
+    """One VTU file, whole or not at all."""
+    # A reader (ParaView, the report) never sees half a file, and two
+    # converters at once (the launcher, a post) never write into one.
+    with replacing(path) as tmp:
+        meshio.write(tmp, mesh, file_format="vtu", binary=True, compression=None)
 
 
-def particle_mesh(parts: run_files.Particles) -> meshio.Mesh:
+def particle_mesh(parts: run_files.Particles, mid_plane: float) -> meshio.Mesh:
+    """The particles at the slab's mid-plane z = d_p / 2, where LIGGGHTS holds
+    their centres (the gas mesh of cfd/case.foam spans 0 to d_p)."""
     n = len(parts)
-    points = np.column_stack([parts["x"], parts["y"], np.zeros(n)])
+    points = np.column_stack([parts["x"], parts["y"], np.full(n, mid_plane)])
     zeros = np.zeros(n)
     data = {
         "id": parts["id"].astype(np.int64),
@@ -67,11 +69,11 @@ def particle_mesh(parts: run_files.Particles) -> meshio.Mesh:
     return meshio.Mesh(points, cells, point_data=data)
 
 
-def grid_mesh(nx: int, ny: int, width: float, height: float) -> tuple[np.ndarray, np.ndarray]:
-    """Points and quads of the riser's nx x ny cells, quad k = i + nx j."""
+def grid_mesh(nx: int, ny: int, width: float, height: float, z: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Points and quads of the riser's nx x ny cells at height z, quad k = i + nx j."""
     xs, ys = np.linspace(0, width, nx + 1), np.linspace(0, height, ny + 1)
     gx, gy = np.meshgrid(xs, ys)
-    points = np.column_stack([gx.ravel(), gy.ravel(), np.zeros(gx.size)])
+    points = np.column_stack([gx.ravel(), gy.ravel(), np.full(gx.size, z)])
     i, j = np.meshgrid(np.arange(nx), np.arange(ny))
     i, j = i.ravel(), j.ravel()
     corner = j * (nx + 1) + i
@@ -81,7 +83,7 @@ def grid_mesh(nx: int, ny: int, width: float, height: float) -> tuple[np.ndarray
 
 def gas_mesh(cells: run_files.CellFields, case) -> meshio.Mesh:
     ny, nx = cells.eps.shape
-    points, quads = grid_mesh(nx, ny, case.width, case.height)
+    points, quads = grid_mesh(nx, ny, case.width, case.height, case.diameter / 2)  # the particles' plane
     data = {"eps": [cells.eps.ravel()], "U": [cells.u.reshape(-1, 3)], "p": [case.rho_gas * cells.p.ravel()],
             "p_kinematic": [cells.p.ravel()]}
     if cells.eps2d is not None:
@@ -122,13 +124,13 @@ def convert_new(run_dir: Path, case=None) -> int:
     for step, path in run_files.complete_snapshots(run_dir):
         target = out / f"particles_{step}.vtu"
         if not target.exists():
-            _write_atomic(particle_mesh(run_files.read_particles(path, case.dem_dt)), target)
+            write_mesh(particle_mesh(run_files.read_particles(path, case.dem_dt), case.diameter / 2), target)
             written += 1
         particles.append((step * case.dem_dt, target.name))
     gas = []
     start = out / "gas_0.vtu"
     if not start.exists() and (run_dir / "cfd" / "0" / "U").is_file():
-        _write_atomic(gas_mesh(initial_gas(run_dir, case), case), start)
+        write_mesh(gas_mesh(initial_gas(run_dir, case), case), start)
         written += 1
     if start.exists():
         gas.append((0.0, start.name))
@@ -136,7 +138,7 @@ def convert_new(run_dir: Path, case=None) -> int:
         target = out / f"gas_{folder.name}.vtu"
         if not target.exists():
             cells = run_files.read_cells(folder, case.nx, case.ny)
-            _write_atomic(gas_mesh(cells, case), target)
+            write_mesh(gas_mesh(cells, case), target)
             written += 1
         gas.append((time, target.name))
     if not (out / "fields.json").exists():
