@@ -15,7 +15,7 @@ from liggfoam.base import paths
 
 def test_the_api_page_example_runs_as_written(tmp_path):
     page = (paths.ROOT / "docs" / "api.md").read_text()
-    (code,) = re.findall(r"```python\n(.*?)```", page, re.S)
+    code, opened = re.findall(r"```python\n(.*?)```", page, re.S)
     result = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True,
                             timeout=600, env=dict(os.environ, PYTHONPATH=str(paths.ROOT / "scripts")))
     assert result.returncode == 0, result.stdout + result.stderr
@@ -30,3 +30,22 @@ def test_the_api_page_example_runs_as_written(tmp_path):
     assert float(time) == 1e-3 and 0.45 < float(mean_eps) < 1 and shape == "(16, 4, 3)"
     inputs = json.loads((tmp_path / "runs" / "api-example" / "inputs.json").read_text())
     assert inputs["hamaker"] == 0.0 and inputs["end_time"] == 1e-3
+
+    # the second example: the same run opened as data
+    result = subprocess.run([sys.executable, "-c", opened], cwd=tmp_path, capture_output=True, text=True,
+                            timeout=600, env=dict(os.environ, PYTHONPATH=str(paths.ROOT / "scripts")))
+    assert result.returncode == 0, result.stdout + result.stderr
+    status, at_h, particles, units = result.stdout.splitlines()
+    assert status == "complete 0.0 J"
+    from liggfoam.runs import run_files
+    run_dir = tmp_path / "runs" / "api-example"
+    case = run_files.load_inputs(run_dir)
+    time, folder = run_files.field_times(run_dir)[-1]
+    row = min(int(case.probe_height / (case.height / case.ny)), case.ny - 1)
+    expected = run_files.read_cells(folder, case.nx, case.ny).eps[row].mean()
+    count, value, unit = at_h.split()
+    assert int(count) == len(run_files.field_times(run_dir)) and float(value) == float(f"{expected:.6f}") and unit == "Pa"
+    step, path = run_files.snapshot_files(run_dir)[-1]
+    parts = run_files.read_particles(path, case.dem_dt)
+    assert particles == f"{len(parts)} {float(parts['vy'].mean()):.6g}"
+    assert units == "kg/(m2 s)"

@@ -206,6 +206,17 @@ def test_sigterm_stops_with_a_checkpoint_that_resumes(reference, tmp_path):
     assert summary["newest_checkpoint"]["dem_step"] == stop_step
     assert checkpoints.problems(run_dir, run_dir / "checkpoints" / f"ckpt-{stop_step}.json") == []
     assert not (run_dir / "STOP").exists()
+    # open_run on the run stopped half way: what is complete, and no more
+    import liggfoam
+    stopped = liggfoam.open_run(run_dir)
+    assert stopped.status == "stopped"
+    snapshots = run_files.snapshot_files(run_dir)
+    assert len(snapshots) < END_STEP // stopped.case.dump_every + 1
+    np.testing.assert_array_equal(stopped.particles_times(), [s * stopped.case.dem_dt for s, _ in snapshots])
+    gas = stopped.gas()
+    assert list(gas.time.values) == [t for t, _ in run_files.field_times(run_dir)]
+    # the gas's clock: at most one exchange (one CFD step) past the particles' at the stop
+    assert 0 < gas.sizes["time"] and gas.time.values[-1] <= stop_step * stopped.case.dem_dt + stopped.case.cfd_dt + 1e-12
     done = _cli("run", "--resume", str(run_dir))
     assert done.returncode == 0, done.stdout[-3000:]
     result = _compare_with_reference(reference, run_dir, stop_step, exact=False)

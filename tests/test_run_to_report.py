@@ -299,3 +299,52 @@ def test_two_conversions_at_once_leave_every_vtk_file_whole(reported_run, tmp_pa
             run_files.read_particles(path, case.dem_dt))
     for time, folder in run_files.field_times(run):
         assert meshio.read(run / "vtk" / f"gas_{folder.name}.vtu").cells_dict["quad"].shape[0] == case.nx * case.ny
+
+
+def test_open_run_gives_the_run_as_xarray_pyvista_and_pandas(reported_run):
+    """liggfoam.open_run: the gas Dataset's fields equal the cell fields
+    pcddFoam wrote (eps_3D exactly, p times rho_g to 1e-12), the particles
+    at t equal the dump's (positions, velocities, in id order), every
+    variable, coordinate, input and post column has its unit."""
+    import liggfoam
+    out, _, _ = reported_run
+    run = liggfoam.open_run(out)
+    case = run.case
+    assert run.status == "complete" and run.summary["status"] == "complete"
+    assert run.inputs.loc["hamaker", "unit"] == "J" and run.inputs.loc["width", "value"] == case.width
+    assert (run.inputs["unit"] != "").all()
+    gas = run.gas()
+    times = run_files.field_times(out)
+    assert list(gas.time.values) == [t for t, _ in times]
+    for k in (0, len(times) - 1):
+        cells = run_files.read_cells(times[k][1], case.nx, case.ny)
+        at = gas.sel(time=times[k][0])
+        np.testing.assert_array_equal(at["eps_3D"].values, cells.eps)
+        np.testing.assert_array_equal(at["eps_2D"].values, cells.eps2d)
+        np.testing.assert_allclose(at["p"].values, case.rho_gas * cells.p, rtol=1e-12, atol=0)
+        np.testing.assert_array_equal(at["U"].values, cells.u)
+        np.testing.assert_array_equal(at["Fp"].sel(component="y").values, cells.fp[..., 1])
+    # cell (row j, column i) at its centre
+    np.testing.assert_allclose(gas.x.values, (np.arange(case.nx) + 0.5) * case.width / case.nx, rtol=1e-15)
+    np.testing.assert_allclose(gas.y.values, (np.arange(case.ny) + 0.5) * case.height / case.ny, rtol=1e-15)
+    assert gas["p"].attrs["units"] == "Pa" and gas["U"].attrs["units"] == "m/s" and gas.time.attrs["units"] == "s"
+    assert all(gas[v].attrs["units"] and gas[v].attrs["long_name"] for v in gas.data_vars)
+    snaps = run_files.snapshot_files(out)
+    np.testing.assert_allclose(run.particles_times(), [s * case.dem_dt for s, _ in snaps], rtol=1e-15)
+    step, path = snaps[len(snaps) // 2]
+    parts = run_files.read_particles(path, case.dem_dt)
+    poly = run.particles(step * case.dem_dt)
+    np.testing.assert_array_equal(poly.points[:, 0], parts["x"])
+    np.testing.assert_array_equal(poly.points[:, 1], parts["y"])
+    np.testing.assert_array_equal(poly.point_data["velocity"][:, 1], parts["vy"])
+    np.testing.assert_array_equal(poly.point_data["id"], parts["id"])
+    assert poly.field_data["step"][0] == step
+    every = run.particles()
+    assert every.n_blocks == len(snaps) and every[-1].n_points == len(run_files.read_particles(snaps[-1][1], case.dem_dt))
+    with pytest.raises(LookupError, match="no particle snapshot at t"):
+        run.particles(case.end_time * 2)
+    tables = run.post()
+    assert tables["gs"].attrs["units"]["G_s_kg_m2s"] == "kg/(m2 s)"
+    assert tables["axial_profile"].attrs["units"]["p_Pa"] == "Pa"
+    np.testing.assert_array_equal(tables["gs"]["G_s_kg_m2s"].to_numpy(),
+                                  run_files.read_columns(out / "post" / "gs.csv")["G_s_kg_m2s"])

@@ -16,6 +16,9 @@ _SHORTCUTS = {"kernels": "models", "protocol": "coupling", "peers": "coupling"}
 
 
 def __getattr__(name: str):
+    if name == "open_run":  # a run folder as pyvista, xarray and pandas objects
+        from .analysis.run_data import open_run
+        return open_run
     if name in _SHORTCUTS:
         import importlib
         return importlib.import_module(f".{_SHORTCUTS[name]}.{name}", __name__)

@@ -13,17 +13,20 @@ from .code_logs import parse_dem_log
 from .run_folder import busy
 
 
+def run_state(run_dir: Path) -> str:
+    """running, or the summary's status (complete, stopped, failed,
+    interrupted), or unfinished when there is no summary and nothing runs."""
+    if busy(run_dir):
+        return "running"
+    summary = run_files.load_summary(run_dir)
+    return "unfinished (no summary: killed, or not started)" if summary is None else summary["status"]
+
+
 def run_info(run_dir: Path) -> dict:
     run_dir = Path(run_dir)
     case = run_files.load_inputs(run_dir)  # FileNotFoundError for a folder that is not a run
-    summary = run_files.load_summary(run_dir)
-    going = busy(run_dir)
-    if going:
-        state = "running"
-    elif summary is None:
-        state = "unfinished (no summary: killed, or not started)"
-    else:
-        state = summary["status"]
+    state = run_state(run_dir)
+    going = state == "running"
     try:
         reached = parse_dem_log((run_dir / "dem" / "log.liggghts").read_text(errors="replace")).get("time")
     except OSError:
