@@ -176,14 +176,24 @@ def _report(args: argparse.Namespace) -> int:
 
 
 def _keys(args: argparse.Namespace) -> int:
-    from .runs.case import RunCase
-    rows = [(f.name, f.metadata.get("unit", ""), repr(f.default), f.metadata.get("meaning", ""))
-            for f in fields(RunCase)]
+    from .runs import case_file
+    if args.schema:
+        sys.stdout.write(case_file.schema_text())
+        return 0
+    rows = [(k["name"], k["unit"], repr(k["default"]), k["meaning"]) for k in case_file.key_table()]
     widths = [max(len(r[k]) for r in rows + [("key", "unit", "default", "")]) for k in range(3)]
     print("  ".join(h.ljust(w) for h, w in zip(("key", "unit", "default"), widths)) + "  meaning")
     for row in rows:
         print("  ".join(v.ljust(w) for v, w in zip(row[:3], widths)) + "  " + row[3])
     print("\n" + _drag_family())
+    return 0
+
+
+def _new(args: argparse.Namespace) -> int:
+    from .runs import case_file
+    with _written_into(Path(args.case_dir)):
+        path = case_file.write_new_case(Path(args.case_dir), args.source, args.force)
+    print(f"case: {path}")
     return 0
 
 
@@ -378,7 +388,21 @@ def build_parser() -> argparse.ArgumentParser:
     keys = sub.add_parser("keys", help="every case key with its unit, default and meaning",
                           description="The keys a case.toml (or --set) may give, from the one place their "
                                       "defaults live (scripts/liggfoam/runs/case.py).")
+    keys.add_argument("--schema", action="store_true",
+                      help="print a JSON Schema of case.toml instead (for editors that check TOML against one)")
     keys.set_defaults(handler=_keys)
+
+    new = sub.add_parser("new", help="write a commented case.toml to start a case from",
+                         description="Writes CASE_DIR/case.toml: the keys the source case sets (default: none, "
+                                     "the study's case 1), every other key commented out at its default, each "
+                                     "with its unit, default and meaning. Refuses to replace a case.toml "
+                                     "without --force.")
+    new.add_argument("case_dir")
+    new.add_argument("--from", dest="source", metavar="CASE",
+                     help="a case folder or case.toml, or the name of one of the toolkit's cases (case1, periodic, "
+                          "...)")
+    new.add_argument("--force", action="store_true", help="replace a case.toml that is there")
+    new.set_defaults(handler=_new)
 
     info = sub.add_parser("info", help="what a run folder holds: state, time reached, inputs, how to continue",
                           description="The run's state (running, complete, stopped, failed, unfinished), the "

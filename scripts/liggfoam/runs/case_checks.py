@@ -10,13 +10,19 @@ from typing import TYPE_CHECKING
 
 from ..models import contact, drag, kernels
 from ..coupling import protocol
-from .foam_case import coupling_option_problems
+from .foam_case import GAS_WORD_CHOICES, coupling_option_problems, word_problems
 
 if TYPE_CHECKING:
     from .case import RunCase
 
 FEED_MODES = ("refill", "rate", "closed")
 PACKINGS = ("random", "lattice")
+#: The particle side's keys that take one of a set of words, and the words
+#: (the gas side's: foam_case.GAS_WORD_CHOICES).
+DEM_WORD_CHOICES = {"drag_law": tuple(drag.LAWS), "drag_porosity": tuple(drag.POROSITIES),
+                    "drag_correction": tuple(drag.CORRECTIONS), "packing": PACKINGS, "feed_mode": FEED_MODES,
+                    "mirror": tuple(kernels.MIRRORS), "coupling_schedule": tuple(protocol.SCHEDULES)}
+WORD_CHOICES = {**DEM_WORD_CHOICES, **GAS_WORD_CHOICES}
 
 
 def case_problems(case: RunCase) -> list[str]:
@@ -105,27 +111,15 @@ def _option_problems(case: RunCase) -> list[str]:
     elif case.drag_model:
         out.append(f"drag_model: {case.drag_model!r} is an older name of a whole drag choice; it conflicts with "
                    + ", ".join(case.drag_alias_conflicts()))
-    for key, known in (("drag_law", drag.LAWS), ("drag_porosity", drag.POROSITIES),
-                       ("drag_correction", drag.CORRECTIONS)):
-        if getattr(case, key) not in known:
-            out.append(f"{key}: must be one of {', '.join(known)}, got {getattr(case, key)!r}")
+    out += word_problems(case, DEM_WORD_CHOICES)
     if not (_number(case.drag_correction_factor) and case.drag_correction_factor > 0):
         out.append(f"drag_correction_factor: must be a number > 0, got {case.drag_correction_factor!r}")
     if not _number(case.drag_filter_size):
         out.append(f"drag_filter_size: must be a number (negative: the cell's), got {case.drag_filter_size!r}")
-    if case.packing not in PACKINGS:
-        out.append(f"packing: must be one of {', '.join(PACKINGS)}, got {case.packing!r}")
-    if case.feed_mode not in FEED_MODES:
-        out.append(f"feed_mode: must be one of {', '.join(FEED_MODES)}, got {case.feed_mode!r}")
-    if case.mirror not in kernels.MIRRORS:
-        out.append(f"mirror: must be one of {', '.join(kernels.MIRRORS)}, got {case.mirror!r}")
     for name in ("inlet_vdw", "wall_forces"):
         if not isinstance(getattr(case, name), bool):
             out.append(f"{name}: must be true or false, got {getattr(case, name)!r}")
     out += coupling_option_problems(case, case.cfd_ranks)
-    if case.coupling_schedule not in protocol.SCHEDULES:
-        out.append(f"coupling_schedule: must be one of {', '.join(protocol.SCHEDULES)}, "
-                   f"got {case.coupling_schedule!r}")
     return out
 
 

@@ -53,38 +53,34 @@ RISERS = ("open", "periodic")
 PRESSURE_SOLVERS = ("auto", "direct", "PCG")
 
 
+#: The gas side's keys that take one of a set of words, and the words.
+GAS_WORD_CHOICES = {"coupling_weights": COUPLING_WEIGHTS, "drag_coupling": tuple(DRAG_COUPLINGS),
+                    "momentum_coupling": tuple(MOMENTUM_COUPLINGS), "pseudo_2d": PSEUDO_2D_READINGS,
+                    "continuity_volume": CONTINUITY_VOLUMES, "pressure_solver": PRESSURE_SOLVERS, "riser": RISERS}
+
+
+def word_problems(inputs, choices: dict[str, tuple[str, ...]]) -> list[str]:
+    """A line for each key of ``choices`` whose value is none of its words."""
+    return [f"{key}: must be one of {', '.join(words)}, got {getattr(inputs, key)!r}"
+            for key, words in choices.items() if getattr(inputs, key) not in words]
+
+
 def coupling_option_problems(inputs, ranks) -> list[str]:
     """Problems of the gas side's coupling and solver options, named by their
     case keys (shared by a coupled run's inputs and the gas case alone);
     ``ranks``: the CFD rank count."""
-    out = []
-    if inputs.coupling_weights not in COUPLING_WEIGHTS:
-        out.append(f"coupling_weights: must be one of {', '.join(COUPLING_WEIGHTS)}, got {inputs.coupling_weights!r}")
-    if inputs.drag_coupling not in DRAG_COUPLINGS:
-        out.append(f"drag_coupling: must be one of {', '.join(DRAG_COUPLINGS)}, got {inputs.drag_coupling!r}")
-    if inputs.momentum_coupling not in MOMENTUM_COUPLINGS:
-        out.append(f"momentum_coupling: must be one of {', '.join(MOMENTUM_COUPLINGS)}, "
-                   f"got {inputs.momentum_coupling!r}")
+    out = word_problems(inputs, GAS_WORD_CHOICES)
     for name, zero in (("inlet_ramp_start", "from the start"), ("inlet_ramp_time", "at once")):
         value = getattr(inputs, name)
         if not (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
                 and value >= 0):
             out.append(f"{name}: must be a number of seconds >= 0 (0: {zero}), got {value!r}")
-    if inputs.pseudo_2d not in PSEUDO_2D_READINGS:
-        out.append(f"pseudo_2d: must be one of {', '.join(PSEUDO_2D_READINGS)}, got {inputs.pseudo_2d!r}")
-    if inputs.continuity_volume not in CONTINUITY_VOLUMES:
-        out.append(f"continuity_volume: must be one of {', '.join(CONTINUITY_VOLUMES)}, "
-                   f"got {inputs.continuity_volume!r}")
-    if inputs.pressure_solver not in PRESSURE_SOLVERS:
-        out.append(f"pressure_solver: must be one of {', '.join(PRESSURE_SOLVERS)}, got {inputs.pressure_solver!r}")
-    elif inputs.pressure_solver == "direct" and isinstance(ranks, int) and ranks > 1:
+    if inputs.pressure_solver == "direct" and isinstance(ranks, int) and ranks > 1:
         out.append(f"pressure_solver: direct solves one rank's matrix; with {ranks} CFD ranks use PCG or auto")
     elif inputs.pressure_solver == "direct" and inputs.riser == "periodic":
         out.append("pressure_solver: direct solves a banded matrix; a periodic riser's couples its ends: "
                    "use PCG or auto")
-    if inputs.riser not in RISERS:
-        out.append(f"riser: must be one of {', '.join(RISERS)}, got {inputs.riser!r}")
-    elif inputs.riser == "periodic" and inputs.coupling_weights == "wallNodes":
+    if inputs.riser == "periodic" and inputs.coupling_weights == "wallNodes":
         out.append("coupling_weights: wallNodes needs an inlet and an outlet; a periodic riser takes cell or "
                    "bilinear")
     steps = inputs.volume_ramp_steps
