@@ -89,3 +89,51 @@ def test_set_takes_true_and_false_for_a_switch():
     from liggfoam.cli import _parse_assignments
     assert _parse_assignments(["wall_forces=true", "inlet_vdw=False"], RunCase) == {"wall_forces": True,
                                                                                   "inlet_vdw": False}
+
+
+def _on_a_terminal(command: list[str], columns: int, timeout: float = 300) -> tuple[int, str]:
+    """Run ``command`` with a pseudo-terminal of ``columns`` columns as its
+    stdin, stdout and stderr; its exit status and everything it wrote."""
+    import fcntl
+    import os
+    import pty
+    import select
+    import struct
+    import termios
+    import time
+    master, slave = pty.openpty()
+    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 24, columns, 0, 0))
+    env = {k: v for k, v in os.environ.items() if k not in ("COLUMNS", "LINES")}
+    proc = subprocess.Popen(command, stdin=slave, stdout=slave, stderr=slave, close_fds=True, env=env)
+    os.close(slave)
+    out, deadline = b"", time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        ready, _, _ = select.select([master], [], [], 0.5)
+        if ready:
+            try:
+                chunk = os.read(master, 65536)
+            except OSError:  # the other end closed
+                break
+            if not chunk:
+                break
+            out += chunk
+        elif proc.poll() is not None:
+            break
+    os.close(master)
+    return proc.wait(timeout=30), out.decode(errors="replace")
+
+
+def test_a_terminal_gets_a_progress_bar_that_fits_its_width(tmp_path):
+    """On a terminal (a pseudo-terminal 64 columns wide) `liggfoam run` draws
+    a bar over the simulated time, with DEM steps/s and the ETA as h:mm:ss,
+    every redraw within the width, ending at 100 %."""
+    import re
+    code, text = _on_a_terminal([LIGGFOAM, "run", str(paths.CASES / "smoke"), "--out", str(tmp_path / "run"),
+                                 "--set", "end_time=4e-3"], columns=64)
+    assert code == 0, text
+    draws = [d for d in re.split(r"[\r\n]+", text) if "|" in d and "t = " in d]
+    assert len(draws) >= 2, text
+    assert all(len(d.rstrip()) <= 64 for d in draws), [d for d in draws if len(d.rstrip()) > 64]
+    assert any(re.search(r"\d+ DEM steps/s, ETA \d+:\d\d:\d\d", d) for d in draws), draws
+    assert draws[-1].lstrip().startswith("100%") and "t = 0.004/0.004 s" in draws[-1], draws[-1]
+    assert "complete: DEM exit 0, CFD exit 0" in text

@@ -348,3 +348,21 @@ def test_open_run_gives_the_run_as_xarray_pyvista_and_pandas(reported_run):
     assert tables["axial_profile"].attrs["units"]["p_Pa"] == "Pa"
     np.testing.assert_array_equal(tables["gs"]["G_s_kg_m2s"].to_numpy(),
                                   run_files.read_columns(out / "post" / "gs.csv")["G_s_kg_m2s"])
+
+
+def test_the_pace_of_a_run_is_liggghts_own(reported_run):
+    """`liggfoam info` and `batch --status` give a running run's DEM steps
+    per second from its LIGGGHTS log alone: over the log's newest LIGGGHTS
+    run, its steps over its CPU column's seconds, which is LIGGGHTS's own
+    'Loop time of T on N procs for M steps' (M / T) within 2 %; the wall
+    time left of a finished run is 0."""
+    import re
+    from liggfoam.runs.code_logs import clock, pace
+    out, _, _ = reported_run
+    case = run_files.load_inputs(out)
+    text = (out / "dem" / "log.liggghts").read_text()
+    seconds, steps = re.findall(r"Loop time of (\S+) on \d+ procs for (\d+) steps", text)[-1]
+    going = pace(case, text)
+    assert going["dem_steps_per_s"] == pytest.approx(int(steps) / float(seconds), rel=0.02)
+    assert going["eta_s"] == 0 and going["time"] == pytest.approx(case.end_time, rel=1e-12)
+    assert clock(3725.4) == "1:02:05" and clock(float("inf")) == "n/a"

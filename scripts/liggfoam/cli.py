@@ -114,6 +114,9 @@ def _echo(*args, **kwargs):
     sys.stdout.flush()
 
 
+_echo.prints_to_stdout = True  # the launcher may draw its progress bar there
+
+
 def _post(args: argparse.Namespace) -> int:
     from .analysis import post
     from .runs import vtk_output

@@ -37,7 +37,7 @@ from ..base import paths
 from ..base.atomic_files import write_text
 from ..runs import run_files
 from ..runs.case import load_case
-from ..runs.code_logs import parse_dem_log
+from ..runs.code_logs import clock, pace, parse_dem_log
 from ..runs.foam_case import CaseError
 from . import sweep as sweeps
 
@@ -211,7 +211,7 @@ def run_status(sweep: sweeps.Sweep, item: sweeps.SweepRun, in_queue: dict[str, s
         slurm_state = in_queue[job]
         if slurm_state == "PENDING":
             return RunStatus(item.name, "pending", f"job {job}", job)
-        return RunStatus(item.name, "running", f"job {job}, t = {_simulated_time(item.folder)}", job)
+        return RunStatus(item.name, "running", f"job {job}, {_progress(item.folder)}", job)
     summary = run_files.load_summary(item.folder) if item.folder.is_dir() else None
     if latest is None:
         if summary and summary.get("status") == "complete":
@@ -225,12 +225,19 @@ def run_status(sweep: sweeps.Sweep, item: sweeps.SweepRun, in_queue: dict[str, s
     return RunStatus(item.name, ended, f"job {job}" + (f": {reason}" if reason else ""), job)
 
 
-def _simulated_time(folder: Path) -> str:
+def _progress(folder: Path) -> str:
+    """t = the simulated time, the DEM steps per second and the ETA (h:mm:ss)
+    of a running run, by its LIGGGHTS log."""
     try:
-        info = parse_dem_log((folder / "dem" / "log.liggghts").read_text(errors="replace"))
+        text = (folder / "dem" / "log.liggghts").read_text(errors="replace")
     except OSError:
         return "starting"
-    return f"{info['time']:.4g} s" if "time" in info else "starting"
+    info = parse_dem_log(text)
+    if "time" not in info:
+        return "starting"
+    going = pace(run_files.load_inputs(folder), text)
+    return f"t = {info['time']:.4g} s" + (f", {going['dem_steps_per_s']:.0f} DEM steps/s, ETA {clock(going['eta_s'])}"
+                                         if going else "")
 
 
 def statuses(sweep: sweeps.Sweep) -> list[RunStatus]:

@@ -8,6 +8,8 @@ import re
 import time
 from pathlib import Path
 
+import numpy as np
+
 from . import run_files
 from .case import RunCase
 
@@ -73,25 +75,62 @@ def parse_phases(dem_text: str, cfd_text: str) -> dict:
     return {"dem": dem, "cfd": parse(cfd[-1]) if cfd else {}}
 
 
-def progress_line(case: RunCase, dem_log: Path, started: float, start_step: int = 0) -> str:
-    """One line: how far, how fast, when done, particles, the last outlet flux."""
+def clock(seconds: float) -> str:
+    """h:mm:ss (or 'n/a' for an unknown or endless time)."""
+    if not (seconds >= 0 and seconds != float("inf")):
+        return "n/a"
+    whole = int(round(seconds))
+    return f"{whole // 3600}:{whole // 60 % 60:02d}:{whole % 60:02d}"
+
+
+def pace(case: RunCase, log_text: str) -> dict | None:
+    """How fast a run goes by its LIGGGHTS log alone (for `liggfoam info` and
+    `batch --status`, which did not start it): DEM steps per wall second over
+    the newest LIGGGHTS run of the log (its CPU column restarts at each run
+    of a checkpointed chain and at a resume) and the wall time left at that
+    rate. None before two thermo rows of one run."""
+    table = run_files.thermo_table(log_text)
+    if not table or len(table["step"]) < 2:
+        return None
+    restarts = np.flatnonzero(np.diff(table["cpu_s"]) < 0) + 1
+    first = int(restarts[-1]) if len(restarts) else 0
+    steps, cpu = table["step"][first:], table["cpu_s"][first:]
+    if len(steps) < 2 or cpu[-1] <= cpu[0]:
+        return None
+    rate = float((steps[-1] - steps[0]) / (cpu[-1] - cpu[0]))
+    return {"dem_steps_per_s": rate, "eta_s": max(case.dem_steps - float(steps[-1]), 0.0) / rate,
+            "time": float(table["time"][-1])}
+
+
+def progress_state(case: RunCase, dem_log: Path, started: float, start_step: int = 0) -> dict | None:
+    """Where a run this process watches is: the simulated time, DEM steps
+    per second since it started, the wall time left, particles and the last
+    solids flux; None before LIGGGHTS's first thermo row."""
     try:
         info = parse_dem_log(dem_log.read_text(errors="replace"))
     except FileNotFoundError:
-        return "starting"
+        return None
     if "time" not in info:
-        return "starting (handshake, set-up)"
+        return None
     elapsed = time.monotonic() - started
-    frac = info["time"] / case.end_time
     rate = (info["step"] - start_step) / elapsed if elapsed > 0 else 0.0
     eta = (case.dem_steps - info["step"]) / rate if rate > 0 else float("inf")
-    bar = "#" * int(30 * frac) + "-" * (30 - int(30 * frac))
     if "last_G_s" in info:
         flux = f"last G_s {info['last_G_s']:.3g} kg/m2s"
     else:  # a periodic riser: the solids' mean flux over the period (slab basis)
         flux = f"solids flux {case.slab_solids_density() * info['mean_vy']:.3g} kg/m2s"
-    return (f"[{bar}] t = {info['time']:.4g}/{case.end_time:.4g} s, {rate:.0f} DEM steps/s, "
-            f"ETA {eta:.0f} s, {info['particles']} particles, {flux}")
+    return {"time": info["time"], "rate": rate, "eta_s": eta, "particles": info["particles"], "flux": flux}
+
+
+def progress_line(case: RunCase, dem_log: Path, started: float, start_step: int = 0) -> str:
+    """One line: how far, how fast, when done, particles, the last outlet flux."""
+    state = progress_state(case, dem_log, started, start_step)
+    if state is None:
+        return "starting (handshake, set-up)"
+    frac = min(state["time"] / case.end_time, 1.0)
+    bar = "#" * int(30 * frac) + "-" * (30 - int(30 * frac))
+    return (f"[{bar}] t = {state['time']:.4g}/{case.end_time:.4g} s, {state['rate']:.0f} DEM steps/s, "
+            f"ETA {clock(state['eta_s'])}, {state['particles']} particles, {state['flux']}")
 
 
 def error_lines(*logs: Path) -> list[str]:

@@ -28,7 +28,7 @@ from ..base import paths
 from ..base.atomic_files import write_text
 from . import checkpoints, disk_space, vtk_output
 from .case import RunCase
-from .code_logs import error_lines, parse_dem_log, parse_phases, progress_line
+from .code_logs import error_lines, parse_dem_log, parse_phases, progress_line, progress_state
 from .dem_input import STOP_FILE
 from .mpi import mpi_env, mpirun_command
 from .run_folder import prepare_run, resume_history, run_lock
@@ -111,7 +111,10 @@ class _CoupledRun:
         self.stop_deadline = None
         self.killed = ""            # why both codes were killed
         self.last_echo = self.last_vtk = 0.0
-        self.tty = sys.stdout.isatty()
+        # a bar on a terminal (for the command's own printing only: a caller's
+        # echo gets the plain lines)
+        self.tty = sys.stdout.isatty() and (echo is print or getattr(echo, "prints_to_stdout", False))
+        self.bar = None
         self.reserve = disk_space.reserve_bytes(case)
         self.held = None
 
@@ -127,7 +130,14 @@ class _CoupledRun:
             # ParaView files, freed if the disk fills (other programs may
             # fill it faster than we look).
             self.held = disk_space.Held(self.run_dir / ".disk_reserve", disk_space.held_bytes(self.case))
-            self._watch()
+            try:
+                self._watch()
+            finally:
+                if self.bar is not None:
+                    self.bar.show(progress_state(self.case, self.dem_log, self.started,
+                                                 self.resume_from["dem_step"] if self.resume_from else 0))
+                    self.bar.close()
+                    self.echo, self.bar = print, None
         self.stop_file.unlink(missing_ok=True)
         if self.address.startswith("unix:") and Path(self.address[5:]).exists():
             Path(self.address[5:]).unlink()
@@ -204,9 +214,15 @@ class _CoupledRun:
             self._kill_the_rest()
             return
         if now - self.last_echo > (1.0 if self.tty else 10.0):
-            line = progress_line(self.case, self.dem_log, self.started,
-                                 self.resume_from["dem_step"] if self.resume_from else 0)
-            self.echo(("\r" + line) if self.tty else line, **({"end": "", "flush": True} if self.tty else {}))
+            start_step = self.resume_from["dem_step"] if self.resume_from else 0
+            if self.tty:
+                if self.bar is None:
+                    from .progress import TerminalBar
+                    self.bar = TerminalBar(self.case.end_time, start_step * self.case.dem_dt)
+                    self.echo = self.bar.say
+                self.bar.show(progress_state(self.case, self.dem_log, self.started, start_step))
+            else:
+                self.echo(progress_line(self.case, self.dem_log, self.started, start_step))
             self.last_echo = now
         free = disk_space.free_bytes(self.run_dir)  # statvfs: cheap at every look
         if free < self.reserve and not self.stop_reason:

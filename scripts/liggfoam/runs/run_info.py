@@ -9,7 +9,7 @@ from pathlib import Path
 
 from . import checkpoints, run_files
 from .case import RunCase
-from .code_logs import parse_dem_log
+from .code_logs import clock, pace, parse_dem_log
 from .run_folder import busy
 
 
@@ -28,9 +28,10 @@ def run_info(run_dir: Path) -> dict:
     state = run_state(run_dir)
     going = state == "running"
     try:
-        reached = parse_dem_log((run_dir / "dem" / "log.liggghts").read_text(errors="replace")).get("time")
+        log_text = (run_dir / "dem" / "log.liggghts").read_text(errors="replace")
     except OSError:
-        reached = None
+        log_text = ""
+    reached = parse_dem_log(log_text).get("time")
     defaults = asdict(RunCase())
     changed = {k: v for k, v in asdict(case).items() if v != defaults[k]}
     newest, _ = checkpoints.newest_complete(run_dir) if not going else (None, [])
@@ -38,6 +39,8 @@ def run_info(run_dir: Path) -> dict:
             "end_time": case.end_time, "inputs_not_default": changed,
             "newest_checkpoint": newest and {k: newest[k] for k in ("dem_step", "cfd_time")},
             "wall_s": run_files.wall_time(run_dir)}
+    if going:
+        info["pace"] = pace(case, log_text)
     if state not in ("complete", "running"):
         info["continue_with"] = (f"liggfoam run --resume {run_dir}" if newest
                                  else "no checkpoint: run the case again (liggfoam run CASE --out ... --force)")
@@ -53,6 +56,8 @@ def format_info(info: dict) -> str:
              + (f", {legs}wall time {info['wall_s']:.0f} s" if info["wall_s"] else ""),
              "inputs not at their defaults: " + (", ".join(f"{k} = {v!r}" for k, v in
                                                           info["inputs_not_default"].items()) or "none")]
+    if info.get("pace"):
+        lines.append(f"going at {info['pace']['dem_steps_per_s']:.0f} DEM steps/s, ETA {clock(info['pace']['eta_s'])}")
     newest = info["newest_checkpoint"]
     if running:  # its files may be in the middle of being written
         lines.append("newest checkpoint: not checked while the run goes on")
