@@ -12,6 +12,7 @@ BIN   := build/bin
 COUPLING_HEADERS := $(wildcard coupling/include/liggfoam/*.h)
 PLUGIN_SOURCES := $(wildcard liggghts_plugin/CMakeLists.txt liggghts_plugin/src/* liggghts_plugin/tests/*) $(COUPLING_HEADERS)
 SOLVER_SOURCES := $(wildcard openfoam_solver/pcddFoam/*.[CH] openfoam_solver/pcddFoam/Make/*) $(COUPLING_HEADERS)
+CLOCK_SOURCES := $(wildcard openfoam_solver/gasClockCheck/*.C openfoam_solver/gasClockCheck/Make/*) $(COUPLING_HEADERS)
 
 .PHONY: all deps build test bench case demo clean
 
@@ -20,7 +21,7 @@ all: build
 deps:
 	bash tools/install_deps.sh
 
-build: deps $(BIN)/liggghts-pcdd $(BIN)/pcddFoam
+build: deps $(BIN)/liggghts-pcdd $(BIN)/pcddFoam $(BIN)/gasClockCheck
 
 $(BIN)/liggghts-pcdd: $(PLUGIN_SOURCES)
 	cmake -S liggghts_plugin -B build/liggghts_plugin -DCMAKE_BUILD_TYPE=Release
@@ -29,6 +30,10 @@ $(BIN)/liggghts-pcdd: $(PLUGIN_SOURCES)
 # wmake needs the OpenFOAM development environment of tools/openfoam_env.sh.
 $(BIN)/pcddFoam: $(SOLVER_SOURCES)
 	. tools/openfoam_env.sh build && cd openfoam_solver/pcddFoam && WM_NCOMPPROCS=2 wmake
+
+# The gas clock against LIGGGHTS's over a full run's exchanges (a test's tool).
+$(BIN)/gasClockCheck: $(CLOCK_SOURCES)
+	. tools/openfoam_env.sh build && cd openfoam_solver/gasClockCheck && wmake
 
 test: build
 	$(VENV)/bin/python -m pytest -ra
@@ -48,4 +53,4 @@ bench: build
 	$(VENV)/bin/liggfoam bench
 
 clean:
-	rm -rf build/liggghts_plugin $(BIN) build/tests openfoam_solver/pcddFoam/Make/linux64*
+	rm -rf build/liggghts_plugin $(BIN) build/tests openfoam_solver/pcddFoam/Make/linux64* openfoam_solver/gasClockCheck/Make/linux64*

@@ -27,6 +27,7 @@ Description
 #include "fvCFD.H"
 #include "couplingCloud.H"
 
+#include "liggfoam/clocks.h"
 #include "liggfoam/protocol.h"
 
 #include <memory>
@@ -151,10 +152,9 @@ public:
                     const liggfoam::UniformGrid& g = cloud.grid();
                     const p::ParticlesFrame in =
                         p::read_particles(f, step_ + 1, {g.x0, g.x1, g.y0, maxParticleCfl_, demDeltaT_});
-                    // Both clocks must name the same DEM step; the gas time is
-                    // a sum of steps, whose round-off grows with the run (2e-12 s
-                    // by t = 0.59 s), so the tolerance is a share of the DEM step.
-                    if (mag(f.time - runTime.value()) > 0.01*demDeltaT_)
+                    // Both clocks must name the same DEM step (liggfoam/clocks.h:
+                    // the tolerance is a share of the DEM step, not round-off).
+                    if (!liggfoam::same_dem_step(f.time, runTime.value(), demDeltaT_))
                     {
                         throw p::ProtocolError
                         (
