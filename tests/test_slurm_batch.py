@@ -223,3 +223,48 @@ def test_without_slurm_the_error_says_so(tmp_path):
     result = subprocess.run([str(LIGGFOAM), "batch", str(sweep), "--scheduler", "slurm"], capture_output=True,
                             text=True, env=env, timeout=120)
     assert result.returncode == 1 and "sbatch not found" in result.stderr, result.stderr
+
+
+def test_a_job_killed_from_outside_shows_slurm_own_end(cluster, tmp_path):
+    """A run whose job left the queue without the runner's record (killed
+    from outside) shows Slurm's own end, not "unfinished": a job past its
+    time limit with no warning TIMEOUT ("timed out"), one cancelled by a
+    plain scancel CANCELLED, one that exited 3 FAILED with its exit code.
+    (Plain jobs stand for the runs' jobs, the runs' records point at them;
+    Slurm's answer comes from sacct, on this cluster without an accounting
+    database from its job completion log.)"""
+    from datetime import datetime, timezone
+    env = cluster["env"]
+
+    def sbatch(*args):
+        return subprocess.run(["sbatch", "--parsable", "--output=/dev/null", *args], env=env, capture_output=True,
+                              text=True, check=True, timeout=60).stdout.strip().split(";")[0]
+
+    def queued():
+        out = subprocess.run(["squeue", "--noheader", "--format=%i %T"], env=env, capture_output=True, text=True,
+                             timeout=60).stdout
+        return dict(line.split() for line in out.splitlines() if line.strip())
+
+    jobs = {"timed": sbatch("--time=1", "--wrap", "sleep 600"), "cancelled": sbatch("--wrap", "sleep 600"),
+            "failed": sbatch("--wrap", "exit 3")}
+    deadline = time.monotonic() + 60
+    while queued().get(jobs["cancelled"]) != "RUNNING" and time.monotonic() < deadline:
+        time.sleep(1)
+    subprocess.run(["scancel", jobs["cancelled"]], env=env, check=True, timeout=60)
+    deadline = time.monotonic() + 240  # the time limit (1 min) and Slurm's look at it (every 30 s or so)
+    while set(jobs.values()) & set(queued()) and time.monotonic() < deadline:
+        time.sleep(2)
+    assert not set(jobs.values()) & set(queued()), queued()
+    sweep = _sweep(tmp_path / "ends", paths.CASES / "smoke",
+                   "".join(f"[variants.{name}]\nend_time = 1e-3\n" for name in jobs))
+    records = sweep.parent / "runs" / "slurm"
+    records.mkdir(parents=True)
+    for name, job in jobs.items():
+        submitted = datetime.now(timezone.utc).isoformat(timespec="seconds")
+        (records / f"{name}.json").write_text(json.dumps({"run": name, "jobs": [{"id": job, "submitted": submitted}]}))
+    result = _liggfoam(cluster, "batch", sweep, "--status")
+    assert result.returncode == 0, result.stderr
+    rows = {line.split()[0]: line for line in result.stdout.splitlines()}
+    assert re.search(rf"timed\s+timed out\s+job {jobs['timed']}: Slurm TIMEOUT", rows["timed"]), rows
+    assert re.search(rf"cancelled\s+cancelled\s+job {jobs['cancelled']}: Slurm CANCELLED", rows["cancelled"]), rows
+    assert re.search(rf"failed\s+failed\s+job {jobs['failed']}: Slurm FAILED, exit code 3:0", rows["failed"]), rows

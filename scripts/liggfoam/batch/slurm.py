@@ -152,6 +152,37 @@ def queue(job_ids: list[str] | None = None) -> dict[str, str]:
     return {k: v for k, v in states.items() if job_ids is None or k in job_ids}
 
 
+#: Slurm's end states of a job that left the queue without the runner's
+#: record (killed from outside), as the batch's status names them.
+SLURM_ENDS = {"TIMEOUT": "timed out", "OUT_OF_MEMORY": "out of memory", "NODE_FAIL": "node failed",
+              "CANCELLED": "cancelled", "FAILED": "failed", "PREEMPTED": "preempted", "BOOT_FAIL": "failed",
+              "DEADLINE": "timed out", "COMPLETED": "unfinished"}
+
+
+def slurm_ends(job_ids: list[str]) -> dict[str, dict]:
+    """Slurm's own record of jobs that left the queue, by id: its state
+    (TIMEOUT, OUT_OF_MEMORY, NODE_FAIL, CANCELLED, FAILED, ...), exit code
+    and reason. From the accounting database (sacct) or, on a cluster that
+    keeps none, its job completion log (sacct --completion); {} when
+    neither knows the jobs."""
+    if not job_ids:
+        return {}
+    for source in ((), ("--completion",)):
+        result = slurm_tool("sacct", *source, "--jobs", ",".join(job_ids), "--noheader", "--parsable2",
+                            "--allocations", "--format=JobID,State,ExitCode,Reason", check=False)
+        if result.returncode != 0:
+            continue  # "Slurm accounting storage is disabled": try the completion log
+        ends = {}
+        for line in result.stdout.splitlines():
+            parts = line.split("|")
+            if len(parts) >= 3 and parts[0] in job_ids:
+                ends[parts[0]] = {"state": parts[1].split()[0] if parts[1] else "", "exit_code": parts[2],
+                                  "reason": parts[3] if len(parts) > 3 and parts[3] not in ("None", "") else ""}
+        if ends:
+            return ends
+    return {}
+
+
 def _user() -> str:
     import pwd
     return pwd.getpwuid(os.getuid()).pw_name
@@ -199,7 +230,8 @@ def _latest_job(sweep: sweeps.Sweep, name: str) -> dict | None:
 @dataclass(frozen=True)
 class RunStatus:
     name: str
-    state: str    # not submitted, pending, running, stopped, complete, failed, unfinished
+    state: str    # not submitted, pending, running, stopped, complete, failed, unfinished, or
+                  # Slurm's end of a job killed from outside (SLURM_ENDS: timed out, out of memory, ...)
     detail: str   # simulated time, the reason, the job
     job: str | None
 
@@ -218,9 +250,14 @@ def run_status(sweep: sweeps.Sweep, item: sweeps.SweepRun, in_queue: dict[str, s
             return RunStatus(item.name, "complete", "before this batch's jobs", None)
         return RunStatus(item.name, "not submitted", "", None)
     ended = latest.get("ended")
-    if ended is None:
-        return RunStatus(item.name, "unfinished", f"job {job} left the queue without its record "
-                         "(killed?); submit again to resume", job)
+    if ended is None:  # killed from outside: what Slurm says of it
+        end = slurm_ends([job]).get(job)
+        if end is None:
+            return RunStatus(item.name, "unfinished", f"job {job} left the queue without its record and "
+                             "Slurm keeps none of it; submit again to resume", job)
+        why = f"Slurm {end['state']}, exit code {end['exit_code']}" + (f", {end['reason']}" if end["reason"] else "")
+        return RunStatus(item.name, SLURM_ENDS.get(end["state"], "unfinished"),
+                         f"job {job}: {why}; submit again to resume", job)
     reason = latest.get("reason", "")
     return RunStatus(item.name, ended, f"job {job}" + (f": {reason}" if reason else ""), job)
 
