@@ -91,6 +91,19 @@ def test_set_takes_true_and_false_for_a_switch():
                                                                                   "inlet_vdw": False}
 
 
+def test_srun_outside_a_slurm_job_is_refused_before_anything_is_written(tmp_path):
+    import os
+    env = {k: v for k, v in os.environ.items() if not k.startswith("SLURM_")}
+    result = subprocess.run([LIGGFOAM, "run", str(paths.CASES / "smoke"), "--out", str(tmp_path / "run"), "--set",
+                             "mpi_launcher=srun"], capture_output=True, text=True, timeout=120, env=env)
+    assert result.returncode == 2 and result.stderr.count("\n") == 1, result.stderr
+    assert "mpi_launcher: srun starts the codes inside a Slurm job" in result.stderr
+    assert not (tmp_path / "run").exists()
+    result = subprocess.run([LIGGFOAM, "run", str(paths.CASES / "smoke"), "--out", str(tmp_path / "run"), "--set",
+                             "mpi_launcher=openmpi"], capture_output=True, text=True, timeout=120, env=env)
+    assert result.returncode == 2 and "mpi_launcher: must be one of mpirun, mpiexec, srun" in result.stderr
+
+
 def _on_a_terminal(command: list[str], columns: int, timeout: float = 300) -> tuple[int, str]:
     """Run ``command`` with a pseudo-terminal of ``columns`` columns as its
     stdin, stdout and stderr; its exit status and everything it wrote."""

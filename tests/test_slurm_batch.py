@@ -122,6 +122,17 @@ def test_a_sweep_through_slurm_equals_the_local_batch(cluster, tmp_path):
     # submitted again: both complete, nothing goes to the queue
     again = _liggfoam(cluster, "batch", on_slurm, "--scheduler", "slurm")
     assert again.returncode == 0 and "0 job(s) submitted" in again.stdout, again.stdout
+    # the codes started by srun (mpi_launcher), one job step each in a job of
+    # one task per rank: the same bytes as under mpirun
+    by_srun = _sweep(tmp_path / "srun", paths.CASES / "smoke",
+                     '[set]\nend_time = 1e-3\nmpi_launcher = "srun"\n[variants.seed_1]\nseed = 1\n')
+    submitted = _liggfoam(cluster, "batch", by_srun, "--scheduler", "slurm", "--wait")
+    assert submitted.returncode == 0, submitted.stdout + submitted.stderr
+    script = (by_srun.parent / "runs" / "slurm" / "seed_1.sbatch").read_text()
+    assert "#SBATCH --ntasks=2\n#SBATCH --cpus-per-task=1\n" in script
+    assert "started by Slurm's srun" in (by_srun.parent / "runs" / "logs" / "seed_1.log").read_text()
+    a, b = _outputs(by_srun.parent / "runs" / "seed_1"), _outputs(local.parent / "runs" / "seed_1")
+    assert sorted(a) == sorted(b) and [k for k in a if a[k] != b[k]] == []
 
 
 def test_a_run_stopped_before_its_time_limit_is_continued_by_its_next_job(cluster, tmp_path):
@@ -214,6 +225,19 @@ def test_bad_options_exit_2_naming_the_option(cluster, tmp_path, args, message):
     result = _liggfoam(cluster, "batch", sweep, *args)
     assert result.returncode == 2 and message in result.stderr, result.stdout + result.stderr
     assert not list(sweep.parent.rglob("*.sbatch"))
+
+
+def test_a_run_larger_than_any_node_needs_srun(cluster, tmp_path):
+    """Under mpirun a run's ranks share one node: more than the largest node
+    has (this one: nproc) is refused before anything is submitted, naming
+    the run and the way out (mpi_launcher = "srun", which may span nodes)."""
+    ranks = os.cpu_count() + 1
+    sweep = _sweep(tmp_path / "big", paths.CASES / "smoke",
+                   f"[set]\nend_time = 1e-3\ndem_ranks = {ranks - 1}\ncfd_ranks = 1\n[variants.wide]\nseed = 1\n")
+    result = _liggfoam(cluster, "batch", sweep, "--scheduler", "slurm")
+    assert result.returncode == 2, result.stdout + result.stderr
+    assert f"wide: {ranks} ranks, but the largest node has {os.cpu_count()} CPUs" in result.stderr
+    assert 'mpi_launcher = "srun"' in result.stderr and not (sweep.parent / "runs" / "slurm").exists()
 
 
 def test_without_slurm_the_error_says_so(tmp_path):

@@ -117,8 +117,7 @@ def job_script(sweep: sweeps.Sweep, item: sweeps.SweepRun, options: SlurmOptions
              "# A liggfoam batch job: one run of a sweep. Resubmitted as it is when the run stops at",
              "# the time limit; written by liggfoam batch --scheduler slurm.",
              f"#SBATCH --job-name=lf-{item.name}",
-             "#SBATCH --ntasks=1",
-             f"#SBATCH --cpus-per-task={case.dem_ranks + case.cfd_ranks}",  # the launcher's two mpiruns
+             *_tasks(case),
              f"#SBATCH --chdir={sweep.out}",
              f"#SBATCH --output={sweep.out / 'logs' / (item.name + '.log')}",
              "#SBATCH --open-mode=append",
@@ -133,6 +132,24 @@ def job_script(sweep: sweeps.Sweep, item: sweeps.SweepRun, options: SlurmOptions
               f"exec {shlex.quote(sys.executable)} -m liggfoam.batch.slurm_job "
               f"{shlex.quote(str(sweep.path))} {shlex.quote(item.name)}", ""]
     return "\n".join(lines)
+
+
+def _tasks(case) -> list[str]:
+    """What a run's job asks Slurm for: with srun (mpi_launcher) one task per
+    rank of both codes, placed where Slurm has room, across nodes if need
+    be; otherwise one task with a core per rank, on one node, for the
+    launcher's two mpiruns."""
+    ranks = case.dem_ranks + case.cfd_ranks
+    if case.mpi_launcher == "srun":
+        return [f"#SBATCH --ntasks={ranks}", "#SBATCH --cpus-per-task=1"]
+    return ["#SBATCH --ntasks=1", f"#SBATCH --cpus-per-task={ranks}"]
+
+
+def largest_node_cpus() -> int | None:
+    """The most CPUs any node of the cluster has (sinfo), None if unknown."""
+    result = slurm_tool("sinfo", "--noheader", "--format=%c", check=False)
+    counts = [int(word.rstrip("+")) for word in result.stdout.split() if word.rstrip("+").isdigit()]
+    return max(counts) if result.returncode == 0 and counts else None
 
 
 def submit_job(sweep: sweeps.Sweep, name: str, *, after: str | None = None) -> str:
@@ -196,6 +213,16 @@ def submit(sweep: sweeps.Sweep, options: SlurmOptions, *, echo=print) -> dict[st
         raise CaseError("invalid Slurm options:\n  " + "\n  ".join(problems))
     if shutil.which("sbatch") is None:
         slurm_tool("sbatch")  # the error that says what is missing
+    node = largest_node_cpus()
+    too_big = []
+    for item in sweep.runs():
+        case = load_case(item.base, item.values)
+        ranks = case.dem_ranks + case.cfd_ranks
+        if node is not None and case.mpi_launcher != "srun" and ranks > node:
+            too_big.append(f"{item.name}: {ranks} ranks, but the largest node has {node} CPUs; "
+                           f"mpi_launcher = \"srun\" lets a run span nodes")
+    if too_big:
+        raise CaseError("runs that fit no node:\n  " + "\n  ".join(too_big))
     for folder in (sweep.out, sweep.out / "logs", _slurm_dir(sweep)):
         folder.mkdir(parents=True, exist_ok=True)
     (_slurm_dir(sweep) / CANCEL_FILE).unlink(missing_ok=True)  # a new submission goes on

@@ -135,6 +135,9 @@ class RunCase:
     checkpoint_every: float = _key(0.0, "s", "simulated time between checkpoints; 0: none")
     dem_ranks: int = _key(1, "-", "MPI ranks of LIGGGHTS")
     cfd_ranks: int = _key(1, "-", "MPI ranks of pcddFoam")
+    mpi_launcher: str = _key("mpirun", "-", "what starts each code on its ranks: mpirun (Open MPI's, without core "
+                                           "binding), mpiexec (the MPI standard's), srun (Slurm's, inside a batch "
+                                           "job: a run's ranks may span nodes)")
     timeout: float = _key(120.0, "s", "longest wait of either code for the other")
     coupling_schedule: str = _key("lockstep", "-", "lockstep (the DEM waits for the gas of each CFD step) or "
                                                    "overlapped (both codes at once, the gas one CFD step behind)")

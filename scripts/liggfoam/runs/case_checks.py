@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 from ..models import contact, drag, kernels
 from ..coupling import protocol
 from .foam_case import GAS_WORD_CHOICES, coupling_option_problems, word_problems
+from .mpi import LAUNCHERS
 
 if TYPE_CHECKING:
     from .case import RunCase
@@ -22,7 +23,9 @@ PACKINGS = ("random", "lattice")
 DEM_WORD_CHOICES = {"drag_law": tuple(drag.LAWS), "drag_porosity": tuple(drag.POROSITIES),
                     "drag_correction": tuple(drag.CORRECTIONS), "packing": PACKINGS, "feed_mode": FEED_MODES,
                     "mirror": tuple(kernels.MIRRORS), "coupling_schedule": tuple(protocol.SCHEDULES)}
-WORD_CHOICES = {**DEM_WORD_CHOICES, **GAS_WORD_CHOICES}
+#: ... and the run's.
+RUN_WORD_CHOICES = {"mpi_launcher": tuple(LAUNCHERS)}
+WORD_CHOICES = {**DEM_WORD_CHOICES, **GAS_WORD_CHOICES, **RUN_WORD_CHOICES}
 
 
 def case_problems(case: RunCase) -> list[str]:
@@ -111,7 +114,7 @@ def _option_problems(case: RunCase) -> list[str]:
     elif case.drag_model:
         out.append(f"drag_model: {case.drag_model!r} is an older name of a whole drag choice; it conflicts with "
                    + ", ".join(case.drag_alias_conflicts()))
-    out += word_problems(case, DEM_WORD_CHOICES)
+    out += word_problems(case, {**DEM_WORD_CHOICES, **RUN_WORD_CHOICES})
     if not (_number(case.drag_correction_factor) and case.drag_correction_factor > 0):
         out.append(f"drag_correction_factor: must be a number > 0, got {case.drag_correction_factor!r}")
     if not _number(case.drag_filter_size):

@@ -30,7 +30,8 @@ from . import checkpoints, disk_space, vtk_output
 from .case import RunCase
 from .code_logs import error_lines, parse_dem_log, parse_phases, progress_line, progress_state
 from .dem_input import STOP_FILE
-from .mpi import mpi_env, mpirun_command
+from .foam_case import CaseError
+from .mpi import LAUNCHERS, launcher_problem, mpi_env, mpirun_command
 from .run_folder import prepare_run, resume_history, run_lock
 
 
@@ -50,6 +51,9 @@ def execute(case: RunCase, run_dir: Path, *, resume_from: dict | None = None, ec
     A disk filling up does the same after freeing the held reserve.
     `locked`: the caller holds run_lock(run_dir)."""
     run_dir = Path(run_dir)
+    problem = launcher_problem(case.mpi_launcher)  # a resumed run's too
+    if problem:
+        raise CaseError(problem)
     if locked:
         return _CoupledRun(case, run_dir, resume_from, echo).carry_out()
     with run_lock(run_dir):
@@ -154,7 +158,7 @@ class _CoupledRun:
     def _announce(self) -> None:
         case, resume_from = self.case, self.resume_from
         self.echo(f"run folder {self.run_dir}; {case.dem_ranks} DEM rank(s), {case.cfd_ranks} CFD rank(s), "
-                  f"each mpirun with --bind-to none (own cores)"
+                  f"each started by {LAUNCHERS[case.mpi_launcher].meaning}"
                   + (f"; resumed from the checkpoint of DEM step {resume_from['dem_step']} "
                      f"(t = {resume_from['cfd_time']} s)" if resume_from else ""))
         output = disk_space.expected_output(case)
@@ -167,11 +171,11 @@ class _CoupledRun:
         cfd_cmd = mpirun_command(case.cfd_ranks, [str(paths.executable("pcddFoam")), "-case", str(run_dir / "cfd"),
                                                   "-couple", self.address, "-couplingTimeout", repr(case.timeout),
                                                   "-couplingSchedule", case.coupling_schedule]
-                                 + (["-parallel"] if case.cfd_ranks > 1 else []))
+                                 + (["-parallel"] if case.cfd_ranks > 1 else []), case.mpi_launcher)
         # A resumed run appends to the log (its input's first line opens it).
         dem_cmd = mpirun_command(case.dem_ranks, [str(paths.executable("liggghts-pcdd")), "-in", "in.liggghts",
                                                   "-log", "none" if self.resume_from else "log.liggghts",
-                                                  "-screen", "none"])
+                                                  "-screen", "none"], case.mpi_launcher)
         self.procs["cfd"] = subprocess.Popen(cfd_cmd, stdin=subprocess.DEVNULL, stdout=cfd_out,
                                              stderr=subprocess.STDOUT, env=env, start_new_session=True,
                                              preexec_fn=die_with_parent)

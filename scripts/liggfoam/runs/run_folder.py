@@ -24,11 +24,15 @@ from . import disk_space
 from . import run_files
 from .case import STATISTICS_KEYS, RunCase
 from .foam_case import CaseError, decompose_case, mesh_case, write_case
+from .mpi import launcher_problem
 
 
 def prepare_run(case: RunCase, run_dir: Path, *, force: bool = False) -> Path:
     """Create the run folder: inputs, OpenFOAM case (meshed), LIGGGHTS input."""
     case.validate()
+    problem = launcher_problem(case.mpi_launcher)
+    if problem:
+        raise CaseError(problem)
     run_dir = Path(run_dir).resolve()
     if run_dir.exists() and any(run_dir.iterdir()):
         if not force:
