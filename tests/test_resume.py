@@ -348,3 +348,25 @@ def test_a_periodic_run_resumes_exactly(tmp_path):
     assert _snapshot_rows(run_dir / final) == _snapshot_rows(whole / final)
     for name in ("cfd/0.002/U", "cfd/0.002/p", "cfd/0.002/eps", "cfd/0.002/meanFlowDrive"):
         assert (run_dir / name).read_bytes() == (whole / name).read_bytes(), name
+
+
+def test_a_complete_run_extended_equals_one_run_to_the_later_time(reference, tmp_path):
+    """`liggfoam run --resume RUN_DIR --end-time T`: the smoke case made to
+    1 ms (a periodic checkpoint of a run to 2 ms) and extended to 2 ms is the
+    run made to 2 ms at once: the final snapshot in id order, the flux
+    windows, removals, probes and final gas fields the same bytes; its
+    inputs are the longer run's, its resumes say from what end time."""
+    run_dir = tmp_path / "run"
+    short = _cli("run", str(SMOKE), "--out", str(run_dir), *SETTINGS, "--end-time", "1e-3")
+    assert short.returncode == 0, short.stdout[-2000:] + short.stderr[-2000:]
+    refused = _cli("run", "--resume", str(run_dir))  # complete: nothing to resume without a later end
+    assert refused.returncode == 2 and "--end-time T runs it further" in refused.stderr
+    earlier = _cli("run", "--resume", str(run_dir), "--end-time", "5e-4")
+    assert earlier.returncode == 2 and "is not later than the run's end time 0.001 s" in earlier.stderr
+    longer = _cli("run", "--resume", str(run_dir), "--end-time", "2e-3")
+    assert longer.returncode == 0, longer.stdout[-3000:] + longer.stderr[-3000:]
+    assert "not be its bytes" not in longer.stdout
+    _compare_with_reference(reference, run_dir, END_STEP // 2, exact=True)
+    assert run_files.load_inputs(run_dir) == run_files.load_inputs(reference)
+    resumed = json.loads((run_dir / "summary.json").read_text())["resumed"]
+    assert resumed[-1]["end_time"] == {"from": 1e-3, "to": 2e-3}

@@ -76,12 +76,12 @@ def _vectors(args: argparse.Namespace) -> int:
 
 def _run(args: argparse.Namespace) -> int:
     if args.resume:
-        if args.case_dir or args.out or args.force or args.if_needed or args.set or args.end_time is not None \
-                or args.dem_ranks or args.cfd_ranks:
-            raise foam_case.CaseError("liggfoam run --resume RUN_DIR takes no case and no other option "
-                                      "(a resumed run keeps the inputs it was made with)")
+        if args.case_dir or args.out or args.force or args.if_needed or args.set or args.dem_ranks or args.cfd_ranks:
+            raise foam_case.CaseError("liggfoam run --resume RUN_DIR takes no case and no other option but "
+                                      "--end-time (a resumed run keeps the inputs it was made with; liggfoam "
+                                      "branch starts a new run from a checkpoint with others)")
         from .runs.resume import resume
-        summary = resume(Path(args.resume), echo=_echo)
+        summary = resume(Path(args.resume), echo=_echo, end_time=args.end_time)
         return 0 if summary["status"] == "complete" else 1
     if not args.case_dir:
         raise foam_case.CaseError("liggfoam run: give CASE_DIR (or --resume RUN_DIR)")
@@ -355,7 +355,9 @@ def build_parser() -> argparse.ArgumentParser:
                            "checkpoint (what it wrote after that is moved to RUN_DIR/superseded-K)")
     runp.add_argument("--dem-ranks", type=_whole(1))
     runp.add_argument("--cfd-ranks", type=_whole(1))
-    runp.add_argument("--end-time", type=float)
+    runp.add_argument("--end-time", type=float, help="the end time [s]; with --resume, a later one runs a complete "
+                      "or stopped run further (the same bytes as a run made to it at once when the old end is "
+                      "one of its periodic checkpoints)")
     runp.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                       help="override a case.toml value, e.g. --set hamaker=0 (repeatable)")
     runp.add_argument("--force", action="store_true", help="replace a run folder that holds a run")

@@ -285,9 +285,17 @@ def write_case(case_dir: Path, case: GasCase, *, force: bool = False) -> Path:
     unless ``force``) and return the folder."""
     case.validate()
     case_dir = copy_template(paths.TEMPLATE_OPENFOAM, case_dir, force=force)
-    (case_dir / "system" / "caseParameters").write_text(_HEADER + case.dictionary())
+    write_parameters(case_dir, case)
     (case_dir / "case.foam").touch()  # what ParaView's OpenFOAM reader opens
     return case_dir
+
+
+def write_parameters(case_dir: Path, case: GasCase) -> Path:
+    """The case's system/caseParameters (every input the gas side reads):
+    also how a run extended or branched at a checkpoint gets its new ones."""
+    path = Path(case_dir) / "system" / "caseParameters"
+    path.write_text(_HEADER + case.dictionary())
+    return path
 
 
 def run_tool(case_dir: Path, command: list[str], log_name: str) -> Path:

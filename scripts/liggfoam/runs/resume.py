@@ -18,6 +18,7 @@ RUN_DIR/resumes.json when it begins (summary.json's `resumed`).
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 import re
 import shutil
@@ -26,24 +27,34 @@ from pathlib import Path
 from ..base.atomic_files import write_text
 from . import checkpoints, run_files
 from .case import RunCase
+from .foam_case import CaseError, write_parameters
 from .launch import execute, run
 from .run_folder import RESUMES_FILE, ensure_idle, resume_history, run_lock, run_state, set_aside
 
 
-class ResumeError(RuntimeError):
-    """The run folder cannot be continued (the message says why)."""
+class ResumeError(CaseError):
+    """The run folder cannot be continued (the message says why): the
+    user's input, exit status 2."""
 
 
-def resume(run_dir: Path, *, echo=print, exact: bool = False) -> dict:
+def resume(run_dir: Path, *, echo=print, exact: bool = False, end_time: float | None = None) -> dict:
     """Continue the run in `run_dir` from its newest complete checkpoint
     (exact: its newest periodic one, so that the continued run is the
-    uninterrupted run bit for bit); returns the new summary."""
+    uninterrupted run bit for bit); returns the new summary. With
+    `end_time` later than the run's, a complete (or stopped) run goes on to
+    it: the same bytes as a run made to `end_time` at once when its end was
+    one of that run's periodic checkpoints."""
     run_dir = Path(run_dir).resolve()
     case = run_files.load_inputs(run_dir)
     case.validate()
     summary = run_files.load_summary(run_dir) or {}
-    if summary.get("status") == "complete":
-        raise ResumeError(f"{run_dir}: the run is complete, nothing to resume")
+    extended = None
+    if end_time is not None:
+        extended = extended_case(case, end_time)
+        if not case.checkpoint_exchanges:
+            raise CaseError(f"{run_dir}: the run writes no checkpoints (checkpoint_every = 0): it cannot be extended")
+    elif summary.get("status") == "complete":
+        raise ResumeError(f"{run_dir}: the run is complete, nothing to resume (--end-time T runs it further)")
     with run_lock(run_dir):  # held from the first file moved: no other launcher meanwhile
         checkpoints.write_manifests(run_dir, case, settled_only=True, ended=True)  # those a kill left without one
         newest, passed_over = checkpoints.newest_complete(run_dir, _periodic(case) if exact else None)
@@ -58,6 +69,14 @@ def resume(run_dir: Path, *, echo=print, exact: bool = False) -> dict:
         start_gas_at(run_dir, newest["cfd_time"])
         this = {"dem_step": newest["dem_step"], "cfd_time": newest["cfd_time"], "superseded": superseded.name,
                 "passed_over": passed_over}
+        if extended is not None:
+            if newest["dem_step"] not in extended.checkpoint_steps():
+                echo(f"note: the checkpoint of DEM step {newest['dem_step']} is not one of a run to "
+                     f"{end_time:g} s's periodic ones: the extended run will not be its bytes")
+            this["end_time"] = {"from": case.end_time, "to": extended.end_time}
+            use_inputs(run_dir, extended)
+            case = extended
+            echo(f"extended to t = {case.end_time:g} s")
         write_text(run_dir / RESUMES_FILE, json.dumps(resume_history(run_dir) + [this], indent=1) + "\n")
         return execute(case, run_dir, resume_from=newest, echo=echo, locked=True)
 
@@ -84,6 +103,25 @@ def run_if_needed(case: RunCase, run_dir: Path, *, echo=print, exact: bool = Fal
     elif state == "incomplete":
         echo(f"{run_dir}: unfinished run kept as {set_aside(run_dir)}; running again")
     return run(case, run_dir, echo=echo)
+
+
+def extended_case(case: RunCase, end_time: float) -> RunCase:
+    """The run's inputs with a later end time (CaseError if it is not later
+    or not a whole number of CFD steps)."""
+    if not (isinstance(end_time, (int, float)) and end_time > case.end_time):
+        raise CaseError(f"--end-time: {end_time!r} s is not later than the run's end time {case.end_time:g} s")
+    longer = dataclasses.replace(case, end_time=float(end_time))
+    problems = longer.problems()
+    if problems:
+        raise CaseError.listing("--end-time", problems)
+    return longer
+
+
+def use_inputs(run_dir: Path, case: RunCase) -> None:
+    """The run's inputs from here on: inputs.json and the gas case's
+    parameters (the DEM input is written at the launch)."""
+    write_text(Path(run_dir) / "inputs.json", json.dumps(dataclasses.asdict(case), indent=1) + "\n", durable=True)
+    write_parameters(Path(run_dir) / "cfd", case.gas_case())
 
 
 def _periodic(case: RunCase) -> set[int]:

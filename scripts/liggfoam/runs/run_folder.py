@@ -117,8 +117,9 @@ def set_aside(run_dir: Path, label: str = "incomplete") -> Path:
     return target
 
 
-class RunBusy(RuntimeError):
-    """Another launcher is running in this run folder."""
+class RunBusy(CaseError):
+    """Another launcher is running in this run folder (the folder the user
+    named: exit status 2)."""
 
 
 @contextlib.contextmanager
