@@ -370,3 +370,38 @@ def test_a_complete_run_extended_equals_one_run_to_the_later_time(reference, tmp
     assert run_files.load_inputs(run_dir) == run_files.load_inputs(reference)
     resumed = json.loads((run_dir / "summary.json").read_text())["resumed"]
     assert resumed[-1]["end_time"] == {"from": 1e-3, "to": 2e-3}
+
+
+def test_a_branch_starts_from_a_checkpoint_with_changed_inputs(reference, tmp_path):
+    """`liggfoam branch RUN_DIR --from T --out NEW --set KEY=VALUE`: from the
+    smoke reference's checkpoint at 1 ms, a branch that changes nothing is
+    the reference from there on to the byte; one without attraction
+    (hamaker = 0) keeps the state at 1 ms, then goes its own way, its
+    summary naming the parent. A changed grid is refused with one line,
+    exit 2, nothing written; so is a time with no checkpoint."""
+    same = tmp_path / "same"
+    done = _cli("branch", str(reference), "--from", "1e-3", "--out", str(same))
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    _compare_with_reference(reference, same, END_STEP // 2, exact=True)
+    summary = json.loads((same / "summary.json").read_text())
+    assert summary["parent"]["parent"] == str(reference) and summary["parent"]["dem_step"] == END_STEP // 2
+    assert summary["parent"]["changed"] == {}
+
+    loose = tmp_path / "loose"
+    done = _cli("branch", str(reference), "--from", "1e-3", "--out", str(loose), "--set", "hamaker=0")
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    assert run_files.load_inputs(loose).hamaker == 0.0
+    assert json.loads((loose / "summary.json").read_text())["parent"]["changed"] == {"hamaker": [1e-20, 0.0]}
+    at = f"dem/dump/particles_{END_STEP // 2}.txt"
+    assert _snapshot_rows(loose / at, drop="fy") == _snapshot_rows(reference / at, drop="fy")
+    final = f"dem/dump/particles_{END_STEP}.txt"
+    assert _snapshot_rows(loose / final) != _snapshot_rows(reference / final)
+
+    for args, message in ((["--set", "nx=8"], "nx: fixed by the checkpoint (the checkpoint's mesh and box)"),
+                          (["--set", "nosuch=1"], "nosuch: unknown key"),
+                          (["--from", "7e-4"], "no complete checkpoint at t = 0.0007 s (complete ones: 0.0005, ")):
+        target = tmp_path / "refused"
+        argv = ["branch", str(reference), "--out", str(target)] + (["--from", "1e-3"] if "--from" not in args else [])
+        refused = _cli(*argv, *args)
+        assert refused.returncode == 2 and message in refused.stderr, refused.stderr
+        assert refused.stderr.count("\n") == 1 and not target.exists()

@@ -192,6 +192,17 @@ def _keys(args: argparse.Namespace) -> int:
     return 0
 
 
+def _branch(args: argparse.Namespace) -> int:
+    from .runs.branch import branch
+    from .runs.case import RunCase
+    overrides = _parse_assignments(args.set, RunCase)
+    if args.end_time is not None:
+        overrides["end_time"] = args.end_time
+    with _written_into(Path(args.out)):
+        summary = branch(Path(args.run_dir), args.at, Path(args.out), overrides, force=args.force, echo=_echo)
+    return 0 if summary["status"] == "complete" else 1
+
+
 def _new(args: argparse.Namespace) -> int:
     from .runs import case_file
     with _written_into(Path(args.case_dir)):
@@ -408,6 +419,21 @@ def build_parser() -> argparse.ArgumentParser:
                           "...)")
     new.add_argument("--force", action="store_true", help="replace a case.toml that is there")
     new.set_defaults(handler=_new)
+
+    br = sub.add_parser("branch", help="a new run from a run's checkpoint, with some inputs changed",
+                        description="Starts the run OUT from the complete checkpoint of RUN_DIR at time T with "
+                                    "the inputs of --set (and --end-time) changed: OUT gets RUN_DIR's outputs up "
+                                    "to the checkpoint, its summary names its parent. The keys the checkpoint "
+                                    "fixes (mesh, particles, time steps, ...) are refused, with exit 2 and "
+                                    "nothing written.")
+    br.add_argument("run_dir")
+    br.add_argument("--from", dest="at", type=float, required=True, metavar="T",
+                    help="the checkpoint's simulated time [s]")
+    br.add_argument("--out", required=True, help="the new run's folder")
+    br.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="an input changed (repeatable)")
+    br.add_argument("--end-time", type=float, help="the new run's end time [s] (default the parent's)")
+    br.add_argument("--force", action="store_true", help="replace a run in OUT")
+    br.set_defaults(handler=_branch)
 
     info = sub.add_parser("info", help="what a run folder holds: state, time reached, inputs, how to continue",
                           description="The run's state (running, complete, stopped, failed, unfinished), the "

@@ -22,6 +22,18 @@ from .liggghts_input import Material
 STATISTICS_KEYS = ("average_from", "backmixing_height", "dense_eps", "slug_extent", "budget_dense_eps",
                    "budget_dilute_eps")
 
+#: The keys a checkpoint's state fixes, and why: a run branched from a
+#: checkpoint (liggfoam branch) may change every other key.
+CHECKPOINT_FIXED_KEYS = {
+    **dict.fromkeys(("riser", "width", "height", "nx", "ny"), "the checkpoint's mesh and box"),
+    **dict.fromkeys(("diameter", "density"), "the checkpoint's particles"),
+    **dict.fromkeys(("n_particles", "solid_fraction", "packing", "packing_height", "packing_bottom", "seed"),
+                    "the initial packing, long since evolved"),
+    **dict.fromkeys(("dem_dt", "cfd_dt"), "the checkpoint's steps and times"),
+    "cfd_ranks": "the gas case's decomposition",
+    **dict.fromkeys(("feed_mode", "flux_window"), "the state fix riser/feed keeps in the restart file"),
+}
+
 
 def _key(default, unit: str, meaning: str):
     """A case key: its default, its unit ('-' for a count, a word or a

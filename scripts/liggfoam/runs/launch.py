@@ -309,6 +309,8 @@ class _CoupledRun:
         newest, _ = checkpoints.newest_complete(run_dir)
         summary["newest_checkpoint"] = newest and {k: newest[k] for k in ("dem_step", "cfd_time")}
         summary["resumed"] = resume_history(run_dir)
+        if (run_dir / "branch.json").is_file():  # a branch names its parent (runs/branch.py)
+            summary["parent"] = json.loads((run_dir / "branch.json").read_text())
         if status != "complete" and newest:
             summary["resume_with"] = f"liggfoam run --resume {run_dir}"
         write_text(run_dir / "summary.json", json.dumps(summary, indent=1) + "\n", durable=True)  # never half a summary
