@@ -62,6 +62,8 @@ def write_dpm_case(case_dir: Path, case: RunCase, *, force: bool = False) -> Pat
     case_dir = copy_template(TEMPLATE_DPMFOAM, case_dir, force=force)
     for shared in ("system/blockMeshDict", "constant/g"):
         shutil.copy(paths.TEMPLATE_OPENFOAM / shared, case_dir / shared)
+    # the riser's ends the mesh includes (system/riserEnds/RISER/blockMesh)
+    shutil.copytree(paths.TEMPLATE_OPENFOAM / "system" / "riserEnds", case_dir / "system" / "riserEnds")
     gas = case.gas_case()
     dpm = dpm_parameters(case)
     extra = {
