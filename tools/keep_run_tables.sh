@@ -8,5 +8,5 @@ import sys
 from liggfoam.analysis.compare import keep_tables
 try:
     keep_tables(sys.argv[1], sys.argv[2])
-except (OSError, RuntimeError) as error:
+except (OSError, ValueError, RuntimeError) as error:  # CaseError is a ValueError
     sys.exit(print(error, file=sys.stderr) or 2)' "$1" "$2"
