@@ -226,10 +226,7 @@ def draw(runs: list[ComparedRun], out: Path) -> list[Path]:
         ax.set_title(title)
         if ax.get_legend_handles_labels()[0]:  # a run may have none of a picture's data
             ax.legend(fontsize=7)
-        fig.tight_layout()
-        fig.savefig(out / name, dpi=110)
-        plt.close(fig)
-        paths.append(out / name)
+        paths.append(_save(plt, fig, out / name))
 
     def stairs(ax, n, run, file, value, low, high):  # one run's binned series as steps
         table = run_files.read_columns(run.post_dir / file)
@@ -306,9 +303,7 @@ def _draw_developed(plt, runs: list[tuple[int, ComparedRun]], out: Path) -> list
     ax.set(xlabel="t [s]", ylabel="G_s per slab area [kg/(m² s)]",
            title="periodic riser: solids flux (thick: its mean; dotted: G_s*)")
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(out / "periodic_solids.png", dpi=110)
-    plt.close(fig)
+    solids_png = _save(plt, fig, out / "periodic_solids.png")
 
     fig, (eps, vy) = plt.subplots(1, 2, figsize=(10.0, 3.8))
     for n, run in runs:
@@ -319,10 +314,14 @@ def _draw_developed(plt, runs: list[tuple[int, ComparedRun]], out: Path) -> list
     vy.axhline(0.0, color="k", lw=0.8)
     vy.set(xlabel="r = (x - D/2)/(D/2)", ylabel="v_y [m/s], time and period mean", title="solids' velocity")
     vy.legend(fontsize=7)
+    return [solids_png, _save(plt, fig, out / "periodic_profile.png")]
+
+
+def _save(plt, fig, path: Path) -> Path:
     fig.tight_layout()
-    fig.savefig(out / "periodic_profile.png", dpi=110)
+    fig.savefig(path, dpi=110)
     plt.close(fig)
-    return [out / "periodic_solids.png", out / "periodic_profile.png"]
+    return path
 
 
 def compare(folders: list[Path], out: Path, *, force: bool = False) -> list[Path]:

@@ -19,16 +19,18 @@ and meanings come from the tables that document the VTK files
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 import json
 from pathlib import Path
 
 import numpy as np
+import xarray as xr
 from xarray.backends import BackendArray
+from xarray.core import indexing
 
 from ..runs import run_files, vtk_output
 from ..runs.case import RunCase
+from ..runs.case_file import key_table
 from ..runs.run_info import run_state
 
 #: The Dataset's variables: name -> (the VTK array of vtk_output.FIELDS
@@ -68,9 +70,8 @@ class Run:
     def inputs(self):
         """Every input the run was made with: value, unit and meaning by key."""
         import pandas as pd
-        rows = {f.name: {"value": getattr(self.case, f.name), "unit": f.metadata.get("unit", "-"),
-                         "meaning": f.metadata.get("meaning", "")}
-                for f in dataclasses.fields(RunCase)}
+        rows = {key["name"]: {"value": getattr(self.case, key["name"]), "unit": key["unit"], "meaning": key["meaning"]}
+                for key in key_table()}
         return pd.DataFrame.from_dict(rows, orient="index")
 
     @property
@@ -92,9 +93,6 @@ class Run:
         ``component`` x, y, z for U and Fp), cell centres as coordinates in
         m, time in s; each variable's ``units`` and ``long_name`` attributes.
         Lazily loaded: a time folder is read when it is indexed."""
-        import xarray as xr
-        from xarray.core import indexing
-
         times = run_files.complete_field_times(self.path)
         case = self.case
         reader = _GasReader(tuple(folder for _, folder in times), case.nx, case.ny, case.rho_gas)
@@ -118,17 +116,20 @@ class Run:
 
     # -- the particles ---------------------------------------------------------
 
+    def _snapshots(self) -> tuple[np.ndarray, list[tuple[int, Path]]]:
+        snapshots = run_files.complete_snapshots(self.path)
+        return np.array([step * self.case.dem_dt for step, _ in snapshots]), snapshots
+
     def particles_times(self) -> np.ndarray:
         """The times [s] of the complete particle snapshots."""
-        return np.array([step * self.case.dem_dt for step, _ in run_files.complete_snapshots(self.path)])
+        return self._snapshots()[0]
 
     def particles(self, t: float | None = None):
         """The snapshot at time ``t`` [s] as a pyvista PolyData (points at the
         slab's mid-plane, the arrays of vtk/fields.json), or with no ``t`` a
         MultiBlock of every complete snapshot, its blocks named by time."""
         import pyvista as pv
-        snapshots = run_files.complete_snapshots(self.path)
-        times = np.array([step * self.case.dem_dt for step, _ in snapshots])
+        times, snapshots = self._snapshots()
         if t is None:
             return pv.MultiBlock({f"t={time:.9g}": self._polydata(path) for time, (_, path) in zip(times, snapshots)})
         if not len(times):
@@ -206,7 +207,6 @@ class _GasArray(BackendArray):
         self.reader, self.name, self.shape, self.dtype = reader, name, shape, np.dtype(float)
 
     def __getitem__(self, key):
-        from xarray.core import indexing
         return indexing.explicit_indexing_adapter(key, self.shape, indexing.IndexingSupport.BASIC, self._read)
 
     def _read(self, key: tuple) -> np.ndarray:

@@ -27,7 +27,7 @@ from .case import CHECKPOINT_FIXED_KEYS, RunCase
 from .foam_case import CaseError
 from .launch import execute
 from .resume import set_aside_after, start_gas_at, use_inputs
-from .run_folder import RESUMES_FILE, run_lock
+from .run_folder import RESUMES_FILE, clear_for_a_new_run, run_lock
 
 BRANCH_FILE = "branch.json"
 #: What a branch does not take from its parent: the parent's own records.
@@ -102,14 +102,9 @@ def branch(run_dir: Path, time: float, out: Path, overrides: dict, *, force: boo
     child = Path(out).resolve()
     if child == parent_dir or parent_dir in child.parents:
         raise CaseError(f"--out: {child} is the parent's folder or inside it")
-    if child.exists() and any(child.iterdir()):
-        if not force:
-            raise FileExistsError(f"{child} already holds a run and is kept (--force replaces it)")
-        from .run_folder import ensure_idle
-        ensure_idle(child)
-        shutil.rmtree(child)
-    elif child.exists():
-        child.rmdir()
+    clear_for_a_new_run(child, force)
+    if child.exists():
+        child.rmdir()  # empty: copytree makes it
     step, gas_time = manifest["dem_step"], float(manifest["cfd_time"])
     _copy_up_to(parent_dir, child, parent, step, gas_time)
     with run_lock(child):

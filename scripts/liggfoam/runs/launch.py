@@ -30,8 +30,7 @@ from . import checkpoints, disk_space, vtk_output
 from .case import RunCase
 from .code_logs import error_lines, parse_dem_log, parse_phases, progress_line, progress_state
 from .dem_input import STOP_FILE
-from .foam_case import CaseError
-from .mpi import LAUNCHERS, launcher_problem, mpi_env, mpirun_command
+from .mpi import LAUNCHERS, mpi_env, mpirun_command, require_launcher
 from .run_folder import prepare_run, resume_history, run_lock
 
 
@@ -51,9 +50,7 @@ def execute(case: RunCase, run_dir: Path, *, resume_from: dict | None = None, ec
     A disk filling up does the same after freeing the held reserve.
     `locked`: the caller holds run_lock(run_dir)."""
     run_dir = Path(run_dir)
-    problem = launcher_problem(case.mpi_launcher)  # a resumed run's too
-    if problem:
-        raise CaseError(problem)
+    require_launcher(case.mpi_launcher)  # a resumed or branched run's too
     if locked:
         return _CoupledRun(case, run_dir, resume_from, echo).carry_out()
     with run_lock(run_dir):

@@ -24,6 +24,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Sequence
 
+from .foam_case import CaseError
+
 
 @dataclass(frozen=True)
 class Launcher:
@@ -51,13 +53,12 @@ def mpirun_command(np: int, program: Sequence[str], launcher: str = "mpirun") ->
     return [*LAUNCHERS[launcher].words(np), *program]
 
 
-def launcher_problem(launcher: str, env: dict[str, str] | None = None) -> str | None:
-    """Why ``launcher`` cannot start the codes here (None if it can)."""
+def require_launcher(launcher: str, env: dict[str, str] | None = None) -> None:
+    """CaseError if ``launcher`` cannot start the codes here."""
     env = os.environ if env is None else env
     if LAUNCHERS[launcher].inside_slurm_job and "SLURM_JOB_ID" not in env:
-        return (f"mpi_launcher: {launcher} starts the codes inside a Slurm job "
-                "(liggfoam batch --scheduler slurm); here use mpirun or mpiexec")
-    return None
+        raise CaseError(f"mpi_launcher: {launcher} starts the codes inside a Slurm job "
+                        "(liggfoam batch --scheduler slurm); here use mpirun or mpiexec")
 
 
 def mpi_env(base: dict[str, str] | None = None) -> dict[str, str]:

@@ -29,7 +29,7 @@ from . import checkpoints, run_files
 from .case import RunCase
 from .foam_case import CaseError, write_parameters
 from .launch import execute, run
-from .run_folder import RESUMES_FILE, ensure_idle, resume_history, run_lock, run_state, set_aside
+from .run_folder import RESUMES_FILE, ensure_idle, resume_history, run_lock, run_state, set_aside, write_inputs
 
 
 class ResumeError(CaseError):
@@ -120,7 +120,7 @@ def extended_case(case: RunCase, end_time: float) -> RunCase:
 def use_inputs(run_dir: Path, case: RunCase) -> None:
     """The run's inputs from here on: inputs.json and the gas case's
     parameters (the DEM input is written at the launch)."""
-    write_text(Path(run_dir) / "inputs.json", json.dumps(dataclasses.asdict(case), indent=1) + "\n", durable=True)
+    write_inputs(run_dir, case)
     write_parameters(Path(run_dir) / "cfd", case.gas_case())
 
 

@@ -20,25 +20,20 @@ import shutil
 from dataclasses import asdict
 from pathlib import Path
 
+from ..base.atomic_files import write_text
 from . import disk_space
 from . import run_files
 from .case import STATISTICS_KEYS, RunCase
 from .foam_case import CaseError, decompose_case, mesh_case, write_case
-from .mpi import launcher_problem
+from .mpi import require_launcher
 
 
 def prepare_run(case: RunCase, run_dir: Path, *, force: bool = False) -> Path:
     """Create the run folder: inputs, OpenFOAM case (meshed), LIGGGHTS input."""
     case.validate()
-    problem = launcher_problem(case.mpi_launcher)
-    if problem:
-        raise CaseError(problem)
+    require_launcher(case.mpi_launcher)
     run_dir = Path(run_dir).resolve()
-    if run_dir.exists() and any(run_dir.iterdir()):
-        if not force:
-            raise FileExistsError(f"{run_dir} already holds a run and is kept (--force replaces it)")
-        ensure_idle(run_dir)
-        shutil.rmtree(run_dir)
+    clear_for_a_new_run(run_dir, force)
     problem = _write_problem(run_dir)
     if problem:
         raise CaseError(problem)
@@ -49,7 +44,7 @@ def prepare_run(case: RunCase, run_dir: Path, *, force: bool = False) -> Path:
     try:
         (run_dir / "dem" / "dump").mkdir(parents=True)
         (run_dir / "dem" / "checkpoints").mkdir()
-        (run_dir / "inputs.json").write_text(json.dumps(asdict(case), indent=1) + "\n")
+        write_inputs(run_dir, case)
         write_case(run_dir / "cfd", case.gas_case())
         mesh_case(run_dir / "cfd")
         if case.cfd_ranks > 1:
@@ -61,6 +56,22 @@ def prepare_run(case: RunCase, run_dir: Path, *, force: bool = False) -> Path:
             run_dir.mkdir(exist_ok=True)  # it was there, empty, before
         raise
     return run_dir
+
+
+def clear_for_a_new_run(run_dir: Path, force: bool) -> None:
+    """A folder that holds a run is kept (FileExistsError) unless ``force``,
+    then removed once no launcher runs in it (RunBusy otherwise)."""
+    if run_dir.exists() and any(run_dir.iterdir()):
+        if not force:
+            raise FileExistsError(f"{run_dir} already holds a run and is kept (--force replaces it)")
+        ensure_idle(run_dir)
+        shutil.rmtree(run_dir)
+
+
+def write_inputs(run_dir: Path, case: RunCase) -> Path:
+    """RUN_DIR/inputs.json: the inputs the run is made with (RunCase's fields),
+    flushed to the disk (a resume and a branch read them back)."""
+    return write_text(Path(run_dir) / "inputs.json", json.dumps(asdict(case), indent=1) + "\n", durable=True)
 
 
 def _first_missing(path: Path) -> Path | None:
