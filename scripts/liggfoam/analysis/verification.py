@@ -629,6 +629,30 @@ def plug_onset(times, mean_vy, pressure_times, pressure_drop, start: float, movi
     return t, float(np.interp(t, pressure_times, pressure_drop))
 
 
+def plug_breakout(times, mean_vy, pressure_times, pressure_drop, start: float,
+                  plug_height: float) -> tuple[float, float, float]:
+    """(time, pressure drop, time it has risen) of the peak pressure drop
+    across a plug while it rises as a block: from ``start`` until its mean
+    displacement (the integral of its mean velocity) first reaches its own
+    height. A cohesive plug, once moving, is still held by the walls it
+    clings to; the peak is the drop that tears it loose. The window ends
+    at the run's end if the plug never rises that far."""
+    times, mean_vy = np.asarray(times, float), np.asarray(mean_vy, float)
+    pressure_times, pressure_drop = np.asarray(pressure_times, float), np.asarray(pressure_drop, float)
+    after = times >= start
+    t, v = times[after], mean_vy[after]
+    if t.size < 2 or not math.isfinite(plug_height):
+        return math.nan, math.nan, math.nan
+    risen = np.concatenate(([0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(t))))
+    beyond = np.nonzero(risen >= plug_height)[0]
+    end = float(t[beyond[0]]) if beyond.size else float(t[-1])
+    window = (pressure_times >= start) & (pressure_times <= end)
+    if not window.any():
+        return math.nan, math.nan, end
+    peak = int(np.argmax(np.where(window, pressure_drop, -np.inf)))
+    return float(pressure_times[peak]), float(pressure_drop[peak]), end
+
+
 def check_plug(run_dir: Path, moving_share: float = 0.01) -> dict:
     """The gas's pressure drop across a plug resting on the riser's bottom
     when the plug first moves (its mean velocity above ``moving_share`` of
@@ -654,6 +678,8 @@ def check_plug(run_dir: Path, moving_share: float = 0.01) -> dict:
         y = run_files.read_particles(path, case.dem_dt)["y"]
         plug_height = float(np.quantile(y, 0.99) + case.diameter / 2)
     share = janssen_wall_share(case, plug_height) if math.isfinite(plug_height) else math.nan
+    peak_t, peak, risen_t = plug_breakout(thermo["time"], thermo["mean_vy"], step, drop,
+                                          case.inlet_ramp_start, plug_height)
     return {
         "kind": "plug", "drag": case.drag_choice.liggghts_words(), "hamaker": case.hamaker,
         "rolling_friction": case.rolling_friction, "friction": case.friction,
@@ -661,6 +687,8 @@ def check_plug(run_dir: Path, moving_share: float = 0.01) -> dict:
         "moving_velocity": moving, "onset_time": t, "onset_velocity": float(inlet_velocity_at(case, t))
         if math.isfinite(t) else math.nan,
         "onset_pressure_drop": onset, "onset_over_weight": onset / weight,
+        "breakout_time": peak_t, "breakout_pressure_drop": peak, "breakout_over_weight": peak / weight,
+        "risen_one_height_time": risen_t,
         "janssen_a": janssen_exponent(case, plug_height) if math.isfinite(plug_height) else math.nan,
         "janssen_wall_share": share, "janssen_bound_over_weight": 1.0 + share,
         "series": {"time": thermo["time"].tolist(), "mean_vy": thermo["mean_vy"].tolist(),
@@ -719,9 +747,18 @@ def draw(result: dict, path: Path) -> Path:
         if math.isfinite(result["onset_time"]):
             ax.axvline(result["onset_time"] * 1e3, color="C3", lw=1,
                        label=f"first moves: {result['onset_over_weight']:.3f} x its weight")
+        breakout = result.get("breakout_over_weight", math.nan)
+        if math.isfinite(breakout):
+            ax.plot(result["breakout_time"] * 1e3, breakout, "v", color="C4",
+                    label=f"peak while rising one plug height: {breakout:.3f}")
         ax.set(xlabel="time [ms]", ylabel="pressure drop / buoyant weight per area",
                title=f"A plug lifted by the gas, H_a = {result['hamaker']:g} J, mu_r = {result['rolling_friction']:g}")
-        ax.set_ylim(0, max(2.0, 1.2 * result["janssen_bound_over_weight"]))
+        # scaled to the plug's own peak: a cohesive plug's reaches several weights
+        top = max([2.0, 1.2 * result["janssen_bound_over_weight"]] + ([1.15 * breakout] if math.isfinite(breakout) else []))
+        ax.set_ylim(0, top)
+        handles, labels = ax.get_legend_handles_labels()
+        twin_handles, twin_labels = twin.get_legend_handles_labels()
+        ax.legend(handles + twin_handles, labels + twin_labels, fontsize=7, loc="upper right")
     elif result["kind"] == "riser-momentum":
         names = ("solids_weight", "gas_weight", "wall_friction_on_solids", "wall_friction_on_gas",
                  "solids_momentum_out", "gas_momentum_out_less_in", "momentum_change", "pseudo_2d_pressure_force")
@@ -752,7 +789,7 @@ def draw(result: dict, path: Path) -> Path:
         ax.set(xlabel="superficial gas velocity [mm/s]", ylabel="pressure drop over the bed [Pa]",
                title=f"Fluidization curve, {result['drag']} drag, H_a = {result['hamaker']:g} J")
         ax.set_ylim(bottom=0)
-    if result["kind"] != "riser-momentum":
+    if result["kind"] not in ("riser-momentum", "plug"):
         ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
