@@ -38,7 +38,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from liggfoam.runs import checkpoints, run_files
+from liggfoam.runs import checkpoints, run_files, time_series
 from liggfoam.base import paths
 
 SMOKE = paths.CASES / "smoke"
@@ -108,17 +108,20 @@ _SAME_BYTES = ("dem/outlet_flux.csv", "dem/outlet_removed.csv", "cfd/postProcess
                "cfd/0.002/U", "cfd/0.002/p", "cfd/0.002/eps")
 
 
-def _snapshot_rows(path: Path, drop: str | None = None) -> list[str]:
-    """A snapshot's particle lines in id order (LIGGGHTS writes them in
-    memory order, which a restart's set-up sorts differently), without the
-    column named ``drop``."""
-    lines = path.read_text().splitlines()
-    head = next(i for i, line in enumerate(lines) if line.startswith("ITEM: ATOMS"))
-    rows = sorted(lines[head + 1:], key=lambda line: int(line.split()[0]))
-    if drop:
-        k = lines[head].split()[2:].index(drop)
-        rows = [" ".join(w for n, w in enumerate(row.split()) if n != k) for row in rows]
-    return lines[:head + 1] + rows
+def _snapshot(run_dir: Path, step: int, drop: str | None = None) -> dict[str, list]:
+    """The snapshot of DEM step ``step`` (from the series file or a text dump),
+    its columns in id order (LIGGGHTS writes them in memory order, which a
+    restart's set-up sorts differently), without the column named ``drop``:
+    equal dicts are equal snapshots, value for value."""
+    found = dict(run_files.complete_snapshots(run_dir))
+    assert step in found, f"{run_dir}: no snapshot of step {step} (has {sorted(found)})"
+    parts = run_files.read_particles(found[step], 1.0)
+    return {name: values.tolist() for name, values in parts.columns.items() if name != drop}
+
+
+def _snapshot_steps(folder: Path) -> list[int]:
+    """The steps of every snapshot a folder holds, in its series file or as text."""
+    return sorted([s for s, _ in time_series.stored_snapshots(folder)] + [s for s, _ in run_files.snapshot_files(folder)])
 
 
 def _compare_with_reference(reference: Path, resumed: Path, checkpoint_step: int, exact: bool = True) -> dict:
@@ -132,13 +135,17 @@ def _compare_with_reference(reference: Path, resumed: Path, checkpoint_step: int
     # computes the contacts at a run's set-up without advancing their
     # tangential history, so that column alone is not the step's.
     if checkpoint_step % case.dump_every == 0:
-        name = f"dem/dump/particles_{checkpoint_step}.txt"
-        assert _snapshot_rows(resumed / name, drop="fy") == _snapshot_rows(reference / name, drop="fy")
+        assert _snapshot(resumed, checkpoint_step, drop="force_y") == _snapshot(reference, checkpoint_step,
+                                                                                drop="force_y")
     if exact:
-        final = f"dem/dump/particles_{END_STEP}.txt"
-        assert _snapshot_rows(resumed / final) == _snapshot_rows(reference / final)
+        assert _snapshot(resumed, END_STEP) == _snapshot(reference, END_STEP)
         for name in _SAME_BYTES:
             assert (resumed / name).read_bytes() == (reference / name).read_bytes(), name
+    # every snapshot and gas write once, none lost at the resume (a stop's
+    # checkpoint is a gas write more)
+    assert _snapshot_steps(resumed) == _snapshot_steps(reference)
+    np.testing.assert_array_equal(time_series.stored_gas_times(resumed),
+                                  [0.0] + [t for t, _ in run_files.field_times(resumed)])
     a, b = run_files.flux_series(reference), run_files.flux_series(resumed)
     assert np.array_equal(a["window_end"], b["window_end"])
     before = a["window_end"] <= checkpoint_step * case.dem_dt + 1e-12
@@ -188,8 +195,9 @@ def test_kill_9_then_resume(reference, tmp_path, who, step):
     # What the killed run wrote after the checkpoint is kept aside.
     superseded = run_dir / "superseded-1"
     assert (superseded / "dem" / "log.liggghts").is_file()
-    later = [s for s, _ in run_files.snapshot_files(superseded)]
+    later = _snapshot_steps(superseded)
     assert all(s >= got for s in later)
+    assert _snapshot_steps(run_dir) == list(range(0, END_STEP + 1, 800))  # none lost, none twice
     print(f"\n  {who} killed at step {killed_at}: resumed from {got}; G_s windows {result['G_s']}, "
           f"mean v_y {result['mean_vy'][0]:.6g} (uninterrupted {result['mean_vy'][1]:.6g})")
 
@@ -210,7 +218,7 @@ def test_sigterm_stops_with_a_checkpoint_that_resumes(reference, tmp_path):
     import liggfoam
     stopped = liggfoam.open_run(run_dir)
     assert stopped.status == "stopped"
-    snapshots = run_files.snapshot_files(run_dir)
+    snapshots = run_files.complete_snapshots(run_dir)
     assert len(snapshots) < END_STEP // stopped.case.dump_every + 1
     np.testing.assert_array_equal(stopped.particles_times(), [s * stopped.case.dem_dt for s, _ in snapshots])
     gas = stopped.gas()
@@ -344,8 +352,7 @@ def test_a_periodic_run_resumes_exactly(tmp_path):
     done = _cli("run", "--resume", str(run_dir))
     assert done.returncode == 0, done.stdout[-3000:]
     assert json.loads((run_dir / "summary.json").read_text())["resumed"][-1]["dem_step"] == 4000
-    final = f"dem/dump/particles_{END_STEP}.txt"
-    assert _snapshot_rows(run_dir / final) == _snapshot_rows(whole / final)
+    assert _snapshot(run_dir, END_STEP) == _snapshot(whole, END_STEP)
     for name in ("cfd/0.002/U", "cfd/0.002/p", "cfd/0.002/eps", "cfd/0.002/meanFlowDrive"):
         assert (run_dir / name).read_bytes() == (whole / name).read_bytes(), name
 
@@ -392,10 +399,9 @@ def test_a_branch_starts_from_a_checkpoint_with_changed_inputs(reference, tmp_pa
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
     assert run_files.load_inputs(loose).hamaker == 0.0
     assert json.loads((loose / "summary.json").read_text())["parent"]["changed"] == {"hamaker": [1e-20, 0.0]}
-    at = f"dem/dump/particles_{END_STEP // 2}.txt"
-    assert _snapshot_rows(loose / at, drop="fy") == _snapshot_rows(reference / at, drop="fy")
-    final = f"dem/dump/particles_{END_STEP}.txt"
-    assert _snapshot_rows(loose / final) != _snapshot_rows(reference / final)
+    at = END_STEP // 2
+    assert _snapshot(loose, at, drop="force_y") == _snapshot(reference, at, drop="force_y")
+    assert _snapshot(loose, END_STEP) != _snapshot(reference, END_STEP)
 
     for args, message in ((["--set", "nx=8"], "nx: fixed by the checkpoint (the checkpoint's mesh and box)"),
                           (["--set", "nosuch=1"], "nosuch: unknown key"),

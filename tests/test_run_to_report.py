@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import math
 import subprocess
+from pathlib import Path
 
 import matplotlib.image
 import meshio
@@ -31,6 +32,17 @@ def reported_run(tmp_path_factory):
     return out, run, report
 
 
+@pytest.fixture(scope="module")
+def text_run(tmp_path_factory):
+    """The same run with dump_format "text": LIGGGHTS's text snapshots and the
+    VTK files (a run is deterministic: its particles are the default run's)."""
+    out = tmp_path_factory.mktemp("e2e") / "smoke_text"
+    run = subprocess.run([str(LIGGFOAM), "run", str(paths.CASES / "smoke"), "--out", str(out),
+                          "--set", "dump_format=text"], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+    return out
+
+
 def test_both_commands_exit_zero(reported_run):
     out, run, report = reported_run
     assert run.returncode == 0, run.stdout + run.stderr
@@ -44,7 +56,7 @@ def test_every_output_file_is_there(reported_run):
     out, _, _ = reported_run
     expected = ["inputs.json", "summary.json", "report.html", "dem/in.liggghts", "dem/log.liggghts",
                 "dem/outlet_flux.csv", "dem/outlet_removed.csv", "cfd/log.pcddFoam",
-                "cfd/postProcessing/porosityProbes.csv", "vtk/particles.pvd", "vtk/gas.pvd"]
+                "cfd/postProcessing/porosityProbes.csv", "series.h5", "series.xdmf"]
     expected += [f"post/{n}" for n in ("summary.json", "gs.csv", "radial_profile.csv", "probes.csv",
                                        "velocity_histogram.csv", "clusters.csv", "cluster_list.csv",
                                        "gs.png", "radial_profile.png", "probes.png", "velocity.png",
@@ -54,22 +66,37 @@ def test_every_output_file_is_there(reported_run):
     for name in expected:
         assert (out / name).is_file(), name
         assert (out / name).stat().st_size > 0 or name == "post/cluster_list.csv", name
-    # one VTK file per particle snapshot and per gas write (smoke: 11 and 4), and the gas at t = 0
+    # every particle snapshot and gas write (smoke: 11 and 4) and the gas at
+    # t = 0 in the series file; the text snapshots gone, no VTK files
+    from liggfoam.runs import time_series
     case = run_files.load_inputs(out)
-    snaps = run_files.snapshot_files(out)
-    assert len(snaps) == case.dem_steps // case.dump_every + 1
-    assert len(list((out / "vtk").glob("particles_*.vtu"))) == len(snaps)
+    snaps = time_series.stored_snapshots(out)
+    assert [s for s, _ in snaps] == list(range(0, case.dem_steps + 1, case.dump_every))
+    assert run_files.snapshot_files(out) == [] and not (out / "vtk").exists()
     gas_times = run_files.field_times(out)
     assert len(gas_times) == round(case.end_time / case.cfd_dt) // case.cfd_write_every
-    assert len(list((out / "vtk").glob("gas_*.vtu"))) == len(gas_times) + 1
+    np.testing.assert_array_equal(time_series.stored_gas_times(out), [0.0] + [t for t, _ in gas_times])
     assert (out / "cfd" / "case.foam").is_file()  # ParaView's OpenFOAM reader
     html = (out / "report.html").read_text()
     for img in ("gs.png", "snapshots.png", "radial_profile.png"):
         assert f'src="post/{img}"' in html
 
 
-def test_vtk_files_hold_the_run(reported_run):
-    out, _, _ = reported_run
+def test_every_text_output_is_there(text_run):
+    """dump_format "text": a text snapshot and a VTK file per snapshot, a VTK
+    file per gas write and at t = 0, no series file."""
+    out = text_run
+    case = run_files.load_inputs(out)
+    snaps = run_files.snapshot_files(out)
+    assert len(snaps) == case.dem_steps // case.dump_every + 1
+    assert len(list((out / "vtk").glob("particles_*.vtu"))) == len(snaps)
+    assert len(list((out / "vtk").glob("gas_*.vtu"))) == len(run_files.field_times(out)) + 1
+    assert (out / "vtk" / "particles.pvd").is_file() and (out / "vtk" / "gas.pvd").is_file()
+    assert not (out / "series.h5").exists()
+
+
+def test_vtk_files_hold_the_run(text_run):
+    out = text_run
     case = run_files.load_inputs(out)
     step, path = run_files.snapshot_files(out)[-1]
     parts = run_files.read_particles(path, case.dem_dt)
@@ -93,10 +120,10 @@ def test_vtk_files_hold_the_run(reported_run):
     np.testing.assert_allclose(centre[:, 1], (j + 0.5) * case.height / case.ny, atol=1e-15)
 
 
-def test_vtk_files_name_their_fields_and_units_from_t_0(reported_run):
+def test_vtk_files_name_their_fields_and_units_from_t_0(text_run):
     import pyvista as pv
     from liggfoam.models import kernels
-    out, _, _ = reported_run
+    out = text_run
     case = run_files.load_inputs(out)
     pvd = (out / "vtk" / "gas.pvd").read_text()
     assert '<DataSet timestep="0" part="0" file="gas_0.vtu"/>' in pvd
@@ -137,7 +164,7 @@ def test_probes_equal_the_reference_paf_of_the_dumped_particles(reported_run):
     window = case.height / case.ny
     edges_y = np.array([case.probe_height - window / 2, case.probe_height + window / 2])
     checked = 0
-    for step, path in run_files.snapshot_files(out)[1:]:
+    for step, path in run_files.complete_snapshots(out)[1:]:
         k = np.flatnonzero(np.isclose(times, step * case.dem_dt, rtol=0, atol=1e-12))
         if not k.size:
             continue
@@ -244,7 +271,7 @@ def test_the_statistics_definitions_are_keys_post_may_change(reported_run, tmp_p
     assert run_state(run_files.load_inputs(out), old) == "complete"
 
 
-def test_two_conversions_at_once_leave_every_vtk_file_whole(reported_run, tmp_path):
+def test_two_conversions_at_once_leave_every_vtk_file_whole(text_run, tmp_path):
     """The launcher's VTK conversion and a ``post`` on the running run at once:
     two writers of one VTU file at the same moment (two threads released by
     a barrier, a 400,000-particle file so that their writes overlap, ten
@@ -255,7 +282,7 @@ def test_two_conversions_at_once_leave_every_vtk_file_whole(reported_run, tmp_pa
     import shutil
     import threading
     from liggfoam.runs import vtk_output
-    out, _, _ = reported_run
+    out = text_run
     case = run_files.load_inputs(out)
     step, path = run_files.snapshot_files(out)[-1]
     one = vtk_output.particle_mesh(run_files.read_particles(path, case.dem_dt), case.diameter / 2)
@@ -301,10 +328,11 @@ def test_two_conversions_at_once_leave_every_vtk_file_whole(reported_run, tmp_pa
         assert meshio.read(run / "vtk" / f"gas_{folder.name}.vtu").cells_dict["quad"].shape[0] == case.nx * case.ny
 
 
-def test_open_run_gives_the_run_as_xarray_pyvista_and_pandas(reported_run):
+def test_open_run_gives_the_run_as_xarray_pyvista_and_pandas(reported_run, text_run):
     """liggfoam.open_run: the gas Dataset's fields equal the cell fields
     pcddFoam wrote (eps_3D exactly, p times rho_g to 1e-12), the particles
-    at t equal the dump's (positions, velocities, in id order), every
+    at t (from the series file) equal the text dump's of the same run made
+    with dump_format "text" (positions, velocities, in id order), every
     variable, coordinate, input and post column has its unit."""
     import liggfoam
     out, _, _ = reported_run
@@ -329,10 +357,11 @@ def test_open_run_gives_the_run_as_xarray_pyvista_and_pandas(reported_run):
     np.testing.assert_allclose(gas.y.values, (np.arange(case.ny) + 0.5) * case.height / case.ny, rtol=1e-15)
     assert gas["p"].attrs["units"] == "Pa" and gas["U"].attrs["units"] == "m/s" and gas.time.attrs["units"] == "s"
     assert all(gas[v].attrs["units"] and gas[v].attrs["long_name"] for v in gas.data_vars)
-    snaps = run_files.snapshot_files(out)
+    snaps = run_files.complete_snapshots(out)
+    assert len(snaps) == case.dem_steps // case.dump_every + 1
     np.testing.assert_allclose(run.particles_times(), [s * case.dem_dt for s, _ in snaps], rtol=1e-15)
     step, path = snaps[len(snaps) // 2]
-    parts = run_files.read_particles(path, case.dem_dt)
+    parts = run_files.read_particles(text_run / "dem" / "dump" / f"particles_{step}.txt", case.dem_dt)
     poly = run.particles(step * case.dem_dt)
     np.testing.assert_array_equal(poly.points[:, 0], parts["x"])
     np.testing.assert_array_equal(poly.points[:, 1], parts["y"])
@@ -366,3 +395,111 @@ def test_the_pace_of_a_run_is_liggghts_own(reported_run):
     assert going["dem_steps_per_s"] == pytest.approx(int(steps) / float(seconds), rel=0.02)
     assert going["eta_s"] == 0 and going["time"] == pytest.approx(case.end_time, rel=1e-12)
     assert clock(3725.4) == "1:02:05" and clock(float("inf")) == "n/a"
+
+
+# --- the series file (dump_format "hdf5", the default) --------------------------------
+
+def test_the_series_file_holds_the_dumps_and_the_gas(reported_run, text_run):
+    """series.h5 read back with h5py: every snapshot's columns equal the text
+    dump of the same run made with dump_format "text" (the dump's printed
+    digits, exactly), every gas write equals pcddFoam's time folder (p in
+    Pa: rho_g p to 1e-12), t = 0 the initial packing's; units on every array."""
+    import h5py
+    from liggfoam.runs import time_series, vtk_output
+    out, _, _ = reported_run
+    case = run_files.load_inputs(out)
+    texts = run_files.snapshot_files(text_run)
+    with h5py.File(out / "series.h5", "r") as f:
+        parts, gas = f["particles"], f["gas"]
+        assert list(parts["step"][:]) == [s for s, _ in texts]
+        for k, (step, path) in enumerate(texts):
+            want = run_files.read_particles(path, case.dem_dt)
+            rows = slice(parts["start"][k], parts["start"][k] + parts["count"][k])
+            assert parts["time"][k] == step * case.dem_dt
+            for name, values in want.columns.items():
+                np.testing.assert_array_equal(parts[name][rows], values, err_msg=f"{name} at step {step}")
+            np.testing.assert_array_equal(parts["z"][rows], case.diameter / 2)
+        for name in list(parts) + list(gas):
+            assert "units" in parts.get(name, gas.get(name)).attrs, name
+        assert parts["vy"].attrs["units"] == "m/s" and gas["p"].attrs["units"] == "Pa"
+        times = run_files.field_times(out)
+        np.testing.assert_array_equal(gas["time"][1:], [t for t, _ in times])
+        for k, (_, folder) in enumerate(times, start=1):
+            cells = run_files.read_cells(folder, case.nx, case.ny)
+            np.testing.assert_array_equal(gas["eps"][k], cells.eps)
+            np.testing.assert_array_equal(gas["U"][k], cells.u)
+            np.testing.assert_array_equal(gas["Fp"][k], cells.fp)
+            np.testing.assert_allclose(gas["p"][k], case.rho_gas * cells.p, rtol=1e-12, atol=0)
+        np.testing.assert_array_equal(gas["eps2D"][0], vtk_output.initial_gas(out, case).eps2d)
+    # and the toolkit's readers take the file's snapshot for the text one
+    step, stored = time_series.stored_snapshots(out)[3]
+    assert run_files.read_particles(stored, case.dem_dt).columns.keys() == \
+        run_files.read_particles(texts[3][1], case.dem_dt).columns.keys()
+
+
+def test_a_run_without_text_dumps_post_processes_alike(reported_run, text_run, tmp_path):
+    """post on the series file's snapshots gives the text run's summary, number for number."""
+    out, _, _ = reported_run
+    done = subprocess.run([str(LIGGFOAM), "post", str(text_run), "--out", str(tmp_path / "post")],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stdout + done.stderr
+    a = json.loads((out / "post" / "summary.json").read_text())
+    b = json.loads((tmp_path / "post" / "summary.json").read_text())
+    a.pop("run"), b.pop("run")
+    assert a == b
+
+
+def _xdmf_arrays(xdmf_path, grid_name: str, k: int) -> dict:
+    """Time k of a temporal collection of series.xdmf, resolved by the XDMF
+    rules (an HDF item 'file:/path'; a hyperslab's start, stride, count)
+    with h5py: {name: array}, the geometry as 'points' (or 'x', 'y', 'z')."""
+    import xml.etree.ElementTree as ET
+    import h5py
+
+    def value(item, f):
+        if item.get("ItemType") == "HyperSlab":
+            block, data = item.findall("DataItem")
+            start, stride, count = np.array(block.text.split(), int).reshape(3, -1)
+            index = tuple(slice(a, a + s * n, s) for a, s, n in zip(start, stride, count))
+            return value(data, f)[index].reshape([int(d) for d in item.get("Dimensions").split()])
+        name, path = item.text.strip().split(":")
+        assert name == "series.h5"
+        return f[path][...]
+
+    root = ET.parse(xdmf_path).getroot()
+    collection = next(g for g in root.iter("Grid") if g.get("Name") == grid_name and g.get("GridType") == "Collection")
+    grid = collection.findall("Grid")[k]
+    with h5py.File(Path(xdmf_path).parent / "series.h5", "r") as f:
+        geometry = grid.find("Geometry")
+        items = geometry.findall("DataItem")
+        out = ({"points": value(items[0], f)} if geometry.get("GeometryType") == "XYZ"
+               else dict(zip("xyz", (value(i, f) for i in items))))
+        out["time"] = float(grid.find("Time").get("Value"))
+        for attr in grid.findall("Attribute"):
+            out[attr.get("Name")] = value(attr.find("DataItem"), f)
+    return out
+
+
+def test_the_xdmf_index_points_at_each_time_s_records(reported_run, text_run):
+    """series.xdmf, resolved as an XDMF reader does: the particles at each
+    time are that step's text dump (the same run with dump_format "text"),
+    the gas at each write pcddFoam's fields, on the grid's corners at the
+    slab's mid-plane."""
+    out, _, _ = reported_run
+    case = run_files.load_inputs(out)
+    for k, (step, path) in enumerate(run_files.snapshot_files(text_run)):
+        got = _xdmf_arrays(out / "series.xdmf", "particles", k)
+        want = run_files.read_particles(path, case.dem_dt)
+        assert got["time"] == pytest.approx(step * case.dem_dt, rel=1e-12)
+        for name in ("x", "y", "vy", "radius", "eps", "id"):
+            np.testing.assert_array_equal(got[name], want[name], err_msg=f"{name} at step {step}")
+        np.testing.assert_array_equal(got["z"], case.diameter / 2)
+    times = run_files.field_times(out)
+    for k, (time, folder) in enumerate(times, start=1):
+        got = _xdmf_arrays(out / "series.xdmf", "gas", k)
+        cells = run_files.read_cells(folder, case.nx, case.ny)
+        assert got["time"] == pytest.approx(time, rel=1e-12)
+        np.testing.assert_array_equal(got["eps"], cells.eps)
+        np.testing.assert_array_equal(got["U"], cells.u)
+    corners = got["points"].reshape(case.ny + 1, case.nx + 1, 3)
+    np.testing.assert_allclose(corners[-1, -1], [case.width, case.height, case.diameter / 2], rtol=1e-15)

@@ -22,11 +22,13 @@ grep -q 'VERSION_CODENAME=bookworm' /etc/os-release \
 # libegl1, libegl-mesa0, libgl1-mesa-dri: VTK (pyvista) renders the
 # report's pictures off-screen through EGL, without an X server;
 # slurm-wlm, munge: batches on a Slurm cluster, and the one-node cluster of
-# tools/slurm_local.sh that tries (and tests) them on this machine.
+# tools/slurm_local.sh that tries (and tests) them on this machine;
+# paraview, python3-paraview: liggfoam view's ParaView and the pvpython
+# that tests its state (about 3 min more on a fresh machine).
 packages=(liggghts libliggghts-dev openfoam libopenfoam
           openmpi-bin libopenmpi-dev g++ make cmake flex bzip2 xz-utils patch
           dpkg-dev python3-venv python3-dev libegl1 libegl-mesa0 libgl1-mesa-dri
-          slurm-wlm munge)
+          slurm-wlm munge paraview python3-paraview)
 missing=()
 for p in "${packages[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' \

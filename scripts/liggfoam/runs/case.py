@@ -140,6 +140,10 @@ class RunCase:
     thermo_every: int = _key(800, "-", "DEM steps between progress lines (LIGGGHTS thermo)")
     dump_every: int = _key(8000, "-", "DEM steps between particle snapshots; 0: none")
     cfd_write_every: int = _key(1000, "-", "CFD steps between gas-field writes (and their VTK files)")
+    dump_format: str = _key("hdf5", "-", "where particle snapshots and gas writes go: hdf5 (one file, series.h5 "
+                                         "with series.xdmf for ParaView, the text snapshots deleted once in it) "
+                                         "or text (LIGGGHTS's text snapshots and a VTK file per snapshot and "
+                                         "gas write)")
     probe_height: float = _key(0.015125, "m", "height H of the row of porosity probes")
     probe_every: int = _key(10, "-", "CFD steps between probe rows; 0: none")
     wall_forces: bool = _key(False, "-", "the walls' vertical force on the particles in the progress columns "

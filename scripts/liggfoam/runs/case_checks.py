@@ -24,7 +24,8 @@ DEM_WORD_CHOICES = {"drag_law": tuple(drag.LAWS), "drag_porosity": tuple(drag.PO
                     "drag_correction": tuple(drag.CORRECTIONS), "packing": PACKINGS, "feed_mode": FEED_MODES,
                     "mirror": tuple(kernels.MIRRORS), "coupling_schedule": tuple(protocol.SCHEDULES)}
 #: ... and the run's.
-RUN_WORD_CHOICES = {"mpi_launcher": tuple(LAUNCHERS)}
+DUMP_FORMATS = ("hdf5", "text")
+RUN_WORD_CHOICES = {"mpi_launcher": tuple(LAUNCHERS), "dump_format": DUMP_FORMATS}
 WORD_CHOICES = {**DEM_WORD_CHOICES, **GAS_WORD_CHOICES, **RUN_WORD_CHOICES}
 
 

@@ -18,6 +18,11 @@ _NOT_IN_RESTART_FILES = ("communicate", "neighbor", "neigh_modify", "pair_style"
                          "timestep", "variable", "thermo", "dump")
 CHECKPOINT_RESTARTS = "checkpoints/dem.*.restart"  # relative to RUN_DIR/dem
 STOP_FILE = "STOP"  # in RUN_DIR: fix couple/socket stops at its next exchange with a checkpoint
+#: The particle snapshot's columns (LIGGGHTS's names) and their print
+#: formats; run_files.DUMP_NAMES gives the readers' names.
+DUMP_COLUMNS = {"id": "%d", "x": "%.10g", "y": "%.10g", "vx": "%.10g", "vy": "%.10g", "radius": "%.6g",
+                "f_drag[1]": "%.8g", "f_drag[2]": "%.6g", "f_drag[3]": "%.6g", "fy": "%.8g", "f_drag[18]": "%.8g",
+                "f_drag[23]": "%.8g"}
 
 
 def new_run(case: RunCase, address: str) -> str:
@@ -112,8 +117,8 @@ def _output(case: RunCase) -> str:
     # the step (drag - V_p dp/dy); f_drag[23] the gas porosity at the
     # particle those forces were prepared with: the solids' force budget.
     dump = (f"dump            particles all custom {case.dump_every} dump/particles_*.txt "
-            "id x y vx vy radius f_drag[1] f_drag[2] f_drag[3] fy f_drag[18] f_drag[23]\n"
-            'dump_modify     particles format "%d %.10g %.10g %.10g %.10g %.6g %.8g %.6g %.6g %.8g %.8g %.8g"\n'
+            + " ".join(DUMP_COLUMNS) + "\n"
+            + 'dump_modify     particles format "' + " ".join(DUMP_COLUMNS.values()) + '"\n'
             if case.dump_every else "")
     return ("variable        vym equal vcm(all,y)\n"
             + wall_force_means

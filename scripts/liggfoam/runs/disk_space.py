@@ -3,7 +3,8 @@
 The estimate is per kind of output, from sizes measured on the toolkit's
 own runs (smoke case, 2026-12): a particle line of the LIGGGHTS text dump
 ~105 bytes and ~165 bytes of ParaView file; an OpenFOAM write ~570 bytes a
-cell (ASCII fields and boundaries) plus ~180 bytes of ParaView file; a row
+cell (ASCII fields and boundaries) plus ~180 bytes of ParaView file (with
+dump_format "text"; the series file instead: 8 bytes a value); a row
 of porosity probes ~380 bytes; pcddFoam's log ~1.1 kB a CFD step (the
 solver lines), LIGGGHTS's ~160 bytes a thermo row. A run is refused before
 it starts when the free space is below 1.2 x the estimate plus the reserve,
@@ -25,6 +26,9 @@ class RoomError(OSError):
     """The disk has no room for the run (found before it starts)."""
 _PARTICLE_LINE, _PARTICLE_VTK = 105, 165
 _CELL_WRITE, _CELL_VTK = 570, 180
+#: the series file (dump_format "hdf5"): 8 bytes a value, 13 a particle
+#: (the dump's 12 columns and z), 9 a cell (eps, eps2D, p, U, Fp)
+_PARTICLE_HDF5, _CELL_HDF5 = 13 * 8, 9 * 8
 _PROBE_ROW, _CFD_LOG_STEP, _THERMO_ROW = 380, 1100, 160
 _MESH_AND_INPUTS = 256 * 1024
 _RESTART_PARTICLE, _CHECKPOINT_CELL = 520, 260  # a checkpoint: LIGGGHTS restart file + full-precision time folder
@@ -47,9 +51,10 @@ def expected_output(case) -> dict[str, int]:
     particles = max(case.n_particles, case.feed_target if case.feed_mode == "rate" else 0)
     dumps = case.dem_steps // case.dump_every + 1 if case.dump_every else 0
     writes = cfd_steps // case.cfd_write_every + 1
+    text = case.dump_format == "text"
     parts = {
-        "particle snapshots": dumps * particles * (_PARTICLE_LINE + _PARTICLE_VTK),
-        "gas fields": writes * case.nx * case.ny * (_CELL_WRITE + _CELL_VTK),
+        "particle snapshots": dumps * particles * (_PARTICLE_LINE + _PARTICLE_VTK if text else _PARTICLE_HDF5),
+        "gas fields": writes * case.nx * case.ny * (_CELL_WRITE + (_CELL_VTK if text else _CELL_HDF5)),
         "porosity probes": (cfd_steps // case.probe_every) * _PROBE_ROW if case.probe_every else 0,
         "logs": cfd_steps * _CFD_LOG_STEP + (case.dem_steps // case.thermo_every + 1) * _THERMO_ROW,
         "mesh and inputs": _MESH_AND_INPUTS,

@@ -26,7 +26,7 @@ from pathlib import Path
 
 from ..base import paths
 from ..base.atomic_files import write_text
-from . import checkpoints, disk_space, vtk_output
+from . import checkpoints, disk_space, time_series, vtk_output
 from .case import RunCase
 from .code_logs import error_lines, parse_dem_log, parse_phases, progress_line, progress_state
 from .dem_input import STOP_FILE
@@ -118,6 +118,7 @@ class _CoupledRun:
         self.bar = None
         self.reserve = disk_space.reserve_bytes(case)
         self.held = None
+        self.series = None  # the series file's writer (dump_format "hdf5")
 
     def carry_out(self) -> dict:
         self.stop_file.unlink(missing_ok=True)  # a request already honoured
@@ -125,6 +126,15 @@ class _CoupledRun:
         self._announce()
         self.started = time.monotonic()
         mode = "a" if self.resume_from else "w"  # a resumed run appends to the logs
+        if self.case.dump_format == "hdf5":
+            self.series = time_series.SeriesWriter(time_series.series_path(self.run_dir), self.case)
+        try:
+            return self._carry_out(mode)
+        finally:
+            if self.series is not None:
+                self.series.close()
+
+    def _carry_out(self, mode: str) -> dict:
         with open(self.cfd_log, mode) as cfd_out, open(self.run_dir / "dem" / "screen.txt", mode) as dem_out:
             self._start_codes(cfd_out, dem_out)
             # Room kept for the summary, the stop's checkpoint and the last
@@ -231,7 +241,7 @@ class _CoupledRun:
                               f"{self.reserve / disk_space.MB:.1f} MB reserve", disk=True)
         if now - self.last_vtk > 5.0 and not self.stop_reason:
             try:
-                _convert_outputs(self.run_dir, self.case, self.echo)  # ParaView files while the run goes
+                _convert_outputs(self.run_dir, self.case, self.echo, self.series)  # ParaView files as the run goes
                 checkpoints.write_manifests(self.run_dir, self.case, settled_only=True)
             except OSError as e:
                 self._ask_to_stop(f"disk: writing the ParaView files or a checkpoint manifest failed: {e}",
@@ -311,7 +321,7 @@ class _CoupledRun:
         if status != "complete" and newest:
             summary["resume_with"] = f"liggfoam run --resume {run_dir}"
         write_text(run_dir / "summary.json", json.dumps(summary, indent=1) + "\n", durable=True)  # never half a summary
-        _convert_outputs(run_dir, case, self.echo)  # the last snapshots, now complete
+        _convert_outputs(run_dir, case, self.echo, self.series, finished=True)  # the last snapshots, now complete
         self.echo(f"\n{summary['status']}: DEM exit {codes['dem']}, CFD exit {codes['cfd']}; "
                   f"{run_dir / 'summary.json'}"
                   + (f"\ncontinue with: {summary['resume_with']}" if "resume_with" in summary else ""))
@@ -335,7 +345,11 @@ def _timings(wall: float, dem_info: dict, dem_text: str, cfd_text: str) -> dict:
     }
 
 
-def _convert_outputs(run_dir: Path, case: RunCase, echo) -> None:
+def _convert_outputs(run_dir: Path, case: RunCase, echo, series=None, finished: bool = False) -> None:
+    """The series file's new records (dump_format "hdf5"), else the VTK files."""
+    if series is not None:
+        series.store_new(run_dir, finished=finished)  # an error here is the run's: its records are at stake
+        return
     try:
         vtk_output.convert_new(run_dir, case)
     except (OSError, ValueError) as error:  # a VTK problem must not stop the run

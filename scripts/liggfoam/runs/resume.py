@@ -25,7 +25,7 @@ import shutil
 from pathlib import Path
 
 from ..base.atomic_files import write_text
-from . import checkpoints, run_files
+from . import checkpoints, run_files, time_series
 from .case import RunCase
 from .foam_case import CaseError, write_parameters
 from .launch import execute, run
@@ -175,6 +175,7 @@ def set_aside_after(run_dir: Path, case, step: int, gas_time: float) -> Path:
     for time, folder in checkpoints.gas_time_folders(run_dir):
         if after_gas_time(time):
             _move(run_dir, folder, into)
+    time_series.cut(run_dir, case, step, gas_time, into)
     for later in [s for s in checkpoints.restart_steps(run_dir) if s > step]:
         _move(run_dir, run_dir / "dem" / "checkpoints" / f"dem.{later}.restart", into)
         manifest = run_dir / "checkpoints" / f"ckpt-{later}.json"

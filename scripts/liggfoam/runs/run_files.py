@@ -5,7 +5,9 @@ Layout (written by ``liggfoam run``):
 
     inputs.json                       every case input (RunCase fields)
     summary.json                      status, timings, final counts
-    dem/dump/particles_STEP.txt       LIGGGHTS snapshots: id x y vx vy radius eps_i drag_x drag_y
+    series.h5, series.xdmf            particle snapshots and gas writes (time_series.py)
+    dem/dump/particles_STEP.txt       LIGGGHTS snapshots: id x y vx vy radius eps_i drag_x drag_y ...
+                                      (dump_format "hdf5": until stored in series.h5)
     dem/outlet_flux.csv               G_s per window (fix riser/feed)
     cfd/<time>/eps, U, p              pcddFoam's cell fields (cell i + nx j)
     cfd/postProcessing/porosityProbes.csv   eps_3D in bins across the riser at H
@@ -20,6 +22,7 @@ from __future__ import annotations
 import csv
 import dataclasses
 import json
+import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -35,6 +38,21 @@ BUDGET_COLUMNS = ("force_y", "gas_force_y", "cell_eps")
 #: ... and of a short-lived earlier layout, with the gas's dp/dy at the particle
 #: (after an exchange at the step: the next interval's) in place of its force.
 BUDGET_COLUMNS_WITH_GRADIENT = ("force_y", "gradp_y", "cell_eps")
+#: The readers' names of the dump's LIGGGHTS columns (dem_input.DUMP_COLUMNS;
+#: f_drag[8] and [10] of earlier layouts), the others as LIGGGHTS names them.
+DUMP_NAMES = {"f_drag[1]": "eps", "f_drag[2]": "drag_x", "f_drag[3]": "drag_y", "fy": "force_y",
+              "f_drag[18]": "gas_force_y", "f_drag[23]": "cell_eps", "f_drag[8]": "cell_eps", "f_drag[10]": "gradp_y"}
+#: Unit and meaning of every column a snapshot has, by the readers' names.
+PARTICLE_UNITS = {
+    "id": ("-", "the particle's LIGGGHTS id"), "x": ("m", "centre, across the riser"),
+    "y": ("m", "centre, height"), "vx": ("m/s", "velocity across"), "vy": ("m/s", "velocity up"),
+    "radius": ("m", "the particle's radius"), "eps": ("-", "the PCDD porosity the drag law saw (eps_i)"),
+    "drag_x": ("N", "the gas's drag on the particle, across"), "drag_y": ("N", "the gas's drag on the particle, up"),
+    "force_y": ("N", "the whole force on the particle, up (drag, pressure, gravity, contacts, walls, vdW)"),
+    "gas_force_y": ("N", "the gas's force on the particle, up (drag - V_p dp/dy)"),
+    "cell_eps": ("-", "the gas porosity at the particle those forces were prepared with"),
+    "gradp_y": ("Pa/m", "the gas's dp/dy at the particle (an earlier layout)"),
+}
 
 
 # Inputs added after a run could have been made, with the value that
@@ -43,6 +61,7 @@ BUDGET_COLUMNS_WITH_GRADIENT = ("force_y", "gradp_y", "cell_eps")
 BEFORE_THE_INPUT = {
     "pressure_solver": "PCG",  # before the direct solver: PCG to the case's tolerance
     "outlet_wait": 0,          # before the outlet's wait: removed at the step after the crossing
+    "dump_format": "text",     # before the series file: text snapshots and VTK files
 }
 
 
@@ -122,9 +141,15 @@ def snapshot_files(run_dir: Path) -> list[tuple[int, Path]]:
 
 
 def complete_snapshots(run_dir: Path) -> list[tuple[int, Path]]:
-    """Snapshots that are fully written: all but the newest while the run goes."""
+    """Snapshots that are fully written, in step order: those in the series
+    file (time_series.StoredSnapshot) and the text ones not yet in it, all
+    but the newest text one while the run goes. read_particles reads either."""
+    from . import time_series  # it builds on this module
+    stored = time_series.stored_snapshots(run_dir)
+    steps = {step for step, _ in stored}
     files = snapshot_files(run_dir)
-    return files if run_finished(run_dir) else files[:-1]
+    files = files if run_finished(run_dir) else files[:-1]
+    return sorted(stored + [(step, path) for step, path in files if step not in steps], key=lambda item: item[0])
 
 
 @dataclass
@@ -140,8 +165,11 @@ class Particles:
         return len(self.columns["id"])
 
 
-def read_particles(path: Path, dem_dt: float) -> Particles:
-    """One LIGGGHTS 'dump custom' snapshot file."""
+def read_particles(path, dem_dt: float) -> Particles:
+    """One snapshot of complete_snapshots: a LIGGGHTS 'dump custom' file, or
+    one stored in the run's series file."""
+    if not isinstance(path, (str, os.PathLike)):  # a time_series.StoredSnapshot
+        return path.read(dem_dt)
     lines = Path(path).read_text().splitlines()
     step = int(lines[lines.index("ITEM: TIMESTEP") + 1])
     head = next(i for i, line in enumerate(lines) if line.startswith("ITEM: ATOMS"))
@@ -152,10 +180,7 @@ def read_particles(path: Path, dem_dt: float) -> Particles:
         raise ValueError(f"{path}: {rows.shape[0]} particle rows, header says {count}")
     rows = rows[np.argsort(rows[:, 0], kind="stable")] if count else rows
     wanted = dict(zip(names, rows.T))
-    rename = {"f_drag[1]": "eps", "f_drag[2]": "drag_x", "f_drag[3]": "drag_y", "fy": "force_y",
-              "f_drag[18]": "gas_force_y", "f_drag[23]": "cell_eps", "f_drag[8]": "cell_eps",
-              "f_drag[10]": "gradp_y"}
-    columns = {rename.get(k, k): v for k, v in wanted.items()}
+    columns = {DUMP_NAMES.get(k, k): v for k, v in wanted.items()}
     columns["id"] = columns["id"].astype(np.int64)
     return Particles(step, step * dem_dt, columns)
 

@@ -1,4 +1,4 @@
-"""VTK files of a run for ParaView, written while it runs: one unstructured
+"""VTK files of a run for ParaView (dump_format "text"), written while it runs: one unstructured
 grid per particle snapshot (vertices with velocity, eps_i, radius, drag) and
 one per gas write (quad cells with eps, eps2D, U, p in Pa, Fp), the gas from
 t = 0 (its start and the initial packing's porosity), each series tied
@@ -117,6 +117,8 @@ def convert_new(run_dir: Path, case=None) -> int:
     rewrite the .pvd collections. Returns the number of files written."""
     run_dir = Path(run_dir)
     case = case or run_files.load_inputs(run_dir)
+    if case.dump_format != "text":
+        return 0  # ParaView reads series.xdmf (time_series.py)
     out = run_dir / "vtk"
     out.mkdir(exist_ok=True)
     written = 0
