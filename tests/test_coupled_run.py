@@ -40,7 +40,7 @@ def _quiet(*_args, **_kw):
 def _dump_rows(run_dir):
     """Particle rows (id x y vx vy radius eps ...) of every snapshot of a run, by id."""
     snaps = {}
-    for step, path in run_files.snapshot_files(run_dir):
+    for step, path in run_files.complete_snapshots(run_dir):
         parts = run_files.read_particles(path, 1.0)
         snaps[step] = np.column_stack([parts[c] for c in run_files.PARTICLE_COLUMNS])
     return snaps

@@ -91,5 +91,5 @@ def test_a_disk_that_fills_stops_the_run_cleanly(small_disk):
     assert checkpoints.problems(out, out / "checkpoints" / f"ckpt-{summary['final']['step']}.json") == []
     assert not processes_of(out)
     # What was written is kept: the snapshots so far, readable.
-    snaps = run_files.snapshot_files(out)
-    assert snaps and all(len(run_files.read_particles(path, 1.0)["id"]) == 200 for _, path in snaps[:-1])
+    snaps = run_files.complete_snapshots(out)
+    assert snaps and all(len(run_files.read_particles(path, 1.0)["id"]) == 200 for _, path in snaps)

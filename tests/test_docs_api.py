@@ -19,13 +19,14 @@ def test_the_api_page_example_runs_as_written(tmp_path):
     result = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True,
                             timeout=600, env=dict(os.environ, PYTHONPATH=str(paths.ROOT / "scripts")))
     assert result.returncode == 0, result.stdout + result.stderr
-    lines = result.stdout.splitlines()[-4:]  # after the run's progress lines
+    lines = result.stdout.splitlines()[-5:]  # after the run's progress lines
     assert lines[0] == "complete 200"
     post = json.loads((tmp_path / "runs" / "api-example" / "post" / "summary.json").read_text())
     assert lines[1] == (f"G_s {post['G_s']['mean']:.4g} kg/(m2 s), "
                         f"eps_bar {post['porosity_at_H']['eps_bar']:.4f}")
-    step, count, _ = lines[2].split()
+    step, count, mean_vy = lines[2].split()
     assert int(step) == 4000 and int(count) == 200
+    assert lines[4] == f"m/s {mean_vy}"  # the series file read with h5py: the same snapshot
     time, mean_eps, shape = lines[3].split(" ", 2)
     assert float(time) == 1e-3 and 0.45 < float(mean_eps) < 1 and shape == "(16, 4, 3)"
     inputs = json.loads((tmp_path / "runs" / "api-example" / "inputs.json").read_text())
@@ -45,7 +46,7 @@ def test_the_api_page_example_runs_as_written(tmp_path):
     expected = run_files.read_cells(folder, case.nx, case.ny).eps[row].mean()
     count, value, unit = at_h.split()
     assert int(count) == len(run_files.field_times(run_dir)) and float(value) == float(f"{expected:.6f}") and unit == "Pa"
-    step, path = run_files.snapshot_files(run_dir)[-1]
+    step, path = run_files.complete_snapshots(run_dir)[-1]
     parts = run_files.read_particles(path, case.dem_dt)
     assert particles == f"{len(parts)} {float(parts['vy'].mean()):.6g}"
     assert units == "kg/(m2 s)"

@@ -38,7 +38,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from liggfoam.runs import checkpoints, run_files, time_series
+from liggfoam.runs import checkpoints, run_files, series_file
 from liggfoam.base import paths
 
 SMOKE = paths.CASES / "smoke"
@@ -121,7 +121,7 @@ def _snapshot(run_dir: Path, step: int, drop: str | None = None) -> dict[str, li
 
 def _snapshot_steps(folder: Path) -> list[int]:
     """The steps of every snapshot a folder holds, in its series file or as text."""
-    return sorted([s for s, _ in time_series.stored_snapshots(folder)] + [s for s, _ in run_files.snapshot_files(folder)])
+    return sorted([s for s, _ in series_file.stored_snapshots(folder)] + [s for s, _ in run_files.snapshot_files(folder)])
 
 
 def _compare_with_reference(reference: Path, resumed: Path, checkpoint_step: int, exact: bool = True) -> dict:
@@ -144,7 +144,7 @@ def _compare_with_reference(reference: Path, resumed: Path, checkpoint_step: int
     # every snapshot and gas write once, none lost at the resume (a stop's
     # checkpoint is a gas write more)
     assert _snapshot_steps(resumed) == _snapshot_steps(reference)
-    np.testing.assert_array_equal(time_series.stored_gas_times(resumed),
+    np.testing.assert_array_equal(series_file.stored_gas_times(resumed),
                                   [0.0] + [t for t, _ in run_files.field_times(resumed)])
     a, b = run_files.flux_series(reference), run_files.flux_series(resumed)
     assert np.array_equal(a["window_end"], b["window_end"])

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import math
+import shutil
 import subprocess
 from pathlib import Path
 
@@ -68,14 +69,14 @@ def test_every_output_file_is_there(reported_run):
         assert (out / name).stat().st_size > 0 or name == "post/cluster_list.csv", name
     # every particle snapshot and gas write (smoke: 11 and 4) and the gas at
     # t = 0 in the series file; the text snapshots gone, no VTK files
-    from liggfoam.runs import time_series
+    from liggfoam.runs import series_file
     case = run_files.load_inputs(out)
-    snaps = time_series.stored_snapshots(out)
+    snaps = series_file.stored_snapshots(out)
     assert [s for s, _ in snaps] == list(range(0, case.dem_steps + 1, case.dump_every))
     assert run_files.snapshot_files(out) == [] and not (out / "vtk").exists()
     gas_times = run_files.field_times(out)
     assert len(gas_times) == round(case.end_time / case.cfd_dt) // case.cfd_write_every
-    np.testing.assert_array_equal(time_series.stored_gas_times(out), [0.0] + [t for t, _ in gas_times])
+    np.testing.assert_array_equal(series_file.stored_gas_times(out), [0.0] + [t for t, _ in gas_times])
     assert (out / "cfd" / "case.foam").is_file()  # ParaView's OpenFOAM reader
     html = (out / "report.html").read_text()
     for img in ("gs.png", "snapshots.png", "radial_profile.png"):
@@ -405,7 +406,7 @@ def test_the_series_file_holds_the_dumps_and_the_gas(reported_run, text_run):
     digits, exactly), every gas write equals pcddFoam's time folder (p in
     Pa: rho_g p to 1e-12), t = 0 the initial packing's; units on every array."""
     import h5py
-    from liggfoam.runs import time_series, vtk_output
+    from liggfoam.runs import series_file, vtk_output
     out, _, _ = reported_run
     case = run_files.load_inputs(out)
     texts = run_files.snapshot_files(text_run)
@@ -432,7 +433,7 @@ def test_the_series_file_holds_the_dumps_and_the_gas(reported_run, text_run):
             np.testing.assert_allclose(gas["p"][k], case.rho_gas * cells.p, rtol=1e-12, atol=0)
         np.testing.assert_array_equal(gas["eps2D"][0], vtk_output.initial_gas(out, case).eps2d)
     # and the toolkit's readers take the file's snapshot for the text one
-    step, stored = time_series.stored_snapshots(out)[3]
+    step, stored = series_file.stored_snapshots(out)[3]
     assert run_files.read_particles(stored, case.dem_dt).columns.keys() == \
         run_files.read_particles(texts[3][1], case.dem_dt).columns.keys()
 
@@ -503,3 +504,44 @@ def test_the_xdmf_index_points_at_each_time_s_records(reported_run, text_run):
         np.testing.assert_array_equal(got["U"], cells.u)
     corners = got["points"].reshape(case.ny + 1, case.nx + 1, 3)
     np.testing.assert_allclose(corners[-1, -1], [case.width, case.height, case.diameter / 2], rtol=1e-15)
+
+
+@pytest.mark.parametrize("which", ["hdf5", "text"])
+def test_the_paraview_view_shows_the_run(reported_run, text_run, tmp_path, which):
+    """liggfoam view: ParaView's own readers (pvbatch, off-screen) on the
+    state it writes hold, at t = 1 ms, the particles of that snapshot (ids and
+    v_y as the run stored them) and the gas of that write (eps, cell by
+    cell), on one time axis with every particle and gas time; its picture is
+    not blank. For the series file and for the text outputs (VTK files and
+    pcddFoam's case, whose fields ParaView's OpenFOAM reader holds in 32-bit
+    floats)."""
+    from liggfoam.analysis import paraview_view
+    if shutil.which("pvbatch") is None:
+        pytest.skip("ParaView is not installed (make deps installs Debian's paraview)")
+    out = reported_run[0] if which == "hdf5" else text_run
+    case = run_files.load_inputs(out)
+    shot = tmp_path / "view.png"
+    done = subprocess.run([str(LIGGFOAM), "view", str(out), "--screenshot", str(shot), "--time", "1e-3"],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stdout + done.stderr
+    picture = matplotlib.image.imread(shot)[..., :3]
+    assert len(np.unique(picture.reshape(-1, 3), axis=0)) > 200  # spheres and cells, not one colour
+    seen = paraview_view.run_paraview("pvbatch", out / "view.py", "--describe", str(tmp_path / "view.json"),
+                                      "--time", "1e-3")
+    assert seen.returncode == 0, seen.stderr[-2000:]
+    view = json.loads((tmp_path / "view.json").read_text())
+    step = round(1e-3 / case.dem_dt)
+    snapshot = run_files.read_particles(dict(run_files.complete_snapshots(out))[step], case.dem_dt)
+    particles = view["particles"]
+    vy = particles["vy"] if which == "hdf5" else [v[1] for v in particles["velocity"]]
+    np.testing.assert_array_equal(particles["id"], snapshot["id"])
+    np.testing.assert_array_equal(vy, snapshot["vy"])
+    assert particles["points"] == len(snapshot)
+    folder = next(f for t, f in run_files.field_times(out) if abs(t - 1e-3) < 1e-12)
+    cells = run_files.read_cells(folder, case.nx, case.ny)
+    assert view["gas"]["cells"] == case.nx * case.ny
+    # (ParaView's OpenFOAM reader holds the fields in 32-bit floats)
+    np.testing.assert_allclose(view["gas"]["eps"], cells.eps.ravel(), rtol=1e-12 if which == "hdf5" else 1e-7, atol=0)
+    times = {round(t, 12) for t in view["times"]}
+    assert {round(s * case.dem_dt, 12) for s, _ in run_files.complete_snapshots(out)} <= times
+    assert {round(t, 12) for t, _ in run_files.field_times(out)} <= times

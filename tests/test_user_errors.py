@@ -100,7 +100,7 @@ def test_post_of_a_run_one_cannot_write_in_names_out_and_out_works(tmp_path):
     run_dir = tmp_path / "run"
     done = _call("run", paths.CASES / "smoke", "--out", run_dir)
     assert done.returncode == 0, done.stdout + done.stderr
-    shutil.rmtree(run_dir / "vtk")
+    shutil.rmtree(run_dir / "vtk", ignore_errors=True)  # (text outputs: the VTK files post would convert)
     frozen = tmp_path / "frozen"
     frozen.mkdir()
     subprocess.run(["mount", "--bind", "-o", "ro", str(run_dir), str(frozen)], check=True)

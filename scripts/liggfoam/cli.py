@@ -7,6 +7,7 @@ import contextlib
 import errno
 import json
 import signal
+import subprocess
 import sys
 from dataclasses import fields
 from pathlib import Path
@@ -237,6 +238,28 @@ def _compare(args: argparse.Namespace) -> int:
     from .analysis import compare
     for path in compare.compare([Path(d) for d in args.run_dirs], Path(args.out), force=args.force):
         print(f"written: {path}")
+    return 0
+
+
+def _view(args: argparse.Namespace) -> int:
+    from .analysis import paraview_view
+    run_dir = Path(args.run_dir)
+    run_files.load_inputs(run_dir)  # FileNotFoundError (exit 2) for a folder that is not a run
+    script = paraview_view.write_view(run_dir)
+    print(f"written: {script}")
+    if args.screenshot:
+        extra = ["--screenshot", str(Path(args.screenshot).resolve())]
+        if args.time is not None:
+            extra += ["--time", repr(args.time)]
+        done = paraview_view.run_paraview("pvbatch", script, *extra)
+        if done.returncode != 0 or not Path(args.screenshot).is_file():
+            raise RuntimeError(f"pvbatch {script} failed (exit {done.returncode}): "
+                               + " ".join((done.stderr or done.stdout).split()[-40:]))
+        print(f"written: {args.screenshot}")
+    if args.open:
+        subprocess.Popen(paraview_view.paraview_command("paraview", script), start_new_session=True,
+                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        print(f"started: paraview --script={script}")
     return 0
 
 
@@ -529,6 +552,19 @@ def build_parser() -> argparse.ArgumentParser:
     ben.add_argument("--dem-only", action="store_true",
                      help="only the DEM variants (stock, liggghts-pcdd with contacts, + vdW, + PCDD drag)")
     ben.set_defaults(handler=_bench)
+
+    view = sub.add_parser(
+        "view", help="a ParaView state of a run: RUN_DIR/view.py (gas and particles on one time axis)",
+        description="Writes RUN_DIR/view.py, a ParaView Python state: the gas coloured by its porosity "
+                    "(series.xdmf, or cfd/case.foam for a run with text outputs) and the particles as "
+                    "spheres of their radius coloured by v_y, on one time axis, seen from the slab's front. "
+                    "Open it with 'paraview --script=RUN_DIR/view.py' (--open does), or save a picture "
+                    "without a window (--screenshot; under xvfb-run without a display).")
+    view.add_argument("run_dir")
+    view.add_argument("--open", action="store_true", help="start ParaView on it")
+    view.add_argument("--screenshot", metavar="PNG", help="save the view as a picture (pvbatch)")
+    view.add_argument("--time", type=float, help="the time of the picture [s] (default the last)")
+    view.set_defaults(handler=_view)
 
     where = sub.add_parser("paths", help="print where the toolkit's executables and templates are")
     where.set_defaults(handler=lambda _args: print(

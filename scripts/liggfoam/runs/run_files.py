@@ -22,7 +22,6 @@ from __future__ import annotations
 import csv
 import dataclasses
 import json
-import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -30,6 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from ..base import foam_io
+from . import series_file
 from .case import RunCase
 
 PARTICLE_COLUMNS = ("id", "x", "y", "vx", "vy", "radius", "eps", "drag_x", "drag_y")
@@ -142,10 +142,9 @@ def snapshot_files(run_dir: Path) -> list[tuple[int, Path]]:
 
 def complete_snapshots(run_dir: Path) -> list[tuple[int, Path]]:
     """Snapshots that are fully written, in step order: those in the series
-    file (time_series.StoredSnapshot) and the text ones not yet in it, all
+    file (series_file.StoredSnapshot) and the text ones not yet in it, all
     but the newest text one while the run goes. read_particles reads either."""
-    from . import time_series  # it builds on this module
-    stored = time_series.stored_snapshots(run_dir)
+    stored = series_file.stored_snapshots(run_dir)
     steps = {step for step, _ in stored}
     files = snapshot_files(run_dir)
     files = files if run_finished(run_dir) else files[:-1]
@@ -168,8 +167,8 @@ class Particles:
 def read_particles(path, dem_dt: float) -> Particles:
     """One snapshot of complete_snapshots: a LIGGGHTS 'dump custom' file, or
     one stored in the run's series file."""
-    if not isinstance(path, (str, os.PathLike)):  # a time_series.StoredSnapshot
-        return path.read(dem_dt)
+    if isinstance(path, series_file.StoredSnapshot):
+        return Particles(path.step, path.step * dem_dt, path.columns())
     lines = Path(path).read_text().splitlines()
     step = int(lines[lines.index("ITEM: TIMESTEP") + 1])
     head = next(i for i, line in enumerate(lines) if line.startswith("ITEM: ATOMS"))

@@ -35,7 +35,6 @@ from __future__ import annotations
 
 import os
 import xml.sax.saxutils
-from dataclasses import dataclass
 from pathlib import Path
 
 import h5py
@@ -43,68 +42,21 @@ import numpy as np
 
 from ..base.atomic_files import replacing, write_text
 from . import dem_input, run_files, vtk_output
-
-SERIES_FILE = "series.h5"
-XDMF_FILE = "series.xdmf"
+from .series_file import INDEX_COLUMNS, SERIES_FILE, XDMF_FILE, StoredSnapshot, open_to_read, series_path, \
+    stored_snapshots
 
 #: The gas arrays: name -> components; unit and meaning from the VTK table
 #: (vtk_output.FIELDS), p in Pa.
 GAS_ARRAYS = {"eps": 1, "eps2D": 1, "U": 3, "p": 1, "Fp": 3}
 _INDEX = {"step": ("i8", "-", "the snapshot's DEM step"), "time": ("f8", "s", "the snapshot's time"),
           "start": ("i8", "-", "the snapshot's first row"), "count": ("i8", "-", "the snapshot's number of rows")}
+assert tuple(_INDEX) == INDEX_COLUMNS
 _ROW_CHUNK = 4096  # rows: 32 kB a column
 
 
 def particle_columns() -> list[str]:
     """The stored columns: the dump's (readers' names), then z."""
     return [run_files.DUMP_NAMES.get(c, c) for c in dem_input.DUMP_COLUMNS] + ["z"]
-
-
-def series_path(run_dir: Path) -> Path:
-    return Path(run_dir) / SERIES_FILE
-
-
-def _open_to_read(path: Path) -> h5py.File:
-    # SWMR: consistent while the launcher appends, and after it was killed
-    return h5py.File(path, "r", swmr=True)
-
-
-# --- reading -------------------------------------------------------------------
-
-@dataclass(frozen=True)
-class StoredSnapshot:
-    """One particle snapshot in a series file (what run_files.read_particles
-    reads like a text dump)."""
-    path: Path
-    step: int
-    start: int
-    count: int
-
-    def read(self, dem_dt: float) -> run_files.Particles:
-        with _open_to_read(self.path) as f:
-            group = f["particles"]
-            rows = slice(self.start, self.start + self.count)
-            columns = {name: group[name][rows] for name in group if name not in _INDEX and name != "z"}
-        return run_files.Particles(self.step, self.step * dem_dt, columns)
-
-
-def stored_snapshots(run_dir: Path) -> list[tuple[int, StoredSnapshot]]:
-    """(DEM step, snapshot) of every snapshot in RUN_DIR/series.h5, in step order."""
-    path = series_path(run_dir)
-    if not path.is_file():
-        return []
-    with _open_to_read(path) as f:
-        group = f["particles"]
-        steps, starts, counts = (group[name][:] for name in ("step", "start", "count"))
-    return sorted((int(s), StoredSnapshot(path, int(s), int(a), int(n))) for s, a, n in zip(steps, starts, counts))
-
-
-def stored_gas_times(run_dir: Path) -> np.ndarray:
-    path = series_path(run_dir)
-    if not path.is_file():
-        return np.zeros(0)
-    with _open_to_read(path) as f:
-        return f["gas/time"][:]
 
 
 # --- writing -------------------------------------------------------------------
@@ -234,7 +186,7 @@ def cut(run_dir: Path, case, step: int, gas_time: float, into: Path) -> None:
         return
     later = gas_time * (1 + 1e-9)
     snapshots = stored_snapshots(run_dir)
-    with _open_to_read(path) as f:
+    with open_to_read(path) as f:
         gas = f["gas"]
         times = gas["time"][:]
         fields = [(float(t), {name: gas[name][k] for name in GAS_ARRAYS}) for k, t in enumerate(times)]
@@ -245,14 +197,14 @@ def cut(run_dir: Path, case, step: int, gas_time: float, into: Path) -> None:
         _copy_into(into / SERIES_FILE, case, gone, [g for g in fields if g[0] > later])
     with replacing(path, durable=True) as tmp:
         _copy_into(Path(tmp), case, kept, [g for g in fields if g[0] <= later])
-    with _open_to_read(path) as f:
+    with open_to_read(path) as f:
         write_xdmf(run_dir, f)
 
 
 def _copy_into(target: Path, case, snapshots: list[StoredSnapshot], fields: list) -> None:
     with SeriesWriter(target, case) as out:
         for snapshot in snapshots:
-            out.append_snapshot(snapshot.read(case.dem_dt))
+            out.append_snapshot(run_files.read_particles(snapshot, case.dem_dt))
         for time, arrays in fields:
             nan_to_none = {k: (None if np.all(np.isnan(v)) else v) for k, v in arrays.items()}
             out.append_gas(run_files.CellFields(time, arrays["eps"], arrays["U"], arrays["p"] / case.rho_gas,
