@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 from liggfoam.base import paths
-from liggfoam.runs import run_files
+from liggfoam.runs import run_files, series_file
 from liggfoam.coupling import protocol as p
 from liggfoam.runs.case import load_case
 from liggfoam.base.foam_io import read_log_records
@@ -40,7 +40,8 @@ def _quiet(*_args, **_kw):
 def _dump_rows(run_dir):
     """Particle rows (id x y vx vy radius eps ...) of every snapshot of a run, by id."""
     snaps = {}
-    for step, path in run_files.complete_snapshots(run_dir):
+    # the series file's (a launched run) and every text one (a DEM against a test peer: no summary)
+    for step, path in series_file.stored_snapshots(run_dir) + run_files.snapshot_files(run_dir):
         parts = run_files.read_particles(path, 1.0)
         snaps[step] = np.column_stack([parts[c] for c in run_files.PARTICLE_COLUMNS])
     return snaps
