@@ -79,9 +79,17 @@ def _sweep(folder: Path, base: Path, body: str) -> Path:
 
 
 def _outputs(run_dir: Path) -> dict[str, bytes]:
-    return {str(p.relative_to(run_dir)): p.read_bytes() for p in sorted(run_dir.rglob("*"))
-            if p.is_file() and p.name not in NOT_COMPARED
-            and p.relative_to(run_dir).parts[0] in ("dem", "cfd", "post", "vtk")}
+    """Every output's bytes; the series file's by array (HDF5 keeps the
+    objects' creation times in the file)."""
+    import h5py
+    out = {str(p.relative_to(run_dir)): p.read_bytes() for p in sorted(run_dir.rglob("*"))
+           if p.is_file() and p.name not in NOT_COMPARED
+           and p.relative_to(run_dir).parts[0] in ("dem", "cfd", "post", "vtk")}
+    if (run_dir / "series.h5").is_file():
+        with h5py.File(run_dir / "series.h5", "r") as f:
+            f.visititems(lambda name, item: out.__setitem__(f"series.h5:{name}", item[...].tobytes())
+                         if isinstance(item, h5py.Dataset) else None)
+    return out
 
 
 def _record(sweep: Path, name: str) -> dict:

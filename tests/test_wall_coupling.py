@@ -65,7 +65,7 @@ def _wall_density(run_dir, case):
     out)."""
     r = case.diameter / 2
     ratios = []
-    for step, path in run_files.snapshot_files(run_dir):
+    for step, path in run_files.complete_snapshots(run_dir):
         if step * case.dem_dt < LATE - 1e-12:
             continue
         p = run_files.read_particles(path, 1.0)
