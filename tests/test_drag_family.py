@@ -338,6 +338,7 @@ def test_an_older_run_loads_with_its_choice(tmp_path):
     case = run_files.load_inputs(tmp_path)
     assert (case.drag_law, case.drag_porosity, case.drag_correction, case.drag_model) == (
         "wen-yu-total", "cell", "none", "")
-    assert asdict(case) == asdict(RunCase(drag_law="wen-yu-total", drag_porosity="cell", seed=3))
+    # (and, made before the series file, its text outputs)
+    assert asdict(case) == asdict(RunCase(drag_law="wen-yu-total", drag_porosity="cell", seed=3, dump_format="text"))
     clash = RunCase(drag_model="pcdd", drag_law="beetstra")
     assert any("drag_model: 'pcdd' is an older name" in p and "drag_law = 'beetstra'" in p for p in clash.problems())
