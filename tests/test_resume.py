@@ -146,6 +146,13 @@ def _compare_with_reference(reference: Path, resumed: Path, checkpoint_step: int
     assert _snapshot_steps(resumed) == _snapshot_steps(reference)
     np.testing.assert_array_equal(series_file.stored_gas_times(resumed),
                                   [0.0] + [t for t, _ in run_files.field_times(resumed)])
+    # ... the values the cut kept as they were stored (p in Pa, rho_g p of the folder)
+    import h5py
+    with h5py.File(resumed / "series.h5", "r") as f:
+        for k, (_, folder) in enumerate(run_files.field_times(resumed), start=1):
+            cells = run_files.read_cells(folder, case.nx, case.ny)
+            np.testing.assert_array_equal(f["gas/eps"][k], cells.eps)
+            np.testing.assert_array_equal(f["gas/p"][k], case.rho_gas * cells.p)
     a, b = run_files.flux_series(reference), run_files.flux_series(resumed)
     assert np.array_equal(a["window_end"], b["window_end"])
     before = a["window_end"] <= checkpoint_step * case.dem_dt + 1e-12

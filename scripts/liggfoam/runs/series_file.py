@@ -14,10 +14,13 @@ import numpy as np
 
 SERIES_FILE = "series.h5"
 XDMF_FILE = "series.xdmf"
-#: /particles' index arrays, one row per snapshot; every other array of
-#: /particles is a column, but z (the slab's mid-plane, for ParaView).
-INDEX_COLUMNS = ("step", "time", "start", "count")
-_NOT_A_DUMP_COLUMN = set(INDEX_COLUMNS) | {"z"}
+#: /particles' index arrays, one row per snapshot (dtype, unit, meaning);
+#: every other array of /particles is a column, but z (the slab's
+#: mid-plane, for ParaView).
+INDEX_ARRAYS = {"step": ("i8", "-", "the snapshot's DEM step"), "time": ("f8", "s", "the snapshot's time"),
+                "start": ("i8", "-", "the snapshot's first row"),
+                "count": ("i8", "-", "the snapshot's number of rows")}
+_NOT_A_DUMP_COLUMN = set(INDEX_ARRAYS) | {"z"}
 
 
 def series_path(run_dir: Path) -> Path:

@@ -34,7 +34,6 @@ time folders as well, which restarts and ParaView's OpenFOAM reader use.
 from __future__ import annotations
 
 import os
-import xml.sax.saxutils
 from pathlib import Path
 
 import h5py
@@ -42,15 +41,12 @@ import numpy as np
 
 from ..base.atomic_files import replacing, write_text
 from . import dem_input, run_files, vtk_output
-from .series_file import INDEX_COLUMNS, SERIES_FILE, XDMF_FILE, StoredSnapshot, open_to_read, series_path, \
+from .series_file import INDEX_ARRAYS, SERIES_FILE, XDMF_FILE, StoredSnapshot, open_to_read, series_path, \
     stored_snapshots
 
 #: The gas arrays: name -> components; unit and meaning from the VTK table
 #: (vtk_output.FIELDS), p in Pa.
 GAS_ARRAYS = {"eps": 1, "eps2D": 1, "U": 3, "p": 1, "Fp": 3}
-_INDEX = {"step": ("i8", "-", "the snapshot's DEM step"), "time": ("f8", "s", "the snapshot's time"),
-          "start": ("i8", "-", "the snapshot's first row"), "count": ("i8", "-", "the snapshot's number of rows")}
-assert tuple(_INDEX) == INDEX_COLUMNS
 _ROW_CHUNK = 4096  # rows: 32 kB a column
 
 
@@ -81,7 +77,7 @@ class SeriesWriter:
         f.attrs.update(case=case.name, software="liggfoam", dem_dt=case.dem_dt, nx=case.nx, ny=case.ny,
                        width=case.width, height=case.height)
         parts = f.create_group("particles")
-        for name, (dtype, unit, meaning) in _INDEX.items():
+        for name, (dtype, unit, meaning) in INDEX_ARRAYS.items():
             _extensible(parts, name, (), dtype, unit, meaning, 256)
         for name in particle_columns():
             unit, meaning = run_files.PARTICLE_UNITS.get(name, ("m", "the slab's mid-plane (ParaView's z)"))
@@ -121,16 +117,20 @@ class SeriesWriter:
         self.steps.add(parts.step)
 
     def append_gas(self, cells: run_files.CellFields) -> None:
+        # eps2D, Fp: NaN for runs made before pcddFoam wrote them
+        self.append_gas_arrays(cells.time, {"eps": cells.eps, "eps2D": _or_nan(cells.eps2d, cells.eps),
+                                            "U": cells.u, "p": self.case.rho_gas * cells.p,
+                                            "Fp": _or_nan(cells.fp, cells.u)})
+
+    def append_gas_arrays(self, time: float, arrays: dict[str, np.ndarray]) -> None:
+        """One gas time as the file holds it (GAS_ARRAYS, p in Pa)."""
         group = self.file["gas"]
         k = group["time"].shape[0]
-        arrays = {"eps": cells.eps, "eps2D": cells.eps2d, "U": cells.u, "p": self.case.rho_gas * cells.p,
-                  "Fp": cells.fp}
-        for name in ("time",) + tuple(GAS_ARRAYS):
+        for name, value in (("time", time), *((name, arrays[name]) for name in GAS_ARRAYS)):
             data = group[name]
             data.resize((k + 1,) + data.shape[1:])
-            value = cells.time if name == "time" else arrays[name]
-            data[k] = np.nan if value is None else value  # eps2D, Fp: not in runs made before they were written
-        self.gas_times.append(cells.time)
+            data[k] = value
+        self.gas_times.append(time)
 
     def make_durable(self) -> None:
         """Flush the appended records to the disk: after this a text snapshot
@@ -170,6 +170,10 @@ class SeriesWriter:
         return added
 
 
+def _or_nan(values, like: np.ndarray) -> np.ndarray:
+    return np.full_like(like, np.nan) if values is None else values
+
+
 def _extensible(group, name: str, tail: tuple, dtype: str, unit: str, meaning: str, chunk: int):
     data = group.create_dataset(name, shape=(0,) + tail, maxshape=(None,) + tail, dtype=dtype,
                                 chunks=(chunk,) + tail)
@@ -206,9 +210,7 @@ def _copy_into(target: Path, case, snapshots: list[StoredSnapshot], fields: list
         for snapshot in snapshots:
             out.append_snapshot(run_files.read_particles(snapshot, case.dem_dt))
         for time, arrays in fields:
-            nan_to_none = {k: (None if np.all(np.isnan(v)) else v) for k, v in arrays.items()}
-            out.append_gas(run_files.CellFields(time, arrays["eps"], arrays["U"], arrays["p"] / case.rho_gas,
-                                                nan_to_none["eps2D"], nan_to_none["Fp"]))
+            out.append_gas_arrays(time, arrays)
         out.make_durable()
 
 
@@ -236,12 +238,12 @@ def write_xdmf(run_dir: Path, f: h5py.File) -> Path:
     of hyperslabs of the series file's arrays."""
     parts, gas = f["particles"], f["gas"]
     rows = parts["id"].shape[0]
-    order = np.argsort(parts["step"][:], kind="stable")
+    steps, times, starts, counts = (parts[name][:] for name in ("step", "time", "start", "count"))
     lines = ['<?xml version="1.0" ?>', '<Xdmf Version="3.0">', ' <Domain>',
              '  <Grid Name="particles" GridType="Collection" CollectionType="Temporal">']
     columns = [name for name in particle_columns() if name in parts]
-    for k in order:
-        t, start, n = float(parts["time"][k]), int(parts["start"][k]), int(parts["count"][k])
+    for k in np.argsort(steps, kind="stable"):
+        t, start, n = float(times[k]), int(starts[k]), int(counts[k])
         lines.append(f'   <Grid Name="particles" GridType="Uniform"><Time Value="{t:.12g}"/>')
         lines.append(f'    <Topology TopologyType="Polyvertex" NumberOfElements="{n}" NodesPerElement="1"/>')
         xyz = "".join(_slab(f"/particles/{c}", (rows,), (start,), (n,), parts[c].dtype) for c in ("x", "y", "z"))
@@ -265,7 +267,7 @@ def write_xdmf(run_dir: Path, f: h5py.File) -> Path:
             kind = "Vector" if width > 1 else "Scalar"
             slab = _slab(f"/gas/{name}", data.shape, (k, 0, 0) + (0,) * len(tail), (1, ny, nx) + tail, data.dtype,
                          (ny, nx) + tail)
-            lines.append(f'    <Attribute Name="{xml.sax.saxutils.escape(name)}" AttributeType="{kind}" '
+            lines.append(f'    <Attribute Name="{name}" AttributeType="{kind}" '
                          f'Center="Cell">{slab}</Attribute>')
         lines.append('   </Grid>')
     lines += ['  </Grid>', ' </Domain>', '</Xdmf>', '']
