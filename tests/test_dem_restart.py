@@ -60,7 +60,6 @@ def test_a_coupled_dem_run_continues_from_its_restart_file(tmp_path):
     m/s between exchanges)."""
     import threading
 
-    from liggfoam.coupling import protocol as p
     from liggfoam.runs.case import load_case
     from liggfoam.runs.run_folder import prepare_run
 

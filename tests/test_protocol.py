@@ -10,7 +10,6 @@ import struct
 import subprocess
 import threading
 
-import numpy as np
 import pytest
 
 from liggfoam.base import paths

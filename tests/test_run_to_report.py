@@ -213,6 +213,14 @@ def test_the_axial_profile_holds_the_particles_and_the_pressure(reported_run):
             snaps += 1
     assert profile["solids_flux_kg_m2s"].mean() == pytest.approx(
         momentum / snaps / (case.width * case.height * case.diameter), rel=1e-9)
+    # the developing flow is read off the same rows: the outlet velocity is
+    # the top tenth's mean, the 90 % height a row centre's chord of it
+    developing = json.loads((out / "post" / "summary.json").read_text())["developing"]
+    top = profile["y_m"] >= 0.9 * case.height
+    assert developing["solids_outlet_vy_m_s"] == pytest.approx(np.nanmean(profile["solids_vy_m_s"][top]), rel=1e-9)
+    assert developing["pressure_drop_Pa"] == pytest.approx(profile["p_Pa"][0] - profile["p_Pa"][-1], rel=1e-9)
+    if developing["height_90_percent_m"] is not None:
+        assert 0 < developing["height_90_percent_m"] <= developing["height_95_percent_m"] < case.height
     solids = run_files.read_columns(out / "post" / "solids_map.csv")
     assert solids["x_m"].size == case.nx * case.ny and np.all((0 <= solids["solids_fraction"]) &
                                                              (solids["solids_fraction"] < 0.55))

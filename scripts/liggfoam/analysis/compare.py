@@ -50,6 +50,11 @@ NUMBERS = (
     ("dense_share", "", ("force_budget", "by_porosity", "dense", "share")),
     ("dense_drag_in_weights", "m g", ("force_budget", "by_porosity", "dense", "drag")),
     ("dense_pressure_in_weights", "m g", ("force_budget", "by_porosity", "dense", "pressure")),
+    # an open riser's developing flow: where the solids stop accelerating
+    ("solids_outlet_vy", "m/s", ("developing", "solids_outlet_vy_m_s")),
+    ("height_90_percent_vy", "m", ("developing", "height_90_percent_m")),
+    ("height_95_percent_vy", "m", ("developing", "height_95_percent_m")),
+    ("developed_pressure_gradient", "Pa/m", ("developing", "developed_pressure_gradient_Pa_m")),
     # a periodic riser's developed flow (docs/physics.md 2a)
     ("developed_G_s_slab", "kg/(m2 s)", ("developed", "G_s_slab")),
     ("developed_ratio_slab", "", ("developed", "ratio_slab_to_correlation")),

@@ -199,14 +199,25 @@ def snapshot_times(run_dir: Path, count: int = 6) -> list[tuple[float, Path, obj
 
 
 def plot_axial_profile(post_dir: Path, summary: dict) -> Path:
-    """Time-mean solids fraction and pressure along the riser, the pressure
-    beside the weight of the particles above each height."""
+    """Time-mean solids fraction, solids velocity and pressure along the
+    riser, the velocity with the heights where the solids reach 90 % and
+    95 % of their outlet velocity, the pressure beside the weight of the
+    particles above each height."""
     data = run_files.read_columns(post_dir / "axial_profile.csv")
-    fig, (left, right) = plt.subplots(1, 2, figsize=(7.2, 4.2), sharey=True)
+    fig, (left, middle, right) = plt.subplots(1, 3, figsize=(9.6, 4.2), sharey=True)
     y = 1e3 * data["y_m"]
     start = summary["averaging"]["from"]
     if data["y_m"].size and np.isfinite(data["solids_fraction"]).any():
         left.plot(data["solids_fraction"], y, color="C0")
+        middle.plot(data["solids_vy_m_s"], y, color="C2")
+        developing = summary.get("developing") or {}
+        for share, style in (("90", ":"), ("95", "--")):
+            height = developing.get(f"height_{share}_percent_m")
+            if height is not None:
+                middle.axhline(1e3 * height, color="0.4", ls=style, lw=0.9,
+                               label=f"{share} % of the outlet's: {1e3 * height:.3g} mm")
+        if developing.get("height_90_percent_m") is not None:
+            middle.legend(fontsize=7)
         right.plot(data["p_Pa"], y, color="C1", label="gas pressure (outlet: 0)")
         right.plot(data["weight_above_Pa"], y, "k--", lw=0.9, label="weight of the particles above")
         right.legend(fontsize=8)
@@ -214,6 +225,7 @@ def plot_axial_profile(post_dir: Path, summary: dict) -> Path:
         _nothing_to_show(left, "no gas output in the averaging interval")
     left.set_xlabel("solids fraction 1 - eps_3D, cross-section mean")
     left.set_ylabel("y [mm]")
+    middle.set_xlabel("solids' v_y [m/s], mass mean per row")
     right.set_xlabel("p [Pa], cross-section mean")
     fig.suptitle(f"along the riser, time mean over t > {start:.3g} s", fontsize=10)
     return _save(fig, post_dir / "axial_profile.png")

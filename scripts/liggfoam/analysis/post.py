@@ -32,6 +32,7 @@ from scipy import ndimage
 from ..base.atomic_files import write_csv as _write_csv, write_text
 from ..models import kernels
 from ..runs import run_files
+from . import developing as developing_flow
 from . import force_budget
 from . import periodic as periodic_flow
 from ..runs.case import STATISTICS_KEYS, RunCase
@@ -447,6 +448,11 @@ def post_run(run_dir: Path, out: Path | None = None, definitions: dict | None = 
         "virtual_max": late_stat("virtual", np.nanmax),
     }
 
+    # an open riser: where the solids fed at rest stop accelerating
+    developing = None if periodic else developing_flow.developing_flow(
+        means["y"], means["row_vy"], means["p"].mean(axis=1), means["weight_above"], means["row_flux"],
+        case.height)
+
     developed = None
     if periodic:
         developed, tables = periodic_flow.developed_flow(case, run_dir, snapshots, fields, t_from)
@@ -472,6 +478,7 @@ def post_run(run_dir: Path, out: Path | None = None, definitions: dict | None = 
         "clusters": clusters,
         "force_budget": budget,
         "inventory": inventory,
+        "developing": _json_ready(developing) if developing is not None else None,
         "inputs": {"inlet_velocity": case.inlet_velocity, "hamaker": case.hamaker,
                    "drag": case.drag_choice.liggghts_words(), "n_particles": case.n_particles, "feed_mode": case.feed_mode,
                    "riser": case.riser},

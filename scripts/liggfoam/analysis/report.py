@@ -53,6 +53,24 @@ def _developed_rows(developed: dict | None) -> list[tuple[str, str]]:
     ]
 
 
+def _developing_rows(developing: dict | None) -> list[tuple[str, str]]:
+    """An open riser: where the solids stop accelerating (analysis/developing.py)."""
+    if not developing:
+        return []
+    return [
+        ("solids' outlet velocity [m/s], outlet flux [kg/(m2 s)]",
+         f"{_fmt(developing['solids_outlet_vy_m_s'])}, {_fmt(developing['solids_outlet_flux_kg_m2s'])}"),
+        ("height where the solids reach 90 %, 95 % of their outlet velocity [m]",
+         f"{_fmt(developing['height_90_percent_m'])}, {_fmt(developing['height_95_percent_m'])}"),
+        ("developed pressure gradient above it [Pa/m], / the particles' weight there",
+         f"{_fmt(developing['developed_pressure_gradient_Pa_m'])}, "
+         f"{_fmt(developing['developed_gradient_over_weight'])}"),
+        ("pressure drop [Pa]: whole riser, beyond the developed gradient; solids' momentum flux out [Pa]",
+         f"{_fmt(developing['pressure_drop_Pa'])}, {_fmt(developing['pressure_drop_beyond_developed_gradient_Pa'])}; "
+         f"{_fmt(developing['solids_momentum_flux_out_Pa'])}"),
+    ]
+
+
 def _fmt(value) -> str:
     if value is None:
         return "n/a"
@@ -80,8 +98,9 @@ CAPTIONS = {
     "cluster_sizes": "Sizes of the clusters over the averaged gas outputs.",
     "inventory": "Real particles in the riser (the feed holds the count) and the virtual (mirror) particles "
                  "of the PCDD sums, against time.",
-    "axial_profile": "Time-mean solids fraction and gas pressure along the riser (cross-section means); the "
-                     "dashed line is the weight of the particles above each height per cross-section: the "
+    "axial_profile": "Time-mean solids fraction, solids velocity and gas pressure along the riser "
+                     "(cross-section means); the velocity's lines mark where the solids reach 90 % and 95 % of "
+                     "their outlet velocity; the pressure's dashed line is the weight of the particles above each height per cross-section: the "
                      "pressure drop beyond it is wall friction and the solids' acceleration.",
     "solids_map": "Time-mean solids fraction of every cell, and the particles' time-mean velocity over it "
                   "(red arrows: moving down on average): the core-annulus structure, if any.",
@@ -152,6 +171,7 @@ def make_report(run_dir: Path, out: Path | None = None, definitions: dict | None
             *(_fmt(summary["inventory"].get(k)) for k in ("virtual_mean", "virtual_max")))),
         *_budget_rows(summary.get("force_budget")),
         *_developed_rows(summary.get("developed")),
+        *_developing_rows(summary.get("developing")),
         ("highest place a particle was fed at [m]", summary["inventory"].get("highest_feed_place_m")),
     ]
     probes = [(f"eps at H, {k} (mean, std)", f"{_fmt(v['mean'])} ± {_fmt(v['std'])}")
