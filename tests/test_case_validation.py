@@ -8,7 +8,7 @@ import pytest
 
 from liggfoam.base import paths
 from liggfoam.runs.case import load_case
-from liggfoam.runs.foam_case import CaseError
+from liggfoam.base.errors import CaseError
 
 BAD = [
     ("width = -1.0", "width"),

@@ -289,7 +289,7 @@ def test_tcp_transport_on_loopback(tmp_path):
 
 
 def test_bad_case_values_reported_at_once(tmp_path):
-    from liggfoam.runs.foam_case import CaseError
+    from liggfoam.base.errors import CaseError
     (tmp_path / "case.toml").write_text('n_particles = 0\ncfd_dt = 3e-6\ndrag_model = "ergun"\ncfd_ranks = 2\n'
                                         'widht = 1.0\n')
     with pytest.raises(CaseError, match="widht: unknown key"):

@@ -5,7 +5,8 @@ from __future__ import annotations
 
 import pytest
 
-from liggfoam.runs.foam_case import CaseError, GasCase, case_from_mapping, write_case
+from liggfoam.base.errors import CaseError
+from liggfoam.runs.foam_case import GasCase, case_from_mapping, write_case
 
 
 def test_every_problem_reported_at_once():

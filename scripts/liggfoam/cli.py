@@ -14,8 +14,9 @@ from pathlib import Path
 
 from . import __version__
 from .base import paths
+from .base.errors import CaseError, DiskSpaceError
 from .coupling import vectors
-from .runs import disk_space, foam_case, run_files
+from .runs import foam_case, run_files
 from .runs.case import load_case
 from .bench import dem_steps
 
@@ -47,7 +48,7 @@ def _parse_assignments(pairs: list[str], schema=foam_case.GasCase) -> dict:
         except ValueError:
             errors.append(f"{key}: {value!r} is not a number")
     if errors:
-        raise foam_case.CaseError.listing("--set", errors)
+        raise CaseError.listing("--set", errors)
     return out
 
 
@@ -78,14 +79,14 @@ def _vectors(args: argparse.Namespace) -> int:
 def _run(args: argparse.Namespace) -> int:
     if args.resume:
         if args.case_dir or args.out or args.force or args.if_needed or args.set or args.dem_ranks or args.cfd_ranks:
-            raise foam_case.CaseError("liggfoam run --resume RUN_DIR takes no case and no other option but "
+            raise CaseError("liggfoam run --resume RUN_DIR takes no case and no other option but "
                                       "--end-time (a resumed run keeps the inputs it was made with; liggfoam "
                                       "branch starts a new run from a checkpoint with others)")
         from .runs.resume import resume
         summary = resume(Path(args.resume), echo=_echo, end_time=args.end_time)
         return 0 if summary["status"] == "complete" else 1
     if not args.case_dir:
-        raise foam_case.CaseError("liggfoam run: give CASE_DIR (or --resume RUN_DIR)")
+        raise CaseError("liggfoam run: give CASE_DIR (or --resume RUN_DIR)")
     overrides = {}
     if args.dem_ranks:
         overrides["dem_ranks"] = args.dem_ranks
@@ -139,12 +140,12 @@ def _written_into(folder: Path):
     try:
         yield
     except PermissionError as error:
-        raise foam_case.CaseError(f"{error.filename or folder}: no permission to write there "
+        raise CaseError(f"{error.filename or folder}: no permission to write there "
                                   "(--out writes elsewhere)") from None
     except OSError as error:
         if error.errno != errno.EROFS:
             raise
-        raise foam_case.CaseError(f"{error.filename or folder}: a read-only file system "
+        raise CaseError(f"{error.filename or folder}: a read-only file system "
                                   "(--out writes elsewhere)") from None
 
 
@@ -290,13 +291,13 @@ def _batch(args: argparse.Namespace) -> int:
                   if getattr(args, name) not in (None, [])]
     alone = [name for name in ("list", "status", "cancel", "wait") if getattr(args, name)]
     if slurm_only and args.scheduler != "slurm":
-        raise foam_case.CaseError(f"--{slurm_only[0].replace('_', '-')}: needs --scheduler slurm")
+        raise CaseError(f"--{slurm_only[0].replace('_', '-')}: needs --scheduler slurm")
     if args.scheduler == "slurm" and args.parallel is not None:
-        raise foam_case.CaseError("--parallel: for local batches (Slurm runs what the cluster has room for)")
+        raise CaseError("--parallel: for local batches (Slurm runs what the cluster has room for)")
     if len(alone) > 1:
-        raise foam_case.CaseError(f"--{alone[0]} and --{alone[1]} do not go together")
+        raise CaseError(f"--{alone[0]} and --{alone[1]} do not go together")
     if args.scheduler == "slurm" and alone not in ([], ["wait"]):
-        raise foam_case.CaseError(f"--{alone[0]}: give it without --scheduler (it reads the batch's own records)")
+        raise CaseError(f"--{alone[0]}: give it without --scheduler (it reads the batch's own records)")
     # Following a batch needs its folders, not cases that still pass their checks.
     following = (args.status or args.cancel or args.wait) and args.scheduler != "slurm"
     sweep = sweeps.load_sweep(Path(args.sweep_file), check_cases=not following)
@@ -345,7 +346,7 @@ def _whole(minimum: int):
 
 def _bench(args: argparse.Namespace) -> int:
     if args.steps < 8 or args.steps % 8 or args.repeats < 1:
-        raise foam_case.CaseError("--steps must be a positive multiple of 8 (one exchange) and --repeats >= 1")
+        raise CaseError("--steps must be a positive multiple of 8 (one exchange) and --repeats >= 1")
     if args.dem_only:
         print(dem_steps.format_timings(dem_steps.dem_step_costs(steps=args.steps, repeats=args.repeats)))
         return 0
@@ -585,7 +586,7 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.handler(args)
-    except (foam_case.CaseError, FileExistsError, FileNotFoundError, disk_space.RoomError) as error:
+    except (CaseError, FileExistsError, FileNotFoundError, DiskSpaceError) as error:
         print(f"liggfoam: error: {error}", file=sys.stderr)
         return 2  # the user's input: a case, a folder, a name
     except RuntimeError as error:

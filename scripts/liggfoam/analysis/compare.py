@@ -22,7 +22,7 @@ import numpy as np
 
 from ..base.atomic_files import write_csv, write_text
 from ..runs import run_files
-from ..runs.foam_case import CaseError
+from ..base.errors import CaseError
 from .post import (GS_TABLE, PERIODIC_PROFILE_TABLE, PERIODIC_SOLIDS_TABLE, PERIODIC_TABLES, PROFILE_TABLE,
                    VELOCITY_TABLE)
 
@@ -208,7 +208,7 @@ def keep_tables(run_dir: Path, dest: Path) -> Path:
     for name in PERIODIC_TABLES:  # a periodic riser's
         if (run_dir / "post" / name).is_file():
             shutil.copy2(run_dir / "post" / name, dest / "post")
-    for leg in run_files.leg_summaries(run_dir):
+    for leg in run_files.launch_summary_paths(run_dir):
         kept = json.loads(leg.read_text())
         if leg.parent != run_dir:
             kept = {k: kept[k] for k in ("status", "timings_s") if k in kept}

@@ -36,7 +36,7 @@ from . import developing as developing_flow
 from . import force_budget
 from . import periodic as periodic_flow
 from ..runs.case import STATISTICS_KEYS, RunCase
-from ..runs.foam_case import CaseError
+from ..base.errors import CaseError
 
 # The statistics' definitions are case keys (runs/case.py: average_from,
 # backmixing_height, dense_eps, slug_extent); the study's values:

@@ -38,7 +38,7 @@ from ..base.atomic_files import write_text
 from ..runs import run_files
 from ..runs.case import load_case
 from ..runs.code_logs import clock, pace, parse_dem_log
-from ..runs.foam_case import CaseError
+from ..base.errors import CaseError
 from . import sweep as sweeps
 
 SLURM_DIR = "slurm"

@@ -18,7 +18,7 @@ from pathlib import Path
 
 from ..runs import checkpoints
 from ..runs.case import load_case
-from ..runs.foam_case import CaseError
+from ..base.errors import CaseError
 from ..runs.resume import ResumeError, run_if_needed
 from . import slurm, sweep as sweeps
 

@@ -44,7 +44,7 @@ from ..base.atomic_files import write_csv
 from ..models import kernels
 from ..runs import launch, run_files, run_folder
 from ..runs.case import load_case
-from ..runs.foam_case import CaseError
+from ..base.errors import CaseError
 from ..analysis.compare import post_numbers
 
 _KNOWN_KEYS = {"base", "out", "parallel", "set", "vary", "variants"}

@@ -24,7 +24,7 @@ from pathlib import Path
 from ..base.atomic_files import write_text
 from . import checkpoints, run_files
 from .case import CHECKPOINT_FIXED_KEYS, RunCase
-from .foam_case import CaseError
+from ..base.errors import CaseError
 from .launch import execute
 from .resume import set_aside_after, start_gas_at, use_inputs
 from .run_folder import RESUMES_FILE, clear_for_a_new_run, run_lock

@@ -14,7 +14,8 @@ from pathlib import Path
 from ..models import drag, kernels
 from . import dem_input
 from .case_checks import case_problems, case_warnings
-from .foam_case import CaseError, GasCase
+from ..base.errors import CaseError
+from .foam_case import GasCase
 from .liggghts_input import Material
 
 

@@ -70,7 +70,7 @@ def _tail(path: Path, size: int = 1 << 16) -> str:
         return ""
 
 
-def _went_past(run_dir: Path, case, step: int) -> bool:
+def _both_codes_went_past(run_dir: Path, case, step: int) -> bool:
     """Both codes' logs show they went on after the checkpoint of `step`:
     LIGGGHTS printed a later thermo row (it writes the restart file before
     that step's output ends), pcddFoam began a later time step (it writes
@@ -92,7 +92,7 @@ def write_manifests(run_dir: Path, case, *, settled_only: bool, ended: bool = Fa
     both logs show they went past it. Returns those written."""
     run_dir = Path(run_dir)
     steps = restart_steps(run_dir)
-    if settled_only and steps and not (ended and _went_past(run_dir, case, steps[-1])):
+    if settled_only and steps and not (ended and _both_codes_went_past(run_dir, case, steps[-1])):
         steps = steps[:-1]
     written = []
     for step in steps:

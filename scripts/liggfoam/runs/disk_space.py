@@ -22,8 +22,6 @@ from pathlib import Path
 MB = 1 << 20
 
 
-class RoomError(OSError):
-    """The disk has no room for the run (found before it starts)."""
 _PARTICLE_LINE, _PARTICLE_VTK = 105, 165
 _CELL_WRITE, _CELL_VTK = 570, 180
 #: the series file (dump_format "hdf5"): 8 bytes a value, 13 a particle
@@ -95,7 +93,7 @@ def room_problem(case, run_dir: Path) -> str:
             "probe_every)")
 
 
-class Held:
+class DiskReserve:
     """A file that holds disk space for the end of a run; release() frees it."""
 
     def __init__(self, path: Path, size: int):

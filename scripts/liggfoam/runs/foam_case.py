@@ -15,18 +15,7 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 
 from ..base import paths
-
-
-class CaseError(ValueError):
-    """A case parameter set that cannot run; the message lists every problem."""
-
-    @classmethod
-    def listing(cls, where, problems: list[str]) -> "CaseError":
-        """One line for one problem ('WHERE: key: reason'); for several, a
-        line saying how many, then one indented line each."""
-        if len(problems) == 1:
-            return cls(f"{where}: {problems[0]}")
-        return cls(f"{where}: {len(problems)} problems:\n  " + "\n  ".join(problems))
+from ..base.errors import CaseError
 
 
 #: How a particle exchanges momentum with the gas cells (pcddFoam's couplingWeights).

@@ -140,7 +140,7 @@ class _CoupledRun:
             # Room kept for the summary, the stop's checkpoint and the last
             # ParaView files, freed if the disk fills (other programs may
             # fill it faster than we look).
-            self.held = disk_space.Held(self.run_dir / ".disk_reserve", disk_space.held_bytes(self.case))
+            self.held = disk_space.DiskReserve(self.run_dir / ".disk_reserve", disk_space.held_bytes(self.case))
             try:
                 self._watch()
             finally:

@@ -27,7 +27,8 @@ from pathlib import Path
 from ..base.atomic_files import write_text
 from . import checkpoints, run_files, time_series
 from .case import RunCase
-from .foam_case import CaseError, write_parameters
+from ..base.errors import CaseError
+from .foam_case import write_parameters
 from .launch import execute, run
 from .run_folder import RESUMES_FILE, ensure_idle, resume_history, run_lock, run_state, set_aside, write_inputs
 

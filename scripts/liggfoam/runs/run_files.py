@@ -99,7 +99,7 @@ def load_summary(run_dir: Path) -> dict | None:
     return json.loads(path.read_text()) if path.is_file() else None
 
 
-def leg_summaries(run_dir: Path) -> list[Path]:
+def launch_summary_paths(run_dir: Path) -> list[Path]:
     """summary.json of a run and of every leg a resume set aside (superseded-K/)."""
     run_dir = Path(run_dir)
     return [run_dir / "summary.json"] + sorted(run_dir.glob("superseded-*/summary.json"))
@@ -110,7 +110,7 @@ def wall_time(run_dir: Path) -> float | None:
     legs a resume set aside (superseded-K/summary.json; a leg killed before
     it wrote one does not count)."""
     walls = []
-    for path in leg_summaries(run_dir):
+    for path in launch_summary_paths(run_dir):
         try:
             walls.append(float(json.loads(path.read_text())["timings_s"]["wall"]))
         except (OSError, ValueError, KeyError, TypeError):

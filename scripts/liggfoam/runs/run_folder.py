@@ -24,7 +24,8 @@ from ..base.atomic_files import write_text
 from . import disk_space
 from . import run_files
 from .case import STATISTICS_KEYS, RunCase
-from .foam_case import CaseError, decompose_case, mesh_case, write_case
+from ..base.errors import CaseError, DiskSpaceError
+from .foam_case import decompose_case, mesh_case, write_case
 from .mpi import require_launcher
 
 
@@ -39,7 +40,7 @@ def prepare_run(case: RunCase, run_dir: Path, *, force: bool = False) -> Path:
         raise CaseError(problem)
     problem = disk_space.room_problem(case, run_dir)
     if problem:
-        raise disk_space.RoomError(problem)
+        raise DiskSpaceError(problem)
     made = _first_missing(run_dir)
     try:
         (run_dir / "dem" / "dump").mkdir(parents=True)
