@@ -23,6 +23,8 @@ BAD = [
     ("n_particles = 0", "n_particles"),
     ("n_particles = 200000", "n_particles"),          # do not fit in the riser
     ("hamaker = -1e-20", "hamaker"),
+    ("vdw_h0 = 0.0", "vdw_h0"),
+    ("vdw_h0 = 3e-5", "vdw_h0"),                      # beyond the cut-off gap d_p / 2
     ('drag_model = "ergun"', "drag_model"),
     ("eps_min = 1.2", "eps_min"),
     ("inlet_velocity = nan", "inlet_velocity"),
@@ -124,3 +126,22 @@ def test_a_run_made_before_an_input_existed_keeps_how_it_ran(tmp_path):
     case = run_files.load_inputs(tmp_path)
     assert case.outlet_wait == 0 and case.pressure_solver == "PCG"
     assert RunCase().outlet_wait == 50 and RunCase().pressure_solver == "auto"
+
+
+def test_the_dem_input_gives_both_vdw_styles_the_cases_h0():
+    """H0 is the material's (the study's table): a case key the generated
+    input passes to pair vdw/hamaker and fix wall/vdw, which have no value
+    of their own."""
+    import dataclasses
+
+    from liggfoam.models import kernels
+    from liggfoam.runs import dem_input
+    from liggfoam.runs.case import RunCase
+
+    small = dict(n_particles=50, height=4e-3, ny=16)
+    assert RunCase().vdw_h0 == kernels.H0
+    for h0 in (kernels.H0, 1.6e-9):
+        text = dem_input.new_run(dataclasses.replace(RunCase(**small), vdw_h0=h0), "localhost:1")
+        pair = next(line for line in text.splitlines() if line.startswith("pair_style"))
+        wall = next(line for line in text.splitlines() if "wall/vdw" in line)
+        assert f" h0 {h0!r} " in pair and f" h0 {h0!r} " in wall

@@ -28,7 +28,7 @@ def _two_particles(gap0: float, speed: float, vdw: bool, run_steps: int) -> str:
     x1 = 1e-3 - R - 0.5 * gap0
     x2 = 1e-3 + R + 0.5 * gap0
     pair = ("pair_style      hybrid/overlay gran model hooke/stiffness tangential history "
-            f"vdw/hamaker {HAMAKER!r} cutgap {CUT_GAP!r}\npair_coeff      * * gran\n"
+            f"vdw/hamaker {HAMAKER!r} h0 {k.H0!r} cutgap {CUT_GAP!r}\npair_coeff      * * gran\n"
             "pair_coeff      * * vdw/hamaker\n") if vdw else (
             "pair_style      gran model hooke/stiffness tangential history\npair_coeff      * *\n")
     return (header(*BOX, MAT) + pair + f"timestep        {DT!r}\n"

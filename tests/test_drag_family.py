@@ -246,7 +246,7 @@ def _old_names_run(folder, drag_words: str) -> str:
     v = np.random.default_rng(8).normal(0, 0.5, (300, 2))
     script = (header(width, height, MAT)
               + "pair_style      hybrid/overlay gran model hooke/stiffness tangential history "
-                "vdw/hamaker 1e-20 cutgap 2.7e-05\n"
+                f"vdw/hamaker 1e-20 h0 {k.H0!r} cutgap 2.7e-05\n"
               + "pair_coeff      * * gran\npair_coeff      * * vdw/hamaker\n"
               + "timestep        2.5e-7\n" + create_particles(x, y, MAT)
               + "".join(f"set             atom {i + 1} vx {float(v[i, 0])!r} vy {float(v[i, 1])!r}\n"

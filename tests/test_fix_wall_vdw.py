@@ -19,16 +19,19 @@ R = MAT.diameter / 2
 D, L, HAMAKER = 2.5e-3, 4e-3, 1e-20
 
 
-def _wall_forces(folder, x, y, fix_args: str) -> np.ndarray:
-    """Forces (id, fx, fy) on particles at (x, y) under fix wall/vdw with fix_args."""
-    script = (header(D, L, MAT)
-              + "pair_style      gran model hooke/stiffness tangential history\npair_coeff      * *\n"
-              + "timestep        2.5e-7\n" + create_particles(x, y, MAT)
-              + f"fix             vdw all wall/vdw {fix_args}\n"
-              + "dump            d all custom 1 f.dump id fx fy\n"
-              + 'dump_modify     d sort id format "%d %.17g %.17g"\n'
-              + "run             0\n")
-    run_liggghts(folder, script)
+def _wall_script(x, y, fix_args: str) -> str:
+    return (header(D, L, MAT)
+            + "pair_style      gran model hooke/stiffness tangential history\npair_coeff      * *\n"
+            + "timestep        2.5e-7\n" + create_particles(x, y, MAT)
+            + f"fix             vdw all wall/vdw {fix_args}\n"
+            + "dump            d all custom 1 f.dump id fx fy\n"
+            + 'dump_modify     d sort id format "%d %.17g %.17g"\n'
+            + "run             0\n")
+
+
+def _wall_forces(folder, x, y, fix_args: str, h0: float = k.H0) -> np.ndarray:
+    """Forces (id, fx, fy) on particles at (x, y) under fix wall/vdw with fix_args and h0."""
+    run_liggghts(folder, _wall_script(x, y, f"{fix_args} h0 {h0!r}"))
     return dump_per_atom(folder, "f.dump")
 
 
@@ -59,3 +62,12 @@ def test_named_walls_only(tmp_path):
     x, y = np.array([1.25e-3]), np.array([L - R - gap])
     f = _wall_forces(tmp_path, x, y, f"{HAMAKER!r} walls yhi")
     assert f[0, 2] == pytest.approx(float(k.vdw_force(gap, HAMAKER, MAT.diameter, wall=True)), rel=1e-10)
+
+
+def test_h0_is_required_and_caps_the_force_at_its_value(tmp_path):
+    # the material's H0 (a case key): no value of the fix's own
+    x, y = np.array([R + 1e-9]), np.array([1.0e-3])
+    text = run_liggghts(tmp_path, _wall_script(x, y, f"{HAMAKER!r} walls xlo"), name="no_h0", expect_failure=True)
+    assert "fix wall/vdw: give h0, the minimum separation" in text
+    f = _wall_forces(tmp_path, x, y, f"{HAMAKER!r} walls xlo", h0=1.6e-9)
+    assert f[0, 1] == pytest.approx(-float(k.vdw_force(1.6e-9, HAMAKER, MAT.diameter, wall=True)), rel=1e-10)

@@ -66,6 +66,30 @@ def test_unknown_keyword_is_rejected_by_name(tmp_path, liggghts_pcdd):
     assert "unknown keyword 'cutgapp'" in log.read_text(errors="replace")
 
 
+
+def test_h0_is_required_and_caps_the_force_at_its_value(tmp_path, liggghts_pcdd):
+    # h0 is the material's (a case key), so the style has no value of its own:
+    # without it the input stops naming it; with another value the force at
+    # a gap below it is the closed form's cap at that value.
+    def run(text, name, gap):
+        script = tmp_path / f"{name}.in"
+        script.write_text(text)
+        log = tmp_path / f"{name}.log"
+        code = run_mpi(1, [str(liggghts_pcdd), "-in", str(script), "-log", "none", "-var", "gap", repr(gap),
+                           "-var", "newton", "off", "-var", "tangential", "history", "-var", "hamaker",
+                           repr(HAMAKER)], cwd=tmp_path, log=log, timeout=60)
+        return code, log.read_text(errors="replace")
+    source = (INPUTS / "vdw_pair.in").read_text()
+    assert "h0 0.4e-9 " in source
+    code, text = run(source.replace("h0 0.4e-9 ", ""), "no_h0", 1e-8)
+    assert code != 0 and "give h0, the minimum separation" in text
+    code, text = run(source.replace("h0 0.4e-9 ", "h0 1.6e-9 "), "h0_x4", 1e-9)
+    assert code == 0, text[-2000:]
+    fx1 = float(re.search(r"^VDW_RESULT (\S+) ", text, re.MULTILINE).group(1))
+    want = float(kernels.vdw_force(1e-9, HAMAKER, D_P, h0=1.6e-9, cutoff=CUT_GAP))
+    assert want == pytest.approx(expected_force(1.6e-9), rel=1e-15)
+    assert fx1 == pytest.approx(want, rel=1e-10, abs=0.0)
+
 # --- A moving bed: every pair within the cut-off, after the list is reused ---
 
 BED_SIZE = 1.2e-3  # a square of the slab's plane [m], away from the box faces

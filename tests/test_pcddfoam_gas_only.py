@@ -34,7 +34,7 @@ def test_outlet_flux_equals_inlet_flux(tmp_path, pcdd_foam):
         assert abs(rec["outlet"] - rec["inlet"]) <= 1e-8 * rec["inlet"], f"step {step}: {rec}"
 
     # The same from the written face fluxes, independent of the solver's log.
-    written = time_folders(case_dir)[1:]
+    written = [f for _, f in time_folders(case_dir)[1:]]
     assert [round(float(t.name) / case.delta_t) for t in written] == [100, 200, 300]
     for folder in written:
         inlet = -read_patch_field(folder / "epsPhi", "inlet").sum()
@@ -48,7 +48,7 @@ def test_developed_profile_is_plane_poiseuille(tmp_path, pcdd_foam):
     # time (D/pi)^2/nu = 0.047 s; 0.4 s is 8.5 of those, and CFL = 0.3.
     case = GasCase(inlet_velocity=0.05, delta_t=1e-3, end_time=0.4, write_interval=100)
     case_dir, _ = _run(tmp_path, case)
-    last = time_folders(case_dir)[-1]
+    last = time_folders(case_dir)[-1][1]
     assert float(last.name) == pytest.approx(case.end_time)
 
     uy = read_internal_field(last / "U")[:, 1].reshape(case.ny, case.nx)  # blockMesh: x fastest

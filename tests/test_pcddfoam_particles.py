@@ -74,7 +74,7 @@ def test_paf_of_the_riser_vector_set(tmp_path, pcdd_foam):
     vec = json.loads((VECTORS_DIR / "paf.json").read_text())["grids"]["riser"]
     case = GasCase(particle_source="file", delta_t=2e-6, end_time=2e-6, write_interval=1)
     case_dir, _ = _paf_case(tmp_path, case, vec["x"], vec["y"], vec["radius"])
-    last = time_folders(case_dir)[-1]
+    last = time_folders(case_dir)[-1][1]
     eps2d = foam_cells(read_internal_field(last / "eps2D"), case)
     np.testing.assert_allclose(eps2d, 1.0 - np.array(vec["solid_fraction"]), rtol=0, atol=1e-12)
     eps = foam_cells(read_internal_field(last / "eps"), case)
@@ -91,7 +91,7 @@ def test_paf_of_the_porosity_vector_set(tmp_path, pcdd_foam):
     case = GasCase(width=vec["domain_width"], height=vec["domain_height"], nx=8, ny=16,
                    particle_source="file", delta_t=2e-6, end_time=2e-6, write_interval=1)
     case_dir, _ = _paf_case(tmp_path, case, vec["x"], vec["y"], R)
-    eps2d = foam_cells(read_internal_field(time_folders(case_dir)[-1] / "eps2D"), case)
+    eps2d = foam_cells(read_internal_field(time_folders(case_dir)[-1][1] / "eps2D"), case)
     want = 1 - k.paf_solid_fraction(vec["x"], vec["y"], R, np.linspace(0, case.width, 9),
                                     np.linspace(0, case.height, 17))
     np.testing.assert_allclose(eps2d, want, rtol=0, atol=1e-12)
@@ -130,7 +130,7 @@ def test_gas_mass_conserved_with_moving_particles(tmp_path, pcdd_foam, continuit
     assert sum(abs(m) > 1e-4 * inflow for m in moved) > steps // 2, "the mapped porosity changes every step"
     if continuity == "conserving":
         assert max(abs(rec["dVgas/dt"]) for rec in balance[1:]) < 1e-9 * inflow
-    first, second = (read_internal_field(t / "eps") for t in time_folders(case_dir)[1:3])
+    first, second = (read_internal_field(t / "eps") for t in [f for _, f in time_folders(case_dir)[1:3]])
     assert np.abs(first - second).max() > 0.01, "the particles moved across cells"
 
 
@@ -168,7 +168,7 @@ def test_fixed_bed_momentum_balance_and_interstitial_velocity(tmp_path, pcdd_foa
     write_particles(case_dir / "constant" / "particles", x, y, R, force)
     mesh_case(case_dir)
     log = run_gas_solver(case_dir)
-    last = time_folders(case_dir)[-1]
+    last = time_folders(case_dir)[-1][1]
 
     eps = read_internal_field(last / "eps")
     np.testing.assert_allclose(eps, eps_lattice, rtol=1e-12)

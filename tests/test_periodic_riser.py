@@ -85,7 +85,7 @@ def _paf_of_one_disc(folder, y):
     np.savetxt(case_dir / "constant" / "particles", [[1.31e-3, y, R]], fmt="%.17g")
     mesh_case(case_dir)
     run_gas_solver(case_dir)
-    last = time_folders(case_dir)[-1]
+    last = time_folders(case_dir)[-1][1]
     return np.asarray(read_internal_field(last / "eps2D")).reshape(case.ny, case.nx).T, case
 
 

@@ -61,7 +61,7 @@ def test_direct_and_pcg_give_the_same_pressure(both):
     _, direct_dir, _ = both["direct"]
     _, pcg_dir, pcg_log = both["PCG"]
     assert "DICPCG:  Solving for p" in pcg_log.read_text() and "bandedCholesky" not in pcg_log.read_text()
-    first_direct, first_pcg = time_folders(direct_dir)[1], time_folders(pcg_dir)[1]
+    first_direct, first_pcg = time_folders(direct_dir)[1][1], time_folders(pcg_dir)[1][1]
     assert round(float(first_direct.name) / DT) == 1
     p_direct = read_internal_field(first_direct / "p")
     p_pcg = read_internal_field(first_pcg / "p")

@@ -20,7 +20,7 @@ def _bed(slab_walls: bool) -> str:
     faces = "".join(f"fix             face{n} all wall/gran model hooke/stiffness tangential history "
                     f"primitive type {WALL_TYPE} zplane {z!r}\n" for n, z in enumerate((0.0, MAT.diameter)))
     return (header(D, L, MAT)
-            + "pair_style      hybrid/overlay gran model hooke/stiffness tangential history vdw/hamaker 1e-20\n"
+            + f"pair_style      hybrid/overlay gran model hooke/stiffness tangential history vdw/hamaker 1e-20 h0 {kernels.H0!r}\n"
               "pair_coeff      * * gran\npair_coeff      * * vdw/hamaker\n"
             + walls(D, L, MAT) + (faces if slab_walls else "") + "timestep        2.5e-7\n"
             + create_particles(x, y, MAT)

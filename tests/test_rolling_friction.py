@@ -28,7 +28,7 @@ def _rolling_speeds(folder, rolling_friction: float) -> np.ndarray:
     load = float(k.vdw_force(0.0, HAMAKER, mat.diameter, wall=True))
     x = np.array([radius - load / mat.kn])  # the overlap that balances the attraction
     script = (header(D, L, mat) + f"pair_style      gran {mat.contact_model}\npair_coeff      * *\n"
-              + walls(D, L, mat) + f"fix             wallvdw all wall/vdw {HAMAKER!r} walls xlo xhi\n"
+              + walls(D, L, mat) + f"fix             wallvdw all wall/vdw {HAMAKER!r} h0 {k.H0!r} walls xlo xhi\n"
               + f"timestep        {DT!r}\n" + create_particles(x, np.array([2.0e-3]), mat)
               + "set             atom 1 vy 1.0\n"
               + "fix             integrate all nve/sphere\n" + pseudo_2d()

@@ -168,8 +168,11 @@ def test_cells_smaller_than_three_particles_are_warned_of():
 
 def test_ctrl_c_stops_a_local_batch_cleanly_and_a_rerun_goes_on(tmp_path):
     sweep = tmp_path / "sweep.toml"
-    sweep.write_text(f'base = "{paths.CASES / "smoke"}"\nout = "runs"\n[set]\nend_time = 0.012\n'
-                     "checkpoint_every = 0.001\n[variants.first]\nseed = 1\n[variants.second]\nseed = 2\n")
+    # the first run long enough (about 15 s on a quiet machine) that the
+    # Ctrl-C lands while it goes; the second short: it only has to run
+    sweep.write_text(f'base = "{paths.CASES / "smoke"}"\nout = "runs"\n[set]\nend_time = 0.04\n'
+                     "checkpoint_every = 0.001\n[variants.first]\nseed = 1\n[variants.second]\nseed = 2\n"
+                     "end_time = 0.004\n")
     run_dir = tmp_path / "runs" / "first"
     batch = subprocess.Popen([*CLI, "batch", str(sweep)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                              text=True, env=ENV, start_new_session=True)

@@ -49,8 +49,8 @@ def _wall_over_core_gas(cfd_dir, nx, ny):
     """Time mean over t >= LATE of the wall cells' mean Uy over the central
     cells' (rows of the middle 70 % of the height)."""
     ratios = []
-    for folder in time_folders(cfd_dir):
-        if float(folder.name) < LATE - 1e-9:
+    for time, folder in time_folders(cfd_dir):
+        if time < LATE - 1e-9:
             continue
         uy = run_files.read_cells(folder, nx, ny).u[int(0.15 * ny):int(0.85 * ny), :, 1].mean(axis=0)
         ratios.append(0.5 * (uy[0] + uy[-1]) / uy[nx // 2 - 2:nx // 2 + 2].mean())

@@ -46,6 +46,7 @@ FixWallVdw::FixWallVdw(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg) 
       error->all(FLERR, ("fix wall/vdw: unknown keyword '" + key + "' (known: h0, cutgap, walls)").c_str());
     }
   }
+  if (!(h0_ > 0.0)) error->all(FLERR, "fix wall/vdw: give h0, the minimum separation that caps the force [m]");
   // The side walls by default: the inlet plane (ylo) is not a solid wall.
   if (!walls_given) walls_ = {{0, -1}, {0, +1}};
   vector_flag = 1;

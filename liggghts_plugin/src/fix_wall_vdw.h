@@ -3,7 +3,9 @@
 // with s = distance to the wall - R (for a diameter d_p: H_a d_p / (12 s^2)),
 // towards the wall, for gaps below the cut-off.
 //
-// Syntax: fix ID group wall/vdw H_a [h0 H0] [cutgap s_c] [walls FACE ...]
+// Syntax: fix ID group wall/vdw H_a h0 H0 [cutgap s_c] [walls FACE ...]
+//   h0 (required): the minimum separation that caps the force [m], the
+//   material's (the study's table), as pair vdw/hamaker's
 //   FACE = xlo xhi ylo yhi zlo zhi: faces of the simulation box; default
 //   xlo xhi ylo (the riser's side walls and its bottom; the slab's z faces
 //   are left out since particle centres sit in the mid-plane).
@@ -32,7 +34,7 @@ class FixWallVdw : public LAMMPS_NS::Fix {
   liggfoam::CallbackTimer force_timer_;
   struct Wall { int axis; int side; };  // side -1: lower face, +1: upper face
   std::vector<Wall> walls_;
-  double hamaker_ = 0.0, h0_ = 0.4e-9, cut_gap_ = -1.0;  // cut_gap < 0: the particle radius
+  double hamaker_ = 0.0, h0_ = -1.0, cut_gap_ = -1.0;  // h0 < 0: not given; cut_gap < 0: the particle radius
   double total_[3] = {0, 0, 0};
   bool total_current_ = false;
   double local_total_[3] = {0, 0, 0};

@@ -65,6 +65,8 @@ void PairVdwHamaker::settings(int narg, char **arg) {
                          "' (known: h0, cutgap)").c_str());
     }
   }
+  if (!(h0_ > 0.0))
+    error->all(FLERR, "pair_style vdw/hamaker: give h0, the minimum separation that caps the force [m]");
 }
 
 void PairVdwHamaker::write_restart_settings(FILE *fp) {

@@ -4,9 +4,10 @@
 // acting along the line of centres for surface gaps s below a cut-off gap
 // (pairs in contact included, with the capped value).
 //
-// Syntax: pair_style vdw/hamaker H_a [h0 H0] [cutgap s_c]
+// Syntax: pair_style vdw/hamaker H_a h0 H0 [cutgap s_c]
 //   H_a    Hamaker constant [J]
-//   h0     minimum separation that caps the force [m], default 0.4e-9
+//   h0     minimum separation that caps the force [m]; required: it is a
+//          parameter of the material (the study's table), not the style's
 //   cutgap largest surface gap that feels the force [m], default: the
 //          largest particle radius (d_p/2 for a monodisperse bed)
 #ifndef LIGGFOAM_PAIR_VDW_HAMAKER_H
@@ -35,7 +36,7 @@ class PairVdwHamaker : public LAMMPS_NS::Pair {
 
  private:
   double hamaker_ = 0.0;       // [J]
-  double h0_ = 0.4e-9;         // [m]
+  double h0_ = -1.0;           // [m]; < 0 until given
   double cut_gap_ = -1.0;      // [m]; < 0 until set (keyword or init_style)
   bool cut_gap_given_ = false;
   double max_radius_ = 0.0;    // largest radius present or to be inserted

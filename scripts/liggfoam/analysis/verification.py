@@ -167,8 +167,7 @@ def bed_pressure_drops(run_dir: Path) -> dict[str, np.ndarray]:
     out = {key: [] for key in ("time", "pressure_drop", "bed_porosity", "bed_height", "porosity_field",
                                "interior_gradient", "interior_porosity", "interior_rows")}
     cell_area = case.width * case.height / (case.nx * case.ny)
-    for folder in foam_io.time_folders(run_dir / "cfd"):
-        t = float(folder.name)
+    for t, folder in foam_io.time_folders(run_dir / "cfd"):
         if t <= 0 or not (folder / "p").is_file() or not (folder / "eps").is_file():
             continue
         p = folder / "p"
@@ -385,7 +384,7 @@ def check_packed_bed(run_dir: Path, settle_after: float = 0.01) -> dict:
     gradient = float(table["interior_gradient"][steady].mean())
     interior_eps = float(table["interior_porosity"][steady].mean())
     ergun = ergun_gradient(case.inlet_velocity, interior_eps, case)
-    written = {round(float(f.name), 9): f for f in foam_io.time_folders(run_dir / "cfd")}
+    written = {round(t, 9): f for t, f in foam_io.time_folders(run_dir / "cfd")}
     folders = {round(t, 9): written[round(t, 9)] for t in table["time"][steady]}
     structure = bed_structure(run_dir, case, folders)
     consistency = face_flux_consistency(run_dir, case, list(folders.values()))

@@ -68,16 +68,26 @@ def read_label_list(path: Path) -> np.ndarray:
     return values
 
 
-def time_folders(case_dir: Path) -> list[Path]:
-    """The case's time folders, in time order (0 included)."""
+def time_folders(case_dir: Path, *, decomposed: bool = False) -> list[tuple[float, Path]]:
+    """(time, folder) of every time folder of an OpenFOAM case, in time order
+    (0 included); `decomposed`: those of its processorK/ cases as well
+    (after the case's own, processor by processor). None if the case
+    folder does not exist."""
+    case_dir = Path(case_dir)
+    cases = [case_dir] + (sorted(p for p in case_dir.glob("processor*") if p.is_dir()) if decomposed else [])
     out = []
-    for child in Path(case_dir).iterdir():
-        if child.is_dir():
-            try:
-                out.append((float(child.name), child))
-            except ValueError:
-                pass
-    return [p for _, p in sorted(out)]
+    for case in cases:
+        if not case.is_dir():
+            continue
+        found = []
+        for child in case.iterdir():
+            if child.is_dir():
+                try:
+                    found.append((float(child.name), child))
+                except ValueError:
+                    pass
+        out += sorted(found)
+    return out
 
 
 def read_log_records(log: Path, key: str) -> list[dict[str, float]]:

@@ -38,8 +38,8 @@ def dem_input(vdw: bool, drag: bool, steps: int, material: Material, *, n: int =
     x, y = kernels.random_packing(n, D, height, material.diameter, seed=1)
     if vdw:
         pair = ("pair_style      hybrid/overlay gran model hooke/stiffness tangential history "
-                f"vdw/hamaker {HAMAKER!r}\npair_coeff      * * gran\npair_coeff      * * vdw/hamaker\n"
-                f"fix             wallvdw all wall/vdw {HAMAKER!r}\n")
+                f"vdw/hamaker {HAMAKER!r} h0 {kernels.H0!r}\npair_coeff      * * gran\n"
+                f"pair_coeff      * * vdw/hamaker\nfix             wallvdw all wall/vdw {HAMAKER!r} h0 {kernels.H0!r}\n")
     else:
         pair = "pair_style      gran model hooke/stiffness tangential history\npair_coeff      * *\n"
     reach = 3 * 2.5 * material.diameter if ranks > 1 else None  # fix pcdd/drag's 3h

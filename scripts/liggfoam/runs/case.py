@@ -76,6 +76,8 @@ class RunCase:
     seed: int = _key(1, "-", "random seed of the initial packing and of the feed")
     # models
     hamaker: float = _key(1.0e-20, "J", "Hamaker constant of the van der Waals force; 0 switches it off")
+    vdw_h0: float = _key(kernels.H0, "m", "minimum separation H0 of the van der Waals force: it is capped at "
+                                          "its value at H0 (pairs in contact included)")
     vdw_cutgap: float = _key(-1.0, "m", "gap beyond which van der Waals is cut off; < 0: d_p / 2")
     # the drag choice (physics.md 3.2a): law x porosity x correction
     drag_law: str = _key("study", "-", f"drag law: {', '.join(drag.LAWS)} (liggfoam keys: what each is)")
@@ -235,6 +237,12 @@ class RunCase:
                   "gravity": self.gravity}
         parameters = tuple((p.name, float(values[p.name])) for p in drag.CORRECTIONS[self.drag_correction].parameters)
         return drag.DragChoice(self.drag_law, self.drag_porosity, self.drag_correction, parameters)
+
+    @property
+    def vdw_cut_off_gap(self) -> float:
+        """The surface gap beyond which van der Waals is cut off [m]:
+        vdw_cutgap, or d_p / 2 when that is negative."""
+        return self.vdw_cutgap if self.vdw_cutgap > 0 else self.diameter / 2
 
     @property
     def interval(self) -> int:

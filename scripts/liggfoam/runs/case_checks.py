@@ -84,6 +84,10 @@ def _value_problems(case: RunCase) -> list[str]:
             out.append(f"{name}: must be a finite number, got {v!r}")
     if _number(case.hamaker) and case.hamaker < 0:
         out.append(f"hamaker: must be >= 0 (0 switches vdW off), got {case.hamaker}")
+    if _number(case.vdw_cutgap) and _number(case.diameter) and not (
+            _number(case.vdw_h0) and 0 < case.vdw_h0 < case.vdw_cut_off_gap):
+        out.append(f"vdw_h0: must be a length > 0 below the cut-off gap ({case.vdw_cut_off_gap!r} m), "
+                   f"got {case.vdw_h0!r}")
     if not (_number(case.restitution) and 0 < case.restitution <= 1):
         out.append(f"restitution: must lie in (0, 1], got {case.restitution!r}")
     for name in ("friction", "rolling_friction"):

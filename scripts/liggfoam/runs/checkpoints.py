@@ -38,19 +38,11 @@ def gas_step(case, dem_step: int) -> int:
     return -(-dem_step // case.interval)
 
 
-def gas_time_folders(run_dir: Path) -> list[tuple[float, Path]]:
-    """(time, folder) of every gas time folder, those of a decomposed case
-    (cfd/processorK/TIME) included."""
-    cfd = Path(run_dir) / "cfd"
-    cases = [cfd] + sorted(p for p in cfd.glob("processor*") if p.is_dir())
-    return [(float(folder.name), folder) for case_dir in cases for folder in time_folders(case_dir)]
-
-
 def _gas_folders(run_dir: Path, case, step: int) -> list[Path]:
     """The time folder(s) that go with the DEM restart of `step` ([] until
     written; one per rank for a decomposed case)."""
     time = gas_step(case, step) * case.cfd_dt
-    found = [folder for value, folder in gas_time_folders(run_dir)
+    found = [folder for value, folder in time_folders(Path(run_dir) / "cfd", decomposed=True)
              if abs(value - time) <= 1e-9 * max(time, case.cfd_dt)]
     return found if len(found) == (case.cfd_ranks if case.cfd_ranks > 1 else 1) else []
 

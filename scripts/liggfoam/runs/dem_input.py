@@ -32,7 +32,7 @@ def new_run(case: RunCase, address: str) -> str:
     x, y = case.initial_packing()
     return (f"# liggfoam run of case {case.name}: generated, do not edit (edit case.toml)\n"
             + header(case.width, case.height, case.material, ghost_reach=3 * h if case.dem_ranks > 1 else None,
-                     pair_reach=case.diameter + (_vdw_cutgap(case) if case.hamaker > 0 else 0.0),
+                     pair_reach=case.diameter + (case.vdw_cut_off_gap if case.hamaker > 0 else 0.0),
                      periodic_y=case.riser == "periodic")
             + _contacts(case)
             + f"timestep        {case.dem_dt!r}\n"
@@ -42,19 +42,15 @@ def new_run(case: RunCase, address: str) -> str:
             + run_commands(case, 0))
 
 
-def _vdw_cutgap(case: RunCase) -> float:
-    return case.vdw_cutgap if case.vdw_cutgap > 0 else case.diameter / 2
-
-
 def _contacts(case: RunCase) -> str:
     """Particle pairs (contact, and vdW when H_a > 0) and the walls."""
-    mat, cut = case.material, _vdw_cutgap(case)
+    mat, cut = case.material, case.vdw_cut_off_gap
     if case.hamaker > 0:
         pair = (f"pair_style      hybrid/overlay gran {mat.contact_model} "
-                f"vdw/hamaker {case.hamaker!r} cutgap {cut!r}\n"
+                f"vdw/hamaker {case.hamaker!r} h0 {case.vdw_h0!r} cutgap {cut!r}\n"
                 "pair_coeff      * * gran\npair_coeff      * * vdw/hamaker\n")
         faces = "xlo xhi ylo" if case.inlet_vdw else "xlo xhi"
-        wall_vdw = f"fix             wallvdw all wall/vdw {case.hamaker!r} cutgap {cut!r} walls {faces}\n"
+        wall_vdw = f"fix             wallvdw all wall/vdw {case.hamaker!r} h0 {case.vdw_h0!r} cutgap {cut!r} walls {faces}\n"
     else:
         pair = f"pair_style      gran {mat.contact_model}\npair_coeff      * *\n"
         wall_vdw = ""

@@ -24,6 +24,7 @@ import re
 import shutil
 from pathlib import Path
 
+from ..base import foam_io
 from ..base.atomic_files import write_text
 from . import checkpoints, run_files, time_series
 from .case import RunCase
@@ -173,7 +174,7 @@ def set_aside_after(run_dir: Path, case, step: int, gas_time: float) -> Path:
     for path in (run_dir / "vtk").glob("gas_*.vtu"):
         if _is_number(path.name[4:-4]) and after_gas_time(float(path.name[4:-4])):
             _move(run_dir, path, into)
-    for time, folder in checkpoints.gas_time_folders(run_dir):
+    for time, folder in foam_io.time_folders(run_dir / "cfd", decomposed=True):
         if after_gas_time(time):
             _move(run_dir, folder, into)
     time_series.cut(run_dir, case, step, gas_time, into)

@@ -198,11 +198,7 @@ class CellFields:
 
 def field_times(run_dir: Path) -> list[tuple[float, Path]]:
     """(time, folder) of every written gas time with an eps field (t > 0)."""
-    case_dir = Path(run_dir) / "cfd"
-    if not case_dir.is_dir():
-        return []
-    return [(float(p.name), p) for p in foam_io.time_folders(case_dir)
-            if float(p.name) > 0 and (p / "eps").is_file()]
+    return [(t, p) for t, p in foam_io.time_folders(Path(run_dir) / "cfd") if t > 0 and (p / "eps").is_file()]
 
 
 def complete_field_times(run_dir: Path) -> list[tuple[float, Path]]:
