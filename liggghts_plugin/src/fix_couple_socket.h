@@ -1,4 +1,5 @@
-// fix couple/socket: the DEM end of the coupling (coupling/PROTOCOL.md).
+// fix couple/socket: the DEM end of the coupling (coupling/PROTOCOL.md; the
+// style page: docs/styles/fix_couple_socket.md).
 // Every `interval` DEM steps the root rank gathers id, position, velocity,
 // radius and mean drag of the group's particles, sends them to the CFD
 // side, receives the gas at each particle and the cell porosity field, and

@@ -3,7 +3,7 @@
 // over the particle's neighbourhood (PCDD), the drag of the chosen law, and
 // the pressure-gradient force -V_p grad(p). The gas (velocity, pressure
 // gradient, cell porosity) comes from a GasField: uniform or a cell file
-// here, the socket in coupled runs. Syntax and keywords: liggghts_plugin/README.md.
+// here, the socket in coupled runs. Syntax and keywords: docs/styles/fix_pcdd_drag.md.
 #ifndef LIGGFOAM_FIX_PCDD_DRAG_H
 #define LIGGFOAM_FIX_PCDD_DRAG_H
 

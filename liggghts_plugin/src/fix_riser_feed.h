@@ -8,7 +8,7 @@
 // step; a particle that finds no place stops the run. Deterministic for a
 // given seed whatever the rank count: rank 0 draws every position against
 // all particles in the zone.
-// Syntax and keywords: liggghts_plugin/README.md.
+// Syntax and keywords: docs/styles/fix_riser_feed.md.
 #ifndef LIGGFOAM_FIX_RISER_FEED_H
 #define LIGGFOAM_FIX_RISER_FEED_H
 
