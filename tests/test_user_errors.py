@@ -126,12 +126,12 @@ def test_keys_lists_every_case_key_with_its_unit_and_default():
     result = _call("keys")
     assert result.returncode == 0
     lines = result.stdout.splitlines()
-    assert lines[0].split() == ["key", "unit", "default", "meaning"]
+    assert lines[0].split() == ["key", "goes", "to", "unit", "default", "meaning"]
     table = lines[1:lines.index("")]
-    listed = {line.split()[0]: line.split()[1:3] for line in table}
+    listed = {line.split()[0]: line.split()[1:4] for line in table}
     assert list(listed) == [f.name for f in fields(RunCase)]
-    assert listed["width"] == ["m", "0.0025"] and listed["hamaker"] == ["J", "1e-20"]
-    assert listed["drag_law"] == ["-", "'study'"] and listed["drag_correction"] == ["-", "'none'"]
+    assert listed["width"] == ["dem+gas", "m", "0.0025"] and listed["hamaker"] == ["dem", "J", "1e-20"]
+    assert listed["drag_law"] == ["dem", "-", "'study'"] and listed["dense_eps"] == ["post", "-", "0.85"]
     assert all(f.metadata["meaning"] and f.metadata["unit"] for f in fields(RunCase))
     # then the drag family: every law, porosity, correction with its parameters, older name
     from liggfoam.models import drag

@@ -21,7 +21,7 @@ Foam::couplingCloud::couplingCloud(const fvMesh& mesh, const dictionary& dict)
     mode_(sourceMode::none),
     loaded_(-1),
     weights_(weightScheme::cell),
-    rampSteps_(dict.getOrDefault<label>("volumeRampSteps", 50)),
+    rampSteps_(dict.get<label>("volumeRampSteps")),
     conservingVolume_(true),
     haveIds_(false)
 {
@@ -32,7 +32,7 @@ Foam::couplingCloud::couplingCloud(const fvMesh& mesh, const dictionary& dict)
         g.get<scalar>("x0"), g.get<scalar>("x1"),
         g.get<scalar>("y0"), g.get<scalar>("y1"),
         // a periodic riser: the top row's neighbour is the bottom row
-        g.getOrDefault<bool>("periodic", false)
+        g.get<bool>("periodic")
     };
     if (grid_.nx < 1 || grid_.ny < 1 || grid_.x1 <= grid_.x0 || grid_.y1 <= grid_.y0)
     {
@@ -47,7 +47,7 @@ Foam::couplingCloud::couplingCloud(const fvMesh& mesh, const dictionary& dict)
     }
     checkMesh();
 
-    const word weights = dict.getOrDefault<word>("couplingWeights", "cell");
+    const word weights = dict.get<word>("couplingWeights");
     if (weights == "cell") weights_ = weightScheme::cell;
     else if (weights == "bilinear") weights_ = weightScheme::bilinear;
     else if (weights == "wallNodes") weights_ = weightScheme::wallNodes;
@@ -63,7 +63,7 @@ Foam::couplingCloud::couplingCloud(const fvMesh& mesh, const dictionary& dict)
             << "couplingWeights wallNodes needs an inlet and an outlet: a periodic riser takes cell or bilinear"
             << exit(FatalIOError);
     }
-    const word continuity = dict.getOrDefault<word>("continuityVolume", "conserving");
+    const word continuity = dict.get<word>("continuityVolume");
     if (continuity == "conserving") conservingVolume_ = true;
     else if (continuity == "mapped") conservingVolume_ = false;
     else

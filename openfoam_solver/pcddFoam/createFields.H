@@ -171,7 +171,7 @@ volVectorField Fp
 // alone, stable only while dt K / (rho_g eps) stays below about 1.
 const word dragCoupling
 (
-    couplingProperties.getOrDefault<word>("dragCoupling", "semiImplicit")
+    couplingProperties.get<word>("dragCoupling")
 );
 if (dragCoupling != "semiImplicit" && dragCoupling != "explicit")
 {
@@ -188,7 +188,7 @@ Info<< "dragCoupling " << dragCoupling << nl << endl;
 // e.g. a particle settling in gas that stays at rest.
 const word momentumCoupling
 (
-    couplingProperties.getOrDefault<word>("momentumCoupling", "twoWay")
+    couplingProperties.get<word>("momentumCoupling")
 );
 if (momentumCoupling != "twoWay" && momentumCoupling != "oneWay")
 {
@@ -214,9 +214,8 @@ volScalarField Kdrag
 );
 
 // pseudo2D study (the study's reading) or consistent: how much of the
-// slab's drag the gas takes (pseudo2DReaction.H). A run made before the
-// option has no entry and ran as the study reads it.
-const word pseudo2D(couplingProperties.getOrDefault<word>("pseudo2D", "study"));
+// slab's drag the gas takes (pseudo2DReaction.H).
+const word pseudo2D(couplingProperties.get<word>("pseudo2D"));
 if (pseudo2D != "study" && pseudo2D != "consistent")
 {
     FatalIOErrorInFunction(couplingProperties)
@@ -264,8 +263,8 @@ const vectorField inletSuperficial
         mesh
     ).boundaryField()[inletPatchU]
 );
-const scalar inletRampStart(couplingProperties.getOrDefault<scalar>("inletRampStart", 0));
-const scalar inletRampTime(couplingProperties.getOrDefault<scalar>("inletRampTime", 0));
+const scalar inletRampStart(couplingProperties.get<scalar>("inletRampStart"));
+const scalar inletRampTime(couplingProperties.get<scalar>("inletRampTime"));
 const bool inletRamped = inletRampStart > 0 || inletRampTime > 0;
 if (inletRamped)
 {

@@ -17,8 +17,8 @@ Foam::meanFlowDrive::meanFlowDrive(const fvMesh& mesh, const dictionary& couplin
     if (!active_) return;
     const dictionary& d = couplingProperties.subDict("meanFlow");
     superficial_ = d.get<scalar>("superficialVelocity");
-    rampStart_ = d.getOrDefault<scalar>("rampStart", 0);
-    rampTime_ = d.getOrDefault<scalar>("rampTime", 0);
+    rampStart_ = d.get<scalar>("rampStart");
+    rampTime_ = d.get<scalar>("rampTime");
     if (rampStart_ < 0 || rampTime_ < 0)
     {
         FatalIOErrorInFunction(d)

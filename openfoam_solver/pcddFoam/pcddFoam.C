@@ -103,6 +103,8 @@ int main(int argc, char *argv[])
             << "-couplingSchedule must be lockstep or overlapped, not "
             << schedule << exit(FatalError);
     }
+    // Read whether coupled or not, so that a case missing it fails either way.
+    const scalar maxParticleCfl = couplingProperties.get<scalar>("maxParticleCfl");
     if (args.found("couple"))
     {
         link.reset
@@ -116,13 +118,16 @@ int main(int argc, char *argv[])
                 couplingProperties.get<scalar>("demTimeStep"),
                 couplingProperties.getOrDefault<label>("capacity", 10000000),
                 schedule,
-                couplingProperties.getOrDefault<scalar>("maxParticleCfl", GREAT)
+                maxParticleCfl
             )
         );
     }
 
-    const scalar maxCourant = couplingProperties.getOrDefault<scalar>("maxCourant", GREAT);
-    const label checkpointEvery = couplingProperties.getOrDefault<label>("checkpointEvery", 0);
+    // Every key of system/caseParameters is read without a default of the
+    // solver's own: the case generator writes each one (a missing one is
+    // an error naming it).
+    const scalar maxCourant = couplingProperties.get<scalar>("maxCourant");
+    const label checkpointEvery = couplingProperties.get<label>("checkpointEvery");
 
     // Numerical guards: the first problem any rank found stops the run,
     // with the time step named (the DEM side is told first).

@@ -185,11 +185,13 @@ def _keys(args: argparse.Namespace) -> int:
     if args.schema:
         sys.stdout.write(case_file.schema_text())
         return 0
-    rows = [(k["name"], k["unit"], repr(k["default"]), k["meaning"]) for k in case_file.key_table()]
-    widths = [max(len(r[k]) for r in rows + [("key", "unit", "default", "")]) for k in range(3)]
-    print("  ".join(h.ljust(w) for h, w in zip(("key", "unit", "default"), widths)) + "  meaning")
+    heads = ("key", "goes to", "unit", "default")
+    rows = [(k["name"], "+".join(k["goes_to"]), k["unit"], repr(k["default"]), k["meaning"])
+            for k in case_file.key_table()]
+    widths = [max(len(r[k]) for r in rows + [heads]) for k in range(len(heads))]
+    print("  ".join(h.ljust(w) for h, w in zip(heads, widths)) + "  meaning")
     for row in rows:
-        print("  ".join(v.ljust(w) for v, w in zip(row[:3], widths)) + "  " + row[3])
+        print("  ".join(v.ljust(w) for v, w in zip(row[:-1], widths)) + "  " + row[-1])
     print("\n" + _drag_family())
     return 0
 
@@ -425,7 +427,7 @@ def build_parser() -> argparse.ArgumentParser:
                      help="another definition of a statistic, as for post")
     rep.set_defaults(handler=_report)
 
-    keys = sub.add_parser("keys", help="every case key with its unit, default and meaning",
+    keys = sub.add_parser("keys", help="every case key with where it goes, its unit, default and meaning",
                           description="The keys a case.toml (or --set) may give, from the one place their "
                                       "defaults live (scripts/liggfoam/runs/case.py).")
     keys.add_argument("--schema", action="store_true",

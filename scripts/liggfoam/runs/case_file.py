@@ -26,9 +26,11 @@ _JSON_TYPES = {"float": "number", "int": "integer", "str": "string", "bool": "bo
 
 
 def key_table() -> list[dict]:
-    """name, type (a TOML/JSON type word), unit, default, meaning and the
-    words it takes (or None), of every case key, in RunCase's order."""
-    return [{"name": f.name, "type": _JSON_TYPES[str(f.type)], "unit": f.metadata.get("unit", "-"),
+    """name, type (a TOML/JSON type word), where it goes (dem, gas, launcher,
+    post), unit, default, meaning and the words it takes (or None), of every
+    case key, in RunCase's order."""
+    return [{"name": f.name, "type": _JSON_TYPES[str(f.type)], "goes_to": list(f.metadata["goes_to"]),
+             "unit": f.metadata.get("unit", "-"),
              "default": f.default if f.default is not MISSING else None,
              "meaning": f.metadata.get("meaning", ""), "choices": WORD_CHOICES.get(f.name)}
             for f in fields(RunCase)]
