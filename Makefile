@@ -11,7 +11,7 @@ BIN   := build/bin
 
 COUPLING_HEADERS := $(wildcard coupling/include/liggfoam/*.h)
 PLUGIN_SOURCES := $(wildcard liggghts_plugin/CMakeLists.txt liggghts_plugin/src/* liggghts_plugin/tests/*) $(COUPLING_HEADERS)
-SOLVER_SOURCES := $(wildcard openfoam_solver/pcddFoam/*.[CH] openfoam_solver/pcddFoam/Make/*) $(COUPLING_HEADERS)
+SOLVER_SOURCES := $(wildcard openfoam_solver/pcddFoam/*.[CH] openfoam_solver/pcddFoam/*/*.[CH] openfoam_solver/pcddFoam/*/*/*.[CH] openfoam_solver/pcddFoam/Make/*) $(COUPLING_HEADERS)
 CLOCK_SOURCES := $(wildcard openfoam_solver/gasClockCheck/*.C openfoam_solver/gasClockCheck/Make/*) $(COUPLING_HEADERS)
 
 .PHONY: all deps build test bench case demo clean

@@ -145,3 +145,24 @@ def test_the_dem_input_gives_both_vdw_styles_the_cases_h0():
         pair = next(line for line in text.splitlines() if line.startswith("pair_style"))
         wall = next(line for line in text.splitlines() if "wall/vdw" in line)
         assert f" h0 {h0!r} " in pair and f" h0 {h0!r} " in wall
+
+
+def test_a_run_made_with_a_retired_scheme_is_refused_naming_it(tmp_path):
+    """The older coupling-weight scheme wallNodes is retired: resuming a run
+    made with it stops before anything is written, one line naming it."""
+    import dataclasses
+    import json
+    import subprocess
+
+    from liggfoam.runs.case import RunCase
+
+    values = dataclasses.asdict(RunCase(name="old"))
+    values["coupling_weights"] = "wallNodes"
+    (tmp_path / "inputs.json").write_text(json.dumps(values))
+    before = sorted(p.name for p in tmp_path.iterdir())
+    result = subprocess.run([str(paths.ROOT / ".venv" / "bin" / "liggfoam"), "run", "--resume", str(tmp_path)],
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and "coupling_weights: wallNodes:" in lines[0] and "retired" in lines[0], result.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == before

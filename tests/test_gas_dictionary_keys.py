@@ -61,3 +61,19 @@ def test_a_missing_entry_is_an_error_naming_it(meshed, tmp_path, key):
                 break
     assert result.returncode != 0, f"{key}: nothing failed without it (read with a default, or not read)"
     assert re.search(rf"\b{key}\b", output), f"{key}: the error does not name it:\n{output[-1500:]}"
+
+
+def test_the_solvers_coupling_weights_are_the_reference_kernels(meshed, tmp_path):
+    """The couplingWeights family pcddFoam holds (its run-time selection
+    table, listed when a name is none of it) is the reference kernels'."""
+    from liggfoam.models import kernels
+
+    case_dir = shutil.copytree(meshed, tmp_path / "case")
+    parameters = case_dir / "system" / "caseParameters"
+    parameters.write_text(re.sub(r"^couplingWeights\s.*$", "couplingWeights   nosuch;", parameters.read_text(),
+                                 flags=re.MULTILINE))
+    result = _run([str(paths.executable("pcddFoam")), "-case", str(case_dir)], case_dir)
+    assert result.returncode != 0
+    listed = re.search(r"couplingWeights nosuch is none of\s*\d+\s*\(([^)]*)\)", result.stdout + result.stderr)
+    assert listed, (result.stdout + result.stderr)[-1500:]
+    assert sorted(listed.group(1).split()) == sorted(kernels.COUPLING_WEIGHTS)

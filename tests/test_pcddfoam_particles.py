@@ -202,39 +202,6 @@ def test_fixed_bed_momentum_balance_and_interstitial_velocity(tmp_path, pcdd_foa
     assert -phi_in.sum() == pytest.approx(case.inlet_velocity * area, rel=1e-12)
 
 
-def test_wall_nodes_interpolation_linear_field_and_no_slip(tmp_path, pcdd_foam):
-    """The older scheme (couplingWeights wallNodes), U set to a linear field
-    inside (walls no-slip): the bilinear values at particles within the
-    cell-centre hull are the field's (1e-10); at a wall they are zero;
-    between the wall and the first centre they are linear."""
-    case = GasCase(particle_source="file", coupling_weights="wallNodes")
-    dx, dy = case.width / case.nx, case.height / case.ny
-    xc = (np.arange(case.nx) + 0.5) * dx
-    yc = (np.arange(case.ny) + 0.5) * dy
-    X, Y = np.meshgrid(xc, yc)  # (ny, nx): x fastest when flattened
-
-    def field(x, y):
-        return np.stack([0.2 + 300.0 * x - 4.0 * y, 1.0 - 100.0 * x + 25.0 * y], axis=-1)
-
-    rng = np.random.default_rng(12)
-    inner_x = rng.uniform(xc[0], xc[-1], 40)
-    inner_y = rng.uniform(yc[0], yc[-1], 40)
-    wall_y = rng.uniform(yc[0], yc[-1], 4)
-    px = np.concatenate([inner_x, [0.0, 0.0, case.width, case.width], [dx / 4]])
-    py = np.concatenate([inner_y, wall_y, [yc[40]]])
-    case_dir = write_case(tmp_path / "case", case)
-    write_particles(case_dir / "constant" / "particles", px, py, 1e-7)  # tiny discs
-    values = field(X.ravel(), Y.ravel())
-    set_cell_velocity(case_dir, values)
-    mesh_case(case_dir)
-    gas_at_particles(case_dir)
-    gas = read_particle_gas(case_dir / "0")
-    np.testing.assert_allclose(gas[:40, 2:4], field(inner_x, inner_y), rtol=1e-10, atol=1e-12)
-    assert np.all(gas[40:44, 2:5] == 0.0), "no-slip at the walls"
-    first_cell = field(xc[0], yc[40])
-    np.testing.assert_allclose(gas[44, 2:4], 0.5 * first_cell, rtol=1e-10)
-
-
 def _riser_particles_in_every_edge_cell(case: GasCase, rng):
     """Random particles in every wall, inlet, outlet and corner cell, some at
     a wall exactly, and random ones inside."""
@@ -249,7 +216,7 @@ def _riser_particles_in_every_edge_cell(case: GasCase, rng):
     return x, y
 
 
-@pytest.mark.parametrize("scheme", ["cell", "bilinear", "wallNodes"])
+@pytest.mark.parametrize("scheme", k.COUPLING_WEIGHTS)
 def test_the_gas_a_particle_feels_and_its_reaction_use_the_same_cells(tmp_path, pcdd_foam, scheme):
     """Random gas velocity and pressure per cell, random particle forces, a
     particle in every wall and corner cell. Consistency (physics.md 3.3): for
@@ -258,9 +225,7 @@ def test_the_gas_a_particle_feels_and_its_reaction_use_the_same_cells(tmp_path, 
     value, for U, grad(p) and the porosity, with the reference weights of
     liggfoam.models.kernels.coupling_weights (1e-12 of the largest value); so the
     power the gas gives the particles, sum_p F_p . U_p, equals what it loses,
-    sum_c V_c Fp_c . U_c, to round-off. The older wallNodes scheme breaks the
-    power identity (its wall-cell particles feel less than their cells'
-    gas): the test shows it by more than 1 %."""
+    sum_c V_c Fp_c . U_c, to round-off."""
     case = GasCase(particle_source="file", nx=10, ny=12, height=3e-3, coupling_weights=scheme)
     rng = np.random.default_rng(21)
     x, y = _riser_particles_in_every_edge_cell(case, rng)
@@ -281,9 +246,6 @@ def test_the_gas_a_particle_feels_and_its_reaction_use_the_same_cells(tmp_path, 
     volume = (case.width / case.nx) * (case.height / case.ny) * case.thickness
     power_particles = float((force * gas[:, 2:5]).sum())
     power_gas = float((fp * u_cells).sum() * volume)
-    if scheme == "wallNodes":
-        assert abs(power_particles / power_gas - 1) > 0.01, "the older scheme is not its own transpose"
-        return
     cells, weights = k.coupling_weights(x, y, np.linspace(0, case.width, case.nx + 1),
                                         np.linspace(0, case.height, case.ny + 1), scheme)
     deposit = np.zeros((n_cells, 3))

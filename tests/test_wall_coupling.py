@@ -9,15 +9,14 @@ With the default consistent weights (`cell`: a particle's gas and its
 reaction in the same cell) the wall-cell gas stays no faster than the core
 (time mean over 5-10 ms of wall/core <= 1, the single-phase profile giving
 less than 1) and the particles within 90 um of a wall stay at no less than
-0.85 of the mean density (they may gather there: wall strands). With the
-older `wallNodes` scheme (the gas towards zero at the walls, the reaction
-whole into the cell) the wall cells' gas loses part of its particle sink
-and runs ahead of the core, and the walls thin out: both checks fail on
-it, so the test can fail."""
+0.85 of the mean density (they may gather there: wall strands). The
+toolkit's older scheme, retired since (the gas towards zero at the walls,
+the reaction whole into the cell), failed both: its wall cells' gas lost
+part of its particle sink, ran ahead of the core and thinned the walls
+(docs/physics.md)."""
 
 from __future__ import annotations
 
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import replace
 
 import numpy as np
@@ -79,9 +78,7 @@ def _wall_density(run_dir, case):
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
     folder = tmp_path_factory.mktemp("walls")
-    schemes = ("cell", "wallNodes")
-    with ThreadPoolExecutor(2) as pool:  # lockstep: one core each
-        summaries = dict(zip(schemes, pool.map(lambda s: run(_riser(s), folder / s, echo=_quiet), schemes)))
+    summaries = {"cell": run(_riser("cell"), folder / "cell", echo=_quiet)}
     out = {}
     for scheme, summary in summaries.items():
         assert summary["status"] == "complete", summary.get("messages")
@@ -108,9 +105,3 @@ def test_consistent_weights_keep_the_walls(runs):
     assert cell["particles"] == 2058
     assert cell["gas"] <= 1.0, f"wall-cell gas {cell['gas']:.3f} of the core's ({runs})"
     assert cell["density"] >= 0.85, f"near-wall density {cell['density']:.3f} of the mean ({runs})"
-
-
-def test_the_older_scheme_shows_the_defect(runs):
-    old = runs["wallNodes"]
-    assert old["gas"] > 1.0 and old["gas"] > runs["cell"]["gas"] + 0.05, runs
-    assert old["density"] < 0.85, runs

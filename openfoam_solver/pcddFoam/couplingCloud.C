@@ -1,7 +1,5 @@
 #include "couplingCloud.H"
 
-#include "emptyFvPatch.H"
-#include "wallFvPatch.H"
 
 #include "liggfoam/tensor_grid.h"
 
@@ -20,7 +18,6 @@ Foam::couplingCloud::couplingCloud(const fvMesh& mesh, const dictionary& dict)
     epsMin_(dict.get<scalar>("epsMin")),
     mode_(sourceMode::none),
     loaded_(-1),
-    weights_(weightScheme::cell),
     rampSteps_(dict.get<label>("volumeRampSteps")),
     conservingVolume_(true),
     haveIds_(false)
@@ -48,21 +45,7 @@ Foam::couplingCloud::couplingCloud(const fvMesh& mesh, const dictionary& dict)
     checkMesh();
 
     const word weights = dict.get<word>("couplingWeights");
-    if (weights == "cell") weights_ = weightScheme::cell;
-    else if (weights == "bilinear") weights_ = weightScheme::bilinear;
-    else if (weights == "wallNodes") weights_ = weightScheme::wallNodes;
-    else
-    {
-        FatalIOErrorInFunction(dict)
-            << "couplingWeights must be cell, bilinear or wallNodes, got " << weights
-            << exit(FatalIOError);
-    }
-    if (grid_.periodic_y && weights_ == weightScheme::wallNodes)
-    {
-        FatalIOErrorInFunction(dict)
-            << "couplingWeights wallNodes needs an inlet and an outlet: a periodic riser takes cell or bilinear"
-            << exit(FatalIOError);
-    }
+    weights_ = couplingWeights::New(weights, grid_);
     const word continuity = dict.get<word>("continuityVolume");
     if (continuity == "conserving") conservingVolume_ = true;
     else if (continuity == "mapped") conservingVolume_ = false;
@@ -410,35 +393,9 @@ void Foam::couplingCloud::setStencils()
     const size_t n = x_.size();
     stencilCell_.assign(kStencil*n, 0);
     stencilWeight_.assign(kStencil*n, 0.0);
-    if (weights_ != weightScheme::bilinear)
-    {
-        for (size_t p = 0; p < n; ++p)
-        {
-            stencilCell_[kStencil*p] = grid_.cell_of(x_[p], y_[p]);
-            stencilWeight_[kStencil*p] = 1.0;
-        }
-        return;
-    }
-    // Periodic: one more row of centres beyond each end, standing for the
-    // row at the other end, so that a particle near the seam weighs both.
-    const label extra = grid_.periodic_y ? 1 : 0;
-    std::vector<double> xs(grid_.nx), ys(grid_.ny + 2*extra);
-    for (label i = 0; i < grid_.nx; ++i) xs[i] = grid_.x0 + (i + 0.5)*grid_.dx();
-    for (label j = 0; j < label(ys.size()); ++j) ys[j] = grid_.y0 + (j - extra + 0.5)*grid_.dy();
-    auto row = [&](label j) { return (j - extra + grid_.ny) % grid_.ny; };
     for (size_t p = 0; p < n; ++p)
     {
-        const liggfoam::BilinearWeights w =
-            liggfoam::bilinear_weights(xs, ys, x_[p], grid_.wrapped_y(y_[p]));
-        const label j0 = row(w.j0), j1 = row(w.j1);
-        const label cells[kStencil] =
-            {w.i0 + grid_.nx*j0, w.i1 + grid_.nx*j0, w.i0 + grid_.nx*j1, w.i1 + grid_.nx*j1};
-        const double weights[kStencil] = {w.w00, w.w10, w.w01, w.w11};
-        for (int k = 0; k < kStencil; ++k)
-        {
-            stencilCell_[kStencil*p + k] = cells[k];
-            stencilWeight_[kStencil*p + k] = weights[k];
-        }
+        weights_->stencil(x_[p], y_[p], &stencilCell_[kStencil*p], &stencilWeight_[kStencil*p]);
     }
 }
 
@@ -557,91 +514,6 @@ Foam::vector Foam::couplingCloud::totalForce() const
 }
 
 
-namespace
-{
-
-// Node values of a vector field on the grid of cell centres plus boundary
-// faces: (nx + 2) x (ny + 2) nodes, x fastest, from the cell values of the
-// whole grid (`cells`) and the faces of every rank. With useBoundary the
-// edge nodes take the patch face values (walls win at the corners),
-// otherwise the adjacent cell's value.
-void nodeValues
-(
-    const Foam::volVectorField& field,
-    const Foam::vectorField& cells,
-    const liggfoam::UniformGrid& g,
-    const Foam::labelList& globalCell,
-    bool useBoundary,
-    std::vector<double>& values
-)
-{
-    using namespace Foam;
-    const label nxn = g.nx + 2, nyn = g.ny + 2;
-
-    // Face values of the boundary nodes: patches first, walls over them.
-    vectorField patchValue(nxn*nyn, Zero), wallValue(nxn*nyn, Zero);
-    scalarField patchSet(nxn*nyn, 0), wallSet(nxn*nyn, 0);
-    if (useBoundary)
-    {
-        const fvMesh& mesh = field.mesh();
-        forAll(mesh.boundary(), patchi)
-        {
-            const fvPatch& patch = mesh.boundary()[patchi];
-            if (patch.size() == 0 || isA<emptyFvPatch>(patch) || patch.coupled()) continue;
-            const bool isWall = isA<wallFvPatch>(patch);
-            const fvPatchVectorField& pf = field.boundaryField()[patchi];
-            const vectorField normals(patch.nf());
-            vectorField& value = isWall ? wallValue : patchValue;
-            scalarField& set = isWall ? wallSet : patchSet;
-            forAll(patch, facei)
-            {
-                const label cell = globalCell[patch.faceCells()[facei]];
-                const label ci = cell % g.nx, cj = cell / g.nx;
-                const vector& n = normals[facei];
-                label i = ci + 1, j = cj + 1;
-                if (mag(n.x()) > 0.5) i = n.x() < 0 ? 0 : g.nx + 1;
-                else j = n.y() < 0 ? 0 : g.ny + 1;
-                value[i + nxn*j] = pf[facei];
-                set[i + nxn*j] = 1;
-                if (isWall)
-                {
-                    // The wall value also at the corner nodes beside it.
-                    if (cj == 0) { value[i] = pf[facei]; set[i] = 1; }
-                    if (cj == g.ny - 1) { value[i + nxn*(g.ny + 1)] = pf[facei]; set[i + nxn*(g.ny + 1)] = 1; }
-                }
-            }
-        }
-        for (vectorField* v : {&patchValue, &wallValue})
-        {
-            Pstream::listCombineGather(*v, plusEqOp<vector>());
-            Pstream::listCombineScatter(*v);
-        }
-        for (scalarField* v : {&patchSet, &wallSet})
-        {
-            Pstream::listCombineGather(*v, plusEqOp<scalar>());
-            Pstream::listCombineScatter(*v);
-        }
-    }
-
-    values.assign(3*nxn*nyn, 0.0);
-    for (label j = 0; j < nyn; ++j)
-    {
-        for (label i = 0; i < nxn; ++i)
-        {
-            const label node = i + nxn*j;
-            const label ci = std::clamp<label>(i - 1, 0, g.nx - 1);
-            const label cj = std::clamp<label>(j - 1, 0, g.ny - 1);
-            vector v = cells[ci + g.nx*cj];
-            if (wallSet[node] > 0) v = wallValue[node]/wallSet[node];
-            else if (patchSet[node] > 0) v = patchValue[node]/patchSet[node];
-            for (direction c = 0; c < 3; ++c) values[3*node + c] = v[c];
-        }
-    }
-}
-
-}
-
-
 std::vector<double> Foam::couplingCloud::globalPorosity(const volScalarField& eps) const
 {
     scalarField global(grid_.nx*grid_.ny, 0.0);
@@ -668,42 +540,18 @@ void Foam::couplingCloud::interpolate
 {
     const std::vector<double> porosity = globalPorosity(eps);
     const size_t n = x_.size();
-    if (weights_ == weightScheme::wallNodes)
+    // The transpose of setSource: the same cells, the same weights.
+    const vectorField uCells(globalCells(U)), gCells(globalCells(gradP));
+    for (size_t p = 0; p < n; ++p)
     {
-        std::vector<double> xs(grid_.nx + 2), ys(grid_.ny + 2);
-        xs.front() = grid_.x0;
-        xs.back() = grid_.x1;
-        ys.front() = grid_.y0;
-        ys.back() = grid_.y1;
-        for (label i = 0; i < grid_.nx; ++i) xs[i + 1] = grid_.x0 + (i + 0.5)*grid_.dx();
-        for (label j = 0; j < grid_.ny; ++j) ys[j + 1] = grid_.y0 + (j + 0.5)*grid_.dy();
-
-        std::vector<double> uNodes, gNodes;
-        nodeValues(U, globalCells(U), grid_, globalCell_, true, uNodes);
-        nodeValues(gradP, globalCells(gradP), grid_, globalCell_, false, gNodes);
-        for (size_t p = 0; p < n; ++p)
+        const vector u(atParticle<vector>(p, uCells)), g(atParticle<vector>(p, gCells));
+        const scalar e = atParticle<scalar>(p, porosity);
+        for (direction c = 0; c < 3; ++c)
         {
-            const liggfoam::BilinearWeights w = liggfoam::bilinear_weights(xs, ys, x_[p], y_[p]);
-            liggfoam::apply_weights(w, int(xs.size()), uNodes, 3, &Up[3*p]);
-            liggfoam::apply_weights(w, int(xs.size()), gNodes, 3, &gradPp[3*p]);
-            epsCell[p] = porosity[grid_.cell_of(x_[p], y_[p])];
+            Up[3*p + c] = u[c];
+            gradPp[3*p + c] = g[c];
         }
-    }
-    else
-    {
-        // The transpose of setSource: the same cells, the same weights.
-        const vectorField uCells(globalCells(U)), gCells(globalCells(gradP));
-        for (size_t p = 0; p < n; ++p)
-        {
-            const vector u(atParticle<vector>(p, uCells)), g(atParticle<vector>(p, gCells));
-            const scalar e = atParticle<scalar>(p, porosity);
-            for (direction c = 0; c < 3; ++c)
-            {
-                Up[3*p + c] = u[c];
-                gradPp[3*p + c] = g[c];
-            }
-            epsCell[p] = e;
-        }
+        epsCell[p] = e;
     }
     if (epsField) std::copy(porosity.begin(), porosity.end(), epsField);
 }

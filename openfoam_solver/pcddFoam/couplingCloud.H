@@ -13,13 +13,7 @@ Description
       eps2D = 1 - solid area fraction, eps = eps3D bounded below by epsMin;
     - the momentum source Fp [N/m3] and the gas at every particle (velocity,
       pressure gradient, porosity), with the same cell weights both ways
-      (couplingWeights): "cell" (default) the particle's own cell, whole;
-      "bilinear" the four nearest cell centres, bilinear weights (constant
-      beyond the outermost centres); "wallNodes" (kept only to reproduce
-      older runs, inconsistent) U bilinear in nodes that include the no-slip
-      wall faces, grad(p) in the cell centres, while the reaction goes whole
-      into the particle's cell: the wall cells' gas then loses part of its
-      particle sink and runs ahead of the core;
+      (couplingWeights, a family of its own: couplingWeights/);
     - a particle that appears (fed) or disappears (removed at the outlet)
       brings its volume into the voidage, or takes it out, over
       volumeRampSteps exchanges (a half cosine), so that it is no volume
@@ -51,6 +45,8 @@ Description
 
 #include "liggfoam/disc_area.h"
 
+#include "couplingWeights.H"
+
 namespace Foam
 {
 
@@ -59,9 +55,6 @@ class couplingCloud
 public:
 
     enum class sourceMode { none, file, series };
-
-    //- Which cells a particle exchanges momentum with, and their weights
-    enum class weightScheme { cell, bilinear, wallNodes };
 
 private:
 
@@ -75,7 +68,7 @@ private:
     List<fileName> seriesFiles_;
     label loaded_;              // index of the series file in use, -1 none
 
-    weightScheme weights_;
+    autoPtr<couplingWeights> weights_;  // the cells and weights of a particle
     label rampSteps_;           // exchanges over which a volume comes or goes
 
     // continuityVolume conserving (default): the continuity equation's
@@ -97,7 +90,7 @@ private:
     bool haveIds_;                    // ids_ holds the previous exchange's
 
     // Cells and weights of every particle, kStencil each (unused: weight 0)
-    static constexpr int kStencil = 4;
+    static constexpr int kStencil = couplingWeights::kStencil;
     std::vector<label> stencilCell_;
     std::vector<double> stencilWeight_;
 

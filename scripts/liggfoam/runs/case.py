@@ -101,9 +101,8 @@ class RunCase:
                                           "walls, walls+bottom, or none")
     inlet_vdw: bool = _key(DEM, False, "-", "van der Waals attraction from the inlet plane y = 0 too")
     coupling_weights: str = _key(GAS, "cell", "-",
-                                      "particle-gas momentum exchange: cell (its own cell both ways), bilinear (four "
-                                      "cell centres, the same weights both ways), wallNodes (older runs only: the "
-                                      "wall gas runs ahead)")
+                                      "particle-gas momentum exchange: cell (its own cell both ways) or bilinear (four "
+                                      "cell centres, the same weights both ways)")
     volume_ramp_steps: int = _key(GAS, 50, "-", "CFD steps over which a fed or removed particle's volume comes or goes")
     drag_coupling: str = _key(GAS, "semi-implicit", "-",
                                    "how the gas takes the drag: semi-implicit (-Fp - K (U - U^n), K linearised per "

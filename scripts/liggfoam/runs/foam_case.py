@@ -16,10 +16,18 @@ from pathlib import Path
 
 from ..base import paths
 from ..base.errors import CaseError
+from ..models import kernels
 
 
-#: How a particle exchanges momentum with the gas cells (pcddFoam's couplingWeights).
-COUPLING_WEIGHTS = ("cell", "bilinear", "wallNodes")
+#: How a particle exchanges momentum with the gas cells (pcddFoam's
+#: couplingWeights family; the reference kernels' names).
+COUPLING_WEIGHTS = kernels.COUPLING_WEIGHTS
+#: Words a key took once and takes no more: a run made with one is refused
+#: (it cannot be resumed or branched) with why it went.
+RETIRED_WORDS = {"coupling_weights": {
+    "wallNodes": "the older scheme (the gas towards zero at the walls, the reaction whole into the cell) made "
+                 "the wall cells' gas run ahead of the core; it was retired: a run made with it cannot be resumed "
+                 "or branched (give cell or bilinear to a new run)"}}
 #: How the gas takes the particles' drag (pcddFoam's dragCoupling): the case
 #: key's values and the solver's words.
 DRAG_COUPLINGS = {"semi-implicit": "semiImplicit", "explicit": "explicit"}
@@ -49,9 +57,16 @@ GAS_WORD_CHOICES = {"coupling_weights": COUPLING_WEIGHTS, "drag_coupling": tuple
 
 
 def word_problems(inputs, choices: dict[str, tuple[str, ...]]) -> list[str]:
-    """A line for each key of ``choices`` whose value is none of its words."""
-    return [f"{key}: must be one of {', '.join(words)}, got {getattr(inputs, key)!r}"
-            for key, words in choices.items() if getattr(inputs, key) not in words]
+    """A line for each key of ``choices`` whose value is none of its words
+    (a retired word: why it went)."""
+    out = []
+    for key, words in choices.items():
+        value = getattr(inputs, key)
+        if value in RETIRED_WORDS.get(key, {}):
+            out.append(f"{key}: {value}: {RETIRED_WORDS[key][value]}")
+        elif value not in words:
+            out.append(f"{key}: must be one of {', '.join(words)}, got {value!r}")
+    return out
 
 
 def coupling_option_problems(inputs, ranks) -> list[str]:
@@ -69,9 +84,6 @@ def coupling_option_problems(inputs, ranks) -> list[str]:
     elif inputs.pressure_solver == "direct" and inputs.riser == "periodic":
         out.append("pressure_solver: direct solves a banded matrix; a periodic riser's couples its ends: "
                    "use PCG or auto")
-    if inputs.riser == "periodic" and inputs.coupling_weights == "wallNodes":
-        out.append("coupling_weights: wallNodes needs an inlet and an outlet; a periodic riser takes cell or "
-                   "bilinear")
     steps = inputs.volume_ramp_steps
     if not (isinstance(steps, int) and not isinstance(steps, bool) and steps >= 0):
         out.append(f"volume_ramp_steps: must be a whole number >= 0 (0: at once), got {steps!r}")
@@ -109,9 +121,7 @@ class GasCase:
     max_particle_cfl: float = 0.2  # particle |v| dt_DEM / d_p that stops the run
     checkpoint_every: int = 0      # coupled: exchanges between checkpoint time folders; 0: none
     # cell: a particle's own cell gives its gas and takes its reaction;
-    # bilinear: the four nearest cell centres, the same weights both ways;
-    # wallNodes: the older inconsistent scheme (U towards zero at the walls,
-    # reaction whole into the cell), only to reproduce older runs
+    # bilinear: the four nearest cell centres, the same weights both ways
     coupling_weights: str = "cell"
     volume_ramp_steps: int = 50    # exchanges over which a fed or removed particle's volume comes or goes
     # semi-implicit: the gas feels -Fp - K (U - U^n), K the drag linearised
