@@ -128,78 +128,27 @@ def developed_flow(case, run_dir: Path, snapshots, fields, t_from: float,
     drive = drive_series(log.read_text(errors="replace") if log.is_file() else "")
     dem_log = run_dir / "dem" / "log.liggghts"
     thermo = run_files.thermo_table(dem_log.read_text(errors="replace")) if dem_log.is_file() else {}
-    volume = case.width * case.height * case.diameter
     choice = case.drag_choice
-    mass = case.material.mass
+    solids = _solids_motion(case, thermo, t_from, t_to)
+    gas = _gas_state(case, fields, drive, inside, t_from, t_to)
+    samples = _particle_samples(case, snapshots, gas["cells"], inside)
 
-    # the solids' mean velocity and flux (thermo rows: the mean at the row's step)
-    t_thermo = thermo.get("time", np.zeros(0))
-    v_mean, late = _window_mean(t_thermo, thermo.get("mean_vy", np.zeros(0)), t_from, t_to)
-    halves = np.array_split(thermo["mean_vy"][late], 2) if late.sum() >= 2 else []
-    flux_halves = [case.slab_solids_density() * float(h.mean()) for h in halves]
-    # their mean acceleration over the window: the change of <v_y> between its ends
-    rows = np.nonzero(late)[0]
-    acceleration = ((thermo["mean_vy"][rows[-1]] - thermo["mean_vy"][rows[0]]) / (t_thermo[rows[-1]] - t_thermo[rows[0]])
-                    if rows.size >= 2 else 0.0)
-    wall_particles = math.nan
-    if "wall_fy_left" in thermo:
-        wall_particles, _ = _window_mean(t_thermo, thermo["wall_fy_left"] + thermo["wall_fy_right"], t_from, t_to)
-
-    # the gas: its porosity over the riser, the drive
-    eps_means, eps_cols, gas_cells = [], [], {}
-    for time, folder in fields:
-        if inside(time):
-            cells = run_files.read_cells(folder, case.nx, case.ny)
-            eps_means.append(float(cells.eps.mean()))
-            eps_cols.append(cells.eps.mean(axis=0))
-            gas_cells[round(time / case.cfd_dt)] = cells
-    eps_gas = float(np.mean(eps_means)) if eps_means else math.nan
-    dpdy, late_drive = _window_mean(drive["time"], drive["dpdy"], t_from, t_to)
-    wall_gas, _ = _window_mean(drive["time"], drive["wall_force_gas"], t_from, t_to)
-    superficial, _ = _window_mean(drive["time"], drive["superficial"], t_from, t_to)
-    worst = (float(np.max(np.abs(drive["superficial"][late_drive] / drive["target"][late_drive] - 1.0)))
-             if late_drive.any() else math.nan)
-
-    # the particles: the 3D-equivalent flux, the drag against the law, profiles, moving down
-    dx = case.width / case.nx
-    g3d, drag_mean, own_law, own_slip, down, down_flux, snapshot_vy = [], [], [], [], [], [], []
-    vy_sum, m_sum = np.zeros(case.nx), np.zeros(case.nx)
-    for step, path in snapshots:
-        if not inside(step * case.dem_dt):
-            continue
-        parts = run_files.read_particles(path, case.dem_dt)
-        vy = parts["vy"]
-        if "cell_eps" in parts.columns:
-            g3d.append(float(np.sum(mass * kernels.pseudo_2d_weight(parts["cell_eps"]) * vy) / volume))
-        down.append(float(np.mean(vy < 0)))
-        down_flux.append(float(np.sum(mass * -vy[vy < 0]) / volume))
-        column = np.clip((parts["x"] / dx).astype(int), 0, case.nx - 1)
-        np.add.at(vy_sum, column, vy)
-        np.add.at(m_sum, column, 1.0)
-        drag_mean.append(float(parts["drag_y"].mean()))
-        snapshot_vy.append(float(vy.mean()))
-        cells = gas_cells.get(round(step / case.interval))
-        if cells is not None:
-            j, i = run_files.particle_cells(parts, case.nx, case.ny, case.width, case.height)
-            slip = cells.u[j, i, 1] - vy
-            own_slip.append(float(slip.mean()))
-            eps = parts["eps"] if choice.porosity == "pcdd" else parts["cell_eps"]
-            own = law_drag(choice, slip, np.maximum(eps, case.eps_min), case.diameter, case.rho_gas,
-                           case.mu_gas) * np.sign(slip)
-            own_law.append(float(own.mean()))
+    v_mean, eps_gas = solids["mean_vy"], gas["eps"]
     phi_2d = case.n_particles * math.pi * case.diameter ** 2 / 4 / (case.width * case.height)
     eps_law = homogeneous_porosity(choice, phi_2d, case.eps_min)
     slip_mean = case.inlet_velocity / eps_gas - v_mean if eps_gas > 0 else math.nan
     # the law at each snapshot's mean state (its solids' mean velocity: the
     # same instant as its drag), over the snapshots
-    snapshot_slip = case.inlet_velocity / eps_gas - np.array(snapshot_vy) if eps_gas > 0 else np.array([])
+    snapshot_slip = case.inlet_velocity / eps_gas - np.array(samples["mean_vy"]) if eps_gas > 0 else np.array([])
     homogeneous = (float(np.mean(law_drag(choice, snapshot_slip, eps_law, case.diameter, case.rho_gas,
                                           case.mu_gas))) if snapshot_slip.size else math.nan)
-    measured = float(np.mean(drag_mean)) if drag_mean else math.nan
+    measured = _mean_or_nan(samples["drag"])
+    own_law = _mean_or_nan(samples["own_law"])
     g_star = float(kernels.saturated_flux(case.inlet_velocity, case.diameter, case.density, case.rho_gas,
                                           case.mu_gas, case.gravity))
     g_slab = case.slab_solids_density() * v_mean
-    g_3d = float(np.mean(g3d)) if g3d else math.nan
+    g_3d = _mean_or_nan(samples["g3d"])
+    wall_particles = solids["wall_force"]
 
     def ratio(a, b):
         return a / b if b and math.isfinite(a) and math.isfinite(b) else math.nan
@@ -208,36 +157,117 @@ def developed_flow(case, run_dir: Path, snapshots, fields, t_from: float,
         "solids_mean_vy_m_s": v_mean,
         "G_s_slab": g_slab, "G_s_3d": g_3d, "correlation_G_s_star": g_star,
         "ratio_slab_to_correlation": ratio(g_slab, g_star), "ratio_3d_to_correlation": ratio(g_3d, g_star),
-        "G_s_slab_halves": flux_halves,
+        "G_s_slab_halves": solids["flux_halves"],
         "stationarity": "the slab flux over the first and second halves of the averaging window",
         "gas_mean_porosity": eps_gas,
         "gas_interstitial_m_s": case.inlet_velocity / eps_gas if eps_gas > 0 else math.nan,
         "mean_slip_m_s": slip_mean,
         # the slip the particles feel: the gas in each one's cell less its velocity
-        "particle_mean_slip_m_s": float(np.mean(own_slip)) if own_slip else math.nan,
-        "superficial_mean_m_s": superficial, "superficial_worst_relative_error": worst,
+        "particle_mean_slip_m_s": _mean_or_nan(samples["own_slip"]),
+        "superficial_mean_m_s": gas["superficial"], "superficial_worst_relative_error": gas["worst"],
         "controller_settling_steps": settling_steps(drive["superficial"], drive["target"]),
-        "driving_pressure_gradient_Pa_m": -dpdy,
-        "momentum_balance": momentum_balance(case, eps_gas, dpdy, 0.0 if math.isnan(wall_particles)
-                                             else wall_particles, wall_gas, acceleration),
+        "driving_pressure_gradient_Pa_m": -gas["dpdy"],
+        "momentum_balance": momentum_balance(case, eps_gas, gas["dpdy"], 0.0 if math.isnan(wall_particles)
+                                             else wall_particles, gas["wall_force"], solids["acceleration"]),
         "wall_forces_recorded": not math.isnan(wall_particles),
         "heterogeneity": {
             "mean_drag_N": measured, "law_at_mean_state_N": homogeneous, "law_porosity": eps_law,
             "index_mean_state": ratio(measured, homogeneous),
-            "law_at_own_state_N": float(np.mean(own_law)) if own_law else math.nan,
-            "index_own_state": ratio(measured, float(np.mean(own_law))) if own_law else math.nan,
+            "law_at_own_state_N": own_law,
+            "index_own_state": ratio(measured, own_law) if samples["own_law"] else math.nan,
         },
-        "share_moving_down": float(np.mean(down)) if down else math.nan,
-        "downward_flux_kg_m2s": float(np.mean(down_flux)) if down_flux else math.nan,
-        "snapshots": len(drag_mean), "gas_fields": len(eps_means),
+        "share_moving_down": _mean_or_nan(samples["down"]),
+        "downward_flux_kg_m2s": _mean_or_nan(samples["down_flux"]),
+        "snapshots": len(samples["drag"]), "gas_fields": gas["fields"],
     }
-    x = (np.arange(case.nx) + 0.5) * dx
+    x = (np.arange(case.nx) + 0.5) * case.width / case.nx
+    vy_sum, m_sum = samples["column_vy"], samples["column_count"]
     with np.errstate(invalid="ignore"):
         profile = {"x_m": x, "r_over_R": (x - case.width / 2) / (case.width / 2),
-                   "eps": np.mean(eps_cols, axis=0) if eps_cols else np.full(case.nx, np.nan),
+                   "eps": np.mean(gas["columns"], axis=0) if gas["columns"] else np.full(case.nx, np.nan),
                    "solids_vy_m_s": np.where(m_sum > 0, vy_sum / np.where(m_sum > 0, m_sum, 1), np.nan)}
     series = {"time_s": drive["time"], "superficial_m_s": drive["superficial"], "target_m_s": drive["target"],
               "dpdy_Pa_m": drive["dpdy"], "wall_force_gas_N": drive["wall_force_gas"]}
-    solids = {"time_s": t_thermo, "mean_vy_m_s": thermo.get("mean_vy", np.zeros(0)),
-              "G_s_slab_kg_m2s": case.slab_solids_density() * thermo.get("mean_vy", np.zeros(0))}
-    return summary, {"profile": profile, "drive": series, "solids": solids}
+    mean_vy = thermo.get("mean_vy", np.zeros(0))
+    solids_table = {"time_s": thermo.get("time", np.zeros(0)), "mean_vy_m_s": mean_vy,
+                    "G_s_slab_kg_m2s": case.slab_solids_density() * mean_vy}
+    return summary, {"profile": profile, "drive": series, "solids": solids_table}
+
+
+def _mean_or_nan(values) -> float:
+    return float(np.mean(values)) if len(values) else math.nan
+
+
+def _solids_motion(case, thermo: dict, t_from: float, t_to: float) -> dict:
+    """From the progress rows (each the mean at its step): the solids' mean
+    velocity over the window, the slab flux over its two halves, their mean
+    acceleration (the change of <v_y> between its ends) and the walls'
+    vertical force on them (NaN when the run kept none)."""
+    t_thermo = thermo.get("time", np.zeros(0))
+    v_mean, late = _window_mean(t_thermo, thermo.get("mean_vy", np.zeros(0)), t_from, t_to)
+    halves = np.array_split(thermo["mean_vy"][late], 2) if late.sum() >= 2 else []
+    rows = np.nonzero(late)[0]
+    acceleration = ((thermo["mean_vy"][rows[-1]] - thermo["mean_vy"][rows[0]])
+                    / (t_thermo[rows[-1]] - t_thermo[rows[0]]) if rows.size >= 2 else 0.0)
+    wall_force = math.nan
+    if "wall_fy_left" in thermo:
+        wall_force, _ = _window_mean(t_thermo, thermo["wall_fy_left"] + thermo["wall_fy_right"], t_from, t_to)
+    return {"mean_vy": v_mean, "flux_halves": [case.slab_solids_density() * float(h.mean()) for h in halves],
+            "acceleration": acceleration, "wall_force": wall_force}
+
+
+def _gas_state(case, fields, drive: dict, inside, t_from: float, t_to: float) -> dict:
+    """The gas over the window: its porosity over the riser and per cell
+    column, its cells at each write (by CFD step), the drive's pressure
+    gradient, the walls' force on it, its superficial velocity and that
+    velocity's worst relative error against the target."""
+    eps_means, columns, cells_at = [], [], {}
+    for time, folder in fields:
+        if inside(time):
+            cells = run_files.read_cells(folder, case.nx, case.ny)
+            eps_means.append(float(cells.eps.mean()))
+            columns.append(cells.eps.mean(axis=0))
+            cells_at[round(time / case.cfd_dt)] = cells
+    dpdy, late_drive = _window_mean(drive["time"], drive["dpdy"], t_from, t_to)
+    wall_force, _ = _window_mean(drive["time"], drive["wall_force_gas"], t_from, t_to)
+    superficial, _ = _window_mean(drive["time"], drive["superficial"], t_from, t_to)
+    worst = (float(np.max(np.abs(drive["superficial"][late_drive] / drive["target"][late_drive] - 1.0)))
+             if late_drive.any() else math.nan)
+    return {"eps": _mean_or_nan(eps_means), "columns": columns, "cells": cells_at, "fields": len(eps_means),
+            "dpdy": dpdy, "wall_force": wall_force, "superficial": superficial, "worst": worst}
+
+
+def _particle_samples(case, snapshots, gas_cells: dict, inside) -> dict:
+    """Per snapshot in the window: the 3D-equivalent flux, the share moving
+    down and their flux, the mean drag and velocity, and where the gas was
+    written at the same step the mean slip each particle feels and the
+    law's drag at each one's own state; per cell column the sum of v_y and
+    the particle count."""
+    volume = case.width * case.height * case.diameter
+    choice, mass, dx = case.drag_choice, case.material.mass, case.width / case.nx
+    out = {k: [] for k in ("g3d", "drag", "own_law", "own_slip", "down", "down_flux", "mean_vy")}
+    out["column_vy"], out["column_count"] = np.zeros(case.nx), np.zeros(case.nx)
+    for step, path in snapshots:
+        if not inside(step * case.dem_dt):
+            continue
+        parts = run_files.read_particles(path, case.dem_dt)
+        vy = parts["vy"]
+        if "cell_eps" in parts.columns:
+            out["g3d"].append(float(np.sum(mass * kernels.pseudo_2d_weight(parts["cell_eps"]) * vy) / volume))
+        out["down"].append(float(np.mean(vy < 0)))
+        out["down_flux"].append(float(np.sum(mass * -vy[vy < 0]) / volume))
+        column = np.clip((parts["x"] / dx).astype(int), 0, case.nx - 1)
+        np.add.at(out["column_vy"], column, vy)
+        np.add.at(out["column_count"], column, 1.0)
+        out["drag"].append(float(parts["drag_y"].mean()))
+        out["mean_vy"].append(float(vy.mean()))
+        cells = gas_cells.get(round(step / case.interval))
+        if cells is not None:
+            j, i = run_files.particle_cells(parts, case.nx, case.ny, case.width, case.height)
+            slip = cells.u[j, i, 1] - vy
+            out["own_slip"].append(float(slip.mean()))
+            eps = parts["eps"] if choice.porosity == "pcdd" else parts["cell_eps"]
+            own = law_drag(choice, slip, np.maximum(eps, case.eps_min), case.diameter, case.rho_gas,
+                           case.mu_gas) * np.sign(slip)
+            out["own_law"].append(float(own.mean()))
+    return out

@@ -288,32 +288,74 @@ def time_mean_fields(case, fields, snapshots, t_from: float) -> dict:
 def post_run(run_dir: Path, out: Path | None = None, definitions: dict | None = None) -> dict:
     """Every physics.md 4 quantity of a run (finished or still going) to `out`
     (default RUN_DIR/post; another folder for a run one may not write in);
-    `definitions`: other values of the statistics' keys than the run's."""
+    `definitions`: other values of the statistics' keys than the run's.
+    The stages below each write their tables and give their part of
+    summary.json."""
     run_dir = Path(run_dir)
-    case = run_files.load_inputs(run_dir)
-    if definitions:
-        unknown = sorted(set(definitions) - set(STATISTICS_KEYS))
-        if unknown:
-            raise CaseError(f"--set {unknown[0]}: not a statistics key (these are: {', '.join(STATISTICS_KEYS)})")
-        case = dataclasses.replace(case, **definitions)
-        problems = [p for p in case.problems() if p.split(":")[0] in STATISTICS_KEYS]
-        if problems:
-            raise CaseError.listing("--set", problems)
+    case = _statistics_case(run_files.load_inputs(run_dir), definitions)
     out = Path(out) if out is not None else run_dir / "post"
     out.mkdir(parents=True, exist_ok=True)
-    mat = case.material
     run_summary = run_files.load_summary(run_dir) or {}
 
     flux = run_files.flux_series(run_dir)
-    probe_t, probe_r, probe_eps = run_files.probe_series(run_dir)
+    probes = run_files.probe_series(run_dir)
     snapshots = run_files.complete_snapshots(run_dir)
     fields = run_files.complete_field_times(run_dir)
-
-    reached = max([0.0] + list(flux["window_end"]) + list(probe_t)
+    reached = max([0.0] + list(flux["window_end"]) + list(probes[0])
                   + [s * case.dem_dt for s, _ in snapshots] + [t for t, _ in fields])
     t_from, how = averaging_start(reached, case.average_from)
 
-    # G_s
+    periodic = case.riser == "periodic"
+    means = time_mean_fields(case, fields, snapshots, t_from)
+    _write_profiles(out, case, means)
+    summary = {
+        # the run folder's name, not its path: the summary lives in it and
+        # may be copied or committed elsewhere (no machine's paths)
+        "run": Path(run_dir).resolve().name,
+        "case": case.name,
+        "run_status": run_summary.get("status", "running or cut short (no summary.json)"),
+        "simulated_time_reached": reached,
+        "averaging": {"from": t_from, "rule": how},
+        "G_s": _outlet_flux(case, run_dir, flux, out, t_from),
+        "porosity_at_H": _porosity_at_h(case, probes, out, t_from),
+        "backmixing": _backmixing(case, snapshots, out, t_from),
+        "clusters": _clusters(case, fields, out, t_from),
+        "force_budget": _force_budget(case, snapshots, out, t_from),
+        "inventory": _inventory(run_dir, out, t_from),
+        # an open riser: where the solids fed at rest stop accelerating
+        "developing": None if periodic else _json_ready(developing_flow.developing_flow(
+            means["y"], means["row_vy"], means["p"].mean(axis=1), means["weight_above"], means["row_flux"],
+            case.height)),
+        "inputs": {"inlet_velocity": case.inlet_velocity, "hamaker": case.hamaker,
+                   "drag": case.drag_choice.liggghts_words(), "n_particles": case.n_particles,
+                   "feed_mode": case.feed_mode, "riser": case.riser},
+    }
+    if periodic:
+        developed, tables = periodic_flow.developed_flow(case, run_dir, snapshots, fields, t_from)
+        _write_periodic_tables(out, tables, case)
+        summary["developed"] = _json_ready(developed)
+    write_text(out / "summary.json", json.dumps(summary, indent=1) + "\n")
+    return summary
+
+
+def _statistics_case(case: RunCase, definitions: dict | None) -> RunCase:
+    """The run's case with other values of the statistics' keys (checked)."""
+    if not definitions:
+        return case
+    unknown = sorted(set(definitions) - set(STATISTICS_KEYS))
+    if unknown:
+        raise CaseError(f"--set {unknown[0]}: not a statistics key (these are: {', '.join(STATISTICS_KEYS)})")
+    case = dataclasses.replace(case, **definitions)
+    problems = [p for p in case.problems() if p.split(":")[0] in STATISTICS_KEYS]
+    if problems:
+        raise CaseError.listing("--set", problems)
+    return case
+
+
+def _outlet_flux(case, run_dir: Path, flux: dict, out: Path, t_from: float) -> dict:
+    """G_s per window (gs.csv) and its mean over the averaging interval, per
+    slab area and on the 3D-equivalent basis, against the correlation's."""
+    mat = case.material
     g_star = float(kernels.saturated_flux(case.inlet_velocity, mat.diameter, mat.density, case.rho_gas,
                                           case.mu_gas, case.gravity))
     g_mean = flux_mean(flux["window_start"], flux["window_end"], flux["G_s"], t_from)
@@ -323,24 +365,39 @@ def post_run(run_dir: Path, out: Path | None = None, definitions: dict | None = 
                                 "G_s_3d_kg_m2s"],
                zip(flux["window_start"], flux["window_end"], flux["particles_removed"].astype(int), flux["G_s"],
                    g_3d))
+    return {"mean": _finite_or_none(g_mean), "correlation_G_s_star": g_star,
+            "ratio_to_correlation": _finite_or_none(g_mean / g_star) if g_star else None,
+            # the 3D bed's solids flux (physics.md 3.2b, 4): G_s* is a correlation of 3D risers
+            "mean_3d": _finite_or_none(g_3d_mean),
+            "ratio_3d_to_correlation": _finite_or_none(g_3d_mean / g_star) if g_star else None,
+            "windows": int(len(flux["G_s"])), "window_s": case.flux_window}
 
-    # porosity at H
+
+def _porosity_at_h(case, probes, out: Path, t_from: float) -> dict:
+    """The time-mean radial porosity profile at H (radial_profile.csv) and
+    the four probes' series (probes.csv), their means and spreads."""
+    probe_t, probe_r, probe_eps = probes
     profile = radial_profile(probe_eps, probe_r, probe_t, t_from)
     _write_csv(out / PROFILE_TABLE, ["r_over_R", "eps", "correlation_4r6"],
                zip(profile["r"], profile["eps"], profile["correlation"]))
-    probes = {}
+    found = {}
     if probe_eps.size:
         cols = probe_columns(probe_r)
         _write_csv(out / PROBES_TABLE, ["time_s"] + [f"r={w:g}" for w in PROBE_R],
                    ([t] + list(row) for t, row in zip(probe_t, probe_eps[:, cols])))
-        probes = {f"r={w:g}": {"mean": float(probe_eps[probe_t >= t_from, k].mean()) if (probe_t >= t_from).any()
-                               else None, "std": float(probe_eps[probe_t >= t_from, k].std())
-                               if (probe_t >= t_from).any() else None}
-                  for w, k in zip(PROBE_R, cols)}
+        late = probe_t >= t_from
+        found = {f"r={w:g}": {"mean": float(probe_eps[late, k].mean()) if late.any() else None,
+                              "std": float(probe_eps[late, k].std()) if late.any() else None}
+                 for w, k in zip(PROBE_R, cols)}
+    return {"height": case.probe_height, "eps_bar": _finite_or_none(profile["eps_bar"]),
+            "samples": profile["samples"], "bins": int(len(probe_r)), "probes": found}
 
-    # backmixing below y = 0.01 m, over the snapshots of the averaging interval
+
+def _backmixing(case, snapshots, out: Path, t_from: float) -> dict:
+    """The particles moving down below the backmixing height, over the
+    snapshots of the averaging interval (velocity_histogram.csv)."""
     below = min(case.backmixing_height, case.height)
-    volume = case.width * below * mat.diameter
+    volume = case.width * below * case.diameter
     vys, stats = [], []
     for step, path in snapshots:
         if step * case.dem_dt < t_from - 1e-12:
@@ -357,7 +414,7 @@ def post_run(run_dir: Path, out: Path | None = None, definitions: dict | None = 
                    zip(edges[:-1], edges[1:], counts, counts / (counts.sum() * np.diff(edges))))
     else:
         _write_csv(out / VELOCITY_TABLE, HISTOGRAM_COLUMNS, [])
-    backmixing = {
+    return {
         "below_y": below,
         "whole_riser": below >= case.height,  # the riser is lower than backmixing_height
         "snapshots": len(stats),
@@ -368,15 +425,21 @@ def post_run(run_dir: Path, out: Path | None = None, definitions: dict | None = 
         "mean_vy": float(vy_all.mean()) if vy_all.size else None,
     }
 
-    # what carries the solids
+
+def _force_budget(case, snapshots, out: Path, t_from: float) -> dict | None:
+    """What carries the solids (force_budget.csv); None for snapshots
+    without the budget's columns."""
     budget = force_budget.solids_force_budget(case, snapshots, t_from)
     if budget:
         _write_csv(out / BUDGET_TABLE, ["group", "class", "share", *force_budget.TERMS],
                    force_budget.budget_rows(budget))
+    return budget
 
-    # clusters and slugs on the gas fields
-    # Dense cells connected to the lowest cell row are the feed layer, not
-    # clusters: fed particles start there (the lowest free places) at rest.
+
+def _clusters(case, fields, out: Path, t_from: float) -> dict:
+    """Clusters and slugs on every gas output (clusters.csv, cluster_list.csv).
+    Dense cells connected to the lowest cell row are the feed layer, not
+    clusters: fed particles start there (the lowest free places) at rest."""
     dx, dy = case.width / case.nx, case.height / case.ny
     periodic = case.riser == "periodic"
     feed_rows = 0 if periodic else 1  # a periodic riser has no feed
@@ -397,26 +460,31 @@ def post_run(run_dir: Path, out: Path | None = None, definitions: dict | None = 
     _write_csv(out / "cluster_list.csv", ["time_s", "cluster", "cells", "area_m2", "width_m", "height_m",
                                           "x_centroid_m", "y_centroid_m", "slug"], cluster_rows)
     late = [c for t, c in census_rows if t >= t_from - 1e-12]
-    clusters = {
+
+    def late_mean(key, of=lambda c, k: c[k]):
+        return float(np.mean([of(c, key) for c in late])) if late else None
+    return {
         "dense_eps": case.dense_eps, "slug_extent_of_D": case.slug_extent,
         "feed_zone_rows": feed_rows,
         "feed_layer_note": "dense regions touching the lowest cell row (fed particles start there at rest) "
                            "are not counted as clusters; their cells are the feed_layer_cells column of "
                            "clusters.csv",
-        "mean_feed_layer_cells": float(np.mean([c["feed_layer_cells"] for c in late])) if late else None,
+        "mean_feed_layer_cells": late_mean("feed_layer_cells"),
         "times": len(census_rows), "times_averaged": len(late),
-        "mean_clusters": float(np.mean([c["clusters"] for c in late])) if late else None,
-        "mean_slugs": float(np.mean([c["slugs"] for c in late])) if late else None,
-        "share_of_times_with_slug": float(np.mean([c["slugs"] > 0 for c in late])) if late else None,
-        "mean_cluster_cells": float(np.mean([c["mean_cluster_cells"] for c in late])) if late else None,
+        "mean_clusters": late_mean("clusters"),
+        "mean_slugs": late_mean("slugs"),
+        "share_of_times_with_slug": late_mean("slugs", lambda c, k: c[k] > 0),
+        "mean_cluster_cells": late_mean("mean_cluster_cells"),
         "synchronisation_lower_upper": synchronisation([c["clusters_lower"] for t, c in census_rows],
                                                        [c["clusters_upper"] for t, c in census_rows]),
         "synchronisation_note": "Pearson correlation of the cluster counts of the lower and upper halves "
                                 "over all gas output times (None: fewer than 3 times or a constant count)",
     }
 
-    # the time-mean fields: along the riser, and over the riser's cells
-    means = time_mean_fields(case, fields, snapshots, t_from)
+
+def _write_profiles(out: Path, case, means: dict) -> None:
+    """The time-mean fields along the riser (axial_profile.csv) and over its
+    cells (solids_map.csv)."""
     _write_csv(out / "axial_profile.csv", ["y_m", "solids_fraction", "p_Pa", "weight_above_Pa", "solids_vy_m_s",
                                             "solids_flux_kg_m2s"],
                zip(means["y"], 1.0 - means["eps"].mean(axis=1), means["p"].mean(axis=1), means["weight_above"],
@@ -426,67 +494,29 @@ def post_run(run_dir: Path, out: Path | None = None, definitions: dict | None = 
                zip(means["x"][i], means["y"][j], 1.0 - means["eps"].ravel(), means["vx"].ravel(),
                    means["vy"].ravel()))
 
-    # inventory: the feed holds the count (each particle that leaves is fed
-    # back at the lowest free place); the virtual particles are the mirror
-    # images of the PCDD sums.
+
+def _inventory(run_dir: Path, out: Path, t_from: float) -> dict:
+    """The particles in the riser over time (inventory.csv): the feed holds
+    the count (each particle that leaves is fed back at the lowest free
+    place); the virtual particles are the mirror images of the PCDD sums."""
     inv = run_files.inventory_series(run_dir)
     columns = ["time", "particles", "removed", "fed", "feed_top", "virtual"]
     _write_csv(out / "inventory.csv", ["time_s", "particles", "removed", "fed", "feed_top_m", "virtual"],
                zip(*(inv[k] for k in columns)))
+    late = inv["time"] >= t_from - 1e-12
 
     def late_stat(key, reduce):
-        values = inv[key][late_inv]
+        values = inv[key][late]
         return _finite_or_none(float(reduce(values))) if values.size and not np.isnan(values).all() else None
-    late_inv = inv["time"] >= t_from - 1e-12
-    inventory = {
+    return {
         "initial": int(inv["particles"][0]) if len(inv["time"]) else None,
-        "mean_in_riser": float(inv["particles"][late_inv].mean()) if late_inv.any() else None,
-        "min_in_riser": int(inv["particles"][late_inv].min()) if late_inv.any() else None,
+        "mean_in_riser": float(inv["particles"][late].mean()) if late.any() else None,
+        "min_in_riser": int(inv["particles"][late].min()) if late.any() else None,
         "final_in_riser": int(inv["particles"][-1]) if len(inv["time"]) else None,
         "highest_feed_place_m": late_stat("feed_top", np.nanmax),
         "virtual_mean": late_stat("virtual", np.nanmean),
         "virtual_max": late_stat("virtual", np.nanmax),
     }
-
-    # an open riser: where the solids fed at rest stop accelerating
-    developing = None if periodic else developing_flow.developing_flow(
-        means["y"], means["row_vy"], means["p"].mean(axis=1), means["weight_above"], means["row_flux"],
-        case.height)
-
-    developed = None
-    if periodic:
-        developed, tables = periodic_flow.developed_flow(case, run_dir, snapshots, fields, t_from)
-        _write_periodic_tables(out, tables, case)
-
-    summary = {
-        # the run folder's name, not its path: the summary lives in it and
-        # may be copied or committed elsewhere (no machine's paths)
-        "run": Path(run_dir).resolve().name,
-        "case": case.name,
-        "run_status": run_summary.get("status", "running or cut short (no summary.json)"),
-        "simulated_time_reached": reached,
-        "averaging": {"from": t_from, "rule": how},
-        "G_s": {"mean": _finite_or_none(g_mean), "correlation_G_s_star": g_star,
-                "ratio_to_correlation": _finite_or_none(g_mean / g_star) if g_star else None,
-                # the 3D bed's solids flux (physics.md 3.2b, 4): G_s* is a correlation of 3D risers
-                "mean_3d": _finite_or_none(g_3d_mean),
-                "ratio_3d_to_correlation": _finite_or_none(g_3d_mean / g_star) if g_star else None,
-                "windows": int(len(flux["G_s"])), "window_s": case.flux_window},
-        "porosity_at_H": {"height": case.probe_height, "eps_bar": _finite_or_none(profile["eps_bar"]),
-                          "samples": profile["samples"], "bins": int(len(probe_r)), "probes": probes},
-        "backmixing": backmixing,
-        "clusters": clusters,
-        "force_budget": budget,
-        "inventory": inventory,
-        "developing": _json_ready(developing) if developing is not None else None,
-        "inputs": {"inlet_velocity": case.inlet_velocity, "hamaker": case.hamaker,
-                   "drag": case.drag_choice.liggghts_words(), "n_particles": case.n_particles, "feed_mode": case.feed_mode,
-                   "riser": case.riser},
-    }
-    if developed is not None:
-        summary["developed"] = _json_ready(developed)
-    write_text(out / "summary.json", json.dumps(summary, indent=1) + "\n")
-    return summary
 
 
 def _json_ready(value):
