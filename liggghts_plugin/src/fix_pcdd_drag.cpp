@@ -29,6 +29,50 @@ namespace liggfoam {
 
 FixPcddDrag::FixPcddDrag(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg) {
   const std::string style = "fix pcdd/drag";
+  GasSpec gas;
+  parse_keywords(narg, arg, gas);
+
+  const std::string incomplete = check_drag_choice(drag_);
+  if (!incomplete.empty()) error->all(FLERR, (style + ": " + incomplete).c_str());
+  if (comm->me == 0) {
+    const std::string line = "fix pcdd/drag: drag " + drag_.describe() + "\n";
+    if (screen) std::fputs(line.c_str(), screen);
+    if (logfile) std::fputs(line.c_str(), logfile);
+  }
+
+  if (gas.file.empty()) {
+    field_ = std::make_unique<GasField>(gas.velocity, gas.gradp, gas.cell_eps);
+  } else {
+    try {
+      field_ = std::make_unique<GasField>(GasField::from_file(gas.file));
+    } catch (const std::exception &e) {
+      error->all(FLERR, (style + ": " + e.what()).c_str());
+    }
+  }
+
+  scalar_flag = 1;
+  vector_flag = 1;
+  size_vector = 4;
+  global_freq = 1;
+  extscalar = 0;
+  extvector = 1;
+  peratom_flag = 1;
+  size_peratom_cols = N_COLUMNS;
+  peratom_freq = 1;
+  create_attribute = 1;
+
+  grow_arrays(atom->nmax);
+  atom->add_callback(0);
+  atom->add_callback(1);  // per-particle columns in restart files
+  restart_global = 1;
+  restart_peratom = 1;
+  for (int i = 0; i < atom->nlocal; ++i) set_arrays(i);
+}
+
+void FixPcddDrag::parse_keywords(int narg, char **arg, GasSpec &gas) {
+  // The keywords after 'pcdd/drag' (docs/styles/fix_pcdd_drag.md); the gas
+  // they name is made once the drag choice is known.
+  const std::string style = "fix pcdd/drag";
   auto need = [&](int iarg, int n, const std::string &key) {
     if (iarg + n >= narg)
       error->all(FLERR, (style + ": keyword '" + key + "' needs " + std::to_string(n) + " value(s)").c_str());
@@ -37,10 +81,7 @@ FixPcddDrag::FixPcddDrag(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg
     if (!(v > 0.0)) error->all(FLERR, (style + ": " + key + " must be > 0").c_str());
     return v;
   };
-  double velocity[3] = {0, 0, 0}, gradp[3] = {0, 0, 0}, cell_eps = 1.0;
   bool saw_alias = false, saw_parts = false;
-  std::string field_file;
-
   for (int iarg = 3; iarg < narg;) {
     const std::string key = arg[iarg];
     if (key == "model" || key == "law" || key == "porosity" || key == "correction") {
@@ -100,21 +141,21 @@ FixPcddDrag::FixPcddDrag(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg
       const std::string kind = arg[iarg + 1];
       if (kind == "uniform") {
         need(iarg, 5, "gas uniform");
-        velocity[0] = force->numeric(FLERR, arg[iarg + 2]);
-        velocity[1] = force->numeric(FLERR, arg[iarg + 3]);
-        gradp[0] = force->numeric(FLERR, arg[iarg + 4]);
-        gradp[1] = force->numeric(FLERR, arg[iarg + 5]);
+        gas.velocity[0] = force->numeric(FLERR, arg[iarg + 2]);
+        gas.velocity[1] = force->numeric(FLERR, arg[iarg + 3]);
+        gas.gradp[0] = force->numeric(FLERR, arg[iarg + 4]);
+        gas.gradp[1] = force->numeric(FLERR, arg[iarg + 5]);
         iarg += 6;
         if (iarg < narg && std::strcmp(arg[iarg], "eps") == 0) {
           need(iarg, 1, "eps");
-          cell_eps = force->numeric(FLERR, arg[iarg + 1]);
-          if (!(cell_eps > 0.0 && cell_eps <= 1.0)) error->all(FLERR, "fix pcdd/drag: gas eps must lie in (0, 1]");
+          gas.cell_eps = force->numeric(FLERR, arg[iarg + 1]);
+          if (!(gas.cell_eps > 0.0 && gas.cell_eps <= 1.0)) error->all(FLERR, "fix pcdd/drag: gas eps must lie in (0, 1]");
           iarg += 2;
         }
-        field_file.clear();
+        gas.file.clear();
       } else if (kind == "file") {
         need(iarg, 2, "gas file");
-        field_file = arg[iarg + 2];
+        gas.file = arg[iarg + 2];
         iarg += 3;
       } else {
         error->all(FLERR, (style + ": gas must be 'uniform ux uy dpdx dpdy [eps e]' or 'file PATH', got '" +
@@ -127,41 +168,6 @@ FixPcddDrag::FixPcddDrag(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg
     }
   }
 
-  const std::string incomplete = check_drag_choice(drag_);
-  if (!incomplete.empty()) error->all(FLERR, (style + ": " + incomplete).c_str());
-  if (comm->me == 0) {
-    const std::string line = "fix pcdd/drag: drag " + drag_.describe() + "\n";
-    if (screen) std::fputs(line.c_str(), screen);
-    if (logfile) std::fputs(line.c_str(), logfile);
-  }
-
-  if (field_file.empty()) {
-    field_ = std::make_unique<GasField>(velocity, gradp, cell_eps);
-  } else {
-    try {
-      field_ = std::make_unique<GasField>(GasField::from_file(field_file));
-    } catch (const std::exception &e) {
-      error->all(FLERR, (style + ": " + e.what()).c_str());
-    }
-  }
-
-  scalar_flag = 1;
-  vector_flag = 1;
-  size_vector = 4;
-  global_freq = 1;
-  extscalar = 0;
-  extvector = 1;
-  peratom_flag = 1;
-  size_peratom_cols = N_COLUMNS;
-  peratom_freq = 1;
-  create_attribute = 1;
-
-  grow_arrays(atom->nmax);
-  atom->add_callback(0);
-  atom->add_callback(1);  // per-particle columns in restart files
-  restart_global = 1;
-  restart_peratom = 1;
-  for (int i = 0; i < atom->nlocal; ++i) set_arrays(i);
 }
 
 void FixPcddDrag::write_restart(FILE *fp) {

@@ -72,6 +72,14 @@ class FixPcddDrag : public LAMMPS_NS::Fix {
   double cell_porosity(int i) const { return per_atom_[i][CELL_EPS]; }
 
  private:
+  // The gas the keywords name: uniform (velocity, pressure gradient, cell
+  // porosity) or a cell field from a file.
+  struct GasSpec {
+    double velocity[3] = {0, 0, 0}, gradp[3] = {0, 0, 0}, cell_eps = 1.0;
+    std::string file;
+  };
+  void parse_keywords(int narg, char **arg, GasSpec &gas);
+
   liggfoam::CallbackTimer neighbourhood_timer_, drag_timer_;
   // Per-atom columns of array_atom (dump custom: f_ID[1] .. f_ID[N_COLUMNS]); all
   // per-atom state lives here so that it moves and sorts with the atoms.

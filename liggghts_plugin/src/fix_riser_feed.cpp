@@ -30,6 +30,36 @@ using namespace LAMMPS_NS::FixConst;
 namespace liggfoam {
 
 FixRiserFeed::FixRiserFeed(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg) {
+  parse_keywords(narg, arg);
+  if (type_ > atom->ntypes)
+    error->all(FLERR, ("fix riser/feed: type " + std::to_string(type_) + " does not exist").c_str());
+
+  rng_.seed(seed_);
+  restart_global = 1;
+  force_reneighbor = 1;
+  next_reneighbor = -1;
+  nevery = 1;
+  vector_flag = 1;
+  size_vector = 5;
+  global_freq = 1;
+  extvector = 0;
+
+  if (comm->me == 0) {
+    flux_file_ = open_output(flux_path_, "window_start,window_end,mass_removed,particles_removed,G_s");
+    if (append_) {
+      // continued: the columns of the file as it is
+      std::FILE *existing = std::fopen(removal_path_.c_str(), "r");
+      char header[256] = "";
+      if (existing && std::fgets(header, sizeof header, existing))
+        removal_cell_eps_ = std::string(header).find(",cell_eps") != std::string::npos;
+      if (existing) std::fclose(existing);
+    }
+    removal_file_ = open_output(removal_path_, "step,time,id,mass,x,y,vx,vy,cell_eps");
+  }
+}
+
+void FixRiserFeed::parse_keywords(int narg, char **arg) {
+  // The keywords after 'riser/feed' (docs/styles/fix_riser_feed.md).
   auto fail = [&](const std::string &msg) { error->all(FLERR, ("fix riser/feed: " + msg).c_str()); };
   auto need = [&](int iarg, int n, const std::string &key) {
     if (iarg + n >= narg) fail("keyword '" + key + "' needs " + std::to_string(n) + " value(s)");
@@ -107,30 +137,6 @@ FixRiserFeed::FixRiserFeed(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, a
       fail("unknown keyword '" + key + "' (known: outlet, zone, mode, seed, diameter, density, type, "
            "velocity, window, flux, removals, overwrite, append, tries, wait)");
     }
-  }
-  if (type_ > atom->ntypes) fail("type " + std::to_string(type_) + " does not exist");
-
-  rng_.seed(seed_);
-  restart_global = 1;
-  force_reneighbor = 1;
-  next_reneighbor = -1;
-  nevery = 1;
-  vector_flag = 1;
-  size_vector = 5;
-  global_freq = 1;
-  extvector = 0;
-
-  if (comm->me == 0) {
-    flux_file_ = open_output(flux_path_, "window_start,window_end,mass_removed,particles_removed,G_s");
-    if (append_) {
-      // continued: the columns of the file as it is
-      std::FILE *existing = std::fopen(removal_path_.c_str(), "r");
-      char header[256] = "";
-      if (existing && std::fgets(header, sizeof header, existing))
-        removal_cell_eps_ = std::string(header).find(",cell_eps") != std::string::npos;
-      if (existing) std::fclose(existing);
-    }
-    removal_file_ = open_output(removal_path_, "step,time,id,mass,x,y,vx,vy,cell_eps");
   }
 }
 

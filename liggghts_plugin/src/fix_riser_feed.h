@@ -41,6 +41,7 @@ class FixRiserFeed : public LAMMPS_NS::Fix {
   void restart(char *buf) override;
 
  private:
+  void parse_keywords(int narg, char **arg);
   liggfoam::CallbackTimer exchange_timer_, step_timer_;
   // Settings.
   double outlet_ = -1.0;                 // removal plane y [m]; < 0: box top

@@ -62,7 +62,22 @@ Foam::couplingCloud::couplingCloud(const fvMesh& mesh, const dictionary& dict)
             << rampSteps_ << exit(FatalIOError);
     }
 
-    const dictionary& p = dict.subDict("particles");
+    const word source = readParticleSource(dict.subDict("particles"));
+
+    Info<< "couplingCloud: grid " << grid_.nx << " x " << grid_.ny
+        << ", thickness " << thickness_ << ", epsMin " << epsMin_
+        << ", particles from " << source << ", couplingWeights " << weights
+        << ", volumeRampSteps " << rampSteps_ << ", continuityVolume " << continuity
+        << nl << endl;
+}
+
+
+// * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
+
+Foam::word Foam::couplingCloud::readParticleSource(const dictionary& p)
+{
+    // Standalone runs: no particles, one fixed file, or a series of files
+    // named by their time (a recorded DEM run replayed).
     const word source = p.get<word>("source");
     if (source == "none")
     {
@@ -73,7 +88,7 @@ Foam::couplingCloud::couplingCloud(const fvMesh& mesh, const dictionary& dict)
         mode_ = sourceMode::file;
         file_ = p.get<fileName>("file");
         file_.expand();
-        if (!file_.isAbsolute()) file_ = mesh.time().path()/file_;
+        if (!file_.isAbsolute()) file_ = mesh_.time().path()/file_;
         readParticles(file_);
     }
     else if (source == "series")
@@ -81,7 +96,7 @@ Foam::couplingCloud::couplingCloud(const fvMesh& mesh, const dictionary& dict)
         mode_ = sourceMode::series;
         fileName dir = p.get<fileName>("directory");
         dir.expand();
-        if (!dir.isAbsolute()) dir = mesh.time().path()/dir;
+        if (!dir.isAbsolute()) dir = mesh_.time().path()/dir;
         const fileNameList names = readDir(dir, fileName::FILE);
         DynamicList<Tuple2<scalar, fileName>> entries;
         for (const fileName& n : names)
@@ -111,16 +126,10 @@ Foam::couplingCloud::couplingCloud(const fvMesh& mesh, const dictionary& dict)
             << "particles.source must be none, file or series, got " << source
             << exit(FatalIOError);
     }
-
-    Info<< "couplingCloud: grid " << grid_.nx << " x " << grid_.ny
-        << ", thickness " << thickness_ << ", epsMin " << epsMin_
-        << ", particles from " << source << ", couplingWeights " << weights
-        << ", volumeRampSteps " << rampSteps_ << ", continuityVolume " << continuity
-        << nl << endl;
+    return source;
 }
 
 
-// * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
 
 void Foam::couplingCloud::checkMesh()
 {

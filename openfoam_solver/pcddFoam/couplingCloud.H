@@ -98,6 +98,9 @@ private:
     labelList globalCell_;
 
     void checkMesh();
+    //- The standalone particles of constant/couplingProperties' particles
+    //  (none, file or series); returns the source's name
+    word readParticleSource(const dictionary& p);
     void readParticles(const fileName& path);
     void setStencils();
 
