@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from liggfoam.base import paths
-from liggfoam.runs.mpi import run_mpi
+from liggfoam.base.mpi import run_mpi
 
 
 def run_liggghts(folder: Path, script: str, ranks: int = 1, name: str = "in", timeout: float = 300,

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from liggfoam.analysis.verification import law_gradient_cells
-from liggfoam.runs.case import RunCase
+from liggfoam.inputs.case import RunCase
 
 
 def ergun(u0, eps, d, rho, mu):

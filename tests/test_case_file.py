@@ -16,7 +16,7 @@ import jsonschema
 import pytest
 
 from liggfoam.base import paths
-from liggfoam.runs.case import RunCase, load_case
+from liggfoam.inputs.case import RunCase, load_case
 
 LIGGFOAM = paths.ROOT / ".venv" / "bin" / "liggfoam"
 CASES = sorted(p.parent for p in paths.CASES.rglob("case.toml"))

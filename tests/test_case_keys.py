@@ -1,4 +1,4 @@
-"""The key table (runs/case.py) says where each key goes; the generated
+"""The key table (inputs/case.py) says where each key goes; the generated
 inputs follow it. Every key set to another valid value changes the
 LIGGGHTS input if and only if the table sends it to the DEM, and the gas
 case's system/caseParameters if and only if it sends it to the gas; a
@@ -14,7 +14,7 @@ import dataclasses
 
 import pytest
 
-from liggfoam.runs.case import DEM, DEM_AND_GAS, GAS, LAUNCHER, POST, RunCase
+from liggfoam.inputs.case import DEM, DEM_AND_GAS, GAS, LAUNCHER, POST, RunCase
 
 #: A small riser whose inputs are quick to generate.
 BASE = dict(n_particles=50, height=4e-3, ny=16, probe_height=2e-3)

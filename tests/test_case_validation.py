@@ -1,4 +1,4 @@
-"""Case files (case.toml, scripts/liggfoam/runs/case.py): every bad value is
+"""Case files (case.toml, scripts/liggfoam/inputs/case.py): every bad value is
 rejected before a run starts, with a message naming the key; several bad
 values are reported at once; the paper's case files are valid."""
 
@@ -7,7 +7,7 @@ from __future__ import annotations
 import pytest
 
 from liggfoam.base import paths
-from liggfoam.runs.case import load_case
+from liggfoam.inputs.case import load_case
 from liggfoam.base.errors import CaseError
 
 BAD = [
@@ -116,14 +116,14 @@ def test_a_run_made_before_an_input_existed_keeps_how_it_ran(tmp_path):
     import dataclasses
     import json
 
-    from liggfoam.runs import run_files
-    from liggfoam.runs.case import RunCase
+    from liggfoam.runs import run_outputs
+    from liggfoam.inputs.case import RunCase
 
     values = dataclasses.asdict(RunCase())
     for key in ("outlet_wait", "pressure_solver"):
         del values[key]
     (tmp_path / "inputs.json").write_text(json.dumps(values))
-    case = run_files.load_inputs(tmp_path)
+    case = run_outputs.load_inputs(tmp_path)
     assert case.outlet_wait == 0 and case.pressure_solver == "PCG"
     assert RunCase().outlet_wait == 50 and RunCase().pressure_solver == "auto"
 
@@ -135,8 +135,8 @@ def test_the_dem_input_gives_both_vdw_styles_the_cases_h0():
     import dataclasses
 
     from liggfoam.models import kernels
-    from liggfoam.runs import dem_input
-    from liggfoam.runs.case import RunCase
+    from liggfoam.inputs import dem_input
+    from liggfoam.inputs.case import RunCase
 
     small = dict(n_particles=50, height=4e-3, ny=16)
     assert RunCase().vdw_h0 == kernels.H0
@@ -154,7 +154,7 @@ def test_a_run_made_with_a_retired_scheme_is_refused_naming_it(tmp_path):
     import json
     import subprocess
 
-    from liggfoam.runs.case import RunCase
+    from liggfoam.inputs.case import RunCase
 
     values = dataclasses.asdict(RunCase(name="old"))
     values["coupling_weights"] = "wallNodes"

@@ -12,7 +12,7 @@ import pytest
 
 from liggfoam.runs import checkpoints
 from liggfoam.base import paths
-from liggfoam.runs.case import load_case
+from liggfoam.inputs.case import load_case
 from liggfoam.runs.launch import run
 
 SMOKE = paths.CASES / "smoke"

@@ -85,7 +85,7 @@ def test_if_needed_skips_a_complete_run_and_sets_other_runs_aside(tmp_path):
 
 
 def test_set_takes_true_and_false_for_a_switch():
-    from liggfoam.runs.case import RunCase
+    from liggfoam.inputs.case import RunCase
     from liggfoam.cli import parse_assignments as _parse_assignments
     assert _parse_assignments(["wall_forces=true", "inlet_vdw=False"], RunCase) == {"wall_forces": True,
                                                                                   "inlet_vdw": False}

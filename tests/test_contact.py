@@ -12,7 +12,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from liggfoam.models import kernels as k
-from liggfoam.runs.liggghts_input import Material, create_particles, header, walls
+from liggfoam.inputs.liggghts_pieces import Material, create_particles, header, walls
 
 from liggghts_runs import printed, run_liggghts
 

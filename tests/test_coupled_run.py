@@ -19,13 +19,13 @@ import numpy as np
 import pytest
 
 from liggfoam.base import paths
-from liggfoam.runs import run_files, series_file
+from liggfoam.runs import run_outputs, series_file
 from liggfoam.coupling import protocol as p
-from liggfoam.runs.case import load_case
+from liggfoam.inputs.case import load_case
 from liggfoam.base.foam_io import read_log_records
 from liggfoam.runs.launch import run
 from liggfoam.runs.run_folder import prepare_run
-from liggfoam.runs.mpi import mpi_env, mpirun_command
+from liggfoam.base.mpi import mpi_env, mpirun_command
 from liggfoam.coupling.peers import FixedBedDem, ReferenceCfd, crosscheck
 
 from conftest import processes_of, thermo_rows
@@ -41,9 +41,9 @@ def _dump_rows(run_dir):
     """Particle rows (id x y vx vy radius eps ...) of every snapshot of a run, by id."""
     snaps = {}
     # the series file's (a launched run) and every text one (a DEM against a test peer: no summary)
-    for step, path in series_file.stored_snapshots(run_dir) + run_files.snapshot_files(run_dir):
-        parts = run_files.read_particles(path, 1.0)
-        snaps[step] = np.column_stack([parts[c] for c in run_files.PARTICLE_COLUMNS])
+    for step, path in series_file.stored_snapshots(run_dir) + run_outputs.snapshot_files(run_dir):
+        parts = run_outputs.read_particles(path, 1.0)
+        snaps[step] = np.column_stack([parts[c] for c in run_outputs.PARTICLE_COLUMNS])
     return snaps
 
 
@@ -62,7 +62,7 @@ def test_smoke_run_completes_and_conserves(smoke_run):
     assert summary["exit_status"] == {"dem": 0, "cfd": 0}
     assert json.loads((out / "summary.json").read_text())["status"] == "complete"
     assert summary["_seconds"] < 60
-    table = run_files.thermo_table((out / "dem" / "log.liggghts").read_text())
+    table = run_outputs.thermo_table((out / "dem" / "log.liggghts").read_text())
     assert len(table["step"]) == 8000 // 400 + 1
     # refill: particles in the riser stay 200 (removed = fed), fed at the
     # lowest free places (the bottom rows of the riser, not higher)
@@ -110,7 +110,7 @@ def test_no_gas_the_bed_settles(tmp_path):
                              "cfd_write_every": 4000})
     summary = run(case, tmp_path / "run", echo=_quiet)
     assert summary["status"] == "complete", summary.get("messages")
-    mean_vy = list(run_files.thermo_table((tmp_path / "run" / "dem" / "log.liggghts").read_text())["mean_vy"])
+    mean_vy = list(run_outputs.thermo_table((tmp_path / "run" / "dem" / "log.liggghts").read_text())["mean_vy"])
     # Falling (hindered: the gas has to pass up through the bed), then at rest on the bottom.
     assert min(mean_vy) < -0.02
     assert abs(mean_vy[-1]) < 2e-3, mean_vy
@@ -172,7 +172,7 @@ def test_python_peer_replaces_pcddfoam(tmp_path):
     assert dem.returncode == 0, dem.stdout[-2000:]
     assert "error" not in result, result.get("error")
     assert result["value"] == 500
-    table = run_files.thermo_table((run_dir / "dem" / "log.liggghts").read_text())
+    table = run_outputs.thermo_table((run_dir / "dem" / "log.liggghts").read_text())
     assert table["mean_vy"][-1] > 0.1  # carried up by the prescribed gas
 
 
@@ -430,7 +430,7 @@ def test_stopping_liggfoam_run_stops_both_codes(tmp_path, how):
                              "--end-time", "0.2"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     log = out / "dem" / "log.liggghts"
     deadline = time.monotonic() + 120
-    while not (log.exists() and len(run_files.thermo_table(log.read_text(errors="replace")).get("step", [])) >= 2):
+    while not (log.exists() and len(run_outputs.thermo_table(log.read_text(errors="replace")).get("step", [])) >= 2):
         assert time.monotonic() < deadline and proc.poll() is None
         time.sleep(0.2)
     if how == "SIGINT twice":
@@ -519,7 +519,7 @@ def test_overlapped_dem_runs_each_interval_with_the_previous_gas(tmp_path):
         assert dem.returncode == 0, dem.stdout[-2000:]
         assert "error" not in result, result.get("error")
         runs[name] = _dump_rows(run_dir)
-        assert run_files.inventory_series(run_dir)["removed"][-1] == 0
+        assert run_outputs.inventory_series(run_dir)["removed"][-1] == 0
     for step in (800, 1600):
         a, b = runs["overlapped0"][step], runs["lockstep1"][step]
         assert np.array_equal(a, b), f"step {step}: largest difference {np.abs(a - b).max()}"
@@ -537,7 +537,7 @@ def test_overlapped_smoke_run_matches_lockstep(tmp_path, smoke_run):
     summary = run(load_case(SMOKE, {"coupling_schedule": "overlapped"}), tmp_path / "run", echo=_quiet)
     assert summary["status"] == "complete", summary.get("messages")
     assert "schedule overlapped" in (tmp_path / "run" / "dem" / "in.liggghts").read_text()
-    flux = {name: run_files.flux_series(folder) for name, folder in (("lock", out_lock), ("over", tmp_path / "run"))}
+    flux = {name: run_outputs.flux_series(folder) for name, folder in (("lock", out_lock), ("over", tmp_path / "run"))}
     one_particle = flux["lock"]["G_s"][0] / max(flux["lock"]["particles_removed"][0], 1)
     for a, b in zip(flux["lock"]["G_s"], flux["over"]["G_s"]):
         assert abs(a - b) <= 0.10 * a + one_particle, (a, b)

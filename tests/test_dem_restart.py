@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from liggfoam.bench.dem_steps import dem_input
-from liggfoam.runs.liggghts_input import Material
+from liggfoam.inputs.liggghts_pieces import Material
 
 from liggghts_runs import dump_per_atom, run_liggghts
 
@@ -60,7 +60,7 @@ def test_a_coupled_dem_run_continues_from_its_restart_file(tmp_path):
     m/s between exchanges)."""
     import threading
 
-    from liggfoam.runs.case import load_case
+    from liggfoam.inputs.case import load_case
     from liggfoam.runs.run_folder import prepare_run
 
     from test_coupled_run import SMOKE, _StepGas, _hello, _run_dem
@@ -117,7 +117,7 @@ def test_pcddfoam_continues_from_a_time_folder(tmp_path):
     import shutil
 
     from liggfoam.models import kernels as k
-    from liggfoam.runs.case import load_case
+    from liggfoam.inputs.case import load_case
     from liggfoam.runs.run_folder import prepare_run
     from liggfoam.coupling.peers import FixedBedDem
 

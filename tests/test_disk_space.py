@@ -12,9 +12,9 @@ import time
 
 import pytest
 
-from liggfoam.runs import checkpoints, disk_space, run_files
+from liggfoam.runs import checkpoints, disk_space, run_outputs
 from liggfoam.base import paths
-from liggfoam.runs.case import load_case
+from liggfoam.inputs.case import load_case
 from liggfoam.runs.launch import run
 
 from conftest import processes_of
@@ -72,7 +72,7 @@ def test_a_disk_that_fills_stops_the_run_cleanly(small_disk):
     t.start()
     log = out / "dem" / "log.liggghts"
     deadline = time.monotonic() + 60
-    while not (log.exists() and len(run_files.thermo_table(log.read_text(errors="replace")).get("step", [])) >= 2):
+    while not (log.exists() and len(run_outputs.thermo_table(log.read_text(errors="replace")).get("step", [])) >= 2):
         assert time.monotonic() < deadline and t.is_alive()
         time.sleep(0.2)
     # Something else fills the disk to 4 MB below full.
@@ -91,5 +91,5 @@ def test_a_disk_that_fills_stops_the_run_cleanly(small_disk):
     assert checkpoints.problems(out, out / "checkpoints" / f"ckpt-{summary['final']['step']}.json") == []
     assert not processes_of(out)
     # What was written is kept: the snapshots so far, readable.
-    snaps = run_files.complete_snapshots(out)
-    assert snaps and all(len(run_files.read_particles(path, 1.0)["id"]) == 200 for _, path in snaps)
+    snaps = run_outputs.complete_snapshots(out)
+    assert snaps and all(len(run_outputs.read_particles(path, 1.0)["id"]) == 200 for _, path in snaps)

@@ -38,15 +38,15 @@ def test_the_api_page_example_runs_as_written(tmp_path):
     assert result.returncode == 0, result.stdout + result.stderr
     status, at_h, particles, units = result.stdout.splitlines()
     assert status == "complete 0.0 J"
-    from liggfoam.runs import run_files
+    from liggfoam.runs import run_outputs
     run_dir = tmp_path / "runs" / "api-example"
-    case = run_files.load_inputs(run_dir)
-    time, folder = run_files.field_times(run_dir)[-1]
+    case = run_outputs.load_inputs(run_dir)
+    time, folder = run_outputs.field_times(run_dir)[-1]
     row = min(int(case.probe_height / (case.height / case.ny)), case.ny - 1)
-    expected = run_files.read_cells(folder, case.nx, case.ny).eps[row].mean()
+    expected = run_outputs.read_cells(folder, case.nx, case.ny).eps[row].mean()
     count, value, unit = at_h.split()
-    assert int(count) == len(run_files.field_times(run_dir)) and float(value) == float(f"{expected:.6f}") and unit == "Pa"
-    step, path = run_files.complete_snapshots(run_dir)[-1]
-    parts = run_files.read_particles(path, case.dem_dt)
+    assert int(count) == len(run_outputs.field_times(run_dir)) and float(value) == float(f"{expected:.6f}") and unit == "Pa"
+    step, path = run_outputs.complete_snapshots(run_dir)[-1]
+    parts = run_outputs.read_particles(path, case.dem_dt)
     assert particles == f"{len(parts)} {float(parts['vy'].mean()):.6g}"
     assert units == "kg/(m2 s)"

@@ -13,7 +13,7 @@ import pytest
 
 from liggfoam.models import contact, hertz_contact
 from liggfoam.base import paths
-from liggfoam.runs.case import load_case
+from liggfoam.inputs.case import load_case
 from liggfoam.bench.dpmfoam_case import dpm_parameters, run_dpmfoam, write_dpm_case
 
 MASS = contact.sphere_mass(54e-6, 930.0)

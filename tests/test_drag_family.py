@@ -25,7 +25,7 @@ import pytest
 from liggfoam.base import paths
 from liggfoam.models import drag
 from liggfoam.models import kernels as k
-from liggfoam.runs.liggghts_input import Material, create_particles, header, pseudo_2d
+from liggfoam.inputs.liggghts_pieces import Material, create_particles, header, pseudo_2d
 
 from liggghts_runs import dump_per_atom, run_liggghts
 
@@ -90,7 +90,7 @@ def test_every_correction_parameter_comes_from_case_keys():
     """A case gives every parameter of every correction (RunCase.drag_choice),
     from the keys the table names."""
     from dataclasses import fields
-    from liggfoam.runs.case import RunCase
+    from liggfoam.inputs.case import RunCase
     keys = {f.name for f in fields(RunCase)}
     for name, correction in drag.CORRECTIONS.items():
         choice = RunCase(drag_correction=name).drag_choice
@@ -331,11 +331,11 @@ def test_an_older_run_loads_with_its_choice(tmp_path):
     a case that gives an older name and a conflicting part is refused."""
     import json
     from dataclasses import asdict
-    from liggfoam.runs import run_files
-    from liggfoam.runs.case import RunCase
+    from liggfoam.runs import run_outputs
+    from liggfoam.inputs.case import RunCase
     (tmp_path / "inputs.json").write_text(json.dumps({"drag_model": "wenyu-cell", "seed": 3, "outlet_wait": 50,
                                                       "pressure_solver": "auto"}))
-    case = run_files.load_inputs(tmp_path)
+    case = run_outputs.load_inputs(tmp_path)
     assert (case.drag_law, case.drag_porosity, case.drag_correction, case.drag_model) == (
         "wen-yu-total", "cell", "none", "")
     # (and, made before the series file, its text outputs)

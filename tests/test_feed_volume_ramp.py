@@ -23,7 +23,7 @@ import numpy as np
 import pytest
 
 from liggfoam.base import paths
-from liggfoam.runs.case import load_case
+from liggfoam.inputs.case import load_case
 from liggfoam.base.foam_io import read_log_records
 from liggfoam.runs.launch import run
 

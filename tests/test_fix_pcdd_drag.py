@@ -15,7 +15,7 @@ from scipy.optimize import brentq
 
 from liggfoam.models import drag
 from liggfoam.models import kernels as k
-from liggfoam.runs.liggghts_input import Material, create_particles, header, pseudo_2d
+from liggfoam.inputs.liggghts_pieces import Material, create_particles, header, pseudo_2d
 from liggfoam.coupling.vectors import VECTORS_DIR
 
 from liggghts_runs import dump_per_atom, printed, run_liggghts

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from liggfoam.models import kernels as k
-from liggfoam.runs.liggghts_input import Material, create_particles, header
+from liggfoam.inputs.liggghts_pieces import Material, create_particles, header
 
 from liggghts_runs import dump_per_atom, run_liggghts
 

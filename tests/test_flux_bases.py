@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 from liggfoam.base import paths
-from liggfoam.runs import run_files
+from liggfoam.runs import run_outputs
 
 LIGGFOAM = paths.ROOT / ".venv" / "bin" / "liggfoam"
 
@@ -40,25 +40,25 @@ def every_exchange_run(tmp_path_factory):
 
 def test_3d_equivalent_flux_equals_an_independent_recomputation(every_exchange_run):
     run = every_exchange_run
-    case = run_files.load_inputs(run)
+    case = run_outputs.load_inputs(run)
     interval, dx, dy = case.interval, case.width / case.nx, case.height / case.ny
-    removed = run_files.removal_series(run)
+    removed = run_outputs.removal_series(run)
     assert len(removed["time"]) > 20, "the smoke run should carry particles out"
-    snapshots = dict(run_files.complete_snapshots(run))
-    folders = {round(t / case.cfd_dt): folder for t, folder in run_files.complete_field_times(run)}
+    snapshots = dict(run_outputs.complete_snapshots(run))
+    folders = {round(t / case.cfd_dt): folder for t, folder in run_outputs.complete_field_times(run)}
     weights = []
     for step, pid in zip(removed["step"].astype(int), removed["id"].astype(int)):
         exchange = (step - 1) // interval
-        particles = run_files.read_particles(snapshots[exchange * interval], case.dem_dt)
+        particles = run_outputs.read_particles(snapshots[exchange * interval], case.dem_dt)
         at = np.flatnonzero(particles["id"] == pid)[0]
         i = min(int(particles["x"][at] / dx), case.nx - 1)
         j = min(int(particles["y"][at] / dy), case.ny - 1)
-        cells = run_files.read_cells(folders[exchange + 1], case.nx, case.ny)
+        cells = run_outputs.read_cells(folders[exchange + 1], case.nx, case.ny)
         eps3, eps2 = cells.eps[j, i], cells.eps2d[j, i]
         weights.append((1.0 - eps3) / (2.0 / 3.0 * (1.0 - eps2)))
     weights = np.array(weights)
-    gs = run_files.read_columns(run / "post" / "gs.csv")
-    flux = run_files.flux_series(run)
+    gs = run_outputs.read_columns(run / "post" / "gs.csv")
+    flux = run_outputs.flux_series(run)
     area = case.width * case.diameter
     start, end = gs["window_start_s"], gs["window_end_s"]
     slab, equivalent = np.zeros(len(end)), np.zeros(len(end))
@@ -91,15 +91,15 @@ def test_force_budget_closes_the_solids_momentum_balance(every_exchange_run):
     drag and pressure force are those of the snapshots' columns."""
     import json
     run = every_exchange_run
-    case = run_files.load_inputs(run)
+    case = run_outputs.load_inputs(run)
     summary = json.loads((run / "post" / "summary.json").read_text())
     budget, t_from = summary["force_budget"], summary["averaging"]["from"]
-    snaps = [(s, p) for s, p in run_files.complete_snapshots(run) if s * case.dem_dt >= t_from - 1e-12]
+    snaps = [(s, p) for s, p in run_outputs.complete_snapshots(run) if s * case.dem_dt >= t_from - 1e-12]
     assert budget["snapshots"] == len(snaps) > 50
-    first, last = (run_files.read_particles(p, case.dem_dt) for p in (snaps[0][1], snaps[-1][1]))
+    first, last = (run_outputs.read_particles(p, case.dem_dt) for p in (snaps[0][1], snaps[-1][1]))
     mass = case.density * 4 / 3 * np.pi * case.diameter**3 / 8
     t1, t2 = first.time, last.time
-    removed = run_files.removal_series(run)
+    removed = run_outputs.removal_series(run)
     out = (removed["time"] > t1) & (removed["time"] <= t2)
     rate = (mass * (last["vy"].sum() - first["vy"].sum()) + np.sum(removed["mass"][out] * removed["vy"][out])) / (t2 - t1)
     total = budget["total_N"]

@@ -6,7 +6,7 @@ from __future__ import annotations
 import pytest
 
 from liggfoam.base.errors import CaseError
-from liggfoam.runs.foam_case import GasCase, case_from_mapping, write_case
+from liggfoam.inputs.foam_case import GasCase, case_from_mapping, write_case
 
 
 def test_every_problem_reported_at_once():
@@ -35,7 +35,7 @@ def test_existing_case_is_not_overwritten(tmp_path):
 
 
 def test_solver_refuses_porosity_out_of_range(tmp_path, pcdd_foam):
-    from liggfoam.runs.foam_case import mesh_case, run_gas_solver
+    from liggfoam.inputs.foam_case import mesh_case, run_gas_solver
 
     case_dir = write_case(tmp_path / "c", GasCase(end_time=4e-6))
     mesh_case(case_dir)
@@ -46,7 +46,7 @@ def test_solver_refuses_porosity_out_of_range(tmp_path, pcdd_foam):
 
 
 def test_cfd_step_must_hold_whole_dem_steps(tmp_path, pcdd_foam):
-    from liggfoam.runs.foam_case import mesh_case, run_gas_solver
+    from liggfoam.inputs.foam_case import mesh_case, run_gas_solver
 
     assert any(p.startswith("delta_t:") and "whole multiple" in p
                for p in GasCase(delta_t=3e-6, dem_delta_t=4e-7).problems())

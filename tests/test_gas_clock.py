@@ -17,8 +17,8 @@ import subprocess
 import pytest
 
 from liggfoam.base import paths
-from liggfoam.runs import foam_case
-from liggfoam.runs.case import RunCase
+from liggfoam.inputs import foam_case
+from liggfoam.inputs.case import RunCase
 
 CHECK = paths.BUILD_BIN / "gasClockCheck"
 LINE = re.compile(r"worst difference (\S+) s, (\S+) of a DEM step, first refused (\d+)")

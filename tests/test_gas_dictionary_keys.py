@@ -13,7 +13,7 @@ import subprocess
 import pytest
 
 from liggfoam.base import paths
-from liggfoam.runs.foam_case import GasCase, mesh_case, write_case
+from liggfoam.inputs.foam_case import GasCase, mesh_case, write_case
 
 # A small case of a few steps, meshed once; each removal runs on a copy.
 CASE = GasCase(nx=4, ny=8, height=8e-3, delta_t=2e-6, end_time=4e-6, write_interval=1, probe_every=1,

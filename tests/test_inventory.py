@@ -19,8 +19,8 @@ import pytest
 
 from liggfoam.models import kernels as k
 from liggfoam.base import paths
-from liggfoam.runs.case import load_case
-from liggfoam.runs.mpi import mpirun_command, mpi_env
+from liggfoam.inputs.case import load_case
+from liggfoam.base.mpi import mpirun_command, mpi_env
 
 from conftest import thermo_rows
 

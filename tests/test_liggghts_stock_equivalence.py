@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import pytest
 
-from liggfoam.runs.mpi import run_mpi
+from liggfoam.base.mpi import run_mpi
 
 from conftest import INPUTS, thermo_rows
 

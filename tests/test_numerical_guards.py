@@ -11,9 +11,9 @@ import numpy as np
 
 from liggfoam.base import foam_io
 from liggfoam.models import kernels
-from liggfoam.runs import run_files
+from liggfoam.runs import run_outputs
 from liggfoam.coupling import protocol as p
-from liggfoam.runs.case import load_case
+from liggfoam.inputs.case import load_case
 from liggfoam.runs.run_folder import prepare_run
 from liggfoam.coupling.peers import FixedBedDem, ReferenceCfd
 
@@ -47,7 +47,7 @@ def test_nan_in_the_gas_stops_the_dem_at_that_exchange(tmp_path):
     # seventh exchange, DEM step 48), before the bad gas was applied.
     log = (run_dir / "dem" / "log.liggghts").read_text()
     assert "the particles at the stop are in the snapshot of step 48" in log
-    snapshot = run_files.read_particles(run_dir / "dem" / "dump" / "particles_48.txt", case.dem_dt)
+    snapshot = run_outputs.read_particles(run_dir / "dem" / "dump" / "particles_48.txt", case.dem_dt)
     assert len(snapshot) == 200 and np.isfinite(snapshot["vx"]).all()
 
 

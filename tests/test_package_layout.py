@@ -15,7 +15,7 @@ import pytest
 import liggfoam
 
 # The stages, lowest first: the one place their order is written.
-STAGES = ("base", "models", "coupling", "runs", "analysis", "bench", "batch", "cli")
+STAGES = ("base", "models", "coupling", "inputs", "runs", "analysis", "bench", "batch", "cli")
 PACKAGE_DIR = Path(liggfoam.__file__).parent
 
 

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from liggfoam.models import kernels
-from liggfoam.runs.mpi import run_mpi
+from liggfoam.base.mpi import run_mpi
 
 from conftest import INPUTS
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from liggfoam.runs.foam_case import GasCase, mesh_case, run_gas_solver, write_case
+from liggfoam.inputs.foam_case import GasCase, mesh_case, run_gas_solver, write_case
 from liggfoam.base.foam_io import read_internal_field, read_log_records, read_patch_field, time_folders
 
 

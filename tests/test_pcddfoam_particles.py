@@ -14,7 +14,7 @@ import pytest
 
 from liggfoam.models import kernels as k
 from liggfoam.base import paths
-from liggfoam.runs.foam_case import GasCase, mesh_case, run_gas_solver, write_case
+from liggfoam.inputs.foam_case import GasCase, mesh_case, run_gas_solver, write_case
 from liggfoam.base.foam_io import read_internal_field, read_log_records, read_patch_field, time_folders
 from liggfoam.coupling.vectors import VECTORS_DIR
 

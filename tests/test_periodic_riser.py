@@ -19,11 +19,11 @@ from liggfoam.analysis import compare, periodic, post
 from liggfoam.base.foam_io import read_internal_field, time_folders
 from liggfoam.models import drag
 from liggfoam.models import kernels as k
-from liggfoam.runs import run_files
-from liggfoam.runs.case import RunCase, load_case
-from liggfoam.runs.foam_case import GasCase, mesh_case, run_gas_solver, write_case
+from liggfoam.runs import run_outputs
+from liggfoam.inputs.case import RunCase, load_case
+from liggfoam.inputs.foam_case import GasCase, mesh_case, run_gas_solver, write_case
 from liggfoam.runs.launch import run
-from liggfoam.runs.liggghts_input import Material, create_particles, header, pseudo_2d
+from liggfoam.inputs.liggghts_pieces import Material, create_particles, header, pseudo_2d
 from liggfoam.base import paths
 
 from liggghts_runs import run_liggghts
@@ -243,7 +243,7 @@ def periodic_run(tmp_path_factory):
 def test_a_periodic_run_keeps_its_count_and_holds_u0(periodic_run):
     out, case, summary = periodic_run
     assert case.n_particles == LATTICE
-    table = run_files.thermo_table((out / "dem" / "log.liggghts").read_text())
+    table = run_outputs.thermo_table((out / "dem" / "log.liggghts").read_text())
     np.testing.assert_array_equal(table["particles"], LATTICE)
     drive = periodic.drive_series((out / "cfd" / "log.pcddFoam").read_text())
     settled = periodic.settling_steps(drive["superficial"], drive["target"])
@@ -265,8 +265,8 @@ def test_the_periods_momentum_balance(periodic_run):
     assert abs(balance["solids_momentum_rate_N_m3"]) < 0.1 * balance["weight_solids_N_m3"]
     assert balance["drive_over_weight_walls_and_acceleration"] == pytest.approx(1.0, abs=0.05), balance
     assert balance["wall_hold_particles_N_m3"] > 0 and balance["wall_hold_gas_N_m3"] > 0
-    snapshots = run_files.complete_snapshots(out)
-    fields = run_files.complete_field_times(out)
+    snapshots = run_outputs.complete_snapshots(out)
+    fields = run_outputs.complete_field_times(out)
     early, _ = periodic.developed_flow(case, out, snapshots, fields, 0.002, 0.012)
     start_up = early["momentum_balance"]
     assert start_up["solids_momentum_rate_N_m3"] > 0.2 * start_up["weight_solids_N_m3"]  # accelerating
@@ -283,15 +283,15 @@ def test_a_homogeneous_suspension_has_a_heterogeneity_index_of_one(periodic_run)
     small (a homogeneous suspension: below 5 %)."""
     out, case, _ = periodic_run
     at = 1e-3
-    snapshots = [(s, p) for s, p in run_files.complete_snapshots(out) if abs(s * case.dem_dt - at) < 1e-12]
-    fields = [(t, f) for t, f in run_files.complete_field_times(out) if abs(t - at) < 1e-12]
+    snapshots = [(s, p) for s, p in run_outputs.complete_snapshots(out) if abs(s * case.dem_dt - at) < 1e-12]
+    fields = [(t, f) for t, f in run_outputs.complete_field_times(out) if abs(t - at) < 1e-12]
     assert len(snapshots) == 1 and len(fields) == 1
     early, _ = periodic.developed_flow(case, out, snapshots, fields, 0.5 * at, at)
     index = early["heterogeneity"]["index_mean_state"]
 
-    parts = run_files.read_particles(snapshots[0][1], case.dem_dt)
-    cells = run_files.read_cells(fields[0][1], case.nx, case.ny)
-    j, i = run_files.particle_cells(parts, case.nx, case.ny, case.width, case.height)
+    parts = run_outputs.read_particles(snapshots[0][1], case.dem_dt)
+    cells = run_outputs.read_cells(fields[0][1], case.nx, case.ny)
+    j, i = run_outputs.particle_cells(parts, case.nx, case.ny, case.width, case.height)
     slip = cells.u[j, i, 1] - parts["vy"]
     assert early["particle_mean_slip_m_s"] == pytest.approx(slip.mean(), rel=1e-12)
     eps_bar = early["heterogeneity"]["law_porosity"]

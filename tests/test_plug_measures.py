@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from liggfoam.analysis.verification import janssen_wall_share, plug_breakout, plug_onset
-from liggfoam.runs.case import RunCase
+from liggfoam.inputs.case import RunCase
 
 
 def test_onset_is_the_first_motion_after_the_ramp_starts():

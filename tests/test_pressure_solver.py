@@ -11,7 +11,7 @@ import pytest
 
 from liggfoam.models import kernels as k
 from liggfoam.base.errors import CaseError
-from liggfoam.runs.foam_case import GasCase, mesh_case, run_gas_solver, write_case
+from liggfoam.inputs.foam_case import GasCase, mesh_case, run_gas_solver, write_case
 from liggfoam.base.foam_io import read_internal_field, read_log_records, time_folders
 
 STEPS, DT, D_P = 40, 2e-6, 54e-6

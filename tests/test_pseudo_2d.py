@@ -1,4 +1,4 @@
-"""The pseudo-2D slab (liggfoam.runs.liggghts_input): particle centres stay in
+"""The pseudo-2D slab (liggfoam.inputs.liggghts_pieces): particle centres stay in
 the mid-plane of a slab one diameter thick, so walls on the slab faces
 would touch every particle at zero overlap and exert nothing. The toolkit
 leaves them out for speed; this checks that a dense, colliding, cohesive bed
@@ -7,7 +7,7 @@ moves bit for bit the same with them."""
 from __future__ import annotations
 
 from liggfoam.models import kernels
-from liggfoam.runs.liggghts_input import Material, WALL_TYPE, create_particles, header, pseudo_2d, walls
+from liggfoam.inputs.liggghts_pieces import Material, WALL_TYPE, create_particles, header, pseudo_2d, walls
 
 from liggghts_runs import run_liggghts
 

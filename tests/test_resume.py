@@ -38,7 +38,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from liggfoam.runs import checkpoints, run_files, series_file
+from liggfoam.runs import checkpoints, run_outputs, series_file
 from liggfoam.base import paths
 
 SMOKE = paths.CASES / "smoke"
@@ -113,19 +113,19 @@ def _snapshot(run_dir: Path, step: int, drop: str | None = None) -> dict[str, li
     its columns in id order (LIGGGHTS writes them in memory order, which a
     restart's set-up sorts differently), without the column named ``drop``:
     equal dicts are equal snapshots, value for value."""
-    found = dict(run_files.complete_snapshots(run_dir))
+    found = dict(run_outputs.complete_snapshots(run_dir))
     assert step in found, f"{run_dir}: no snapshot of step {step} (has {sorted(found)})"
-    parts = run_files.read_particles(found[step], 1.0)
+    parts = run_outputs.read_particles(found[step], 1.0)
     return {name: values.tolist() for name, values in parts.columns.items() if name != drop}
 
 
 def _snapshot_steps(folder: Path) -> list[int]:
     """The steps of every snapshot a folder holds, in its series file or as text."""
-    return sorted([s for s, _ in series_file.stored_snapshots(folder)] + [s for s, _ in run_files.snapshot_files(folder)])
+    return sorted([s for s, _ in series_file.stored_snapshots(folder)] + [s for s, _ in run_outputs.snapshot_files(folder)])
 
 
 def _compare_with_reference(reference: Path, resumed: Path, checkpoint_step: int, exact: bool = True) -> dict:
-    case = run_files.load_inputs(resumed)
+    case = run_outputs.load_inputs(resumed)
     summary = json.loads((resumed / "summary.json").read_text())
     whole = json.loads((reference / "summary.json").read_text())
     assert summary["status"] == "complete" and summary["final"]["step"] == END_STEP
@@ -145,15 +145,15 @@ def _compare_with_reference(reference: Path, resumed: Path, checkpoint_step: int
     # checkpoint is a gas write more)
     assert _snapshot_steps(resumed) == _snapshot_steps(reference)
     np.testing.assert_array_equal(series_file.stored_gas_times(resumed),
-                                  [0.0] + [t for t, _ in run_files.field_times(resumed)])
+                                  [0.0] + [t for t, _ in run_outputs.field_times(resumed)])
     # ... the values the cut kept as they were stored (p in Pa, rho_g p of the folder)
     import h5py
     with h5py.File(resumed / "series.h5", "r") as f:
-        for k, (_, folder) in enumerate(run_files.field_times(resumed), start=1):
-            cells = run_files.read_cells(folder, case.nx, case.ny)
+        for k, (_, folder) in enumerate(run_outputs.field_times(resumed), start=1):
+            cells = run_outputs.read_cells(folder, case.nx, case.ny)
             np.testing.assert_array_equal(f["gas/eps"][k], cells.eps)
             np.testing.assert_array_equal(f["gas/p"][k], case.rho_gas * cells.p)
-    a, b = run_files.flux_series(reference), run_files.flux_series(resumed)
+    a, b = run_outputs.flux_series(reference), run_outputs.flux_series(resumed)
     assert np.array_equal(a["window_end"], b["window_end"])
     before = a["window_end"] <= checkpoint_step * case.dem_dt + 1e-12
     assert np.array_equal(a["particles_removed"][before], b["particles_removed"][before])
@@ -162,11 +162,11 @@ def _compare_with_reference(reference: Path, resumed: Path, checkpoint_step: int
     vy = (summary["final"]["mean_vy"], whole["final"]["mean_vy"])
     assert vy[0] == pytest.approx(vy[1], rel=1e-2)
     # One series each, in step order, with no gap or repeat at the resume.
-    table = run_files.thermo_table((resumed / "dem" / "log.liggghts").read_text())
+    table = run_outputs.thermo_table((resumed / "dem" / "log.liggghts").read_text())
     rows = sorted(set(range(0, END_STEP + 1, case.thermo_every)) | {checkpoint_step})  # a row where it resumed
     assert np.array_equal(table["step"], rows)
-    probe_times = run_files.probe_series(resumed)[0]
-    assert np.array_equal(probe_times, run_files.probe_series(reference)[0])
+    probe_times = run_outputs.probe_series(resumed)[0]
+    assert np.array_equal(probe_times, run_outputs.probe_series(reference)[0])
     return {"G_s": b["particles_removed"].tolist(), "mean_vy": vy}
 
 
@@ -225,11 +225,11 @@ def test_sigterm_stops_with_a_checkpoint_that_resumes(reference, tmp_path):
     import liggfoam
     stopped = liggfoam.open_run(run_dir)
     assert stopped.status == "stopped"
-    snapshots = run_files.complete_snapshots(run_dir)
+    snapshots = run_outputs.complete_snapshots(run_dir)
     assert len(snapshots) < END_STEP // stopped.case.dump_every + 1
     np.testing.assert_array_equal(stopped.particles_times(), [s * stopped.case.dem_dt for s, _ in snapshots])
     gas = stopped.gas()
-    assert list(gas.time.values) == [t for t, _ in run_files.field_times(run_dir)]
+    assert list(gas.time.values) == [t for t, _ in run_outputs.field_times(run_dir)]
     # the gas's clock: at most one exchange (one CFD step) past the particles' at the stop
     assert 0 < gas.sizes["time"] and gas.time.values[-1] <= stop_step * stopped.case.dem_dt + stopped.case.cfd_dt + 1e-12
     done = _cli("run", "--resume", str(run_dir))
@@ -249,7 +249,7 @@ def test_a_truncated_newest_checkpoint_falls_back_to_the_one_before(reference, t
     assert newest == 6000
     # Its manifest, as the launcher of a longer run writes it while it goes
     # (every 5 s), then the file cut short.
-    checkpoints.write_manifests(run_dir, run_files.load_inputs(run_dir), settled_only=True, ended=True)
+    checkpoints.write_manifests(run_dir, run_outputs.load_inputs(run_dir), settled_only=True, ended=True)
     assert (run_dir / "checkpoints" / "ckpt-6000.json").is_file()
     restart = run_dir / "dem" / "checkpoints" / f"dem.{newest}.restart"
     restart.write_bytes(restart.read_bytes()[: restart.stat().st_size // 3])
@@ -381,7 +381,7 @@ def test_a_complete_run_extended_equals_one_run_to_the_later_time(reference, tmp
     assert longer.returncode == 0, longer.stdout[-3000:] + longer.stderr[-3000:]
     assert "not be its bytes" not in longer.stdout
     _compare_with_reference(reference, run_dir, END_STEP // 2, exact=True)
-    assert run_files.load_inputs(run_dir) == run_files.load_inputs(reference)
+    assert run_outputs.load_inputs(run_dir) == run_outputs.load_inputs(reference)
     resumed = json.loads((run_dir / "summary.json").read_text())["resumed"]
     assert resumed[-1]["end_time"] == {"from": 1e-3, "to": 2e-3}
 
@@ -404,7 +404,7 @@ def test_a_branch_starts_from_a_checkpoint_with_changed_inputs(reference, tmp_pa
     loose = tmp_path / "loose"
     done = _cli("branch", str(reference), "--from", "1e-3", "--out", str(loose), "--set", "hamaker=0")
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
-    assert run_files.load_inputs(loose).hamaker == 0.0
+    assert run_outputs.load_inputs(loose).hamaker == 0.0
     assert json.loads((loose / "summary.json").read_text())["parent"]["changed"] == {"hamaker": [1e-20, 0.0]}
     at = END_STEP // 2
     assert _snapshot(loose, at, drop="force_y") == _snapshot(reference, at, drop="force_y")

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from liggfoam.models import kernels as k
-from liggfoam.runs.liggghts_input import Material, create_particles, header, pseudo_2d, walls
+from liggfoam.inputs.liggghts_pieces import Material, create_particles, header, pseudo_2d, walls
 
 from liggghts_runs import run_liggghts
 

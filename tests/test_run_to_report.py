@@ -19,7 +19,7 @@ import pytest
 
 from liggfoam.models import kernels
 from liggfoam.base import paths
-from liggfoam.runs import run_files
+from liggfoam.runs import run_outputs
 
 LIGGFOAM = paths.ROOT / ".venv" / "bin" / "liggfoam"
 
@@ -70,11 +70,11 @@ def test_every_output_file_is_there(reported_run):
     # every particle snapshot and gas write (smoke: 11 and 4) and the gas at
     # t = 0 in the series file; the text snapshots gone, no VTK files
     from liggfoam.runs import series_file
-    case = run_files.load_inputs(out)
+    case = run_outputs.load_inputs(out)
     snaps = series_file.stored_snapshots(out)
     assert [s for s, _ in snaps] == list(range(0, case.dem_steps + 1, case.dump_every))
-    assert run_files.snapshot_files(out) == [] and not (out / "vtk").exists()
-    gas_times = run_files.field_times(out)
+    assert run_outputs.snapshot_files(out) == [] and not (out / "vtk").exists()
+    gas_times = run_outputs.field_times(out)
     assert len(gas_times) == round(case.end_time / case.cfd_dt) // case.cfd_write_every
     np.testing.assert_array_equal(series_file.stored_gas_times(out), [0.0] + [t for t, _ in gas_times])
     assert (out / "cfd" / "case.foam").is_file()  # ParaView's OpenFOAM reader
@@ -87,28 +87,28 @@ def test_every_text_output_is_there(text_run):
     """dump_format "text": a text snapshot and a VTK file per snapshot, a VTK
     file per gas write and at t = 0, no series file."""
     out = text_run
-    case = run_files.load_inputs(out)
-    snaps = run_files.snapshot_files(out)
+    case = run_outputs.load_inputs(out)
+    snaps = run_outputs.snapshot_files(out)
     assert len(snaps) == case.dem_steps // case.dump_every + 1
     assert len(list((out / "vtk").glob("particles_*.vtu"))) == len(snaps)
-    assert len(list((out / "vtk").glob("gas_*.vtu"))) == len(run_files.field_times(out)) + 1
+    assert len(list((out / "vtk").glob("gas_*.vtu"))) == len(run_outputs.field_times(out)) + 1
     assert (out / "vtk" / "particles.pvd").is_file() and (out / "vtk" / "gas.pvd").is_file()
     assert not (out / "series.h5").exists()
 
 
 def test_vtk_files_hold_the_run(text_run):
     out = text_run
-    case = run_files.load_inputs(out)
-    step, path = run_files.snapshot_files(out)[-1]
-    parts = run_files.read_particles(path, case.dem_dt)
+    case = run_outputs.load_inputs(out)
+    step, path = run_outputs.snapshot_files(out)[-1]
+    parts = run_outputs.read_particles(path, case.dem_dt)
     mesh = meshio.read(out / "vtk" / f"particles_{step}.vtu")
     assert len(mesh.points) == len(parts)
     np.testing.assert_array_equal(mesh.point_data["eps_i"], parts["eps"])
     np.testing.assert_array_equal(mesh.points[:, 1], parts["y"])
-    time, folder = run_files.field_times(out)[-1]
+    time, folder = run_outputs.field_times(out)[-1]
     gas = meshio.read(out / "vtk" / f"gas_{folder.name}.vtu")
     assert gas.cells_dict["quad"].shape == (case.nx * case.ny, 4)
-    cells = run_files.read_cells(folder, case.nx, case.ny)
+    cells = run_outputs.read_cells(folder, case.nx, case.ny)
     np.testing.assert_array_equal(gas.cell_data["eps"][0], cells.eps.ravel())
     # the quads are the cells: the centre of quad i + nx j is the cell centre;
     # both at the slab's mid-plane, where LIGGGHTS holds the particles' centres
@@ -125,7 +125,7 @@ def test_vtk_files_name_their_fields_and_units_from_t_0(text_run):
     import pyvista as pv
     from liggfoam.models import kernels
     out = text_run
-    case = run_files.load_inputs(out)
+    case = run_outputs.load_inputs(out)
     pvd = (out / "vtk" / "gas.pvd").read_text()
     assert '<DataSet timestep="0" part="0" file="gas_0.vtu"/>' in pvd
     start = pv.read(out / "vtk" / "gas_0.vtu")
@@ -138,19 +138,19 @@ def test_vtk_files_name_their_fields_and_units_from_t_0(text_run):
     solid = kernels.paf_solid_fraction(x, y, case.diameter / 2, np.linspace(0, case.width, case.nx + 1),
                                        np.linspace(0, case.height, case.ny + 1)).T.ravel()
     np.testing.assert_allclose(start.cell_data["eps2D"], 1 - solid, rtol=0, atol=1e-14)
-    time, folder = run_files.field_times(out)[-1]
+    time, folder = run_outputs.field_times(out)[-1]
     gas = pv.read(out / "vtk" / f"gas_{folder.name}.vtu")
-    cells = run_files.read_cells(folder, case.nx, case.ny)
+    cells = run_outputs.read_cells(folder, case.nx, case.ny)
     np.testing.assert_allclose(gas.cell_data["p"], case.rho_gas * cells.p.ravel(), rtol=1e-15)
     np.testing.assert_array_equal(gas.cell_data["eps2D"], cells.eps2d.ravel())
     np.testing.assert_array_equal(gas.cell_data["Fp"], cells.fp.reshape(-1, 3))
-    step, path = run_files.snapshot_files(out)[-1]
+    step, path = run_outputs.snapshot_files(out)[-1]
     particles = pv.read(out / "vtk" / f"particles_{step}.vtu")
     assert set(particles.point_data.keys()) == {"id", "velocity", "radius", "eps_i", "drag"}
     assert set(fields["particles_STEP.vtu"]) == set(particles.point_data.keys())
     assert meshio.read(out / "vtk" / "gas_0.vtu").cell_data["p"][0].shape == (case.nx * case.ny,)
     # the VTK file names what LIGGGHTS's dump calls f_drag[1..3], with the same values
-    parts = run_files.read_particles(path, case.dem_dt)
+    parts = run_outputs.read_particles(path, case.dem_dt)
     np.testing.assert_array_equal(particles.point_data["eps_i"], parts["eps"])
     assert len(np.unique(parts["eps"])) > len(parts) // 2  # a value per particle
 
@@ -159,17 +159,17 @@ def test_probes_equal_the_reference_paf_of_the_dumped_particles(reported_run):
     # pcddFoam's probe row at a dump time against liggfoam.models.kernels' PAF of the
     # particles LIGGGHTS dumped at that step (10 significant digits): 1e-8.
     out, _, _ = reported_run
-    case = run_files.load_inputs(out)
-    times, r, rows = run_files.probe_series(out)
+    case = run_outputs.load_inputs(out)
+    times, r, rows = run_outputs.probe_series(out)
     edges_x = np.linspace(0, case.width, len(r) + 1)
     window = case.height / case.ny
     edges_y = np.array([case.probe_height - window / 2, case.probe_height + window / 2])
     checked = 0
-    for step, path in run_files.complete_snapshots(out)[1:]:
+    for step, path in run_outputs.complete_snapshots(out)[1:]:
         k = np.flatnonzero(np.isclose(times, step * case.dem_dt, rtol=0, atol=1e-12))
         if not k.size:
             continue
-        parts = run_files.read_particles(path, case.dem_dt)
+        parts = run_outputs.read_particles(path, case.dem_dt)
         solid = kernels.paf_solid_fraction(parts["x"], parts["y"], parts["radius"], edges_x, edges_y)[:, 0]
         np.testing.assert_allclose(rows[k[0]], kernels.eps3d_from_eps2d(1 - solid, 0.0), rtol=0, atol=1e-8)
         checked += 1
@@ -196,8 +196,8 @@ def test_the_axial_profile_holds_the_particles_and_the_pressure(reported_run):
     # The weight line at the bottom row is every particle's weight per cross-section
     # (time mean over the averaged snapshots, all 200 particles in the riser).
     out, _, _ = reported_run
-    case = run_files.load_inputs(out)
-    profile = run_files.read_columns(out / "post" / "axial_profile.csv")
+    case = run_outputs.load_inputs(out)
+    profile = run_outputs.read_columns(out / "post" / "axial_profile.csv")
     assert profile["y_m"].size == case.ny
     weight = 200 * case.density * math.pi * case.diameter ** 3 / 6 * case.gravity / (case.width * case.diameter)
     assert 0.8 * weight < profile["weight_above_Pa"][0] <= weight * (1 + 1e-12)
@@ -206,9 +206,9 @@ def test_the_axial_profile_holds_the_particles_and_the_pressure(reported_run):
     # the rows' solids flux is the particles' momentum per slab volume, row by row
     t_from = json.loads((out / "post" / "summary.json").read_text())["averaging"]["from"]
     momentum, snaps = 0.0, 0
-    for step, path in run_files.complete_snapshots(out):
+    for step, path in run_outputs.complete_snapshots(out):
         if step * case.dem_dt >= t_from - 1e-12:
-            parts = run_files.read_particles(path, case.dem_dt)
+            parts = run_outputs.read_particles(path, case.dem_dt)
             momentum += float(np.sum(case.density * math.pi * (2 * parts["radius"]) ** 3 / 6 * parts["vy"]))
             snaps += 1
     assert profile["solids_flux_kg_m2s"].mean() == pytest.approx(
@@ -221,7 +221,7 @@ def test_the_axial_profile_holds_the_particles_and_the_pressure(reported_run):
     assert developing["pressure_drop_Pa"] == pytest.approx(profile["p_Pa"][0] - profile["p_Pa"][-1], rel=1e-9)
     if developing["height_90_percent_m"] is not None:
         assert 0 < developing["height_90_percent_m"] <= developing["height_95_percent_m"] < case.height
-    solids = run_files.read_columns(out / "post" / "solids_map.csv")
+    solids = run_outputs.read_columns(out / "post" / "solids_map.csv")
     assert solids["x_m"].size == case.nx * case.ny and np.all((0 <= solids["solids_fraction"]) &
                                                              (solids["solids_fraction"] < 0.55))
 
@@ -263,7 +263,7 @@ def test_the_statistics_definitions_are_keys_post_may_change(reported_run, tmp_p
     assert other["clusters"]["dense_eps"] == 0.99 and other["backmixing"]["below_y"] == 0.002
     assert other["backmixing"]["whole_riser"] is False
     # every cell below 0.99 counts as dense: more dense cells than at 0.85
-    cells = {name: run_files.read_columns(folder / "clusters.csv")["dense_cells"].sum()
+    cells = {name: run_outputs.read_columns(folder / "clusters.csv")["dense_cells"].sum()
              for name, folder in (("own", out / "post"), ("looser", tmp_path / "p"))}
     assert cells["looser"] > cells["own"]
     refused = subprocess.run([str(LIGGFOAM), "post", str(out), "--set", "hamaker=0"], capture_output=True,
@@ -277,7 +277,7 @@ def test_the_statistics_definitions_are_keys_post_may_change(reported_run, tmp_p
     (old / "inputs.json").write_text(json.dumps({k: v for k, v in stored.items()
                                                  if k not in ("average_from", "dense_eps")}))
     (old / "summary.json").write_text(json.dumps({"status": "complete"}))
-    assert run_state(run_files.load_inputs(out), old) == "complete"
+    assert run_state(run_outputs.load_inputs(out), old) == "complete"
 
 
 def test_two_conversions_at_once_leave_every_vtk_file_whole(text_run, tmp_path):
@@ -292,9 +292,9 @@ def test_two_conversions_at_once_leave_every_vtk_file_whole(text_run, tmp_path):
     import threading
     from liggfoam.runs import vtk_output
     out = text_run
-    case = run_files.load_inputs(out)
-    step, path = run_files.snapshot_files(out)[-1]
-    one = vtk_output.particle_mesh(run_files.read_particles(path, case.dem_dt), case.diameter / 2)
+    case = run_outputs.load_inputs(out)
+    step, path = run_outputs.snapshot_files(out)[-1]
+    one = vtk_output.particle_mesh(run_outputs.read_particles(path, case.dem_dt), case.diameter / 2)
     copies = -(-400_000 // len(one.points))
     big = meshio.Mesh(np.tile(one.points, (copies, 1)),
                       [("vertex", np.arange(copies * len(one.points)).reshape(-1, 1))],
@@ -328,12 +328,12 @@ def test_two_conversions_at_once_leave_every_vtk_file_whole(text_run, tmp_path):
     assert [p.returncode for p in both] == [0, 0], errors
     names = sorted(path.name for path in (run / "vtk").iterdir())
     assert not [n for n in names if n.endswith(".tmp")], names
-    snaps = run_files.snapshot_files(run)
+    snaps = run_outputs.snapshot_files(run)
     assert len([n for n in names if n.startswith("particles_") and n.endswith(".vtu")]) == len(snaps)
     for step, path in snaps:
         assert len(meshio.read(run / "vtk" / f"particles_{step}.vtu").points) == len(
-            run_files.read_particles(path, case.dem_dt))
-    for time, folder in run_files.field_times(run):
+            run_outputs.read_particles(path, case.dem_dt))
+    for time, folder in run_outputs.field_times(run):
         assert meshio.read(run / "vtk" / f"gas_{folder.name}.vtu").cells_dict["quad"].shape[0] == case.nx * case.ny
 
 
@@ -351,10 +351,10 @@ def test_open_run_gives_the_run_as_xarray_pyvista_and_pandas(reported_run, text_
     assert run.inputs.loc["hamaker", "unit"] == "J" and run.inputs.loc["width", "value"] == case.width
     assert (run.inputs["unit"] != "").all()
     gas = run.gas()
-    times = run_files.field_times(out)
+    times = run_outputs.field_times(out)
     assert list(gas.time.values) == [t for t, _ in times]
     for k in (0, len(times) - 1):
-        cells = run_files.read_cells(times[k][1], case.nx, case.ny)
+        cells = run_outputs.read_cells(times[k][1], case.nx, case.ny)
         at = gas.sel(time=times[k][0])
         np.testing.assert_array_equal(at["eps_3D"].values, cells.eps)
         np.testing.assert_array_equal(at["eps_2D"].values, cells.eps2d)
@@ -366,11 +366,11 @@ def test_open_run_gives_the_run_as_xarray_pyvista_and_pandas(reported_run, text_
     np.testing.assert_allclose(gas.y.values, (np.arange(case.ny) + 0.5) * case.height / case.ny, rtol=1e-15)
     assert gas["p"].attrs["units"] == "Pa" and gas["U"].attrs["units"] == "m/s" and gas.time.attrs["units"] == "s"
     assert all(gas[v].attrs["units"] and gas[v].attrs["long_name"] for v in gas.data_vars)
-    snaps = run_files.complete_snapshots(out)
+    snaps = run_outputs.complete_snapshots(out)
     assert len(snaps) == case.dem_steps // case.dump_every + 1
     np.testing.assert_allclose(run.particles_times(), [s * case.dem_dt for s, _ in snaps], rtol=1e-15)
     step, path = snaps[len(snaps) // 2]
-    parts = run_files.read_particles(text_run / "dem" / "dump" / f"particles_{step}.txt", case.dem_dt)
+    parts = run_outputs.read_particles(text_run / "dem" / "dump" / f"particles_{step}.txt", case.dem_dt)
     poly = run.particles(step * case.dem_dt)
     np.testing.assert_array_equal(poly.points[:, 0], parts["x"])
     np.testing.assert_array_equal(poly.points[:, 1], parts["y"])
@@ -378,14 +378,14 @@ def test_open_run_gives_the_run_as_xarray_pyvista_and_pandas(reported_run, text_
     np.testing.assert_array_equal(poly.point_data["id"], parts["id"])
     assert poly.field_data["step"][0] == step
     every = run.particles()
-    assert every.n_blocks == len(snaps) and every[-1].n_points == len(run_files.read_particles(snaps[-1][1], case.dem_dt))
+    assert every.n_blocks == len(snaps) and every[-1].n_points == len(run_outputs.read_particles(snaps[-1][1], case.dem_dt))
     with pytest.raises(LookupError, match="no particle snapshot at t"):
         run.particles(case.end_time * 2)
     tables = run.post()
     assert tables["gs"].attrs["units"]["G_s_kg_m2s"] == "kg/(m2 s)"
     assert tables["axial_profile"].attrs["units"]["p_Pa"] == "Pa"
     np.testing.assert_array_equal(tables["gs"]["G_s_kg_m2s"].to_numpy(),
-                                  run_files.read_columns(out / "post" / "gs.csv")["G_s_kg_m2s"])
+                                  run_outputs.read_columns(out / "post" / "gs.csv")["G_s_kg_m2s"])
 
 
 def test_the_pace_of_a_run_is_liggghts_own(reported_run):
@@ -397,7 +397,7 @@ def test_the_pace_of_a_run_is_liggghts_own(reported_run):
     import re
     from liggfoam.runs.code_logs import clock, pace
     out, _, _ = reported_run
-    case = run_files.load_inputs(out)
+    case = run_outputs.load_inputs(out)
     text = (out / "dem" / "log.liggghts").read_text()
     seconds, steps = re.findall(r"Loop time of (\S+) on \d+ procs for (\d+) steps", text)[-1]
     going = pace(case, text)
@@ -416,13 +416,13 @@ def test_the_series_file_holds_the_dumps_and_the_gas(reported_run, text_run):
     import h5py
     from liggfoam.runs import series_file, vtk_output
     out, _, _ = reported_run
-    case = run_files.load_inputs(out)
-    texts = run_files.snapshot_files(text_run)
+    case = run_outputs.load_inputs(out)
+    texts = run_outputs.snapshot_files(text_run)
     with h5py.File(out / "series.h5", "r") as f:
         parts, gas = f["particles"], f["gas"]
         assert list(parts["step"][:]) == [s for s, _ in texts]
         for k, (step, path) in enumerate(texts):
-            want = run_files.read_particles(path, case.dem_dt)
+            want = run_outputs.read_particles(path, case.dem_dt)
             rows = slice(parts["start"][k], parts["start"][k] + parts["count"][k])
             assert parts["time"][k] == step * case.dem_dt
             for name, values in want.columns.items():
@@ -431,10 +431,10 @@ def test_the_series_file_holds_the_dumps_and_the_gas(reported_run, text_run):
         for name in list(parts) + list(gas):
             assert "units" in parts.get(name, gas.get(name)).attrs, name
         assert parts["vy"].attrs["units"] == "m/s" and gas["p"].attrs["units"] == "Pa"
-        times = run_files.field_times(out)
+        times = run_outputs.field_times(out)
         np.testing.assert_array_equal(gas["time"][1:], [t for t, _ in times])
         for k, (_, folder) in enumerate(times, start=1):
-            cells = run_files.read_cells(folder, case.nx, case.ny)
+            cells = run_outputs.read_cells(folder, case.nx, case.ny)
             np.testing.assert_array_equal(gas["eps"][k], cells.eps)
             np.testing.assert_array_equal(gas["U"][k], cells.u)
             np.testing.assert_array_equal(gas["Fp"][k], cells.fp)
@@ -442,8 +442,8 @@ def test_the_series_file_holds_the_dumps_and_the_gas(reported_run, text_run):
         np.testing.assert_array_equal(gas["eps2D"][0], vtk_output.initial_gas(out, case).eps2d)
     # and the toolkit's readers take the file's snapshot for the text one
     step, stored = series_file.stored_snapshots(out)[3]
-    assert run_files.read_particles(stored, case.dem_dt).columns.keys() == \
-        run_files.read_particles(texts[3][1], case.dem_dt).columns.keys()
+    assert run_outputs.read_particles(stored, case.dem_dt).columns.keys() == \
+        run_outputs.read_particles(texts[3][1], case.dem_dt).columns.keys()
 
 
 def test_a_run_without_text_dumps_post_processes_alike(reported_run, text_run, tmp_path):
@@ -495,18 +495,18 @@ def test_the_xdmf_index_points_at_each_time_s_records(reported_run, text_run):
     the gas at each write pcddFoam's fields, on the grid's corners at the
     slab's mid-plane."""
     out, _, _ = reported_run
-    case = run_files.load_inputs(out)
-    for k, (step, path) in enumerate(run_files.snapshot_files(text_run)):
+    case = run_outputs.load_inputs(out)
+    for k, (step, path) in enumerate(run_outputs.snapshot_files(text_run)):
         got = _xdmf_arrays(out / "series.xdmf", "particles", k)
-        want = run_files.read_particles(path, case.dem_dt)
+        want = run_outputs.read_particles(path, case.dem_dt)
         assert got["time"] == pytest.approx(step * case.dem_dt, rel=1e-12)
         for name in ("x", "y", "vy", "radius", "eps", "id"):
             np.testing.assert_array_equal(got[name], want[name], err_msg=f"{name} at step {step}")
         np.testing.assert_array_equal(got["z"], case.diameter / 2)
-    times = run_files.field_times(out)
+    times = run_outputs.field_times(out)
     for k, (time, folder) in enumerate(times, start=1):
         got = _xdmf_arrays(out / "series.xdmf", "gas", k)
-        cells = run_files.read_cells(folder, case.nx, case.ny)
+        cells = run_outputs.read_cells(folder, case.nx, case.ny)
         assert got["time"] == pytest.approx(time, rel=1e-12)
         np.testing.assert_array_equal(got["eps"], cells.eps)
         np.testing.assert_array_equal(got["U"], cells.u)
@@ -527,7 +527,7 @@ def test_the_paraview_view_shows_the_run(reported_run, text_run, tmp_path, which
     if shutil.which("pvbatch") is None:
         pytest.skip("ParaView is not installed (make deps installs Debian's paraview)")
     out = reported_run[0] if which == "hdf5" else text_run
-    case = run_files.load_inputs(out)
+    case = run_outputs.load_inputs(out)
     shot = tmp_path / "view.png"
     done = subprocess.run([str(LIGGFOAM), "view", str(out), "--screenshot", str(shot), "--time", "1e-3"],
                           capture_output=True, text=True, timeout=300)
@@ -539,17 +539,17 @@ def test_the_paraview_view_shows_the_run(reported_run, text_run, tmp_path, which
     assert seen.returncode == 0, seen.stderr[-2000:]
     view = json.loads((tmp_path / "view.json").read_text())
     step = round(1e-3 / case.dem_dt)
-    snapshot = run_files.read_particles(dict(run_files.complete_snapshots(out))[step], case.dem_dt)
+    snapshot = run_outputs.read_particles(dict(run_outputs.complete_snapshots(out))[step], case.dem_dt)
     particles = view["particles"]
     vy = particles["vy"] if which == "hdf5" else [v[1] for v in particles["velocity"]]
     np.testing.assert_array_equal(particles["id"], snapshot["id"])
     np.testing.assert_array_equal(vy, snapshot["vy"])
     assert particles["points"] == len(snapshot)
-    folder = next(f for t, f in run_files.field_times(out) if abs(t - 1e-3) < 1e-12)
-    cells = run_files.read_cells(folder, case.nx, case.ny)
+    folder = next(f for t, f in run_outputs.field_times(out) if abs(t - 1e-3) < 1e-12)
+    cells = run_outputs.read_cells(folder, case.nx, case.ny)
     assert view["gas"]["cells"] == case.nx * case.ny
     # (ParaView's OpenFOAM reader holds the fields in 32-bit floats)
     np.testing.assert_allclose(view["gas"]["eps"], cells.eps.ravel(), rtol=1e-12 if which == "hdf5" else 1e-7, atol=0)
     times = {round(t, 12) for t in view["times"]}
-    assert {round(s * case.dem_dt, 12) for s, _ in run_files.complete_snapshots(out)} <= times
-    assert {round(t, 12) for t, _ in run_files.field_times(out)} <= times
+    assert {round(s * case.dem_dt, 12) for s, _ in run_outputs.complete_snapshots(out)} <= times
+    assert {round(t, 12) for t, _ in run_outputs.field_times(out)} <= times

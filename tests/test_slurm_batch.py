@@ -24,7 +24,7 @@ import numpy as np
 import pytest
 
 from liggfoam.base import paths
-from liggfoam.runs import run_files
+from liggfoam.runs import run_outputs
 
 from conftest import processes_of
 
@@ -166,10 +166,10 @@ def test_a_run_stopped_before_its_time_limit_is_continued_by_its_next_job(cluste
     straight = _liggfoam(cluster, "run", paths.CASES / "smoke", "--out", whole, "--set", "end_time=0.012",
                          "--set", "checkpoint_every=0.001")
     assert straight.returncode == 0, straight.stdout + straight.stderr
-    (step, last), (whole_step, whole_last) = run_files.complete_snapshots(run_dir)[-1], \
-        run_files.complete_snapshots(whole)[-1]
+    (step, last), (whole_step, whole_last) = run_outputs.complete_snapshots(run_dir)[-1], \
+        run_outputs.complete_snapshots(whole)[-1]
     assert step == whole_step
-    a, b = run_files.read_particles(last, 1.0), run_files.read_particles(whole_last, 1.0)
+    a, b = run_outputs.read_particles(last, 1.0), run_outputs.read_particles(whole_last, 1.0)
     assert a.columns.keys() == b.columns.keys()
     assert all(np.array_equal(a[name], b[name]) for name in a.columns)
     for series in ("outlet_flux.csv", "outlet_removed.csv"):

@@ -19,7 +19,7 @@ from pathlib import Path
 import pytest
 
 from liggfoam.base import paths
-from liggfoam.runs.case import RunCase
+from liggfoam.inputs.case import RunCase
 
 CLI = [sys.executable, "-m", "liggfoam.cli"]
 ENV = dict(os.environ, PYTHONPATH=str(paths.ROOT / "scripts"))

@@ -23,9 +23,9 @@ import numpy as np
 import pytest
 
 from liggfoam.base import paths
-from liggfoam.runs import run_files
-from liggfoam.runs.case import load_case
-from liggfoam.runs.foam_case import mesh_case, run_gas_solver, write_case
+from liggfoam.runs import run_outputs
+from liggfoam.inputs.case import load_case
+from liggfoam.inputs.foam_case import mesh_case, run_gas_solver, write_case
 from liggfoam.base.foam_io import time_folders
 from liggfoam.runs.launch import run
 
@@ -51,7 +51,7 @@ def _wall_over_core_gas(cfd_dir, nx, ny):
     for time, folder in time_folders(cfd_dir):
         if time < LATE - 1e-9:
             continue
-        uy = run_files.read_cells(folder, nx, ny).u[int(0.15 * ny):int(0.85 * ny), :, 1].mean(axis=0)
+        uy = run_outputs.read_cells(folder, nx, ny).u[int(0.15 * ny):int(0.85 * ny), :, 1].mean(axis=0)
         ratios.append(0.5 * (uy[0] + uy[-1]) / uy[nx // 2 - 2:nx // 2 + 2].mean())
     assert len(ratios) >= 10
     return float(np.mean(ratios))
@@ -64,10 +64,10 @@ def _wall_density(run_dir, case):
     out)."""
     r = case.diameter / 2
     ratios = []
-    for step, path in run_files.complete_snapshots(run_dir):
+    for step, path in run_outputs.complete_snapshots(run_dir):
         if step * case.dem_dt < LATE - 1e-12:
             continue
-        p = run_files.read_particles(path, 1.0)
+        p = run_outputs.read_particles(path, 1.0)
         x = p["x"][p["y"] > 1e-3]
         near = (x < BAND) | (x > case.width - BAND)
         ratios.append((near.sum() / (2 * (BAND - r))) / (x.size / (case.width - 2 * r)))

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from ..base.atomic_files import write_csv, write_text
-from ..runs import run_files
+from ..runs import run_outputs
 from ..base.errors import CaseError
 from .post import (GS_TABLE, PERIODIC_PROFILE_TABLE, PERIODIC_SOLIDS_TABLE, PERIODIC_TABLES, PROFILE_TABLE,
                    VELOCITY_TABLE)
@@ -115,14 +115,14 @@ def load_runs(folders: list[Path]) -> list[ComparedRun]:
     names = [Path(f).resolve().name for f in folders]
     for folder, name in zip(folders, names):
         folder = Path(folder)
-        inputs = dataclasses.asdict(run_files.load_inputs(folder))
+        inputs = dataclasses.asdict(run_outputs.load_inputs(folder))
         post_file = folder / "post" / "summary.json"
         if not post_file.is_file():
             raise FileNotFoundError(f"{folder}: not post-processed (no post/summary.json); "
                                     f"run 'liggfoam post {folder}' first")
         label = name if names.count(name) == 1 else str(folder)
         runs.append(ComparedRun(folder, label, inputs, json.loads(post_file.read_text()),
-                                run_files.wall_time(folder)))
+                                run_outputs.wall_time(folder)))
     return runs
 
 
@@ -199,7 +199,7 @@ def keep_tables(run_dir: Path, dest: Path) -> Path:
     run_dir, dest = Path(run_dir), Path(dest)
     if not (run_dir / "post" / "summary.json").is_file():
         raise FileNotFoundError(f"{run_dir}: not post-processed (no post/summary.json)")
-    if (run_files.load_summary(run_dir) or {}).get("status") != "complete":
+    if (run_outputs.load_summary(run_dir) or {}).get("status") != "complete":
         raise CaseError(f"{run_dir}: not a complete run")
     (dest / "post").mkdir(parents=True, exist_ok=True)
     shutil.copy2(run_dir / "inputs.json", dest)
@@ -208,7 +208,7 @@ def keep_tables(run_dir: Path, dest: Path) -> Path:
     for name in PERIODIC_TABLES:  # a periodic riser's
         if (run_dir / "post" / name).is_file():
             shutil.copy2(run_dir / "post" / name, dest / "post")
-    for leg in run_files.launch_summary_paths(run_dir):
+    for leg in run_outputs.launch_summary_paths(run_dir):
         kept = json.loads(leg.read_text())
         if leg.parent != run_dir:
             kept = {k: kept[k] for k in ("status", "timings_s") if k in kept}
@@ -234,7 +234,7 @@ def draw(runs: list[ComparedRun], out: Path) -> list[Path]:
         paths.append(_save(plt, fig, out / name))
 
     def stairs(ax, n, run, file, value, low, high):  # one run's binned series as steps
-        table = run_files.read_columns(run.post_dir / file)
+        table = run_outputs.read_columns(run.post_dir / file)
         if table[value].size:
             ax.stairs(table[value], np.append(table[low], table[high][-1]), color=f"C{n}", baseline=None,
                       label=run.label)
@@ -259,7 +259,7 @@ def draw(runs: list[ComparedRun], out: Path) -> list[Path]:
 
     fig, ax = plt.subplots(figsize=(5.6, 3.8))
     for n, run in enumerate(runs):
-        prof = run_files.read_columns(run.post_dir / PROFILE_TABLE)
+        prof = run_outputs.read_columns(run.post_dir / PROFILE_TABLE)
         if prof["r_over_R"].size:
             ax.plot(prof["r_over_R"], prof["eps"], "o-", ms=3, color=f"C{n}", label=run.label)
             ax.plot(prof["r_over_R"], prof["correlation_4r6"], "--", lw=0.8, color=f"C{n}")
@@ -298,7 +298,7 @@ def _draw_developed(plt, runs: list[tuple[int, ComparedRun]], out: Path) -> list
     the gas porosity and the solids' velocity."""
     fig, ax = plt.subplots(figsize=(6.4, 3.8))
     for n, run in runs:
-        solids = run_files.read_columns(run.post_dir / PERIODIC_SOLIDS_TABLE)
+        solids = run_outputs.read_columns(run.post_dir / PERIODIC_SOLIDS_TABLE)
         ax.plot(solids["time_s"], solids["G_s_slab_kg_m2s"], color=f"C{n}", lw=1.0, label=run.label)
         developed, numbers = run.post["developed"], post_numbers(run.post)
         if numbers["averaged_from"] is not None and numbers["simulated_time"] is not None:
@@ -312,7 +312,7 @@ def _draw_developed(plt, runs: list[tuple[int, ComparedRun]], out: Path) -> list
 
     fig, (eps, vy) = plt.subplots(1, 2, figsize=(10.0, 3.8))
     for n, run in runs:
-        prof = run_files.read_columns(run.post_dir / PERIODIC_PROFILE_TABLE)
+        prof = run_outputs.read_columns(run.post_dir / PERIODIC_PROFILE_TABLE)
         eps.plot(prof["r_over_R"], prof["eps"], "o-", ms=3, color=f"C{n}", label=run.label)
         vy.plot(prof["r_over_R"], prof["solids_vy_m_s"], "o-", ms=3, color=f"C{n}", label=run.label)
     eps.set(xlabel="r = (x - D/2)/(D/2)", ylabel="eps_3D, time and period mean", title="gas porosity")

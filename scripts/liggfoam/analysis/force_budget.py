@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from ..runs import run_files
+from ..runs import run_outputs
 
 #: The terms of the budget, as the table's columns.
 TERMS = ("drag", "pressure", "contacts_walls_vdw", "weight", "net")
@@ -56,9 +56,9 @@ def solids_force_budget(case, snapshots, t_from: float) -> dict | None:
     for step, path in snapshots:
         if step * case.dem_dt < t_from - 1e-12:
             continue
-        particles = run_files.read_particles(path, case.dem_dt)
+        particles = run_outputs.read_particles(path, case.dem_dt)
         if not any(all(c in particles.columns for c in layout)
-                   for layout in (run_files.BUDGET_COLUMNS, run_files.BUDGET_COLUMNS_WITH_GRADIENT)):
+                   for layout in (run_outputs.BUDGET_COLUMNS, run_outputs.BUDGET_COLUMNS_WITH_GRADIENT)):
             return None
         forces = particle_forces(particles, case.density, case.gravity)
         eps = particles["cell_eps"]

@@ -19,7 +19,7 @@ import subprocess
 from pathlib import Path
 
 from ..base.atomic_files import write_text
-from ..runs import run_files, series_file
+from ..runs import run_outputs, series_file
 
 VIEW_FILE = "view.py"
 
@@ -134,7 +134,7 @@ def write_view(run_dir: Path) -> Path:
     """RUN_DIR/view.py for the run's outputs (the series file, or the VTK
     files and pcddFoam's case of a run with text outputs)."""
     run_dir = Path(run_dir)
-    case = run_files.load_inputs(run_dir)
+    case = run_outputs.load_inputs(run_dir)
     if case.dump_format == "hdf5" and not series_file.series_path(run_dir).is_file():
         raise FileNotFoundError(f"{run_dir}: no series.h5 yet (the run writes it from its first snapshot)")
     text = _SCRIPT.format(dump_format=case.dump_format, diameter=case.diameter, width=case.width, height=case.height)

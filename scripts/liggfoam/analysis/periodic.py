@@ -35,7 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from ..models import drag, kernels
-from ..runs import run_files
+from ..runs import run_outputs
 
 _DRIVE = re.compile(r"^meanFlowDrive: superficial = (\S+) cells = (\S+) predicted = (\S+) target = (\S+) "
                     r"\[m/s\] dpdy = (\S+) \[Pa/m\] wallForceOnGas = (\S+) \[N\]", re.MULTILINE)
@@ -127,7 +127,7 @@ def developed_flow(case, run_dir: Path, snapshots, fields, t_from: float,
     log = run_dir / "cfd" / "log.pcddFoam"
     drive = drive_series(log.read_text(errors="replace") if log.is_file() else "")
     dem_log = run_dir / "dem" / "log.liggghts"
-    thermo = run_files.thermo_table(dem_log.read_text(errors="replace")) if dem_log.is_file() else {}
+    thermo = run_outputs.thermo_table(dem_log.read_text(errors="replace")) if dem_log.is_file() else {}
     choice = case.drag_choice
     solids = _solids_motion(case, thermo, t_from, t_to)
     gas = _gas_state(case, fields, drive, inside, t_from, t_to)
@@ -224,7 +224,7 @@ def _gas_state(case, fields, drive: dict, inside, t_from: float, t_to: float) ->
     eps_means, columns, cells_at = [], [], {}
     for time, folder in fields:
         if inside(time):
-            cells = run_files.read_cells(folder, case.nx, case.ny)
+            cells = run_outputs.read_cells(folder, case.nx, case.ny)
             eps_means.append(float(cells.eps.mean()))
             columns.append(cells.eps.mean(axis=0))
             cells_at[round(time / case.cfd_dt)] = cells
@@ -250,7 +250,7 @@ def _particle_samples(case, snapshots, gas_cells: dict, inside) -> dict:
     for step, path in snapshots:
         if not inside(step * case.dem_dt):
             continue
-        parts = run_files.read_particles(path, case.dem_dt)
+        parts = run_outputs.read_particles(path, case.dem_dt)
         vy = parts["vy"]
         if "cell_eps" in parts.columns:
             out["g3d"].append(float(np.sum(mass * kernels.pseudo_2d_weight(parts["cell_eps"]) * vy) / volume))
@@ -263,7 +263,7 @@ def _particle_samples(case, snapshots, gas_cells: dict, inside) -> dict:
         out["mean_vy"].append(float(vy.mean()))
         cells = gas_cells.get(round(step / case.interval))
         if cells is not None:
-            j, i = run_files.particle_cells(parts, case.nx, case.ny, case.width, case.height)
+            j, i = run_outputs.particle_cells(parts, case.nx, case.ny, case.width, case.height)
             slip = cells.u[j, i, 1] - vy
             out["own_slip"].append(float(slip.mean()))
             eps = parts["eps"] if choice.porosity == "pcdd" else parts["cell_eps"]

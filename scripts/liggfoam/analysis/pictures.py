@@ -14,7 +14,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from ..runs import run_files  # noqa: E402
+from ..runs import run_outputs  # noqa: E402
 from .post import GS_TABLE, PROBES_TABLE, PROFILE_TABLE, VELOCITY_TABLE  # noqa: E402
 
 # The same run draws the same SVG bytes (no date, fixed element ids).
@@ -39,7 +39,7 @@ def _nothing_to_show(ax, text: str) -> None:
 
 
 def plot_flux(post_dir: Path, summary: dict) -> Path:
-    gs = run_files.read_columns(post_dir / GS_TABLE)
+    gs = run_outputs.read_columns(post_dir / GS_TABLE)
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
     if gs["G_s_kg_m2s"].size:
         # no baseline: the line ends at the last window instead of dropping to 0
@@ -61,7 +61,7 @@ def plot_flux(post_dir: Path, summary: dict) -> Path:
 
 
 def plot_radial_profile(post_dir: Path, summary: dict) -> Path:
-    prof = run_files.read_columns(post_dir / PROFILE_TABLE)
+    prof = run_outputs.read_columns(post_dir / PROFILE_TABLE)
     fig, ax = plt.subplots(figsize=(5.2, 3.6))
     ax.plot(prof["r_over_R"], prof["eps"], "o-", label="PAF, time mean")
     ax.plot(prof["r_over_R"], prof["correlation_4r6"], "k--",
@@ -81,7 +81,7 @@ def plot_probes(post_dir: Path) -> Path:
     path = post_dir / PROBES_TABLE
     title = "porosity probes"
     if path.is_file():
-        data = run_files.read_columns(path)
+        data = run_outputs.read_columns(path)
         t = data["time_s"]
         # Rows every few tens of us: a 1 ms running mean keeps the plot readable
         # (the raw series is probes.csv).
@@ -106,7 +106,7 @@ def plot_probes(post_dir: Path) -> Path:
 
 
 def plot_velocity(post_dir: Path, summary: dict) -> Path:
-    hist = run_files.read_columns(post_dir / VELOCITY_TABLE)
+    hist = run_outputs.read_columns(post_dir / VELOCITY_TABLE)
     fig, ax = plt.subplots(figsize=(5.2, 3.6))
     if hist["count"].size:
         ax.stairs(hist["density_s_m"], np.append(hist["vy_low_m_s"], hist["vy_high_m_s"][-1]), fill=True,
@@ -122,7 +122,7 @@ def plot_velocity(post_dir: Path, summary: dict) -> Path:
 
 
 def plot_clusters(post_dir: Path, summary: dict) -> Path:
-    data = run_files.read_columns(post_dir / "clusters.csv")
+    data = run_outputs.read_columns(post_dir / "clusters.csv")
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
     clu = summary["clusters"]
     if not data["time_s"].size:
@@ -144,7 +144,7 @@ def plot_clusters(post_dir: Path, summary: dict) -> Path:
 
 def plot_cluster_sizes(post_dir: Path, summary: dict) -> Path:
     """Distribution of cluster sizes (cells) over the averaged gas outputs."""
-    data = run_files.read_columns(post_dir / "cluster_list.csv")
+    data = run_outputs.read_columns(post_dir / "cluster_list.csv")
     start = summary["averaging"]["from"]
     sizes = data["cells"][data["time_s"] >= start - 1e-12] if data["time_s"].size else np.zeros(0)
     fig, ax = plt.subplots(figsize=(5.2, 3.6))
@@ -161,7 +161,7 @@ def plot_cluster_sizes(post_dir: Path, summary: dict) -> Path:
 
 
 def plot_inventory(post_dir: Path) -> Path:
-    data = run_files.read_columns(post_dir / "inventory.csv")
+    data = run_outputs.read_columns(post_dir / "inventory.csv")
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
     if data["time_s"].size:
         ax.plot(data["time_s"], data["particles"], label="real particles in the riser")
@@ -181,10 +181,10 @@ def snapshot_times(run_dir: Path, count: int = 6) -> list[tuple[float, Path, obj
     porosity (vtk_output.initial_gas)."""
     from ..runs import vtk_output
 
-    case = run_files.load_inputs(run_dir)
-    gas = {round(t / case.cfd_dt): folder for t, folder in run_files.complete_field_times(run_dir)}
+    case = run_outputs.load_inputs(run_dir)
+    gas = {round(t / case.cfd_dt): folder for t, folder in run_outputs.complete_field_times(run_dir)}
     first, later = None, []
-    for step, path in run_files.complete_snapshots(run_dir):
+    for step, path in run_outputs.complete_snapshots(run_dir):
         key = round(step * case.dem_dt / case.cfd_dt)
         if step == 0 and (Path(run_dir) / "cfd" / "0" / "U").is_file():
             first = (0.0, path, None)
@@ -195,7 +195,7 @@ def snapshot_times(run_dir: Path, count: int = 6) -> list[tuple[float, Path, obj
         later = [later[k] for k in pick]
     chosen = ([first] if first else []) + later
     return [(t, p, vtk_output.initial_gas(run_dir, case) if folder is None
-             else run_files.read_cells(folder, case.nx, case.ny)) for t, p, folder in chosen]
+             else run_outputs.read_cells(folder, case.nx, case.ny)) for t, p, folder in chosen]
 
 
 def plot_axial_profile(post_dir: Path, summary: dict) -> Path:
@@ -203,7 +203,7 @@ def plot_axial_profile(post_dir: Path, summary: dict) -> Path:
     riser, the velocity with the heights where the solids reach 90 % and
     95 % of their outlet velocity, the pressure beside the weight of the
     particles above each height."""
-    data = run_files.read_columns(post_dir / "axial_profile.csv")
+    data = run_outputs.read_columns(post_dir / "axial_profile.csv")
     fig, (left, middle, right) = plt.subplots(1, 3, figsize=(9.6, 4.2), sharey=True)
     y = 1e3 * data["y_m"]
     start = summary["averaging"]["from"]
@@ -234,7 +234,7 @@ def plot_axial_profile(post_dir: Path, summary: dict) -> Path:
 def plot_solids_map(post_dir: Path, summary: dict, width: float, height: float) -> Path:
     """Time-mean solids fraction of every cell, and the solids' time-mean
     velocity over it (arrows; every cell a particle visited)."""
-    data = run_files.read_columns(post_dir / "solids_map.csv")
+    data = run_outputs.read_columns(post_dir / "solids_map.csv")
     xs, ys = np.unique(data["x_m"]), np.unique(data["y_m"])
     nx, ny = xs.size, ys.size
     fig, (left, right) = plt.subplots(1, 2, figsize=(4.6, 8.4), sharey=True)
@@ -300,13 +300,13 @@ def render_snapshots(run_dir: Path, post_dir: Path, count: int = 6, column_px: i
     from ..runs import vtk_output
 
     run_dir = Path(run_dir)
-    case = run_files.load_inputs(run_dir)
+    case = run_outputs.load_inputs(run_dir)
     chosen = snapshot_times(run_dir, count)
     if not chosen:
         return None
     aspect = case.height / case.width
     size = (column_px, int(min(max(column_px * aspect, 300), 2400)))
-    loaded = [(time, run_files.read_particles(ppath, case.dem_dt), cells) for time, ppath, cells in chosen]
+    loaded = [(time, run_outputs.read_particles(ppath, case.dem_dt), cells) for time, ppath, cells in chosen]
     # what the camera sees (_render_panel), in mm: the riser's height and 1 %
     span_y = 1e3 * case.height * 1.01
     span_x = span_y * size[0] / size[1]
@@ -352,7 +352,7 @@ def render_snapshots(run_dir: Path, post_dir: Path, count: int = 6, column_px: i
 def draw_all(run_dir: Path, summary: dict, post_dir: Path | None = None) -> list[Path]:
     """Every picture of a run, into its post folder (or `post_dir`)."""
     post_dir = Path(post_dir) if post_dir is not None else Path(run_dir) / "post"
-    case = run_files.load_inputs(run_dir)
+    case = run_outputs.load_inputs(run_dir)
     out = [plot_flux(post_dir, summary), plot_radial_profile(post_dir, summary), plot_probes(post_dir),
            plot_velocity(post_dir, summary), plot_clusters(post_dir, summary),
            plot_cluster_sizes(post_dir, summary), plot_inventory(post_dir), plot_axial_profile(post_dir, summary),

@@ -31,14 +31,14 @@ from scipy import ndimage
 
 from ..base.atomic_files import write_csv as _write_csv, write_text
 from ..models import kernels
-from ..runs import run_files
+from ..runs import run_outputs
 from . import developing as developing_flow
 from . import force_budget
 from . import periodic as periodic_flow
-from ..runs.case import STATISTICS_KEYS, RunCase
+from ..inputs.case import STATISTICS_KEYS, RunCase
 from ..base.errors import CaseError
 
-# The statistics' definitions are case keys (runs/case.py: average_from,
+# The statistics' definitions are case keys (inputs/case.py: average_from,
 # backmixing_height, dense_eps, slug_extent); the study's values:
 DENSE_EPS = RunCase.dense_eps          # cluster: connected cells with eps_3D below this
 SLUG_EXTENT = RunCase.slug_extent      # slug: a cluster spanning more than this share of D
@@ -251,7 +251,7 @@ def time_mean_fields(case, fields, snapshots, t_from: float) -> dict:
     eps_sum, p_sum, n_fields = np.zeros((ny, nx)), np.zeros((ny, nx)), 0
     for time, folder in fields:
         if time >= t_from - 1e-12:
-            cells = run_files.read_cells(folder, nx, ny)
+            cells = run_outputs.read_cells(folder, nx, ny)
             eps_sum += cells.eps
             p_sum += case.rho_gas * cells.p
             n_fields += 1
@@ -261,9 +261,9 @@ def time_mean_fields(case, fields, snapshots, t_from: float) -> dict:
     for step, path in snapshots:
         if step * case.dem_dt < t_from - 1e-12:
             continue
-        parts = run_files.read_particles(path, case.dem_dt)
+        parts = run_outputs.read_particles(path, case.dem_dt)
         m = case.density * math.pi * (2 * parts["radius"]) ** 3 / 6
-        j, i = run_files.particle_cells(parts, nx, ny, case.width, case.height)
+        j, i = run_outputs.particle_cells(parts, nx, ny, case.width, case.height)
         np.add.at(mass, (j, i), m)
         np.add.at(px, (j, i), m * parts["vx"])
         np.add.at(py, (j, i), m * parts["vy"])
@@ -292,15 +292,15 @@ def post_run(run_dir: Path, out: Path | None = None, definitions: dict | None = 
     The stages below each write their tables and give their part of
     summary.json."""
     run_dir = Path(run_dir)
-    case = _statistics_case(run_files.load_inputs(run_dir), definitions)
+    case = _statistics_case(run_outputs.load_inputs(run_dir), definitions)
     out = Path(out) if out is not None else run_dir / "post"
     out.mkdir(parents=True, exist_ok=True)
-    run_summary = run_files.load_summary(run_dir) or {}
+    run_summary = run_outputs.load_summary(run_dir) or {}
 
-    flux = run_files.flux_series(run_dir)
-    probes = run_files.probe_series(run_dir)
-    snapshots = run_files.complete_snapshots(run_dir)
-    fields = run_files.complete_field_times(run_dir)
+    flux = run_outputs.flux_series(run_dir)
+    probes = run_outputs.probe_series(run_dir)
+    snapshots = run_outputs.complete_snapshots(run_dir)
+    fields = run_outputs.complete_field_times(run_dir)
     reached = max([0.0] + list(flux["window_end"]) + list(probes[0])
                   + [s * case.dem_dt for s, _ in snapshots] + [t for t, _ in fields])
     t_from, how = averaging_start(reached, case.average_from)
@@ -359,7 +359,7 @@ def _outlet_flux(case, run_dir: Path, flux: dict, out: Path, t_from: float) -> d
     g_star = float(kernels.saturated_flux(case.inlet_velocity, mat.diameter, mat.density, case.rho_gas,
                                           case.mu_gas, case.gravity))
     g_mean = flux_mean(flux["window_start"], flux["window_end"], flux["G_s"], t_from)
-    g_3d = flux_3d_equivalent(flux, run_files.removal_series(run_dir), case.width * case.diameter)
+    g_3d = flux_3d_equivalent(flux, run_outputs.removal_series(run_dir), case.width * case.diameter)
     g_3d_mean = flux_mean(flux["window_start"], flux["window_end"], g_3d, t_from)
     _write_csv(out / GS_TABLE, ["window_start_s", "window_end_s", "particles_removed", "G_s_kg_m2s",
                                 "G_s_3d_kg_m2s"],
@@ -402,7 +402,7 @@ def _backmixing(case, snapshots, out: Path, t_from: float) -> dict:
     for step, path in snapshots:
         if step * case.dem_dt < t_from - 1e-12:
             continue
-        parts = run_files.read_particles(path, case.dem_dt)
+        parts = run_outputs.read_particles(path, case.dem_dt)
         mass = case.density * math.pi * (2 * parts["radius"]) ** 3 / 6
         stats.append(downward_statistics(parts["y"], parts["vy"], mass, below, volume))
         vys.append(parts["vy"][parts["y"] < below])
@@ -445,7 +445,7 @@ def _clusters(case, fields, out: Path, t_from: float) -> dict:
     feed_rows = 0 if periodic else 1  # a periodic riser has no feed
     census_rows, cluster_rows = [], []
     for time, folder in fields:
-        cells = run_files.read_cells(folder, case.nx, case.ny)
+        cells = run_outputs.read_cells(folder, case.nx, case.ny)
         found, feed_layer = split_feed_layer(find_clusters(cells.eps, dx, dy, case.dense_eps, case.slug_extent,
                                                            periodic), feed_rows)
         census = cluster_census(found, case.height)
@@ -499,7 +499,7 @@ def _inventory(run_dir: Path, out: Path, t_from: float) -> dict:
     """The particles in the riser over time (inventory.csv): the feed holds
     the count (each particle that leaves is fed back at the lowest free
     place); the virtual particles are the mirror images of the PCDD sums."""
-    inv = run_files.inventory_series(run_dir)
+    inv = run_outputs.inventory_series(run_dir)
     columns = ["time", "particles", "removed", "fed", "feed_top", "virtual"]
     _write_csv(out / "inventory.csv", ["time_s", "particles", "removed", "fed", "feed_top_m", "virtual"],
                zip(*(inv[k] for k in columns)))

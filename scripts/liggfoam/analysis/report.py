@@ -9,7 +9,7 @@ import json
 from pathlib import Path
 
 from ..base.atomic_files import write_text
-from ..runs import run_files, vtk_output
+from ..runs import run_outputs, vtk_output
 from . import pictures, post
 
 
@@ -127,7 +127,7 @@ def _input_rows(inputs: dict) -> list[tuple[str, str]]:
     """The inputs with their units (the case's own field metadata)."""
     from dataclasses import fields
 
-    from ..runs.case import RunCase
+    from ..inputs.case import RunCase
     units = {f.name: f.metadata.get("unit", "") for f in fields(RunCase)}
     return [(f"{k} [{units[k]}]" if units.get(k, "-") not in ("-", "") else k, v) for k, v in sorted(inputs.items())]
 
@@ -142,7 +142,7 @@ def make_report(run_dir: Path, out: Path | None = None, definitions: dict | None
         vtk_output.convert_new(run_dir)
     summary = post.post_run(run_dir, out / "post", definitions)
     images = pictures.draw_all(run_dir, summary, out / "post")
-    run_summary = run_files.load_summary(run_dir) or {}
+    run_summary = run_outputs.load_summary(run_dir) or {}
     inputs = json.loads((run_dir / "inputs.json").read_text())
     timings = run_summary.get("timings_s", {})
 
@@ -180,7 +180,7 @@ def make_report(run_dir: Path, out: Path | None = None, definitions: dict | None
                 ("how the codes ended", _exit_words(run_summary.get("exit_status"))),
                 ("lambda (PCDD)", run_summary.get("lambda")),
                 ("lambda without virtual particles", run_summary.get("lambda_without_virtual")),
-                ("wall time [s], every leg of the run", run_files.wall_time(run_dir)),
+                ("wall time [s], every leg of the run", run_outputs.wall_time(run_dir)),
                 ("wall time [s], this leg", timings.get("wall")),
                 ("of which the DEM's loop [s] (wall)", timings.get("dem_loop")),
                 ("of which the DEM waited for the CFD [s] (wall)", timings.get("dem_waiting_for_cfd")),

@@ -12,7 +12,7 @@ The gas Dataset is lazy: a time's fields are read from pcddFoam's time
 folder when a value of that time is asked for, so opening a long run costs
 nothing until it is indexed. On a run that is still going (or was cut
 short) everything holds what is complete: the particle snapshots and the
-gas times of run_files.complete_snapshots / complete_field_times. Units
+gas times of run_outputs.complete_snapshots / complete_field_times. Units
 and meanings come from the tables that document the VTK files
 (vtk_output.FIELDS) and the case keys (RunCase's metadata), not from here.
 """
@@ -28,10 +28,10 @@ import xarray as xr
 from xarray.backends import BackendArray
 from xarray.core import indexing
 
-from ..runs import run_files, vtk_output
-from ..runs.case import RunCase
-from ..runs.case_file import key_table
-from ..runs.run_info import run_state
+from ..runs import run_outputs, vtk_output
+from ..inputs.case import RunCase
+from ..inputs.case_file import key_table
+from ..runs.run_status import run_state
 
 #: The Dataset's variables: name -> (the VTK array of vtk_output.FIELDS
 #: whose unit and meaning it has, its number of components).
@@ -59,7 +59,7 @@ class Run:
 
     def __init__(self, run_dir: Path):
         self.path = Path(run_dir)
-        self.case: RunCase = run_files.load_inputs(self.path)  # FileNotFoundError: not a run folder
+        self.case: RunCase = run_outputs.load_inputs(self.path)  # FileNotFoundError: not a run folder
 
     def __repr__(self) -> str:
         return f"<liggfoam Run {self.path} ({self.case.name}): {self.status}>"
@@ -81,19 +81,19 @@ class Run:
     @property
     def summary(self) -> dict | None:
         """summary.json (None while the first leg runs)."""
-        return run_files.load_summary(self.path)
+        return run_outputs.load_summary(self.path)
 
     # -- the gas ---------------------------------------------------------------
 
     def gas_times(self) -> np.ndarray:
-        return np.array([t for t, _ in run_files.complete_field_times(self.path)])
+        return np.array([t for t, _ in run_outputs.complete_field_times(self.path)])
 
     def gas(self):
         """The gas cell fields as an xarray Dataset over (time, y, x) (and
         ``component`` x, y, z for U and Fp), cell centres as coordinates in
         m, time in s; each variable's ``units`` and ``long_name`` attributes.
         Lazily loaded: a time folder is read when it is indexed."""
-        times = run_files.complete_field_times(self.path)
+        times = run_outputs.complete_field_times(self.path)
         case = self.case
         reader = _GasReader(tuple(folder for _, folder in times), case.nx, case.ny, case.rho_gas)
         present = reader.present() if times else set(GAS_VARIABLES)
@@ -117,7 +117,7 @@ class Run:
     # -- the particles ---------------------------------------------------------
 
     def _snapshots(self) -> tuple[np.ndarray, list[tuple[int, Path]]]:
-        snapshots = run_files.complete_snapshots(self.path)
+        snapshots = run_outputs.complete_snapshots(self.path)
         return np.array([step * self.case.dem_dt for step, _ in snapshots]), snapshots
 
     def particles_times(self) -> np.ndarray:
@@ -143,7 +143,7 @@ class Run:
 
     def _polydata(self, path: Path):
         import pyvista as pv
-        parts = run_files.read_particles(path, self.case.dem_dt)
+        parts = run_outputs.read_particles(path, self.case.dem_dt)
         mesh = vtk_output.particle_mesh(parts, self.case.diameter / 2)  # the VTK files' arrays, one home
         poly = pv.PolyData(mesh.points)
         for name, values in mesh.point_data.items():
@@ -194,7 +194,7 @@ class _GasReader:
 
     @functools.lru_cache(maxsize=8)
     def fields(self, index: int) -> dict[str, np.ndarray | None]:
-        cells = run_files.read_cells(self.folders[index], self.nx, self.ny)
+        cells = run_outputs.read_cells(self.folders[index], self.nx, self.ny)
         return {"eps_3D": cells.eps, "eps_2D": cells.eps2d, "U": cells.u, "p": self.rho_gas * cells.p,
                 "Fp": cells.fp}
 

@@ -39,8 +39,8 @@ from scipy.optimize import brentq
 from ..base import foam_io
 from ..base.atomic_files import write_text
 from ..models import kernels
-from ..runs import run_files
-from ..runs.case import RunCase
+from ..runs import run_outputs
+from ..inputs.case import RunCase
 
 KINDS = ("settling", "packed-bed", "fluidization", "riser-momentum", "plug")
 
@@ -163,7 +163,7 @@ def bed_pressure_drops(run_dir: Path) -> dict[str, np.ndarray]:
     the bed's height at that porosity holding the solid the gas sees
     (sum over cells of (1 - eps) dx dy, over D (1 - eps_bed))."""
     run_dir = Path(run_dir)
-    case = run_files.load_inputs(run_dir)
+    case = run_outputs.load_inputs(run_dir)
     out = {key: [] for key in ("time", "pressure_drop", "bed_porosity", "bed_height", "porosity_field",
                                "interior_gradient", "interior_porosity", "interior_rows")}
     cell_area = case.width * case.height / (case.nx * case.ny)
@@ -291,7 +291,7 @@ def bed_structure(run_dir: Path, case: RunCase, folders: dict[float, Path]) -> d
       there (the 3D porosity at its bound hides it);
     - rows: each row's porosity, pressure and law gradient (a figure's
       profile)."""
-    snapshots = {round(step * case.dem_dt, 9): path for step, path in run_files.complete_snapshots(run_dir)}
+    snapshots = {round(step * case.dem_dt, 9): path for step, path in run_outputs.complete_snapshots(run_dir)}
     dx, dy = case.width / case.nx, case.height / case.ny
     third = 2.0 / 3.0
     keys = ("law_gradient", "law_cells_pressure_drop", "particle_drag_pressure_drop", "count_factor",
@@ -301,9 +301,9 @@ def bed_structure(run_dir: Path, case: RunCase, folders: dict[float, Path]) -> d
     for t, folder in folders.items():
         if t not in snapshots:
             continue
-        cells = run_files.read_cells(folder, case.nx, case.ny)
-        particles = run_files.read_particles(snapshots[round(t, 9)], case.dem_dt)
-        iy, ix = run_files.particle_cells(particles, case.nx, case.ny, case.width, case.height)
+        cells = run_outputs.read_cells(folder, case.nx, case.ny)
+        particles = run_outputs.read_particles(snapshots[round(t, 9)], case.dem_dt)
+        iy, ix = run_outputs.particle_cells(particles, case.nx, case.ny, case.width, case.height)
         count = np.zeros((case.ny, case.nx))
         summed = np.zeros((case.ny, case.nx))
         np.add.at(count, (iy, ix), 1.0)
@@ -347,8 +347,8 @@ def bed_structure(run_dir: Path, case: RunCase, folders: dict[float, Path]) -> d
 
 def check_settling(run_dir: Path) -> dict:
     run_dir = Path(run_dir)
-    case = run_files.load_inputs(run_dir)
-    thermo = run_files.thermo_table((run_dir / "dem" / "log.liggghts").read_text())
+    case = run_outputs.load_inputs(run_dir)
+    thermo = run_outputs.thermo_table((run_dir / "dem" / "log.liggghts").read_text())
     times, velocity = thermo["time"], thermo["mean_vy"]
     eps = lone_particle_porosity(case)
     law = settling_law(case, times, eps)
@@ -371,7 +371,7 @@ def check_packed_bed(run_dir: Path, settle_after: float = 0.01) -> dict:
     """Means over the written times from ``settle_after`` s after the inlet
     velocity reached its value to the end."""
     run_dir = Path(run_dir)
-    case = run_files.load_inputs(run_dir)
+    case = run_outputs.load_inputs(run_dir)
     table = bed_pressure_drops(run_dir)
     steady = table["time"] >= case.inlet_ramp_start + case.inlet_ramp_time + settle_after
     if not steady.any():
@@ -433,7 +433,7 @@ def check_fluidization(run_dir: Path, fixed_share: float = 0.5, plateau_from: fl
     estimate, the velocity where the drop first reaches 95 % of the buoyant
     weight)."""
     run_dir = Path(run_dir)
-    case = run_files.load_inputs(run_dir)
+    case = run_outputs.load_inputs(run_dir)
     table = bed_pressure_drops(run_dir)
     weight = buoyant_weight_per_area(case)
     ramping = (table["time"] > case.inlet_ramp_start) & (table["velocity"] > 0)
@@ -452,11 +452,11 @@ def check_fluidization(run_dir: Path, fixed_share: float = 0.5, plateau_from: fl
     eps = float(table["bed_porosity"][ramping][fixed].mean()) if fixed.any() else float("nan")
     # the particles' own porosity eps_i in the settled bed: the snapshot
     # nearest the ramp's start
-    snapshots = run_files.complete_snapshots(run_dir)
+    snapshots = run_outputs.complete_snapshots(run_dir)
     particle_eps = float("nan")
     if snapshots:
         step, path = min(snapshots, key=lambda item: abs(item[0] * case.dem_dt - case.inlet_ramp_start))
-        particle_eps = float(run_files.read_particles(path, case.dem_dt)["eps"].mean())
+        particle_eps = float(run_outputs.read_particles(path, case.dem_dt)["eps"].mean())
     law = (law_minimum_fluidization(case, particle_eps, eps)
            if math.isfinite(eps) and math.isfinite(particle_eps) else float("nan"))
     return {
@@ -497,15 +497,15 @@ def check_riser_momentum(run_dir: Path, window_from: float = 0.5) -> dict:
     gives the mixture beyond -grad p (the gas feels eps grad p, the
     particles V_p grad p)."""
     run_dir = Path(run_dir)
-    case = run_files.load_inputs(run_dir)
+    case = run_outputs.load_inputs(run_dir)
     area = case.width * case.diameter
     dx, dy = case.width / case.nx, case.height / case.ny
     cell_volume = dx * dy * case.diameter
     volume, mass = particle_volume(case.diameter), case.density * particle_volume(case.diameter)
-    snapshots = {round(step * case.dem_dt, 9): path for step, path in run_files.complete_snapshots(run_dir)}
+    snapshots = {round(step * case.dem_dt, 9): path for step, path in run_outputs.complete_snapshots(run_dir)}
     end = max(snapshots) if snapshots else 0.0
     samples = []
-    for t, folder in run_files.complete_field_times(run_dir):
+    for t, folder in run_outputs.complete_field_times(run_dir):
         if t >= window_from * end - 1e-12 and round(t, 9) in snapshots:
             samples.append((t, folder, snapshots[round(t, 9)]))
     if len(samples) < 3:
@@ -517,14 +517,14 @@ def check_riser_momentum(run_dir: Path, window_from: float = 0.5) -> dict:
     consistent = case.pseudo_2d == "consistent"
     momentum, counts = [], []
     for t, folder, snapshot in samples:
-        cells = run_files.read_cells(folder, case.nx, case.ny)
+        cells = run_outputs.read_cells(folder, case.nx, case.ny)
         p = cells.p * rho
         p_in = foam_io.read_patch_field(folder / "p", "inlet") * rho
         p_out = np.broadcast_to(foam_io.read_patch_field(folder / "p", "outlet") * rho, (case.nx,))
         eps, uy = cells.eps, cells.u[:, :, 1]
-        particles = run_files.read_particles(snapshot, case.dem_dt)
+        particles = run_outputs.read_particles(snapshot, case.dem_dt)
         counts.append(len(particles))
-        iy, ix = run_files.particle_cells(particles, case.nx, case.ny, case.width, case.height)
+        iy, ix = run_outputs.particle_cells(particles, case.nx, case.ny, case.width, case.height)
         count = np.zeros((case.ny, case.nx))
         np.add.at(count, (iy, ix), 1.0)
         gradient = _vertical_gradient(p, np.asarray(p_in, float), np.asarray(p_out, float), dy)
@@ -550,14 +550,14 @@ def check_riser_momentum(run_dir: Path, window_from: float = 0.5) -> dict:
         momentum.append((mass * float(np.sum(particles["vy"])) / area,
                          rho * float(np.sum(eps * uy)) * cell_volume / area))
     t1, t2 = samples[0][0], samples[-1][0]
-    thermo = run_files.thermo_table((run_dir / "dem" / "log.liggghts").read_text())
+    thermo = run_outputs.thermo_table((run_dir / "dem" / "log.liggghts").read_text())
     # each row holds the mean over the thermo interval ending at it
     inside = (thermo["time"] > t1 + 1e-12) & (thermo["time"] <= t2 + 1e-12)
     # a run without wall_forces: the particles' wall friction is not known,
     # and the imbalance holds it
     wall = (sum(thermo[name][inside] for name in ("wall_fy_left", "wall_fy_right", "wall_fy_bottom"))
             if case.wall_forces else None)
-    removed = run_files.removal_series(run_dir)
+    removed = run_outputs.removal_series(run_dir)
     out_window = (removed["time"] > t1) & (removed["time"] <= t2)
     means = {k: float(np.mean(v)) for k, v in terms.items()}
     balance = {
@@ -660,8 +660,8 @@ def check_plug(run_dir: Path, moving_share: float = 0.01) -> dict:
     both ends free the walls cannot hold it) and Janssen's upper bound
     1 + the walls' share of its weight at rest."""
     run_dir = Path(run_dir)
-    case = run_files.load_inputs(run_dir)
-    thermo = run_files.thermo_table((run_dir / "dem" / "log.liggghts").read_text(errors="replace"))
+    case = run_outputs.load_inputs(run_dir)
+    thermo = run_outputs.thermo_table((run_dir / "dem" / "log.liggghts").read_text(errors="replace"))
     balance = foam_io.read_log_records(run_dir / "cfd" / "log.pcddFoam", "massBalance")
     step = np.arange(1, len(balance) + 1) * case.cfd_dt
     # the part the particles make: less the gas column's weight
@@ -670,11 +670,11 @@ def check_plug(run_dir: Path, moving_share: float = 0.01) -> dict:
     moving = moving_share * stokes_terminal_velocity(case)
     t, onset = plug_onset(thermo["time"], thermo["mean_vy"], step, drop, case.inlet_ramp_start, moving)
     # the plug at rest: its height from the snapshot nearest the ramp's start
-    snapshots = run_files.complete_snapshots(run_dir)
+    snapshots = run_outputs.complete_snapshots(run_dir)
     plug_height = math.nan
     if snapshots:
         _, path = min(snapshots, key=lambda item: abs(item[0] * case.dem_dt - case.inlet_ramp_start))
-        y = run_files.read_particles(path, case.dem_dt)["y"]
+        y = run_outputs.read_particles(path, case.dem_dt)["y"]
         plug_height = float(np.quantile(y, 0.99) + case.diameter / 2)
     share = janssen_wall_share(case, plug_height) if math.isfinite(plug_height) else math.nan
     peak_t, peak, risen_t = plug_breakout(thermo["time"], thermo["mean_vy"], step, drop,

@@ -35,8 +35,8 @@ from pathlib import Path
 
 from ..base import paths
 from ..base.atomic_files import write_text
-from ..runs import run_files
-from ..runs.case import load_case
+from ..runs import run_outputs
+from ..inputs.case import load_case
 from ..runs.code_logs import clock, pace, parse_dem_log
 from ..base.errors import CaseError
 from . import sweep as sweeps
@@ -271,7 +271,7 @@ def run_status(sweep: sweeps.Sweep, item: sweeps.SweepRun, in_queue: dict[str, s
         if slurm_state == "PENDING":
             return RunStatus(item.name, "pending", f"job {job}", job)
         return RunStatus(item.name, "running", f"job {job}, {_progress(item.folder)}", job)
-    summary = run_files.load_summary(item.folder) if item.folder.is_dir() else None
+    summary = run_outputs.load_summary(item.folder) if item.folder.is_dir() else None
     if latest is None:
         if summary and summary.get("status") == "complete":
             return RunStatus(item.name, "complete", "before this batch's jobs", None)
@@ -299,7 +299,7 @@ def _progress(folder: Path) -> str:
     info = parse_dem_log(text)
     if "time" not in info:
         return "starting"
-    going = pace(run_files.load_inputs(folder), text)
+    going = pace(run_outputs.load_inputs(folder), text)
     return f"t = {info['time']:.4g} s" + (f", {going['dem_steps_per_s']:.0f} DEM steps/s, ETA {clock(going['eta_s'])}"
                                          if going else "")
 

@@ -17,7 +17,7 @@ import sys
 from pathlib import Path
 
 from ..runs import checkpoints
-from ..runs.case import load_case
+from ..inputs.case import load_case
 from ..base.errors import CaseError
 from ..runs.resume import ResumeError, run_if_needed
 from . import slurm, sweep as sweeps

@@ -42,8 +42,8 @@ import numpy as np
 from ..base import paths
 from ..base.atomic_files import write_csv
 from ..models import kernels
-from ..runs import launch, run_files, run_folder
-from ..runs.case import load_case
+from ..runs import launch, run_outputs, run_folder
+from ..inputs.case import load_case
 from ..base.errors import CaseError
 from ..analysis.compare import post_numbers
 
@@ -221,7 +221,7 @@ def run_batch(sweep: Sweep, *, echo=print) -> Path:
                     continue
                 del running[name]
                 took = time.monotonic() - started
-                status = (run_files.load_summary(item.folder) or {}).get("status")
+                status = (run_outputs.load_summary(item.folder) or {}).get("status")
                 if proc.returncode == 0:
                     echo(f"done {name} in {took:.0f} s; report {report.make_report(item.folder)}")
                 elif status == "stopped":
@@ -244,13 +244,13 @@ _COLUMNS = ("status", "simulated_time", "G_s_mean", "G_s_star", "eps_bar", "frac
 
 def _row(item: SweepRun) -> dict:
     row = {k: "" for k in _COLUMNS}
-    summary = run_files.load_summary(item.folder) if item.folder.is_dir() else None
+    summary = run_outputs.load_summary(item.folder) if item.folder.is_dir() else None
     row["status"] = summary["status"] if summary else ("not started" if not item.folder.exists() else "unfinished")
     post_file = item.folder / "post" / "summary.json"
     if summary and post_file.is_file():
         import json
         numbers = post_numbers(json.loads(post_file.read_text()))
-        row.update({k: numbers[k] for k in _COLUMNS if k in numbers}, wall_s=run_files.wall_time(item.folder))
+        row.update({k: numbers[k] for k in _COLUMNS if k in numbers}, wall_s=run_outputs.wall_time(item.folder))
     return row
 
 

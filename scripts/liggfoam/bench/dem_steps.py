@@ -18,8 +18,8 @@ from pathlib import Path
 
 from ..base import paths
 from ..models import kernels
-from ..runs.liggghts_input import Material, create_particles, header, pseudo_2d, walls
-from ..runs.mpi import run_mpi
+from ..inputs.liggghts_pieces import Material, create_particles, header, pseudo_2d, walls
+from ..base.mpi import run_mpi
 
 D, L, N_CASE1, HAMAKER = 2.5e-3, 40e-3, 8230, 1.0e-20
 

@@ -16,8 +16,8 @@ from pathlib import Path
 
 from ..base import paths
 from ..models import contact, hertz_contact
-from ..runs.case import RunCase
-from ..runs.foam_case import _HEADER, copy_template, run_tool
+from ..inputs.case import RunCase
+from ..inputs.foam_case import _HEADER, copy_template, run_tool
 
 TEMPLATE_DPMFOAM = paths.CASES / "template" / "dpmfoam"
 POISSON = 0.35              # not in physics.md; enters only through E* (the modulus is matched)

@@ -35,12 +35,12 @@ import numpy as np
 
 from ..base import paths
 from ..coupling import protocol
-from ..runs.case import RunCase, load_case
+from ..inputs.case import RunCase, load_case
 from ..runs.code_logs import parse_phases
-from ..runs.foam_case import mesh_case, run_gas_solver, write_case
+from ..inputs.foam_case import mesh_case, run_gas_solver, write_case
 from ..runs.launch import run
-from ..runs.liggghts_input import Material
-from ..runs.mpi import run_mpi
+from ..inputs.liggghts_pieces import Material
+from ..base.mpi import run_mpi
 from . import dpmfoam_case
 from .dem_steps import L as L_CASE1, N_CASE1, dem_input, loop_time
 

@@ -27,7 +27,7 @@ def add(sub) -> None:
 
 def handle(args: argparse.Namespace) -> int:
     from ..runs.branch import branch
-    from ..runs.case import RunCase
+    from ..inputs.case import RunCase
     overrides = parse_assignments(args.set, RunCase)
     if args.end_time is not None:
         overrides["end_time"] = args.end_time

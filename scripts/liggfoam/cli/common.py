@@ -11,7 +11,7 @@ from dataclasses import fields
 from pathlib import Path
 
 from ..base.errors import CaseError
-from ..runs import foam_case
+from ..inputs import foam_case
 
 
 def parse_assignments(pairs: list[str], schema=foam_case.GasCase) -> dict:
@@ -69,7 +69,7 @@ def written_into(folder: Path):
 
 def statistics(pairs: list[str]) -> dict:
     """--set of post and report: the statistics' keys only."""
-    from ..runs.case import RunCase
+    from ..inputs.case import RunCase
     return parse_assignments(pairs, RunCase)
 
 

@@ -6,7 +6,7 @@ import argparse
 from dataclasses import fields
 from pathlib import Path
 
-from ..runs import foam_case
+from ..inputs import foam_case
 from .common import parse_assignments
 
 

@@ -16,6 +16,6 @@ def add(sub) -> None:
 
 
 def handle(args: argparse.Namespace) -> int:
-    from ..runs.run_info import format_info, run_info
+    from ..runs.run_status import format_info, run_info
     print(format_info(run_info(Path(args.run_dir))))
     return 0

@@ -23,7 +23,7 @@ def add(sub) -> None:
 
 
 def handle(args: argparse.Namespace) -> int:
-    from ..runs import case_file
+    from ..inputs import case_file
     with written_into(Path(args.case_dir)):
         path = case_file.write_new_case(Path(args.case_dir), args.source, args.force)
     print(f"case: {path}")

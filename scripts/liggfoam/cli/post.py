@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..runs import run_files
+from ..runs import run_outputs
 from .common import statistics, written_into
 
 
@@ -28,7 +28,7 @@ def handle(args: argparse.Namespace) -> int:
     from ..analysis import post
     from ..runs import vtk_output
     run_dir = Path(args.run_dir)
-    run_files.load_inputs(run_dir)  # FileNotFoundError (exit 2) for a folder that is not a run
+    run_outputs.load_inputs(run_dir)  # FileNotFoundError (exit 2) for a folder that is not a run
     out = Path(args.out) if args.out else run_dir / "post"
     with written_into(out):
         if not args.out:

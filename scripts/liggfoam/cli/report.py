@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..runs import run_files
+from ..runs import run_outputs
 from .common import statistics, written_into
 
 
@@ -24,7 +24,7 @@ def add(sub) -> None:
 
 def handle(args: argparse.Namespace) -> int:
     from ..analysis import report
-    run_files.load_inputs(Path(args.run_dir))
+    run_outputs.load_inputs(Path(args.run_dir))
     with written_into(Path(args.out or args.run_dir)):
         path = report.make_report(Path(args.run_dir), Path(args.out) if args.out else None, statistics(args.set))
     print(f"report: {path}")

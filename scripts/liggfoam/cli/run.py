@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from ..base.errors import CaseError
-from ..runs.case import load_case
+from ..inputs.case import load_case
 from .common import echo, parse_assignments, whole_number
 
 
@@ -55,7 +55,7 @@ def handle(args: argparse.Namespace) -> int:
         overrides["cfd_ranks"] = args.cfd_ranks
     if args.end_time is not None:
         overrides["end_time"] = args.end_time
-    from ..runs.case import RunCase
+    from ..inputs.case import RunCase
     overrides.update(parse_assignments(args.set, RunCase))
     case = load_case(Path(args.case_dir), overrides, overrides_from="the command line")
     for warning in case.warnings():

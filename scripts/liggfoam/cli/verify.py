@@ -7,7 +7,7 @@ import json
 import sys
 from pathlib import Path
 
-from ..runs import run_files
+from ..runs import run_outputs
 
 
 def add(sub) -> None:
@@ -32,8 +32,8 @@ def add(sub) -> None:
 def handle(args: argparse.Namespace) -> int:
     from ..analysis import verification
     run_dir = Path(args.run_dir)
-    run_files.load_inputs(run_dir)  # FileNotFoundError (exit 2) for a folder that is not a run
-    if not run_files.run_finished(run_dir):
+    run_outputs.load_inputs(run_dir)  # FileNotFoundError (exit 2) for a folder that is not a run
+    if not run_outputs.run_finished(run_dir):
         raise FileNotFoundError(f"{run_dir}: the run has not finished (no summary.json)")
     try:
         written = verification.verify(args.kind, run_dir, Path(args.out) if args.out else None)

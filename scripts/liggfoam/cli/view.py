@@ -6,7 +6,7 @@ import argparse
 import subprocess
 from pathlib import Path
 
-from ..runs import run_files
+from ..runs import run_outputs
 
 
 def add(sub) -> None:
@@ -27,7 +27,7 @@ def add(sub) -> None:
 def handle(args: argparse.Namespace) -> int:
     from ..analysis import paraview_view
     run_dir = Path(args.run_dir)
-    run_files.load_inputs(run_dir)  # FileNotFoundError (exit 2) for a folder that is not a run
+    run_outputs.load_inputs(run_dir)  # FileNotFoundError (exit 2) for a folder that is not a run
     script = paraview_view.write_view(run_dir)
     print(f"written: {script}")
     if args.screenshot:

@@ -179,7 +179,7 @@ class Parameter:
     name: str      #: as fix pcdd/drag reads it
     unit: str
     meaning: str
-    case_key: str  #: the case keys it comes from (runs/case.py), comma-separated
+    case_key: str  #: the case keys it comes from (inputs/case.py), comma-separated
 
 
 @dataclass(frozen=True)

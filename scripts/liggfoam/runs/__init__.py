@@ -1,2 +1,3 @@
-"""One run: a case and its validation, the LIGGGHTS input and OpenFOAM case it makes, launching, checkpoints, resume, the run folder.
-May import liggfoam.base, .models and .coupling."""
+"""Running a case: launching both codes, checkpoints, resume and branch, the
+run folder, its outputs as written and read back, logs, the series file.
+May import liggfoam.base, .models, .coupling and .inputs."""

@@ -22,8 +22,8 @@ import shutil
 from pathlib import Path
 
 from ..base.atomic_files import write_text
-from . import checkpoints, run_files
-from .case import CHECKPOINT_FIXED_KEYS, RunCase
+from . import checkpoints, run_outputs
+from ..inputs.case import CHECKPOINT_FIXED_KEYS, RunCase
 from ..base.errors import CaseError
 from .launch import execute
 from .resume import set_aside_after, start_gas_at, use_inputs
@@ -88,7 +88,7 @@ def branch(run_dir: Path, time: float, out: Path, overrides: dict, *, force: boo
     """Start NEW (``out``) from the checkpoint of ``run_dir`` at ``time`` with
     ``overrides``; returns NEW's summary."""
     parent_dir = Path(run_dir).resolve()
-    parent = run_files.load_inputs(parent_dir)  # FileNotFoundError: not a run folder
+    parent = run_outputs.load_inputs(parent_dir)  # FileNotFoundError: not a run folder
     known = {f.name for f in dataclasses.fields(RunCase)}
     problems = [f"{key}: unknown key" for key in sorted(set(overrides) - known)]
     problems += branch_problems(parent, {k: v for k, v in overrides.items() if k in known})

@@ -10,15 +10,15 @@ from pathlib import Path
 
 import numpy as np
 
-from . import run_files
-from .case import RunCase
+from . import run_outputs
+from ..inputs.case import RunCase
 
 
 def parse_dem_log(text: str) -> dict:
     """The last thermo row of a run's LIGGGHTS log, lambda, and the loop
     time summed over the log's runs (a checkpointed run is several)."""
     out = {}
-    table = run_files.thermo_table(text)
+    table = run_outputs.thermo_table(text)
     if table and len(table["step"]):
         last = {k: float(v[-1]) for k, v in table.items()}
         out.update(step=int(last["step"]), time=last["time"], particles=int(last["particles"]),
@@ -89,7 +89,7 @@ def pace(case: RunCase, log_text: str) -> dict | None:
     the newest LIGGGHTS run of the log (its CPU column restarts at each run
     of a checkpointed chain and at a resume) and the wall time left at that
     rate. None before two thermo rows of one run."""
-    table = run_files.thermo_table(log_text)
+    table = run_outputs.thermo_table(log_text)
     if not table or len(table["step"]) < 2:
         return None
     restarts = np.flatnonzero(np.diff(table["cpu_s"]) < 0) + 1

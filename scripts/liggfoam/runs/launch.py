@@ -27,10 +27,10 @@ from pathlib import Path
 from ..base import paths
 from ..base.atomic_files import write_text
 from . import checkpoints, disk_space, time_series, vtk_output
-from .case import RunCase
+from ..inputs.case import RunCase
 from .code_logs import error_lines, parse_dem_log, parse_phases, progress_line, progress_state
-from .dem_input import STOP_FILE
-from .mpi import LAUNCHERS, mpi_env, mpirun_command, require_launcher
+from ..inputs.dem_input import STOP_FILE
+from ..base.mpi import LAUNCHERS, mpi_env, mpirun_command, require_launcher
 from .run_folder import prepare_run, resume_history, run_lock
 
 

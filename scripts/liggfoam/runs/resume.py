@@ -26,10 +26,10 @@ from pathlib import Path
 
 from ..base import foam_io
 from ..base.atomic_files import write_text
-from . import checkpoints, run_files, time_series
-from .case import RunCase
+from . import checkpoints, run_outputs, time_series
+from ..inputs.case import RunCase
 from ..base.errors import CaseError
-from .foam_case import write_parameters
+from ..inputs.foam_case import write_parameters
 from .launch import execute, run
 from .run_folder import RESUMES_FILE, ensure_idle, resume_history, run_lock, run_state, set_aside, write_inputs
 
@@ -47,9 +47,9 @@ def resume(run_dir: Path, *, echo=print, exact: bool = False, end_time: float | 
     it: the same bytes as a run made to `end_time` at once when its end was
     one of that run's periodic checkpoints."""
     run_dir = Path(run_dir).resolve()
-    case = run_files.load_inputs(run_dir)
+    case = run_outputs.load_inputs(run_dir)
     case.validate()
-    summary = run_files.load_summary(run_dir) or {}
+    summary = run_outputs.load_summary(run_dir) or {}
     extended = None
     if end_time is not None:
         extended = extended_case(case, end_time)
@@ -164,7 +164,7 @@ def set_aside_after(run_dir: Path, case, step: int, gas_time: float) -> Path:
 
     if (run_dir / "summary.json").exists():
         _move(run_dir, run_dir / "summary.json", into)
-    for snap_step, path in run_files.snapshot_files(run_dir):
+    for snap_step, path in run_outputs.snapshot_files(run_dir):
         if snap_step >= step:
             _move(run_dir, path, into)
     for path in (run_dir / "vtk").glob("particles_*.vtu"):

@@ -22,11 +22,11 @@ from pathlib import Path
 
 from ..base.atomic_files import write_text
 from . import disk_space
-from . import run_files
-from .case import STATISTICS_KEYS, RunCase
+from . import run_outputs
+from ..inputs.case import STATISTICS_KEYS, RunCase
 from ..base.errors import CaseError, DiskSpaceError
-from .foam_case import decompose_case, mesh_case, write_case
-from .mpi import require_launcher
+from ..inputs.foam_case import decompose_case, mesh_case, write_case
+from ..base.mpi import require_launcher
 
 
 def prepare_run(case: RunCase, run_dir: Path, *, force: bool = False) -> Path:
@@ -105,7 +105,7 @@ def run_state(case: RunCase, run_dir: Path) -> str:
     if not run_dir.exists() or not any(run_dir.iterdir()):
         return "new"
     try:
-        inputs = run_files.stored_inputs(run_dir)
+        inputs = run_outputs.stored_inputs(run_dir)
     except (OSError, ValueError, TypeError):
         return "different"
     wanted = json.loads(json.dumps(asdict(case)))

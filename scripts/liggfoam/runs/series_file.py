@@ -33,7 +33,7 @@ def open_to_read(path: Path) -> h5py.File:
 
 @dataclass(frozen=True)
 class StoredSnapshot:
-    """One particle snapshot in a series file: run_files.read_particles reads
+    """One particle snapshot in a series file: run_outputs.read_particles reads
     it as it reads a text dump."""
     path: Path
     step: int

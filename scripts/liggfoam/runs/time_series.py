@@ -17,7 +17,7 @@ Layout (every array with ``units`` and ``long_name`` attributes):
                                              after the other: snapshot k is
                                              rows start[k] .. start[k]+count[k]
                                              sorted by id (the columns of
-                                             run_files.PARTICLE_UNITS, and z:
+                                             run_outputs.PARTICLE_UNITS, and z:
                                              the slab's mid-plane, for ParaView)
     /gas/time                                (G,) t = 0 (the start) and every write
     /gas/eps, eps2D, p                       (G, ny, nx) cell values, row j = height
@@ -40,7 +40,8 @@ import h5py
 import numpy as np
 
 from ..base.atomic_files import replacing, write_text
-from . import dem_input, run_files, vtk_output
+from ..inputs import dem_input
+from . import run_outputs, vtk_output
 from .series_file import INDEX_ARRAYS, SERIES_FILE, XDMF_FILE, StoredSnapshot, open_to_read, series_path, \
     stored_snapshots
 
@@ -52,7 +53,7 @@ _ROW_CHUNK = 4096  # rows: 32 kB a column
 
 def particle_columns() -> list[str]:
     """The stored columns: the dump's (readers' names), then z."""
-    return [run_files.DUMP_NAMES.get(c, c) for c in dem_input.DUMP_COLUMNS] + ["z"]
+    return [run_outputs.DUMP_NAMES.get(c, c) for c in dem_input.DUMP_COLUMNS] + ["z"]
 
 
 # --- writing -------------------------------------------------------------------
@@ -80,7 +81,7 @@ class SeriesWriter:
         for name, (dtype, unit, meaning) in INDEX_ARRAYS.items():
             _extensible(parts, name, (), dtype, unit, meaning, 256)
         for name in particle_columns():
-            unit, meaning = run_files.PARTICLE_UNITS.get(name, ("m", "the slab's mid-plane (ParaView's z)"))
+            unit, meaning = run_outputs.PARTICLE_UNITS.get(name, ("m", "the slab's mid-plane (ParaView's z)"))
             _extensible(parts, name, (), "i8" if name == "id" else "f8", unit, meaning, _ROW_CHUNK)
         gas = f.create_group("gas")
         _extensible(gas, "time", (), "f8", "s", "the gas's time", 256)
@@ -102,7 +103,7 @@ class SeriesWriter:
     def __exit__(self, *exc):
         self.close()
 
-    def append_snapshot(self, parts: run_files.Particles) -> None:
+    def append_snapshot(self, parts: run_outputs.Particles) -> None:
         group = self.file["particles"]
         start, n = group["id"].shape[0], len(parts)
         columns = dict(parts.columns, z=np.full(n, self.case.diameter / 2))
@@ -116,7 +117,7 @@ class SeriesWriter:
             data[-1] = value
         self.steps.add(parts.step)
 
-    def append_gas(self, cells: run_files.CellFields) -> None:
+    def append_gas(self, cells: run_outputs.CellFields) -> None:
         # eps2D, Fp: NaN for runs made before pcddFoam wrote them
         self.append_gas_arrays(cells.time, {"eps": cells.eps, "eps2D": _or_nan(cells.eps2d, cells.eps),
                                             "U": cells.u, "p": self.case.rho_gas * cells.p,
@@ -146,21 +147,21 @@ class SeriesWriter:
         file, in time order, make them durable, delete the stored text
         snapshots and rewrite the XDMF index. Returns the number stored."""
         run_dir, case = Path(run_dir), self.case
-        texts = run_files.snapshot_files(run_dir)
+        texts = run_outputs.snapshot_files(run_dir)
         texts = texts if finished else texts[:-1]
         added = 0
         for step, path in texts:
             if step not in self.steps:
-                self.append_snapshot(run_files.read_particles(path, case.dem_dt))
+                self.append_snapshot(run_outputs.read_particles(path, case.dem_dt))
                 added += 1
         if not self.gas_times and (run_dir / "cfd" / "0" / "U").is_file():
             self.append_gas(vtk_output.initial_gas(run_dir, case))
             added += 1
-        gas = run_files.field_times(run_dir)
+        gas = run_outputs.field_times(run_dir)
         latest = self.gas_times[-1] if self.gas_times else -1.0
         for time, folder in gas if finished else gas[:-1]:
             if time > latest * (1 + 1e-12):
-                self.append_gas(run_files.read_cells(folder, case.nx, case.ny))
+                self.append_gas(run_outputs.read_cells(folder, case.nx, case.ny))
                 added += 1
         if texts or added or not (run_dir / XDMF_FILE).exists():
             self.make_durable()
@@ -208,7 +209,7 @@ def cut(run_dir: Path, case, step: int, gas_time: float, into: Path) -> None:
 def _copy_into(target: Path, case, snapshots: list[StoredSnapshot], fields: list) -> None:
     with SeriesWriter(target, case) as out:
         for snapshot in snapshots:
-            out.append_snapshot(run_files.read_particles(snapshot, case.dem_dt))
+            out.append_snapshot(run_outputs.read_particles(snapshot, case.dem_dt))
         for time, arrays in fields:
             out.append_gas_arrays(time, arrays)
         out.make_durable()

@@ -21,7 +21,7 @@ import numpy as np
 
 from ..base.atomic_files import replacing, write_text
 from ..models import kernels
-from . import run_files
+from . import run_outputs
 
 
 #: What every array of the VTK files is, and its unit: vtk/fields.json.
@@ -52,7 +52,7 @@ def write_mesh(mesh: meshio.Mesh, path: Path) -> None:
         meshio.write(tmp, mesh, file_format="vtu", binary=True, compression=None)
 
 
-def particle_mesh(parts: run_files.Particles, mid_plane: float) -> meshio.Mesh:
+def particle_mesh(parts: run_outputs.Particles, mid_plane: float) -> meshio.Mesh:
     """The particles at the slab's mid-plane z = d_p / 2, where LIGGGHTS holds
     their centres (the gas mesh of cfd/case.foam spans 0 to d_p)."""
     n = len(parts)
@@ -81,7 +81,7 @@ def grid_mesh(nx: int, ny: int, width: float, height: float, z: float = 0.0) -> 
     return points, quads
 
 
-def gas_mesh(cells: run_files.CellFields, case) -> meshio.Mesh:
+def gas_mesh(cells: run_outputs.CellFields, case) -> meshio.Mesh:
     ny, nx = cells.eps.shape
     points, quads = grid_mesh(nx, ny, case.width, case.height, case.diameter / 2)  # the particles' plane
     data = {"eps": [cells.eps.ravel()], "U": [cells.u.reshape(-1, 3)], "p": [case.rho_gas * cells.p.ravel()],
@@ -93,15 +93,15 @@ def gas_mesh(cells: run_files.CellFields, case) -> meshio.Mesh:
     return meshio.Mesh(points, [("quad", quads)], cell_data=data)
 
 
-def initial_gas(run_dir: Path, case) -> run_files.CellFields:
+def initial_gas(run_dir: Path, case) -> run_outputs.CellFields:
     """The gas at t = 0 as pcddFoam starts it: its 0/ fields, and the porosity
     of the initial packing (PAF, as at the first exchange)."""
     x, y = case.initial_packing()
     solid = kernels.paf_solid_fraction(x, y, case.diameter / 2, np.linspace(0, case.width, case.nx + 1),
                                        np.linspace(0, case.height, case.ny + 1)).T
     eps2d = 1.0 - solid
-    start = run_files.read_cells(Path(run_dir) / "cfd" / "0", case.nx, case.ny)
-    return run_files.CellFields(0.0, kernels.eps3d_from_eps2d(eps2d, case.eps_min), start.u, start.p, eps2d,
+    start = run_outputs.read_cells(Path(run_dir) / "cfd" / "0", case.nx, case.ny)
+    return run_outputs.CellFields(0.0, kernels.eps3d_from_eps2d(eps2d, case.eps_min), start.u, start.p, eps2d,
                                 np.zeros((case.ny, case.nx, 3)))
 
 
@@ -116,17 +116,17 @@ def convert_new(run_dir: Path, case=None) -> int:
     """Convert every complete snapshot and gas time without a VTK file yet;
     rewrite the .pvd collections. Returns the number of files written."""
     run_dir = Path(run_dir)
-    case = case or run_files.load_inputs(run_dir)
+    case = case or run_outputs.load_inputs(run_dir)
     if case.dump_format != "text":
         return 0  # ParaView reads series.xdmf (time_series.py)
     out = run_dir / "vtk"
     out.mkdir(exist_ok=True)
     written = 0
     particles = []
-    for step, path in run_files.complete_snapshots(run_dir):
+    for step, path in run_outputs.complete_snapshots(run_dir):
         target = out / f"particles_{step}.vtu"
         if not target.exists():
-            write_mesh(particle_mesh(run_files.read_particles(path, case.dem_dt), case.diameter / 2), target)
+            write_mesh(particle_mesh(run_outputs.read_particles(path, case.dem_dt), case.diameter / 2), target)
             written += 1
         particles.append((step * case.dem_dt, target.name))
     gas = []
@@ -136,10 +136,10 @@ def convert_new(run_dir: Path, case=None) -> int:
         written += 1
     if start.exists():
         gas.append((0.0, start.name))
-    for time, folder in run_files.complete_field_times(run_dir):
+    for time, folder in run_outputs.complete_field_times(run_dir):
         target = out / f"gas_{folder.name}.vtu"
         if not target.exists():
-            cells = run_files.read_cells(folder, case.nx, case.ny)
+            cells = run_outputs.read_cells(folder, case.nx, case.ny)
             write_mesh(gas_mesh(cells, case), target)
             written += 1
         gas.append((time, target.name))

@@ -7,8 +7,8 @@ from __future__ import annotations
 from dataclasses import asdict
 from pathlib import Path
 
-from . import checkpoints, run_files
-from .case import RunCase
+from . import checkpoints, run_outputs
+from ..inputs.case import RunCase
 from .code_logs import clock, pace, parse_dem_log
 from .run_folder import busy
 
@@ -18,13 +18,13 @@ def run_state(run_dir: Path) -> str:
     interrupted), or unfinished when there is no summary and nothing runs."""
     if busy(run_dir):
         return "running"
-    summary = run_files.load_summary(run_dir)
+    summary = run_outputs.load_summary(run_dir)
     return "unfinished (no summary: killed, or not started)" if summary is None else summary["status"]
 
 
 def run_info(run_dir: Path) -> dict:
     run_dir = Path(run_dir)
-    case = run_files.load_inputs(run_dir)  # FileNotFoundError for a folder that is not a run
+    case = run_outputs.load_inputs(run_dir)  # FileNotFoundError for a folder that is not a run
     state = run_state(run_dir)
     going = state == "running"
     try:
@@ -38,7 +38,7 @@ def run_info(run_dir: Path) -> dict:
     info = {"run": str(run_dir), "case": case.name, "state": state, "simulated_time": reached,
             "end_time": case.end_time, "inputs_not_default": changed,
             "newest_checkpoint": newest and {k: newest[k] for k in ("dem_step", "cfd_time")},
-            "wall_s": run_files.wall_time(run_dir)}
+            "wall_s": run_outputs.wall_time(run_dir)}
     if going:
         info["pace"] = pace(case, log_text)
     if state not in ("complete", "running"):

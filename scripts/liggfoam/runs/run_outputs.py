@@ -30,7 +30,7 @@ import numpy as np
 
 from ..base import foam_io
 from . import series_file
-from .case import RunCase
+from ..inputs.case import RunCase
 
 PARTICLE_COLUMNS = ("id", "x", "y", "vx", "vy", "radius", "eps", "drag_x", "drag_y")
 #: Columns of snapshots made since the solids' force budget (older ones lack them).

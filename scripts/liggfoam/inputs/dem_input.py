@@ -6,7 +6,7 @@ from __future__ import annotations
 import re
 from typing import TYPE_CHECKING
 
-from .liggghts_input import create_particles, header, pseudo_2d, walls
+from .liggghts_pieces import create_particles, header, pseudo_2d, walls
 
 if TYPE_CHECKING:
     from .case import RunCase
@@ -19,7 +19,7 @@ _NOT_IN_RESTART_FILES = ("communicate", "neighbor", "neigh_modify", "pair_style"
 CHECKPOINT_RESTARTS = "checkpoints/dem.*.restart"  # relative to RUN_DIR/dem
 STOP_FILE = "STOP"  # in RUN_DIR: fix couple/socket stops at its next exchange with a checkpoint
 #: The particle snapshot's columns (LIGGGHTS's names) and their print
-#: formats; run_files.DUMP_NAMES gives the readers' names.
+#: formats; run_outputs.DUMP_NAMES gives the readers' names.
 DUMP_COLUMNS = {"id": "%d", "x": "%.10g", "y": "%.10g", "vx": "%.10g", "vy": "%.10g", "radius": "%.6g",
                 "f_drag[1]": "%.8g", "f_drag[2]": "%.6g", "f_drag[3]": "%.6g", "fy": "%.8g", "f_drag[18]": "%.8g",
                 "f_drag[23]": "%.8g"}
@@ -87,7 +87,7 @@ def _fixes(case: RunCase, address: str) -> str:
 
 def _output(case: RunCase) -> str:
     """The progress columns (thermo) and the particle snapshots."""
-    # walls 0, 1, 2: x = 0, x = D, y = 0 (liggghts_input.walls; a periodic
+    # walls 0, 1, 2: x = 0, x = D, y = 0 (liggghts_pieces.walls; a periodic
     # riser has no wall 2)
     walls = range(2 if case.riser == "periodic" else 3)
     wall_force_means = (

@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 from ..models import contact, drag, kernels
 from ..coupling import protocol
 from .foam_case import GAS_WORD_CHOICES, coupling_option_problems, word_problems
-from .mpi import LAUNCHERS
+from ..base.mpi import LAUNCHERS
 
 if TYPE_CHECKING:
     from .case import RunCase

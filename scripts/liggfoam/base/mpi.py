@@ -24,7 +24,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Sequence
 
-from ..base.errors import CaseError
+from .errors import CaseError
 
 
 @dataclass(frozen=True)

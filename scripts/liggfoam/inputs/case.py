@@ -16,7 +16,7 @@ from . import dem_input
 from .case_checks import case_problems, case_warnings
 from ..base.errors import CaseError
 from .foam_case import GasCase
-from .liggghts_input import Material
+from .liggghts_pieces import Material
 
 
 #: The keys a checkpoint's state fixes, and why: a run branched from a
@@ -59,7 +59,7 @@ class RunCase:
     height: float = _key(DEM_AND_GAS, 40e-3, "m", "riser height L")
     nx: int = _key(DEM_AND_GAS, 10, "-", "gas cells across the riser")
     ny: int = _key(DEM_AND_GAS, 160, "-", "gas cells along the riser")
-    # particles and contacts (defaults: liggghts_input.Material)
+    # particles and contacts (defaults: liggghts_pieces.Material)
     diameter: float = _key(DEM_AND_GAS, Material.diameter, "m", "particle diameter d_p (also the slab's thickness)")
     density: float = _key(DEM, Material.density, "kg/m3", "particle density")
     kn: float = _key(DEM, Material.kn, "N/m", "normal contact stiffness (linear spring)")
