@@ -480,38 +480,14 @@ def _vertical_gradient(p: np.ndarray, p_inlet: np.ndarray, p_outlet: np.ndarray,
     return (faces[1:] - faces[:-1]) / dy
 
 
-def check_riser_momentum(run_dir: Path, window_from: float = 0.5) -> dict:
-    """The riser's vertical momentum balance over the written times from
-    ``window_from`` of the run on (particle snapshots and gas fields at the
-    same times), per area of the cross-section D d_p [Pa]:
-
-        dp A + J = W_s + W_g - F_ws - F_wg + Phi_s + Phi_g + dP/dt
-
-    dp the pressure drop inlet face to outlet face; W_s, W_g the solids'
-    and the gas's weight; F_ws the walls' force on the particles (LIGGGHTS,
-    averaged over each thermo interval), F_wg on the gas (mu eps du/dx at the
-    side walls); Phi_s the momentum the particles take out at the top (those
-    removed, fed back at rest), Phi_g the gas's out less in; dP/dt the
-    change of the riser's momentum over the window; J = sum over cells of
-    dp/dy ((1 - eps) V - n V_p): the pressure force the pseudo-2D model
-    gives the mixture beyond -grad p (the gas feels eps grad p, the
-    particles V_p grad p)."""
-    run_dir = Path(run_dir)
-    case = run_outputs.load_inputs(run_dir)
-    area = case.width * case.diameter
+def _riser_momentum_terms(case, samples, area: float) -> tuple[dict, list, list]:
+    """Per sampled time (gas fields and the snapshot of the same time): the
+    balance's terms per area [Pa], the riser's momentum (solids, gas) per
+    area and the particle count."""
     dx, dy = case.width / case.nx, case.height / case.ny
     cell_volume = dx * dy * case.diameter
-    volume, mass = particle_volume(case.diameter), case.density * particle_volume(case.diameter)
-    snapshots = {round(step * case.dem_dt, 9): path for step, path in run_outputs.complete_snapshots(run_dir)}
-    end = max(snapshots) if snapshots else 0.0
-    samples = []
-    for t, folder in run_outputs.complete_field_times(run_dir):
-        if t >= window_from * end - 1e-12 and round(t, 9) in snapshots:
-            samples.append((t, folder, snapshots[round(t, 9)]))
-    if len(samples) < 3:
-        raise ValueError(f"{run_dir}: fewer than 3 times with both particles and gas written after "
-                         f"{window_from * end:.4g} s (dump_every DEM steps must be cfd_write_every CFD steps)")
-    rho, g = case.rho_gas, case.gravity
+    volume = particle_volume(case.diameter)
+    mass, rho, g = case.density * volume, case.rho_gas, case.gravity
     terms = {k: [] for k in ("pressure_drop", "gas_weight", "gas_wall_force", "gas_outflux", "pseudo_2d",
                              "drag_on_gas", "gas_pressure_on_solid", "pseudo_2d_weighted")}
     consistent = case.pseudo_2d == "consistent"
@@ -549,6 +525,39 @@ def check_riser_momentum(run_dir: Path, window_from: float = 0.5) -> dict:
                                            / area)
         momentum.append((mass * float(np.sum(particles["vy"])) / area,
                          rho * float(np.sum(eps * uy)) * cell_volume / area))
+    return terms, momentum, counts
+
+
+def check_riser_momentum(run_dir: Path, window_from: float = 0.5) -> dict:
+    """The riser's vertical momentum balance over the written times from
+    ``window_from`` of the run on (particle snapshots and gas fields at the
+    same times), per area of the cross-section D d_p [Pa]:
+
+        dp A + J = W_s + W_g - F_ws - F_wg + Phi_s + Phi_g + dP/dt
+
+    dp the pressure drop inlet face to outlet face; W_s, W_g the solids'
+    and the gas's weight; F_ws the walls' force on the particles (LIGGGHTS,
+    averaged over each thermo interval), F_wg on the gas (mu eps du/dx at the
+    side walls); Phi_s the momentum the particles take out at the top (those
+    removed, fed back at rest), Phi_g the gas's out less in; dP/dt the
+    change of the riser's momentum over the window; J = sum over cells of
+    dp/dy ((1 - eps) V - n V_p): the pressure force the pseudo-2D model
+    gives the mixture beyond -grad p (the gas feels eps grad p, the
+    particles V_p grad p)."""
+    run_dir = Path(run_dir)
+    case = run_outputs.load_inputs(run_dir)
+    area = case.width * case.diameter
+    snapshots = {round(step * case.dem_dt, 9): path for step, path in run_outputs.complete_snapshots(run_dir)}
+    end = max(snapshots) if snapshots else 0.0
+    samples = []
+    for t, folder in run_outputs.complete_field_times(run_dir):
+        if t >= window_from * end - 1e-12 and round(t, 9) in snapshots:
+            samples.append((t, folder, snapshots[round(t, 9)]))
+    if len(samples) < 3:
+        raise ValueError(f"{run_dir}: fewer than 3 times with both particles and gas written after "
+                         f"{window_from * end:.4g} s (dump_every DEM steps must be cfd_write_every CFD steps)")
+    terms, momentum, counts = _riser_momentum_terms(case, samples, area)
+    mass, g = case.density * particle_volume(case.diameter), case.gravity
     t1, t2 = samples[0][0], samples[-1][0]
     thermo = run_outputs.thermo_table((run_dir / "dem" / "log.liggghts").read_text())
     # each row holds the mean over the thermo interval ending at it
