@@ -256,6 +256,9 @@ bool FixPcddDrag::refresh_list(Mirror mirror) {
   return static_cast<int>(l.fresh.size()) <= std::max(16, members / 64);
 }
 
+// One function of more than 100 lines on purpose: the hot loop of the DEM
+// step (a sixth of it on a riser), its pair walk, images and fixed-point
+// accumulation kept in one body so that the compiler sees them together.
 std::vector<double> FixPcddDrag::kernel_sums(Mirror mirror, double *virtual_count) {
   const int nlocal = atom->nlocal;
   const double h = smoothing_length_, reach = 3.0 * h;

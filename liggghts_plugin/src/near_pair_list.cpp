@@ -6,6 +6,9 @@
 
 namespace liggfoam {
 
+// Just over 100 lines on purpose: the binning and the pair search of a
+// build walk the same bins, kept in one body (a build is on the DEM step's
+// hot path every few tens of steps).
 void NearPairList::build(const double *x, const double *radius, int nlocal, int nall, double reach) {
   first_.clear();
   second_.clear();
