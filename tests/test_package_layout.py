@@ -139,3 +139,58 @@ def test_the_documented_entry_points_import_as_before(name, home):
     # 'from liggfoam import kernels' is how the cross-checks begin
     module = getattr(importlib.import_module("liggfoam"), name)
     assert module.__name__ == home
+
+
+#: The longest a function may be, in lines; a longer one says why in the
+#: comment above it ("on purpose").
+LONGEST_FUNCTION = 100
+
+
+def test_no_python_function_is_longer_than_the_limit():
+    long = []
+    for path in sorted(PACKAGE_DIR.rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                lines = node.end_lineno - node.lineno + 1
+                if lines > LONGEST_FUNCTION:
+                    long.append(f"{path.relative_to(PACKAGE_DIR)}: {node.name}, {lines} lines")
+    assert not long, long
+
+
+def _cpp_functions(text: str):
+    """(first line, name, length) of each function defined at file scope: a
+    line at column 0 with a '(' whose body opens within a few lines."""
+    lines = text.split("\n")
+    i = 0
+    while i < len(lines):
+        line = lines[i]
+        head = line[:1].isalpha() and "(" in line and not line.rstrip().endswith(";") and not line.startswith(
+            ("namespace", "using", "class", "struct", "template", "static constexpr", "typedef", "enum"))
+        opening = next((j for j in range(i, min(i + 15, len(lines)))
+                        if lines[j].startswith("{") or lines[j].rstrip().endswith("{")), None) if head else None
+        if opening is None:
+            i += 1
+            continue
+        depth, k = 0, opening
+        while k < len(lines):
+            depth += lines[k].count("{") - lines[k].count("}")
+            if depth <= 0 and "{" in "".join(lines[opening:k + 1]):
+                break
+            k += 1
+        yield i, line.split("(")[0].split()[-1], k - i + 1
+        i = k + 1
+
+
+def test_no_solver_or_plugin_function_is_longer_than_the_limit():
+    root = PACKAGE_DIR.parents[1]
+    sources = [*(root / "liggghts_plugin" / "src").glob("*.cpp"),
+               *(p for p in (root / "openfoam_solver").rglob("*.C") if "lnInclude" not in p.parts)]
+    long = []
+    for path in sorted(sources):
+        lines = path.read_text().split("\n")
+        for first, name, length in _cpp_functions("\n".join(lines)):
+            above = "\n".join(lines[max(0, first - 4):first])
+            if length > LONGEST_FUNCTION and "on purpose" not in above:
+                long.append(f"{path.relative_to(root)}: {name}, {length} lines")
+    assert not long, long
+    assert len(sources) > 20
