@@ -80,3 +80,17 @@ def test_the_height_is_the_last_crossing_from_below():
     assert math.isnan(height_reached(y, np.full(6, np.nan), 0.9))
     # rows no particle visited are skipped
     assert height_reached(y, np.array([0.0, np.nan, 0.8, 1.0, np.nan, 1.0]), 0.9) == pytest.approx(2.5)
+
+
+def test_the_gradients_standard_error_is_the_spread_of_the_writes():
+    # writes whose developed part falls at GRADIENT + a known offset each:
+    # their mean is the mean profile's gradient, the error their std / sqrt(n)
+    y, vy, p, weight, flux = profiles()
+    offsets = np.array([-300.0, 100.0, 250.0, -50.0])
+    samples = np.array([p - k * (y - y[0]) for k in offsets])
+    result = developing_flow(y, vy, samples.mean(axis=0), weight, flux, HEIGHT, samples)
+    assert result["pressure_samples"] == 4
+    assert result["developed_pressure_gradient_Pa_m"] == pytest.approx(GRADIENT + offsets.mean(), rel=1e-9)
+    assert result["developed_gradient_standard_error_Pa_m"] == pytest.approx(
+        np.std(offsets, ddof=1) / 2.0, rel=1e-9)
+    assert developing_flow(y, vy, p, weight, flux, HEIGHT)["developed_gradient_standard_error_Pa_m"] is None

@@ -16,7 +16,8 @@ along the riser (post's axial_profile.csv):
   volume there (the slope of the weight above each height), and the
   pressure drop beyond that gradient over the whole riser: the part the
   acceleration (and the denser bottom) takes, beside the solids' momentum
-  flux at the outlet (their flux times their outlet velocity).
+  flux at the outlet (their flux times their outlet velocity); and that
+  gradient's standard error over the gas writes.
 
 A riser whose solids reach 95 % of their outlet velocity only in its upper
 half is still accelerating at the outlet: it has no developed part, and no
@@ -54,12 +55,17 @@ def height_reached(y: np.ndarray, value: np.ndarray, level: float) -> float:
     return float(y[k] + (level - value[k]) * (y[k + 1] - y[k]) / (value[k + 1] - value[k]))
 
 
-def developing_flow(y, solids_vy, pressure, weight_above, solids_flux, height: float) -> dict:
+def developing_flow(y, solids_vy, pressure, weight_above, solids_flux, height: float,
+                    pressure_samples=None) -> dict:
     """The acceleration lengths and the developed gradient from the time-mean
     profiles per cell row: the rows' centre heights y [m], the solids'
     mass-mean vertical velocity [m/s], the gas pressure [Pa], the weight of
     the particles above each row per cross-section [Pa] and the solids' flux
-    through each row [kg/(m2 s)]."""
+    through each row [kg/(m2 s)]. `pressure_samples` (one row profile per
+    gas write, their mean `pressure`): the developed gradient's standard
+    error, from the spread of each write's own gradient (the gas pressure of
+    a riser swings with the solids' acceleration: a plug launched from the
+    bottom moves the whole profile), the writes taken as independent."""
     y, vy = np.asarray(y, float), np.asarray(solids_vy, float)
     p, weight = np.asarray(pressure, float), np.asarray(weight_above, float)
     flux = np.asarray(solids_flux, float)
@@ -75,6 +81,7 @@ def developing_flow(y, solids_vy, pressure, weight_above, solids_flux, height: f
         "developed_from_m": None, "developed_rows": 0,
         "developed_pressure_gradient_Pa_m": None, "developed_weight_per_volume_Pa_m": None,
         "developed_gradient_over_weight": None, "pressure_drop_beyond_developed_gradient_Pa": None,
+        "developed_gradient_standard_error_Pa_m": None, "pressure_samples": 0,
     }
     result["solids_momentum_flux_out_Pa"] = result["solids_outlet_flux_kg_m2s"] * outlet_vy
     finite = np.isfinite(p)
@@ -93,4 +100,9 @@ def developing_flow(y, solids_vy, pressure, weight_above, solids_flux, height: f
                 "developed_gradient_over_weight": gradient / weight_gradient if weight_gradient else None,
                 "pressure_drop_beyond_developed_gradient_Pa": result["pressure_drop_Pa"] - gradient * span,
             })
+            samples = np.atleast_2d(np.asarray(pressure_samples, float)) if pressure_samples is not None else None
+            if samples is not None and samples.shape[0] >= 2:
+                each = [-float(np.polyfit(y[rows], row[rows], 1)[0]) for row in samples]
+                result["developed_gradient_standard_error_Pa_m"] = float(np.std(each, ddof=1) / np.sqrt(len(each)))
+                result["pressure_samples"] = len(each)
     return result

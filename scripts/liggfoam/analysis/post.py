@@ -244,16 +244,18 @@ def time_mean_fields(case, fields, snapshots, t_from: float) -> dict:
     """Over the averaging interval, on the gas cells (ny, nx): the porosity
     eps_3D and the pressure [Pa] of the gas outputs, the solids' mass-mean
     velocity [m/s] of the particle snapshots (NaN in a cell no particle
-    visited), and per cell row the weight of the particles above it per
-    riser cross-section [Pa]. (NaN everywhere if the interval holds none.)"""
+    visited), per cell row the weight of the particles above it per riser
+    cross-section [Pa], and each gas write's row pressures. (NaN everywhere
+    if the interval holds none.)"""
     ny, nx = case.ny, case.nx
     dx, dy = case.width / nx, case.height / ny
-    eps_sum, p_sum, n_fields = np.zeros((ny, nx)), np.zeros((ny, nx)), 0
+    eps_sum, p_sum, n_fields, p_rows = np.zeros((ny, nx)), np.zeros((ny, nx)), 0, []
     for time, folder in fields:
         if time >= t_from - 1e-12:
             cells = run_outputs.read_cells(folder, nx, ny)
             eps_sum += cells.eps
             p_sum += case.rho_gas * cells.p
+            p_rows.append(case.rho_gas * cells.p.mean(axis=1))
             n_fields += 1
     mass, px, py = np.zeros((ny, nx)), np.zeros((ny, nx)), np.zeros((ny, nx))
     y_edges = np.arange(ny + 1) * dy
@@ -282,7 +284,9 @@ def time_mean_fields(case, fields, snapshots, t_from: float) -> dict:
                 "eps": eps_sum / n_fields if n_fields else np.full((ny, nx), np.nan),
                 "p": p_sum / n_fields if n_fields else np.full((ny, nx), np.nan),
                 "vx": np.where(mass > 0, px / mass, np.nan), "vy": np.where(mass > 0, py / mass, np.nan),
-                "weight_above": weight / n_snaps if n_snaps else np.full(ny, np.nan)}
+                "weight_above": weight / n_snaps if n_snaps else np.full(ny, np.nan),
+                # each gas write's pressure per row (its spread: the profiles' noise)
+                "p_rows": np.array(p_rows) if p_rows else np.zeros((0, ny))}
 
 
 def post_run(run_dir: Path, out: Path | None = None, definitions: dict | None = None) -> dict:
@@ -325,7 +329,7 @@ def post_run(run_dir: Path, out: Path | None = None, definitions: dict | None = 
         # an open riser: where the solids fed at rest stop accelerating
         "developing": None if periodic else _json_ready(developing_flow.developing_flow(
             means["y"], means["row_vy"], means["p"].mean(axis=1), means["weight_above"], means["row_flux"],
-            case.height)),
+            case.height, means["p_rows"])),
         "inputs": {"inlet_velocity": case.inlet_velocity, "hamaker": case.hamaker,
                    "drag": case.drag_choice.liggghts_words(), "n_particles": case.n_particles,
                    "feed_mode": case.feed_mode, "riser": case.riser},

@@ -62,8 +62,9 @@ def _developing_rows(developing: dict | None) -> list[tuple[str, str]]:
          f"{_fmt(developing['solids_outlet_vy_m_s'])}, {_fmt(developing['solids_outlet_flux_kg_m2s'])}"),
         ("height where the solids reach 90 %, 95 % of their outlet velocity [m]",
          f"{_fmt(developing['height_90_percent_m'])}, {_fmt(developing['height_95_percent_m'])}"),
-        ("developed pressure gradient above it [Pa/m], / the particles' weight there",
-         f"{_fmt(developing['developed_pressure_gradient_Pa_m'])}, "
+        ("developed pressure gradient above it [Pa/m] (standard error), / the particles' weight there",
+         f"{_fmt(developing['developed_pressure_gradient_Pa_m'])} "
+         f"({_fmt(developing.get('developed_gradient_standard_error_Pa_m'))}), "
          f"{_fmt(developing['developed_gradient_over_weight'])}"),
         ("pressure drop [Pa]: whole riser, beyond the developed gradient; solids' momentum flux out [Pa]",
          f"{_fmt(developing['pressure_drop_Pa'])}, {_fmt(developing['pressure_drop_beyond_developed_gradient_Pa'])}; "

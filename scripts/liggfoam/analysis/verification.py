@@ -528,6 +528,34 @@ def _riser_momentum_terms(case, samples, area: float) -> tuple[dict, list, list]
     return terms, momentum, counts
 
 
+def step_pressure_drops(log: Path) -> tuple[np.ndarray, np.ndarray]:
+    """(time [s], pressure drop inlet to outlet [Pa]) of every gas step, from
+    pcddFoam's per-step massBalance lines (each after its 'Time = ' line);
+    empty for a log without them."""
+    times, drops, now = [], [], None
+    if not Path(log).is_file():
+        return np.zeros(0), np.zeros(0)
+    with open(log, errors="replace") as f:
+        for line in f:
+            if line.startswith("Time = "):
+                now = float(line.split()[2])
+            elif line.startswith("massBalance:") and now is not None and "pressureDrop = " in line:
+                times.append(now)
+                drops.append(float(line.split("pressureDrop = ", 1)[1].split()[0]))
+    return np.array(times), np.array(drops)
+
+
+def block_standard_error(values: np.ndarray, blocks: int = 10) -> float:
+    """The standard error of the mean of a correlated series, from the
+    spread of the means of `blocks` consecutive blocks (NaN with fewer than
+    2 values per block)."""
+    values = np.asarray(values, float)
+    if values.size < 2 * blocks:
+        return math.nan
+    means = [b.mean() for b in np.array_split(values, blocks)]
+    return float(np.std(means, ddof=1) / math.sqrt(blocks))
+
+
 def check_riser_momentum(run_dir: Path, window_from: float = 0.5) -> dict:
     """The riser's vertical momentum balance over the written times from
     ``window_from`` of the run on (particle snapshots and gas fields at the
@@ -543,7 +571,9 @@ def check_riser_momentum(run_dir: Path, window_from: float = 0.5) -> dict:
     change of the riser's momentum over the window; J = sum over cells of
     dp/dy ((1 - eps) V - n V_p): the pressure force the pseudo-2D model
     gives the mixture beyond -grad p (the gas feels eps grad p, the
-    particles V_p grad p)."""
+    particles V_p grad p). dp is the mean over every gas step of the window
+    (pcddFoam's log; the written times' mean when the log lacks it), its
+    standard error from block means."""
     run_dir = Path(run_dir)
     case = run_outputs.load_inputs(run_dir)
     area = case.width * case.diameter
@@ -589,8 +619,17 @@ def check_riser_momentum(run_dir: Path, window_from: float = 0.5) -> dict:
         "pressure_force_on_solid_volume": -means["gas_pressure_on_solid"],
     }
     gas_sum = sum(gas.values())
+    # The pressure drop of every gas step in the window (the log's), where
+    # the written times are a small sample of a quantity that swings with
+    # the solids' acceleration; the balance uses it when the log has it.
+    step_t, step_drop = step_pressure_drops(run_dir / "cfd" / "log.pcddFoam")
+    in_window = (step_t > t1 + 1e-12) & (step_t <= t2 + 1e-12)
+    every_step = float(step_drop[in_window].mean()) if in_window.any() else math.nan
+    drop = every_step if math.isfinite(every_step) else means["pressure_drop"]
     return {
         "pseudo_2d": case.pseudo_2d,
+        # the gas's terms (the drag it takes) swing with the pressure drop at
+        # the same instants: its balance is over the written times
         "gas_balance": {**gas, "sum_of_terms": gas_sum,
                         "imbalance_over_pressure_drop": (means["pressure_drop"] - gas_sum) / means["pressure_drop"]},
         # the pseudo-2D pressure-force term with each particle counted as the
@@ -598,10 +637,14 @@ def check_riser_momentum(run_dir: Path, window_from: float = 0.5) -> dict:
         "pseudo_2d_pressure_force_weighted": -means["pseudo_2d_weighted"],
         "kind": "riser-momentum", "window": [t1, t2], "samples": len(samples),
         "wall_forces_measured": bool(case.wall_forces),
-        "pressure_drop": means["pressure_drop"],
+        "pressure_drop": drop,
+        "pressure_drop_from": "every gas step (log)" if math.isfinite(every_step) else "the written times",
+        "pressure_drop_written_times": means["pressure_drop"],
         "pressure_drop_std": float(np.std(terms["pressure_drop"])),
+        "pressure_drop_steps": int(in_window.sum()),
+        "pressure_drop_standard_error": block_standard_error(step_drop[in_window]) if in_window.any() else None,
         **balance, "sum_of_terms": carried,
-        "imbalance_over_pressure_drop": (means["pressure_drop"] - carried) / means["pressure_drop"],
+        "imbalance_over_pressure_drop": (drop - carried) / drop,
         "series": {"time": [s[0] for s in samples], **terms},
     }
 

@@ -1,0 +1,34 @@
+"""The riser balance's pressure drop (liggfoam verify riser-momentum): every
+gas step's from pcddFoam's log, and its standard error from block means, on
+inputs whose answer is known by construction."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from liggfoam.analysis.verification import block_standard_error, step_pressure_drops
+
+
+def test_every_step_is_read_with_its_time(tmp_path):
+    log = tmp_path / "log.pcddFoam"
+    lines = ["Starting time loop", ""]
+    for k in range(1, 6):
+        lines += [f"Time = {k * 2e-6:g}", "", "DICPCG: Solving for p",
+                  f"massBalance: inlet = 1e-07 outlet = 1e-07 imbalance = 0 [m3/s] pressureDrop = {100.0 + k} [Pa]"]
+    log.write_text("\n".join(lines) + "\n")
+    times, drops = step_pressure_drops(log)
+    np.testing.assert_allclose(times, 2e-6 * np.arange(1, 6), rtol=1e-12)
+    np.testing.assert_array_equal(drops, 100.0 + np.arange(1, 6))
+    assert step_pressure_drops(tmp_path / "none")[0].size == 0
+
+
+def test_the_block_error_is_the_spread_of_the_block_means():
+    # ten blocks of 50 values, each block constant: the error is the block
+    # means' standard deviation over sqrt(10), whatever the blocks' length
+    means = np.array([1.0, 3.0, 2.0, 5.0, 4.0, 2.0, 3.0, 1.0, 4.0, 5.0])
+    values = np.repeat(means, 50)
+    assert block_standard_error(values) == pytest.approx(np.std(means, ddof=1) / math.sqrt(10), rel=1e-12)
+    assert math.isnan(block_standard_error(np.ones(15)))
