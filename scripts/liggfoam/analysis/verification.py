@@ -816,7 +816,10 @@ def draw(result: dict, path: Path) -> Path:
         values = [result[name] or 0.0 for name in names]
         ax.barh(range(len(names)), values, color=["C0" if v >= 0 else "C3" for v in values])
         ax.barh(len(names), result["sum_of_terms"], color="0.5")
-        ax.barh(len(names) + 1, result["pressure_drop"], xerr=result["pressure_drop_std"] / math.sqrt(result["samples"]),
+        error = result.get("pressure_drop_standard_error")
+        if error is None or not math.isfinite(error):
+            error = result["pressure_drop_std"] / math.sqrt(result["samples"])
+        ax.barh(len(names) + 1, result["pressure_drop"], xerr=error,
                 color="k")
         ax.set_yticks(range(len(names) + 2), [n.replace("_", " ") for n in names] + ["sum of the terms", "pressure drop"])
         ax.axvline(0, color="k", lw=0.6)
