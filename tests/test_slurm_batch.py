@@ -109,7 +109,10 @@ def _wait_for(predicate, seconds: float, what: str):
 
 
 TWO_SEEDS = "[set]\nend_time = 1e-3\n[variants.seed_1]\nseed = 1\n[variants.seed_2]\nseed = 2\n"
-LONGER = "[set]\nend_time = 0.012\ncheckpoint_every = 0.001\n[variants.longer]\nseed = 1\n"
+# long enough (about 15 s on a quiet machine) that a signal sent after its
+# second checkpoint lands while it goes
+LONGER_END = "0.04"
+LONGER = f"[set]\nend_time = {LONGER_END}\ncheckpoint_every = 0.001\n[variants.longer]\nseed = 1\n"
 
 
 def test_a_sweep_through_slurm_equals_the_local_batch(cluster, tmp_path):
@@ -163,7 +166,7 @@ def test_a_run_stopped_before_its_time_limit_is_continued_by_its_next_job(cluste
     assert len(resumed) == 1 and resumed[0]["dem_step"] > 0
     # the uninterrupted run, here
     whole = tmp_path / "whole"
-    straight = _liggfoam(cluster, "run", paths.CASES / "smoke", "--out", whole, "--set", "end_time=0.012",
+    straight = _liggfoam(cluster, "run", paths.CASES / "smoke", "--out", whole, "--set", f"end_time={LONGER_END}",
                          "--set", "checkpoint_every=0.001")
     assert straight.returncode == 0, straight.stdout + straight.stderr
     (step, last), (whole_step, whole_last) = run_outputs.complete_snapshots(run_dir)[-1], \
@@ -177,7 +180,7 @@ def test_a_run_stopped_before_its_time_limit_is_continued_by_its_next_job(cluste
 
 
 def test_cancel_stops_a_run_cleanly_and_leaves_nothing_running(cluster, tmp_path):
-    sweep = _sweep(tmp_path / "cancel", paths.CASES / "smoke", LONGER.replace("0.012", "0.05"))
+    sweep = _sweep(tmp_path / "cancel", paths.CASES / "smoke", LONGER.replace(LONGER_END, "0.05"))
     run_dir = sweep.parent / "runs" / "longer"
     submitted = _liggfoam(cluster, "batch", sweep, "--scheduler", "slurm")
     assert submitted.returncode == 0, submitted.stdout + submitted.stderr
