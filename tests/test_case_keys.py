@@ -78,3 +78,23 @@ def test_a_key_reaches_the_inputs_the_table_names(key):
         follows = before != after
         assert follows == (side in goes_to), (f"{key} goes to {goes_to}, yet {name} "
                                               f"{'follows' if follows else 'ignores'} it")
+
+
+def test_the_gas_case_is_fed_by_the_table():
+    """Every key the table sends to the gas reaches the gas case under its
+    name there (GAS_CASE_NAMES), with its value; the gas case's other fields
+    are the standalone case's own (its particles' source, solver settings a
+    coupled run leaves at their defaults) and the pressure tolerance."""
+    from liggfoam.inputs.case import COUPLED_P_TOLERANCE, GAS_CASE_NAMES
+    from liggfoam.inputs.foam_case import GasCase
+
+    case = RunCase(**BASE)
+    gas = case.gas_case()
+    gas_keys = [f.name for f in dataclasses.fields(RunCase) if "gas" in f.metadata["goes_to"]]
+    fed = {GAS_CASE_NAMES.get(k, k): k for k in gas_keys}
+    for name, key in fed.items():
+        if key not in ("end_time", "checkpoint_every"):  # whole steps, exchanges
+            assert getattr(gas, name) == getattr(case, key), key
+    assert gas.checkpoint_every == case.checkpoint_exchanges and gas.p_tolerance == COUPLED_P_TOLERANCE
+    own = {f.name for f in dataclasses.fields(GasCase)} - set(fed) - {"p_tolerance"}
+    assert own == {"particle_source", "particle_file", "particle_directory", "n_correctors", "probe_bins"}

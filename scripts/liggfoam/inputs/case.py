@@ -297,20 +297,16 @@ class RunCase:
 
     # --- what the codes get ---
     def gas_case(self) -> GasCase:
-        steps = int(round(self.end_time / self.cfd_dt))
-        return GasCase(width=self.width, height=self.height, thickness=self.diameter, nx=self.nx, ny=self.ny,
-                       inlet_velocity=self.inlet_velocity, rho_gas=self.rho_gas, mu_gas=self.mu_gas,
-                       gravity=self.gravity, delta_t=self.cfd_dt, end_time=steps * self.cfd_dt,
-                       write_interval=self.cfd_write_every, dem_delta_t=self.dem_dt, eps_min=self.eps_min,
-                       p_tolerance=1e-10, ranks=self.cfd_ranks, probe_height=self.probe_height,
-                       probe_every=self.probe_every, max_courant=self.max_courant,
-                       max_particle_cfl=self.max_particle_cfl, checkpoint_every=self.checkpoint_exchanges,
-                       coupling_weights=self.coupling_weights, volume_ramp_steps=self.volume_ramp_steps,
-                       drag_coupling=self.drag_coupling, continuity_volume=self.continuity_volume,
-                       pseudo_2d=self.pseudo_2d,
-                       pressure_solver=self.pressure_solver, momentum_coupling=self.momentum_coupling,
-                       inlet_ramp_start=self.inlet_ramp_start, inlet_ramp_time=self.inlet_ramp_time,
-                       riser=self.riser)
+        """The gas case of the run: every key the table sends to the gas,
+        under the gas case's name for it (GAS_CASE_NAMES), and what a
+        coupled run's gas takes beyond the keys."""
+        values = {GAS_CASE_NAMES.get(f.name, f.name): getattr(self, f.name)
+                  for f in fields(RunCase) if "gas" in f.metadata["goes_to"]}
+        values.update(
+            end_time=int(round(self.end_time / self.cfd_dt)) * self.cfd_dt,  # whole CFD steps
+            checkpoint_every=self.checkpoint_exchanges,  # the solver counts exchanges, not seconds
+            p_tolerance=COUPLED_P_TOLERANCE)
+        return GasCase(**values)
 
     def liggghts_input(self, address: str) -> str:
         """The LIGGGHTS input of a run from the initial packing (dem_input.py)."""
@@ -320,6 +316,14 @@ class RunCase:
         """The LIGGGHTS input that continues a run from a restart file (dem_input.py)."""
         return dem_input.resumed_run(self, address, restart_file)
 
+
+#: The gas case's names of the case keys that reach it under another one
+#: (the rest keep theirs: foam_case.GasCase, the standalone gas case).
+GAS_CASE_NAMES = {"diameter": "thickness", "cfd_dt": "delta_t", "dem_dt": "dem_delta_t",
+                  "cfd_write_every": "write_interval", "cfd_ranks": "ranks"}
+#: The coupled run's absolute tolerance of the PCG pressure solver on the
+#: kinematic pressure [m2/s2] (the direct solver goes to round-off).
+COUPLED_P_TOLERANCE = 1e-10
 
 #: Every key's default (RunCase's own).
 _DEFAULTS = {f.name: f.default for f in fields(RunCase)}
