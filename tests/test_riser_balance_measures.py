@@ -1,6 +1,7 @@
 """The riser balance's pressure drop (liggfoam verify riser-momentum): every
-gas step's from pcddFoam's log, and its standard error from block means, on
-inputs whose answer is known by construction."""
+gas step's from pcddFoam's log (base.foam_io.read_step_log_records), and its
+standard error from block means, on inputs whose answer is known by
+construction."""
 
 from __future__ import annotations
 
@@ -9,7 +10,8 @@ import math
 import numpy as np
 import pytest
 
-from liggfoam.analysis.verification import block_standard_error, step_pressure_drops
+from liggfoam.analysis.verification import block_standard_error
+from liggfoam.base.foam_io import read_step_log_records
 
 
 def test_every_step_is_read_with_its_time(tmp_path):
@@ -19,10 +21,11 @@ def test_every_step_is_read_with_its_time(tmp_path):
         lines += [f"Time = {k * 2e-6:g}", "", "DICPCG: Solving for p",
                   f"massBalance: inlet = 1e-07 outlet = 1e-07 imbalance = 0 [m3/s] pressureDrop = {100.0 + k} [Pa]"]
     log.write_text("\n".join(lines) + "\n")
-    times, drops = step_pressure_drops(log)
+    times, records = read_step_log_records(log, "massBalance")
+    drops = np.array([rec["pressureDrop"] for rec in records])
     np.testing.assert_allclose(times, 2e-6 * np.arange(1, 6), rtol=1e-12)
     np.testing.assert_array_equal(drops, 100.0 + np.arange(1, 6))
-    assert step_pressure_drops(tmp_path / "none")[0].size == 0
+    assert read_step_log_records(tmp_path / "none", "massBalance")[0].size == 0
 
 
 def test_the_block_error_is_the_spread_of_the_block_means():

@@ -29,34 +29,30 @@ functions of arrays; :func:`developed_flow` applies them to a run folder.
 from __future__ import annotations
 
 import math
-import re
 from pathlib import Path
 
 import numpy as np
 
+from ..base import foam_io
 from ..models import drag, kernels
 from ..runs import run_outputs
 
-_DRIVE = re.compile(r"^meanFlowDrive: superficial = (\S+) cells = (\S+) predicted = (\S+) target = (\S+) "
-                    r"\[m/s\] dpdy = (\S+) \[Pa/m\] wallForceOnGas = (\S+) \[N\]", re.MULTILINE)
-_TIME = re.compile(r"^Time = (\S+)$", re.MULTILINE)
+#: The columns of the drive's table, and the names pcddFoam's
+#: meanFlowDrive lines give them.
 DRIVE_COLUMNS = ("superficial", "cells", "predicted", "target", "dpdy", "wall_force_gas")
+_DRIVE_NAMES = ("superficial", "cells", "predicted", "target", "dpdy", "wallForceOnGas")
 
 
 def drive_series(log_text: str) -> dict[str, np.ndarray]:
     """The meanFlowDrive lines of a pcddFoam log, each with the time of its
     step (a continued run's log repeats some steps: the last line of a time
     wins), in time order."""
-    times = [(m.start(), float(m.group(1))) for m in _TIME.finditer(log_text)]
-    starts = np.array([s for s, _ in times])
-    values = {}
-    for m in _DRIVE.finditer(log_text):
-        k = int(np.searchsorted(starts, m.start())) - 1
-        if k >= 0:
-            values[times[k][1]] = [float(v) for v in m.groups()]
-    order = sorted(values)
-    rows = np.array([values[t] for t in order], float).reshape(-1, len(DRIVE_COLUMNS))
-    return {"time": np.array(order, float), **{name: rows[:, i] for i, name in enumerate(DRIVE_COLUMNS)}}
+    # the drive's lines of a step only (not its set-up lines, which carry other names)
+    lines = (line for line in log_text.splitlines()
+             if line.startswith(("Time = ", "meanFlowDrive: superficial = ")))
+    times, records = foam_io.step_log_records(lines, "meanFlowDrive")
+    rows = np.array([[rec[name] for name in _DRIVE_NAMES] for rec in records], float).reshape(-1, len(DRIVE_COLUMNS))
+    return {"time": times, **{name: rows[:, i] for i, name in enumerate(DRIVE_COLUMNS)}}
 
 
 def settling_steps(superficial, target, tolerance: float = 0.005) -> int | None:

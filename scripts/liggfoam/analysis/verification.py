@@ -528,23 +528,6 @@ def _riser_momentum_terms(case, samples, area: float) -> tuple[dict, list, list]
     return terms, momentum, counts
 
 
-def step_pressure_drops(log: Path) -> tuple[np.ndarray, np.ndarray]:
-    """(time [s], pressure drop inlet to outlet [Pa]) of every gas step, from
-    pcddFoam's per-step massBalance lines (each after its 'Time = ' line);
-    empty for a log without them."""
-    times, drops, now = [], [], None
-    if not Path(log).is_file():
-        return np.zeros(0), np.zeros(0)
-    with open(log, errors="replace") as f:
-        for line in f:
-            if line.startswith("Time = "):
-                now = float(line.split()[2])
-            elif line.startswith("massBalance:") and now is not None and "pressureDrop = " in line:
-                times.append(now)
-                drops.append(float(line.split("pressureDrop = ", 1)[1].split()[0]))
-    return np.array(times), np.array(drops)
-
-
 def block_standard_error(values: np.ndarray, blocks: int = 10) -> float:
     """The standard error of the mean of a correlated series, from the
     spread of the means of `blocks` consecutive blocks (NaN with fewer than
@@ -622,7 +605,8 @@ def check_riser_momentum(run_dir: Path, window_from: float = 0.5) -> dict:
     # The pressure drop of every gas step in the window (the log's), where
     # the written times are a small sample of a quantity that swings with
     # the solids' acceleration; the balance uses it when the log has it.
-    step_t, step_drop = step_pressure_drops(run_dir / "cfd" / "log.pcddFoam")
+    step_t, steps = foam_io.read_step_log_records(run_dir / "cfd" / "log.pcddFoam", "massBalance")
+    step_drop = np.array([rec.get("pressureDrop", math.nan) for rec in steps])
     in_window = (step_t > t1 + 1e-12) & (step_t <= t2 + 1e-12)
     every_step = float(step_drop[in_window].mean()) if in_window.any() else math.nan
     drop = every_step if math.isfinite(every_step) else means["pressure_drop"]
@@ -714,8 +698,7 @@ def check_plug(run_dir: Path, moving_share: float = 0.01) -> dict:
     run_dir = Path(run_dir)
     case = run_outputs.load_inputs(run_dir)
     thermo = run_outputs.thermo_table((run_dir / "dem" / "log.liggghts").read_text(errors="replace"))
-    balance = foam_io.read_log_records(run_dir / "cfd" / "log.pcddFoam", "massBalance")
-    step = np.arange(1, len(balance) + 1) * case.cfd_dt
+    step, balance = foam_io.read_step_log_records(run_dir / "cfd" / "log.pcddFoam", "massBalance")
     # the part the particles make: less the gas column's weight
     drop = np.array([rec["pressureDrop"] for rec in balance]) - case.rho_gas * case.gravity * case.height
     weight = buoyant_weight_per_area(case)

@@ -90,6 +90,32 @@ def time_folders(case_dir: Path, *, decomposed: bool = False) -> list[tuple[floa
     return out
 
 
+def step_log_records(lines, key: str) -> tuple[np.ndarray, list[dict[str, float]]]:
+    """The 'key: a = 1 b = 2 ...' lines of a solver log (an iterable of its
+    lines: a file or text.splitlines()), each with the time of its step (the
+    'Time = t' line before it), in time order; a line before any step is
+    left out, and where a continued run's log repeats a step the last line
+    of that time wins."""
+    pattern = re.compile(rf"(\w[\w/]*)\s*=\s*({_NUMBER})")
+    by_time, now = {}, None
+    for line in lines:
+        if line.startswith("Time = "):
+            now = float(line.split()[2])
+        elif now is not None and line.startswith(key + ":"):
+            by_time[now] = {k: float(v) for k, v in pattern.findall(line[len(key) + 1:])}
+    order = sorted(by_time)
+    return np.array(order, float), [by_time[t] for t in order]
+
+
+def read_step_log_records(log: Path, key: str) -> tuple[np.ndarray, list[dict[str, float]]]:
+    """step_log_records of a log file, read line by line (a coupled run's
+    log holds every step: hundreds of MB); none if there is no file."""
+    if not Path(log).is_file():
+        return np.zeros(0), []
+    with open(log, errors="replace") as f:
+        return step_log_records((line.rstrip("\n") for line in f), key)
+
+
 def read_log_records(log: Path, key: str) -> list[dict[str, float]]:
     """Every 'key: a = 1 b = 2 ...' line of a solver log as a dict of floats."""
     records = []
