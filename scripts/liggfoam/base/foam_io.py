@@ -71,8 +71,8 @@ def read_label_list(path: Path) -> np.ndarray:
 def time_folders(case_dir: Path, *, decomposed: bool = False) -> list[tuple[float, Path]]:
     """(time, folder) of every time folder of an OpenFOAM case, in time order
     (0 included); `decomposed`: those of its processorK/ cases as well
-    (after the case's own, processor by processor). None if the case
-    folder does not exist."""
+    (after the case's own, processor by processor); [] if the case folder
+    does not exist."""
     case_dir = Path(case_dir)
     cases = [case_dir] + (sorted(p for p in case_dir.glob("processor*") if p.is_dir()) if decomposed else [])
     out = []
