@@ -24,13 +24,13 @@ grep -q 'VERSION_CODENAME=bookworm' /etc/os-release \
 # slurm-wlm, munge: batches on a Slurm cluster, and the one-node cluster of
 # tools/slurm_local.sh that tries (and tests) them on this machine;
 # paraview, python3-paraview: liggfoam view's ParaView and the pvbatch
-# that tests its state (about 3 min more on a fresh machine); xvfb, xauth:
+# that tests its state (about 3 min more on a fresh machine); xvfb:
 # Debian's ParaView renders through X only, so pictures without a display
-# go through xvfb-run.
+# are made on a private Xvfb server.
 packages=(liggghts libliggghts-dev openfoam libopenfoam
           openmpi-bin libopenmpi-dev g++ make cmake flex bzip2 xz-utils patch
           dpkg-dev python3-venv python3-dev libegl1 libegl-mesa0 libgl1-mesa-dri
-          slurm-wlm munge paraview python3-paraview xvfb xauth)
+          slurm-wlm munge paraview python3-paraview xvfb)
 missing=()
 for p in "${packages[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' \

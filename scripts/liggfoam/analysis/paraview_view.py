@@ -20,6 +20,7 @@ from pathlib import Path
 
 from ..base.atomic_files import write_text
 from ..runs import run_outputs, series_file
+from . import virtual_display
 
 VIEW_FILE = "view.py"
 
@@ -142,19 +143,19 @@ def write_view(run_dir: Path) -> Path:
 
 
 def paraview_command(program: str, script: Path, *args: str) -> list[str]:
-    """``program`` (paraview, pvbatch) on ``script``; without a display, under
-    xvfb-run (ParaView's Debian build renders through X only)."""
+    """``program`` (paraview, pvbatch) on ``script``."""
     found = shutil.which(program)
     if found is None:
         raise FileNotFoundError(f"{program}: not installed (make deps installs Debian's paraview)")
-    command = [found, f"--script={script}"] if program == "paraview" else [found, str(script), *args]
-    if not os.environ.get("DISPLAY") and program != "paraview":
-        xvfb = shutil.which("xvfb-run")
-        if xvfb is None:
-            raise FileNotFoundError("xvfb-run: not installed, and no display to render on (make deps installs it)")
-        command = [xvfb, "-a", *command]
-    return command
+    return [found, f"--script={script}"] if program == "paraview" else [found, str(script), *args]
 
 
 def run_paraview(program: str, script: Path, *args: str, timeout: float = 600) -> subprocess.CompletedProcess:
-    return subprocess.run(paraview_command(program, script, *args), capture_output=True, text=True, timeout=timeout)
+    """``program`` on ``script`` to its end; without a display, on a private
+    virtual one (ParaView's Debian build renders through X only)."""
+    command = paraview_command(program, script, *args)
+    if os.environ.get("DISPLAY"):
+        return subprocess.run(command, capture_output=True, text=True, timeout=timeout)
+    with virtual_display.virtual_display() as display:
+        return subprocess.run(command, capture_output=True, text=True, timeout=timeout,
+                              env={**os.environ, "DISPLAY": display})

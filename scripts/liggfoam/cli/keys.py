@@ -8,7 +8,7 @@ import sys
 
 def add(sub) -> None:
     parser = sub.add_parser("keys", help="every case key with where it goes, its unit, default and meaning",
-                            description="The parser a case.toml (or --set) may give, from the one place their "
+                            description="The keys a case.toml (or --set) may give, from the one place their "
                                         "defaults live (scripts/liggfoam/inputs/case.py).")
     parser.add_argument("--schema", action="store_true",
                         help="print a JSON Schema of case.toml instead (for editors that check TOML against one)")

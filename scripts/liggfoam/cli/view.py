@@ -11,15 +11,15 @@ from ..runs import run_outputs
 
 def add(sub) -> None:
     parser = sub.add_parser(
-        "view", help="a ParaView state of a run: RUN_DIR/parser.py (gas and particles on one time axis)",
-        description="Writes RUN_DIR/parser.py, a ParaView Python state: the gas coloured by its porosity "
+        "view", help="a ParaView state of a run: RUN_DIR/view.py (gas and particles on one time axis)",
+        description="Writes RUN_DIR/view.py, a ParaView Python state: the gas coloured by its porosity "
                     "(series.xdmf, or cfd/case.foam for a run with text outputs) and the particles as "
                     "spheres of their radius coloured by v_y, on one time axis, seen from the slab's front. "
-                    "Open it with 'paraview --script=RUN_DIR/parser.py' (--open does), or save a picture "
-                    "without a window (--screenshot; under xvfb-run without a display).")
+                    "Open it with 'paraview --script=RUN_DIR/view.py' (--open does), or save a picture "
+                    "without a window (--screenshot; on a virtual X display, Xvfb, without a display).")
     parser.add_argument("run_dir")
     parser.add_argument("--open", action="store_true", help="start ParaView on it")
-    parser.add_argument("--screenshot", metavar="PNG", help="save the parser as a picture (pvbatch)")
+    parser.add_argument("--screenshot", metavar="PNG", help="save the view as a picture (pvbatch)")
     parser.add_argument("--time", type=float, help="the time of the picture [s] (default the last)")
     parser.set_defaults(handler=handle)
 
