@@ -15,6 +15,7 @@ import dataclasses
 import pytest
 
 from liggfoam.inputs.case import DEM, DEM_AND_GAS, GAS, LAUNCHER, POST, RunCase
+from liggfoam.inputs.foam_case import gas_case_of
 
 #: A small riser whose inputs are quick to generate.
 BASE = dict(n_particles=50, height=4e-3, ny=16, probe_height=2e-3)
@@ -56,7 +57,7 @@ def generated(case: RunCase) -> tuple[str, str]:
     """The LIGGGHTS input without its comments, and the gas dictionary."""
     dem = "\n".join(line for line in case.liggghts_input("unix:run/dem.sock").splitlines()
                     if not line.lstrip().startswith("#"))
-    return dem, case.gas_case().dictionary()
+    return dem, gas_case_of(case).dictionary()
 
 
 def test_every_key_has_a_destination():
@@ -81,20 +82,63 @@ def test_a_key_reaches_the_inputs_the_table_names(key):
 
 
 def test_the_gas_case_is_fed_by_the_table():
-    """Every key the table sends to the gas reaches the gas case under its
-    name there (GAS_CASE_NAMES), with its value; the gas case's other fields
-    are the standalone case's own (its particles' source, solver settings a
-    coupled run leaves at their defaults) and the pressure tolerance."""
-    from liggfoam.inputs.case import COUPLED_P_TOLERANCE, GAS_CASE_NAMES
-    from liggfoam.inputs.foam_case import GasCase
+    """Every key the table sends to the gas is a field of the gas case under
+    its own name, with the table's default, unit, rule and meaning, and takes
+    the run's value; the gas case's other fields are its own (a standalone
+    case's particles, solver settings a coupled run leaves at their
+    defaults, the checkpoint interval in exchanges)."""
+    from liggfoam.inputs.foam_case import COUPLED_P_TOLERANCE, GasCase
 
-    case = RunCase(**BASE)
-    gas = case.gas_case()
-    gas_keys = [f.name for f in dataclasses.fields(RunCase) if "gas" in f.metadata["goes_to"]]
-    fed = {GAS_CASE_NAMES.get(k, k): k for k in gas_keys}
-    for name, key in fed.items():
-        if key not in ("end_time", "checkpoint_every"):  # whole steps, exchanges
-            assert getattr(gas, name) == getattr(case, key), key
-    assert gas.checkpoint_every == case.checkpoint_exchanges and gas.p_tolerance == COUPLED_P_TOLERANCE
-    own = {f.name for f in dataclasses.fields(GasCase)} - set(fed) - {"p_tolerance"}
-    assert own == {"particle_source", "particle_file", "particle_directory", "n_correctors", "probe_bins"}
+    case = RunCase(**{**BASE, "checkpoint_every": 4e-6})
+    gas = gas_case_of(case)
+    table = {f.name: f for f in dataclasses.fields(RunCase)}
+    gas_keys = [name for name, f in table.items() if "gas" in f.metadata["goes_to"]]
+    held = {f.name: f for f in dataclasses.fields(GasCase)}
+    for key in gas_keys:
+        if key == "checkpoint_every":  # seconds in the case, exchanges in the solver
+            assert key not in held and gas.checkpoint_exchanges == case.checkpoint_exchanges == 2
+            continue
+        assert held[key].default == table[key].default and held[key].metadata == table[key].metadata, key
+        if key != "end_time":  # whole CFD steps
+            assert getattr(gas, key) == getattr(case, key), key
+    assert gas.p_tolerance == COUPLED_P_TOLERANCE
+    own = set(held) - set(gas_keys)
+    assert own == {"particle_source", "particle_file", "particle_directory", "n_correctors", "probe_bins",
+                   "p_tolerance", "checkpoint_exchanges"}
+
+
+def test_the_dictionary_names_follow_one_rule():
+    """Each gas-case field is the dictionary entry its name gives by
+    foam_name, but for the few DERIVED_ENTRIES stand in for; a choice's
+    word is spelt by the same rule."""
+    from liggfoam.inputs import foam_case
+
+    gas = gas_case_of(RunCase(**{**BASE, "drag_coupling": "semi-implicit", "momentum_coupling": "one-way"}))
+    written = dict(line.rstrip(";").split(None, 1) for line in gas.dictionary().splitlines())
+    stood_in_for = {field for field, _ in foam_case.DERIVED_ENTRIES.values() if field}
+    expected = [foam_case.foam_name(f.name) for f in dataclasses.fields(gas) if f.name not in stood_in_for]
+    assert list(written) == expected + list(foam_case.DERIVED_ENTRIES)
+    assert written["cfdWriteEvery"] == str(gas.cfd_write_every) and written["demDt"] == repr(gas.dem_dt)
+    assert written["dragCoupling"] == "semiImplicit" and written["momentumCoupling"] == "oneWay"
+    assert written["pseudo2d"] == "study" and written["particleFile"] == '"constant/particles"'
+    assert float(written["gravityY"]) == -gas.gravity
+
+
+def test_the_case_checks_apply_each_keys_rule_from_the_table():
+    """Each key's default is a value its rule takes, and a value it does not
+    take (a word for a number, a number for a word, an unknown word) makes
+    the case's checks refuse that key with the rule's phrase: the ranges
+    and words live in the table alone."""
+    for f in dataclasses.fields(RunCase):
+        allowed = f.metadata["allowed"]
+        assert allowed.problems(f.name, f.default) == [], f.name
+        bad = "nosuch" if allowed.choices else (1.5 if f.type == "str" else "x")
+        problems = RunCase(**{**BASE, f.name: bad}).problems()
+        assert f"{f.name}: must be {allowed.phrase}, got {bad!r}" in problems, (f.name, problems)
+
+
+def test_a_retired_word_is_refused_with_why_it_went():
+    from liggfoam.inputs import gas_options
+
+    problems = RunCase(**{**BASE, "coupling_weights": "wallNodes"}).problems()
+    assert problems == [f"coupling_weights: wallNodes: {gas_options.RETIRED_COUPLING_WEIGHTS['wallNodes']}"]

@@ -3,6 +3,8 @@ and an existing case is never overwritten silently."""
 
 from __future__ import annotations
 
+import re
+
 import pytest
 
 from liggfoam.base.errors import CaseError
@@ -10,10 +12,10 @@ from liggfoam.inputs.foam_case import GasCase, case_from_mapping, write_case
 
 
 def test_every_problem_reported_at_once():
-    case = GasCase(width=-1.0, nx=0, delta_t=float("nan"), inlet_velocity=float("inf"))
+    case = GasCase(width=-1.0, nx=0, cfd_dt=float("nan"), inlet_velocity=float("inf"))
     problems = case.problems()
     keys = sorted(p.split(":")[0] for p in problems)
-    assert keys == ["delta_t", "inlet_velocity", "nx", "width"]
+    assert keys == ["cfd_dt", "inlet_velocity", "nx", "width"]
     with pytest.raises(CaseError, match="width: must be a positive"):
         case.validate()
 
@@ -31,7 +33,7 @@ def test_existing_case_is_not_overwritten(tmp_path):
         write_case(case_dir, GasCase())
     assert marker.read_text() == "user data"
     write_case(case_dir, GasCase(nx=20), force=True)
-    assert "nx                20;" in (case_dir / "system" / "caseParameters").read_text()
+    assert re.search(r"^nx\s+20;$", (case_dir / "system" / "caseParameters").read_text(), re.MULTILINE)
 
 
 def test_solver_refuses_porosity_out_of_range(tmp_path, pcdd_foam):
@@ -48,12 +50,12 @@ def test_solver_refuses_porosity_out_of_range(tmp_path, pcdd_foam):
 def test_cfd_step_must_hold_whole_dem_steps(tmp_path, pcdd_foam):
     from liggfoam.inputs.foam_case import mesh_case, run_gas_solver
 
-    assert any(p.startswith("delta_t:") and "whole multiple" in p
-               for p in GasCase(delta_t=3e-6, dem_delta_t=4e-7).problems())
+    assert any(p.startswith("cfd_dt:") and "whole multiple" in p
+               for p in GasCase(cfd_dt=3e-6, dem_dt=4e-7).problems())
     # The solver refuses it too, naming both steps (the dictionary edited by hand).
     case_dir = write_case(tmp_path / "c", GasCase(end_time=4e-6))
     mesh_case(case_dir)
     params = case_dir / "system" / "caseParameters"
-    params.write_text(params.read_text().replace("demTimeStep       2.5e-07;", "demTimeStep       3e-07;"))
+    params.write_text(re.sub(r"^demDt\s.*$", "demDt 3e-07;", params.read_text(), count=1, flags=re.MULTILINE))
     with pytest.raises(RuntimeError, match="not a whole multiple of demTimeStep"):
         run_gas_solver(case_dir)

@@ -28,7 +28,7 @@ LINE = re.compile(r"worst difference (\S+) s, (\S+) of a DEM step, first refused
 def gas_case(tmp_path_factory):
     case = RunCase()  # case 1: CFD step 2e-6 s, 8 DEM steps of 2.5e-7 s
     assert round(case.cfd_dt / case.dem_dt) == 8
-    return foam_case.write_case(tmp_path_factory.mktemp("clock") / "cfd", case.gas_case())
+    return foam_case.write_case(tmp_path_factory.mktemp("clock") / "cfd", foam_case.gas_case_of(case))
 
 
 def _drive(gas_case, *args):

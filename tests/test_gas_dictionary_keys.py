@@ -16,7 +16,7 @@ from liggfoam.base import paths
 from liggfoam.inputs.foam_case import GasCase, mesh_case, write_case
 
 # A small case of a few steps, meshed once; each removal runs on a copy.
-CASE = GasCase(nx=4, ny=8, height=8e-3, delta_t=2e-6, end_time=4e-6, write_interval=1, probe_every=1,
+CASE = GasCase(nx=4, ny=8, height=8e-3, cfd_dt=2e-6, end_time=4e-6, cfd_write_every=1, probe_every=1,
                probe_height=4e-3, probe_bins=4)
 #: The template's dictionaries pcddFoam does not read (a removal from them
 #: shows when OpenFOAM expands them).

@@ -23,9 +23,9 @@ def _run(tmp_path, case: GasCase):
 
 def test_outlet_flux_equals_inlet_flux(tmp_path, pcdd_foam):
     # The paper's case-1 inlet velocity and CFD step, 300 steps.
-    case = GasCase(inlet_velocity=1.7, delta_t=2e-6, end_time=300 * 2e-6, write_interval=100)
+    case = GasCase(inlet_velocity=1.7, cfd_dt=2e-6, end_time=300 * 2e-6, cfd_write_every=100)
     case_dir, log = _run(tmp_path, case)
-    inflow_bc = case.inlet_velocity * case.width * case.thickness
+    inflow_bc = case.inlet_velocity * case.width * case.diameter
 
     balance = read_log_records(log, "massBalance")
     assert len(balance) == case.steps, f"expected one massBalance line per step, got {len(balance)}"
@@ -35,7 +35,7 @@ def test_outlet_flux_equals_inlet_flux(tmp_path, pcdd_foam):
 
     # The same from the written face fluxes, independent of the solver's log.
     written = [f for _, f in time_folders(case_dir)[1:]]
-    assert [round(float(t.name) / case.delta_t) for t in written] == [100, 200, 300]
+    assert [round(float(t.name) / case.cfd_dt) for t in written] == [100, 200, 300]
     for folder in written:
         inlet = -read_patch_field(folder / "epsPhi", "inlet").sum()
         outlet = read_patch_field(folder / "epsPhi", "outlet").sum()
@@ -46,7 +46,7 @@ def test_outlet_flux_equals_inlet_flux(tmp_path, pcdd_foam):
 def test_developed_profile_is_plane_poiseuille(tmp_path, pcdd_foam):
     # Re = u0 D / nu = 9.4: the entry length is about one width, the viscous
     # time (D/pi)^2/nu = 0.047 s; 0.4 s is 8.5 of those, and CFL = 0.3.
-    case = GasCase(inlet_velocity=0.05, delta_t=1e-3, end_time=0.4, write_interval=100)
+    case = GasCase(inlet_velocity=0.05, cfd_dt=1e-3, end_time=0.4, cfd_write_every=100)
     case_dir, _ = _run(tmp_path, case)
     last = time_folders(case_dir)[-1][1]
     assert float(last.name) == pytest.approx(case.end_time)

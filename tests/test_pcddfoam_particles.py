@@ -72,7 +72,7 @@ def _paf_case(tmp_path, case, x, y, radius):
 
 def test_paf_of_the_riser_vector_set(tmp_path, pcdd_foam):
     vec = json.loads((VECTORS_DIR / "paf.json").read_text())["grids"]["riser"]
-    case = GasCase(particle_source="file", delta_t=2e-6, end_time=2e-6, write_interval=1)
+    case = GasCase(particle_source="file", cfd_dt=2e-6, end_time=2e-6, cfd_write_every=1)
     case_dir, _ = _paf_case(tmp_path, case, vec["x"], vec["y"], vec["radius"])
     last = time_folders(case_dir)[-1][1]
     eps2d = foam_cells(read_internal_field(last / "eps2D"), case)
@@ -88,8 +88,8 @@ def test_paf_of_the_riser_vector_set(tmp_path, pcdd_foam):
 
 def test_paf_of_the_porosity_vector_set(tmp_path, pcdd_foam):
     vec = json.loads((VECTORS_DIR / "porosity.json").read_text())
-    case = GasCase(width=vec["domain_width"], height=vec["domain_height"], nx=8, ny=16,
-                   particle_source="file", delta_t=2e-6, end_time=2e-6, write_interval=1)
+    case = GasCase(width=vec["domain_width"], height=vec["domain_height"], probe_every=0, nx=8, ny=16,
+                   particle_source="file", cfd_dt=2e-6, end_time=2e-6, cfd_write_every=1)
     case_dir, _ = _paf_case(tmp_path, case, vec["x"], vec["y"], R)
     eps2d = foam_cells(read_internal_field(time_folders(case_dir)[-1][1] / "eps2D"), case)
     want = 1 - k.paf_solid_fraction(vec["x"], vec["y"], R, np.linspace(0, case.width, 9),
@@ -107,7 +107,7 @@ def test_gas_mass_conserved_with_moving_particles(tmp_path, pcdd_foam, continuit
     (to 1e-9 of the inlet flux), although the mapped 3D porosity alone would
     change it every step; mapped, it does change."""
     steps, dt = 40, 2e-6
-    case = GasCase(particle_source="series", delta_t=dt, end_time=steps * dt, write_interval=20,
+    case = GasCase(particle_source="series", cfd_dt=dt, end_time=steps * dt, cfd_write_every=20,
                    inlet_velocity=1.7, continuity_volume=continuity)
     case_dir = write_case(tmp_path / "case", case)
     x0, y0 = k.random_packing(200, case.width, 0.03, 54e-6, seed=2)
@@ -122,7 +122,7 @@ def test_gas_mass_conserved_with_moving_particles(tmp_path, pcdd_foam, continuit
     log = run_gas_solver(case_dir)
     balance = read_log_records(log, "massBalance")
     assert len(balance) == steps
-    inflow = case.inlet_velocity * case.width * case.thickness
+    inflow = case.inlet_velocity * case.width * case.diameter
     for step, rec in enumerate(balance, start=1):
         assert rec["inlet"] == pytest.approx(inflow, rel=1e-12)
         assert abs(rec["imbalance"]) < 1e-8 * inflow, f"step {step}: {rec}"
@@ -155,12 +155,12 @@ def test_fixed_bed_momentum_balance_and_interstitial_velocity(tmp_path, pcdd_foa
     where the plug inflow meets the no-slip walls, is measured at its face:
     there the entrance pressure field makes cell-centre values differ from
     face fluxes by the Rhie-Chow term (3 % here, the same without particles)."""
-    case = GasCase(inlet_velocity=0.05, delta_t=1e-3, end_time=0.5, write_interval=250,
+    case = GasCase(inlet_velocity=0.05, cfd_dt=1e-3, end_time=0.5, cfd_write_every=250,
                    particle_source="file")
     x, y = _lattice(case)
     n = x.size
     eps_lattice = float(k.eps3d_from_eps2d(1 - 4 * np.pi * R**2 / ((case.width / case.nx) * (case.height / case.ny))))
-    volume = case.width * case.height * case.thickness
+    volume = case.width * case.height * case.diameter
     weight = eps_lattice * case.rho_gas * case.gravity * volume
     force = np.zeros((n, 3))
     force[:, 1] = 2.0 * weight / n  # total particle force: twice the gas weight
@@ -177,7 +177,7 @@ def test_fixed_bed_momentum_balance_and_interstitial_velocity(tmp_path, pcdd_foa
 
     rho, mu = case.rho_gas, case.mu_gas
     p_in = read_patch_field(last / "p", "inlet").mean() * rho  # kinematic -> Pa
-    area = case.width * case.thickness
+    area = case.width * case.diameter
     u = read_internal_field(last / "U")
     uy = u[:, 1].reshape(case.ny, case.nx)
     phi_in = read_patch_field(last / "epsPhi", "inlet")
@@ -188,7 +188,7 @@ def test_fixed_bed_momentum_balance_and_interstitial_velocity(tmp_path, pcdd_foa
     momentum_out = rho * (phi_out * u_out).sum()
     # Wall shear: eps mu du/dn with the solver's wall gradient (cell value over dx/2).
     dx = case.width / case.nx
-    face = (case.height / case.ny) * case.thickness
+    face = (case.height / case.ny) * case.diameter
     shear = eps_lattice * mu * ((uy[:, 0] + uy[:, -1]) / (dx / 2)).sum() * face
     particles = force[:, 1].sum()
     residual = momentum_in - momentum_out + eps_lattice * p_in * area - shear - particles - weight
@@ -226,7 +226,7 @@ def test_the_gas_a_particle_feels_and_its_reaction_use_the_same_cells(tmp_path, 
     liggfoam.models.kernels.coupling_weights (1e-12 of the largest value); so the
     power the gas gives the particles, sum_p F_p . U_p, equals what it loses,
     sum_c V_c Fp_c . U_c, to round-off."""
-    case = GasCase(particle_source="file", nx=10, ny=12, height=3e-3, coupling_weights=scheme)
+    case = GasCase(particle_source="file", nx=10, ny=12, height=3e-3, probe_every=0, coupling_weights=scheme)
     rng = np.random.default_rng(21)
     x, y = _riser_particles_in_every_edge_cell(case, rng)
     force = rng.normal(0, 1e-8, (x.size, 3))
@@ -243,7 +243,7 @@ def test_the_gas_a_particle_feels_and_its_reaction_use_the_same_cells(tmp_path, 
     fp = np.atleast_2d(read_internal_field(case_dir / "0" / "Fp"))
     grad_p = np.atleast_2d(read_internal_field(case_dir / "0" / "gradP"))
     eps = read_internal_field(case_dir / "0" / "eps")
-    volume = (case.width / case.nx) * (case.height / case.ny) * case.thickness
+    volume = (case.width / case.nx) * (case.height / case.ny) * case.diameter
     power_particles = float((force * gas[:, 2:5]).sum())
     power_gas = float((fp * u_cells).sum() * volume)
     cells, weights = k.coupling_weights(x, y, np.linspace(0, case.width, case.nx + 1),

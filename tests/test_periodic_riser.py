@@ -79,8 +79,8 @@ def test_reference_paf_of_a_disc_cut_by_the_seam():
 
 
 def _paf_of_one_disc(folder, y):
-    case = GasCase(riser="periodic", height=0.01, ny=40, particle_source="file", delta_t=2e-6,
-                   end_time=2e-6, write_interval=1)
+    case = GasCase(riser="periodic", height=0.01, probe_every=0, ny=40, particle_source="file", cfd_dt=2e-6,
+                   end_time=2e-6, cfd_write_every=1)
     case_dir = write_case(folder, case)
     np.savetxt(case_dir / "constant" / "particles", [[1.31e-3, y, R]], fmt="%.17g")
     mesh_case(case_dir)
@@ -201,8 +201,8 @@ def test_the_drive_of_a_periodic_channel_is_plane_poiseuille(tmp_path, pcdd_foam
     plus the gas's weight: the finite-volume system's to 1e-6, the analytic
     12 mu u0 / D^2 to the discretisation's 0.7 %."""
     u0, nx, width = 0.05, 10, 2.5e-3
-    case = GasCase(riser="periodic", width=width, height=2.5e-3, nx=nx, ny=4, inlet_velocity=u0,
-                   delta_t=2e-4, end_time=0.8, write_interval=4000, dem_delta_t=2e-4)
+    case = GasCase(riser="periodic", width=width, height=2.5e-3, probe_every=0, nx=nx, ny=4, inlet_velocity=u0,
+                   cfd_dt=2e-4, end_time=0.8, cfd_write_every=4000, dem_dt=2e-4)
     case_dir = write_case(tmp_path / "channel", case)
     mesh_case(case_dir)
     log = run_gas_solver(case_dir)
@@ -215,7 +215,7 @@ def test_the_drive_of_a_periodic_channel_is_plane_poiseuille(tmp_path, pcdd_foam
     assert -drive["dpdy"][-1] == pytest.approx(analytic + weight, rel=7e-3)
     assert abs(discrete / analytic - 1) > 1e-3  # the two are not the same number
     # the walls' force on the gas balances the drive less the weight
-    volume = width * case.height * case.thickness
+    volume = width * case.height * case.diameter
     assert -drive["wall_force_gas"][-1] / volume == pytest.approx(-drive["dpdy"][-1] - weight, rel=1e-6)
 
 

@@ -20,7 +20,7 @@ STEPS, DT, D_P = 40, 2e-6, 54e-6
 def _run(folder, solver):
     # 3000 particles in the lowest 15 mm of case 1's riser (solid fraction
     # about 0.35 there, 0 above): cells of eps from 0.55 to 1.
-    case = GasCase(particle_source="file", delta_t=DT, end_time=STEPS * DT, write_interval=1,
+    case = GasCase(particle_source="file", cfd_dt=DT, end_time=STEPS * DT, cfd_write_every=1,
                    p_tolerance=1e-14, pressure_solver=solver)
     case_dir = write_case(folder / solver, case)
     if solver == "PCG":  # the reference: both corrections to the tolerance, like the direct ones
@@ -44,7 +44,7 @@ def test_the_direct_solve_closes_the_gas_volume_to_round_off(both):
     case, _case_dir, log = both["direct"]
     text = log.read_text()
     assert text.count("bandedCholesky:  Solving for p") == 2 * STEPS, "both corrections of each step direct"
-    inflow = case.inlet_velocity * case.width * case.thickness
+    inflow = case.inlet_velocity * case.width * case.diameter
     for step, rec in enumerate(read_log_records(log, "massBalance"), start=1):
         # round-off of the face flux sums (about 1e-12 of the inflow here);
         # the iterative solver is held to 1e-8 elsewhere
@@ -77,6 +77,6 @@ def test_direct_and_pcg_give_the_same_pressure(both):
 
 def test_the_direct_solver_is_refused_on_several_ranks():
     with pytest.raises(CaseError, match="pressure_solver: direct solves one rank's matrix"):
-        GasCase(pressure_solver="direct", ranks=2).validate()
-    assert GasCase(pressure_solver="auto", ranks=2).pressure_solver_name == "PCG"
-    assert GasCase(pressure_solver="auto", ranks=1).pressure_solver_name == "bandedCholesky"
+        GasCase(pressure_solver="direct", cfd_ranks=2).validate()
+    assert GasCase(pressure_solver="auto", cfd_ranks=2).pressure_solver_name == "PCG"
+    assert GasCase(pressure_solver="auto", cfd_ranks=1).pressure_solver_name == "bandedCholesky"

@@ -232,6 +232,10 @@ def test_sigterm_stops_with_a_checkpoint_that_resumes(reference, tmp_path):
     assert list(gas.time.values) == [t for t, _ in run_outputs.field_times(run_dir)]
     # the gas's clock: at most one exchange (one CFD step) past the particles' at the stop
     assert 0 < gas.sizes["time"] and gas.time.values[-1] <= stop_step * stopped.case.dem_dt + stopped.case.cfd_dt + 1e-12
+    # The gas dictionaries as an older toolkit wrote them (its controlDict read
+    # the CFD step as $deltaT): resuming writes today's, or pcddFoam would stop.
+    control = run_dir / "cfd" / "system" / "controlDict"
+    control.write_text(control.read_text().replace("$cfdDt;", "$deltaT;"))
     done = _cli("run", "--resume", str(run_dir))
     assert done.returncode == 0, done.stdout[-3000:]
     result = _compare_with_reference(reference, run_dir, stop_step, exact=False)

@@ -25,7 +25,7 @@ import pytest
 from liggfoam.base import paths
 from liggfoam.runs import run_outputs
 from liggfoam.inputs.case import load_case
-from liggfoam.inputs.foam_case import mesh_case, run_gas_solver, write_case
+from liggfoam.inputs.foam_case import gas_case_of, mesh_case, run_gas_solver, write_case
 from liggfoam.base.foam_io import time_folders
 from liggfoam.runs.launch import run
 
@@ -87,8 +87,8 @@ def runs(tmp_path_factory):
                        "density": _wall_density(folder / scheme, case),
                        "particles": summary["final"]["particles"]}
     # The gas alone in the same riser, the same time.
-    gas = _riser("cell").gas_case()
-    gas = replace(gas, end_time=0.01, write_interval=250)
+    gas = gas_case_of(_riser("cell"))
+    gas = replace(gas, end_time=0.01, cfd_write_every=250)
     case_dir = write_case(folder / "single_phase", gas)
     mesh_case(case_dir)
     run_gas_solver(case_dir)

@@ -41,4 +41,4 @@ if (args.found("couple"))
 // solver's own: the case generator writes each one (a missing one is
 // an error naming it).
 const scalar maxCourant = couplingProperties.get<scalar>("maxCourant");
-const label checkpointEvery = couplingProperties.get<label>("checkpointEvery");
+const label checkpointEvery = couplingProperties.get<label>("checkpointExchanges");

@@ -215,14 +215,14 @@ volScalarField Kdrag
 
 // pseudo2D study (the study's reading) or consistent: how much of the
 // slab's drag the gas takes (pseudo2DReaction.H).
-const word pseudo2D(couplingProperties.get<word>("pseudo2D"));
+const word pseudo2D(couplingProperties.get<word>("pseudo2d"));
 if (pseudo2D != "study" && pseudo2D != "consistent")
 {
     FatalIOErrorInFunction(couplingProperties)
-        << "pseudo2D must be study or consistent, got " << pseudo2D << exit(FatalIOError);
+        << "pseudo2d must be study or consistent, got " << pseudo2D << exit(FatalIOError);
 }
 const bool consistentPseudo2D = pseudo2D == "consistent";
-Info<< "pseudo2D " << pseudo2D << nl << endl;
+Info<< "pseudo2d " << pseudo2D << nl << endl;
 
 const bool particleVoidage = cloud.mode() != couplingCloud::sourceMode::none;
 if (particleVoidage)

@@ -17,7 +17,7 @@ from pathlib import Path
 from ..base import paths
 from ..models import contact, hertz_contact
 from ..inputs.case import RunCase
-from ..inputs.foam_case import _HEADER, copy_template, run_tool
+from ..inputs.foam_case import _HEADER, copy_template, gas_case_of, run_tool
 
 TEMPLATE_DPMFOAM = paths.CASES / "template" / "dpmfoam"
 POISSON = 0.35              # not in physics.md; enters only through E* (the modulus is matched)
@@ -64,7 +64,7 @@ def write_dpm_case(case_dir: Path, case: RunCase, *, force: bool = False) -> Pat
         shutil.copy(paths.TEMPLATE_OPENFOAM / shared, case_dir / shared)
     # the riser's ends the mesh includes (system/riserEnds/RISER/blockMesh)
     shutil.copytree(paths.TEMPLATE_OPENFOAM / "system" / "riserEnds", case_dir / "system" / "riserEnds")
-    gas = case.gas_case()
+    gas = gas_case_of(case)
     dpm = dpm_parameters(case)
     extra = {
         "nuGas": case.mu_gas / case.rho_gas,

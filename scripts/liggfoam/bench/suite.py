@@ -37,7 +37,7 @@ from ..base import paths
 from ..coupling import protocol
 from ..inputs.case import RunCase, load_case
 from ..runs.code_logs import parse_phases
-from ..inputs.foam_case import mesh_case, run_gas_solver, write_case
+from ..inputs.foam_case import gas_case_of, mesh_case, run_gas_solver, write_case
 from ..runs.launch import run
 from ..inputs.liggghts_pieces import Material
 from ..base.mpi import run_mpi
@@ -70,7 +70,7 @@ def _stock_and_pcdd_dem(folder: Path, steps: int) -> dict[str, float]:
 
 def _pcddfoam_alone(folder: Path, case: RunCase) -> float:
     """(3): pcddFoam with the case's particles, its time loop (phases) in seconds."""
-    gas = replace(case.gas_case(), particle_source="file", write_interval=10**9)
+    gas = replace(gas_case_of(case), particle_source="file", cfd_write_every=10**9)
     case_dir = write_case(folder / "pcddfoam", gas, force=True)
     x, y = case.initial_packing()
     r = case.diameter / 2

@@ -7,7 +7,7 @@ import sys
 
 
 def add(sub) -> None:
-    parser = sub.add_parser("keys", help="every case key with where it goes, its unit, default and meaning",
+    parser = sub.add_parser("keys", help="every case key with where it goes, its unit, default, the values it takes and its meaning",
                             description="The keys a case.toml (or --set) may give, from the one place their "
                                         "defaults live (scripts/liggfoam/inputs/case.py).")
     parser.add_argument("--schema", action="store_true",
@@ -20,8 +20,8 @@ def handle(args: argparse.Namespace) -> int:
     if args.schema:
         sys.stdout.write(case_file.schema_text())
         return 0
-    heads = ("key", "goes to", "unit", "default")
-    rows = [(k["name"], "+".join(k["goes_to"]), k["unit"], repr(k["default"]), k["meaning"])
+    heads = ("key", "goes to", "unit", "default", "takes")
+    rows = [(k["name"], "+".join(k["goes_to"]), k["unit"], repr(k["default"]), k["allowed"], k["meaning"])
             for k in case_file.key_table()]
     widths = [max(len(r[k]) for r in rows + [heads]) for k in range(len(heads))]
     print("  ".join(h.ljust(w) for h, w in zip(heads, widths)) + "  meaning")

@@ -1,6 +1,5 @@
 """A new case file and the case file's schema, both from RunCase's key table
-(each key's type, unit, default and meaning; the words a choice takes from
-case_checks.WORD_CHOICES): `liggfoam new CASE_DIR [--from CASE]` and
+(each key's type, unit, default, the values it takes and meaning): `liggfoam new CASE_DIR [--from CASE]` and
 `liggfoam keys --schema`.
 
 The case.toml `new` writes sets what its source case sets (the keys of its
@@ -20,19 +19,19 @@ from pathlib import Path
 
 from ..base.atomic_files import write_text
 from .case import RunCase, load_case
-from .case_checks import WORD_CHOICES
 
 _JSON_TYPES = {"float": "number", "int": "integer", "str": "string", "bool": "boolean"}
 
 
 def key_table() -> list[dict]:
     """name, type (a TOML/JSON type word), where it goes (dem, gas, launcher,
-    post), unit, default, meaning and the words it takes (or None), of every
-    case key, in RunCase's order."""
+    post), unit, default, meaning, what values it takes (a phrase, its JSON
+    Schema bounds and the words of a choice, or None), of every case key,
+    in RunCase's order."""
     return [{"name": f.name, "type": _JSON_TYPES[str(f.type)], "goes_to": list(f.metadata["goes_to"]),
-             "unit": f.metadata.get("unit", "-"),
-             "default": f.default if f.default is not MISSING else None,
-             "meaning": f.metadata.get("meaning", ""), "choices": WORD_CHOICES.get(f.name)}
+             "unit": f.metadata["unit"], "default": f.default if f.default is not MISSING else None,
+             "meaning": f.metadata["meaning"], "allowed": f.metadata["allowed"].phrase,
+             "bounds": dict(f.metadata["allowed"].schema), "choices": f.metadata["allowed"].choices}
             for f in fields(RunCase)]
 
 
@@ -57,9 +56,7 @@ def case_text(name: str, values: dict, source: str) -> str:
              "# each has its unit, default and meaning above it (liggfoam keys lists them).", ""]
     for key in key_table():
         default = key["default"]
-        about = f"[{key['unit']}] default {toml_value(default)}: {key['meaning']}"
-        if key["choices"]:
-            about += f" (one of: {', '.join(key['choices'])})"
+        about = f"[{key['unit']}] default {toml_value(default)}: {key['meaning']} (takes {key['allowed']})"
         lines.append(f"# {about}")
         value = name if key["name"] == "name" else values.get(key["name"], default)
         set_here = key["name"] == "name" or key["name"] in values
@@ -110,6 +107,7 @@ def json_schema() -> dict:
                 "description": f"{key['meaning']} [{key['unit']}]"}
         if key["type"] == "number":
             prop["type"] = ["number", "integer"]  # TOML's 1 for 1.0
+        prop.update(key["bounds"])
         if key["choices"]:
             prop["enum"] = list(key["choices"])
         properties[key["name"]] = prop

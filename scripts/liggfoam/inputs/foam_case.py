@@ -2,196 +2,87 @@
 
 The template in ``cases/template/openfoam`` reads every number from
 ``system/caseParameters``; this module writes that dictionary from a typed,
-validated :class:`GasCase` and copies the template beside it. Defaults are
-the riser and gas of physics.md 1.
+validated :class:`GasCase` and copies the template beside it. The gas case
+is made from the key table (case.RunCase): a field for every key the table
+sends to the gas, with its default, unit, rule and meaning, and the few the
+gas case alone has. The dictionary names each by one rule (foam_name:
+cfd_write_every is cfdWriteEvery), a choice's word by the same rule
+(semi-implicit is semiImplicit); what the template needs in another form
+is the short list DERIVED_ENTRIES.
 """
 
 from __future__ import annotations
 
-import math
 import shutil
 import subprocess
-from dataclasses import dataclass, fields
+from dataclasses import field, fields, make_dataclass
 from pathlib import Path
 
 from ..base import paths
 from ..base.errors import CaseError
-from ..models import kernels
+from . import gas_options
+from .case import RunCase
+from .key_rules import POSITIVE, TEXT, WHOLE_POSITIVE, one_of, whole_or_zero
+
+#: The coupled run's absolute tolerance of the PCG pressure solver on the
+#: kinematic pressure [m2/s2] (the direct solver goes to round-off).
+COUPLED_P_TOLERANCE = 1e-10
+#: The table's gas keys that reach the gas case in another form (a
+#: checkpoint's interval in exchanges, the solver counting them).
+REPLACED_KEYS = ("checkpoint_every",)
 
 
-#: How a particle exchanges momentum with the gas cells (pcddFoam's
-#: couplingWeights family; the reference kernels' names).
-COUPLING_WEIGHTS = kernels.COUPLING_WEIGHTS
-#: Words a key took once and takes no more: a run made with one is refused
-#: (it cannot be resumed or branched) with why it went.
-RETIRED_WORDS = {"coupling_weights": {
-    "wallNodes": "the older scheme (the gas towards zero at the walls, the reaction whole into the cell) made "
-                 "the wall cells' gas run ahead of the core; it was retired: a run made with it cannot be resumed "
-                 "or branched (give cell or bilinear to a new run)"}}
-#: How the gas takes the particles' drag (pcddFoam's dragCoupling): the case
-#: key's values and the solver's words.
-DRAG_COUPLINGS = {"semi-implicit": "semiImplicit", "explicit": "explicit"}
-#: Whether the gas takes the particles' drag back (pcddFoam's
-#: momentumCoupling): the case key's values and the solver's words.
-MOMENTUM_COUPLINGS = {"two-way": "twoWay", "one-way": "oneWay"}
-#: The continuity equation's d(eps)/dt (pcddFoam's continuityVolume).
-CONTINUITY_VOLUMES = ("conserving", "mapped")
-#: How much of the slab's drag the gas takes (pcddFoam's pseudo2D,
-#: physics.md 3.2b): the study's reading (all of it) or consistent (each
-#: cell's times (1 - eps_3D) / ((2/3)(1 - eps_2D))).
-PSEUDO_2D_READINGS = ("study", "consistent")
-#: The riser's ends: open (the gas in at the bottom, out at the top,
-#: physics.md 2) or periodic (y periodic, the gas driven by a mean pressure
-#: gradient holding u0: pcddFoam's meanFlowDrive).
-RISERS = ("open", "periodic")
-#: The pressure corrections' solver: direct (pcddFoam's banded LDL^T,
-#: to round-off, one rank), PCG (to p_tolerance, any rank count), auto
-#: (direct on one rank, PCG on more).
-PRESSURE_SOLVERS = ("auto", "direct", "PCG")
+def _own(default, allowed, unit: str, meaning: str):
+    return field(default=default, metadata={"unit": unit, "allowed": allowed, "meaning": meaning})
 
 
-#: The gas side's keys that take one of a set of words, and the words.
-GAS_WORD_CHOICES = {"coupling_weights": COUPLING_WEIGHTS, "drag_coupling": tuple(DRAG_COUPLINGS),
-                    "momentum_coupling": tuple(MOMENTUM_COUPLINGS), "pseudo_2d": PSEUDO_2D_READINGS,
-                    "continuity_volume": CONTINUITY_VOLUMES, "pressure_solver": PRESSURE_SOLVERS, "riser": RISERS}
+#: The gas case's fields beyond the table's keys: a standalone case's
+#: particles and solver settings a coupled run leaves at their defaults.
+_OWN_FIELDS = [
+    ("checkpoint_exchanges", "int", _own(0, whole_or_zero("none"), "-",
+                                         "exchanges (CFD steps) between a coupled run's checkpoints")),
+    ("p_tolerance", "float", _own(1e-12, POSITIVE, "m2/s2",
+                                  "absolute tolerance of the PCG pressure solver (a coupled run's: "
+                                  "COUPLED_P_TOLERANCE)")),
+    ("n_correctors", "int", _own(2, WHOLE_POSITIVE, "-", "PISO pressure corrections per step")),
+    ("particle_source", "str", _own("none", one_of(gas_options.PARTICLE_SOURCES), "-",
+                                    "where the particles of a gas case alone come from: none, file, series")),
+    ("particle_file", "str", _own("constant/particles", TEXT, "-", "the particle file of source file")),
+    ("particle_directory", "str", _own("constant/particleSeries", TEXT, "-",
+                                       "the folder of particle files named by time of source series")),
+    ("probe_bins", "int", _own(20, WHOLE_POSITIVE, "-", "porosity probe bins across: centres at r = -0.95 ... 0.95")),
+]
+
+#: The table's keys the gas case holds, in the table's order.
+TABLE_FIELDS = tuple(f.name for f in fields(RunCase) if "gas" in f.metadata["goes_to"]
+                     and f.name not in REPLACED_KEYS)
 
 
-def word_problems(inputs, choices: dict[str, tuple[str, ...]]) -> list[str]:
-    """A line for each key of ``choices`` whose value is none of its words
-    (a retired word: why it went)."""
-    out = []
-    for key, words in choices.items():
-        value = getattr(inputs, key)
-        if value in RETIRED_WORDS.get(key, {}):
-            out.append(f"{key}: {value}: {RETIRED_WORDS[key][value]}")
-        elif value not in words:
-            out.append(f"{key}: must be one of {', '.join(words)}, got {value!r}")
-    return out
-
-
-def coupling_option_problems(inputs, ranks) -> list[str]:
-    """Problems of the gas side's coupling and solver options, named by their
-    case keys (shared by a coupled run's inputs and the gas case alone);
-    ``ranks``: the CFD rank count."""
-    out = word_problems(inputs, GAS_WORD_CHOICES)
-    for name, zero in (("inlet_ramp_start", "from the start"), ("inlet_ramp_time", "at once")):
-        value = getattr(inputs, name)
-        if not (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-                and value >= 0):
-            out.append(f"{name}: must be a number of seconds >= 0 (0: {zero}), got {value!r}")
-    if inputs.pressure_solver == "direct" and isinstance(ranks, int) and ranks > 1:
-        out.append(f"pressure_solver: direct solves one rank's matrix; with {ranks} CFD ranks use PCG or auto")
-    elif inputs.pressure_solver == "direct" and inputs.riser == "periodic":
-        out.append("pressure_solver: direct solves a banded matrix; a periodic riser's couples its ends: "
-                   "use PCG or auto")
-    steps = inputs.volume_ramp_steps
-    if not (isinstance(steps, int) and not isinstance(steps, bool) and steps >= 0):
-        out.append(f"volume_ramp_steps: must be a whole number >= 0 (0: at once), got {steps!r}")
-    return out
-
-
-@dataclass(frozen=True)
-class GasCase:
-    """Gas-side inputs of a pseudo-2D riser run (physics.md 1 and 3.3), SI units."""
-
-    width: float = 2.5e-3          # riser width D [m]
-    height: float = 40e-3          # riser height L [m]
-    thickness: float = 54e-6       # slab thickness = particle diameter [m]
-    nx: int = 10                   # cells across
-    ny: int = 160                  # cells up
-    inlet_velocity: float = 1.7    # u0 [m/s]
-    rho_gas: float = 1.28          # [kg/m3]
-    mu_gas: float = 1.7e-5         # [Pa s]
-    gravity: float = 9.81          # magnitude, acting in -y [m/s2]
-    delta_t: float = 2.0e-6        # CFD step [s]
-    end_time: float = 0.625        # [s]
-    write_interval: int = 500      # CFD steps between writes
-    p_tolerance: float = 1e-12     # absolute tolerance of the pressure solver
-    n_correctors: int = 2          # PISO pressure corrections per step
-    dem_delta_t: float = 2.5e-7    # DEM step [s]: delta_t must be a whole multiple
-    eps_min: float = 0.45          # lower bound of the porosity
-    particle_source: str = "none"  # none | file | series (standalone particles)
-    particle_file: str = "constant/particles"
-    particle_directory: str = "constant/particleSeries"
-    ranks: int = 1                 # MPI ranks (decomposePar into slabs of cell rows)
-    probe_height: float = 0.015125  # porosity probe row (physics.md 4 H) [m]
-    probe_bins: int = 20           # bins across: centres at r = -0.95 ... 0.95
-    probe_every: int = 0           # CFD steps between probe rows; 0: off
-    max_courant: float = 1.0       # gas Courant number that stops the run
-    max_particle_cfl: float = 0.2  # particle |v| dt_DEM / d_p that stops the run
-    checkpoint_every: int = 0      # coupled: exchanges between checkpoint time folders; 0: none
-    # cell: a particle's own cell gives its gas and takes its reaction;
-    # bilinear: the four nearest cell centres, the same weights both ways
-    coupling_weights: str = "cell"
-    volume_ramp_steps: int = 50    # exchanges over which a fed or removed particle's volume comes or goes
-    # semi-implicit: the gas feels -Fp - K (U - U^n), K the drag linearised
-    # per cell, stable in dense cells; explicit: -Fp (unstable once
-    # dt K / (rho_g eps) exceeds about 1)
-    drag_coupling: str = "semi-implicit"
-    # conserving: the gas volume changes only by the solid coming in or going
-    # out; mapped: d(eps)/dt of the 3D porosity as it is (particles that only
-    # move then push gas through the outlet: pressure pulses)
-    continuity_volume: str = "conserving"
-    # study: the gas takes the slab particles' whole drag; consistent: each
-    # cell's times (1 - eps_3D) / ((2/3)(1 - eps_2D)), the 3D bed's share
-    pseudo_2d: str = "study"
-    # the pressure corrections: direct (banded LDL^T: to round-off, one
-    # rank only), PCG (to p_tolerance), auto (direct on one rank, PCG on more)
-    pressure_solver: str = "auto"
-    # two-way: the gas takes the particles' drag back; one-way: it does not
-    # (verification: a particle settling in gas that stays at rest)
-    momentum_coupling: str = "two-way"
-    # the inlet's superficial velocity: 0 until inlet_ramp_start, then rising
-    # linearly to u0 over inlet_ramp_time (0: at once)
-    inlet_ramp_start: float = 0.0  # s
-    inlet_ramp_time: float = 0.0   # s
-    # open: inlet at the bottom, outlet at the top; periodic: y periodic, the
-    # gas driven by the mean pressure gradient that holds u0 (and its ramp)
-    riser: str = "open"
+class _GasCaseBehaviour:
+    """What a gas case does (its fields: GasCase)."""
 
     @property
     def pressure_solver_name(self) -> str:
         """The OpenFOAM solver of the pressure corrections."""
-        direct = self.pressure_solver == "direct" or (self.pressure_solver == "auto" and self.ranks == 1
-                                                      and self.riser != "periodic")
+        direct = gas_options.uses_direct_solver(self.pressure_solver, self.riser, self.cfd_ranks)
         return "bandedCholesky" if direct else "PCG"
 
     def problems(self) -> list[str]:
         """Every reason this case cannot run, as 'key: reason' lines."""
         out = []
-        for name in ("width", "height", "thickness", "rho_gas", "mu_gas",
-                     "delta_t", "end_time", "p_tolerance", "dem_delta_t", "eps_min", "max_courant",
-                     "max_particle_cfl"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                out.append(f"{name}: must be a positive finite number, got {value!r}")
-        for name in ("nx", "ny", "write_interval", "n_correctors", "ranks"):
-            value = getattr(self, name)
-            if not (isinstance(value, int) and value >= 1):
-                out.append(f"{name}: must be a whole number >= 1, got {value!r}")
-        for name in ("inlet_velocity", "gravity"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value)):
-                out.append(f"{name}: must be a finite number, got {value!r}")
-        if not (isinstance(self.probe_every, int) and self.probe_every >= 0):
-            out.append(f"probe_every: must be a whole number >= 0 (0: off), got {self.probe_every!r}")
-        if not (isinstance(self.probe_bins, int) and self.probe_bins >= 1):
-            out.append(f"probe_bins: must be a whole number >= 1, got {self.probe_bins!r}")
-        half = self.height / self.ny / 2 if isinstance(self.ny, int) and self.ny > 0 else 0
-        if self.probe_every and isinstance(self.probe_height, (int, float)) and not (half <= self.probe_height <= self.height - half):
+        for f in fields(self):
+            out += f.metadata["allowed"].problems(f.name, getattr(self, f.name))
+        if out:
+            return out
+        out += gas_options.pressure_solver_problems(self.pressure_solver, self.riser, self.cfd_ranks)
+        if self.cfd_dt > self.end_time:
+            out.append(f"cfd_dt: {self.cfd_dt} is longer than end_time {self.end_time}")
+        ratio = self.cfd_dt / self.dem_dt
+        if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-9 * ratio:
+            out.append(f"cfd_dt: {self.cfd_dt} s is not a whole multiple of dem_dt {self.dem_dt} s")
+        half = self.height / self.ny / 2
+        if self.probe_every and not half <= self.probe_height <= self.height - half:
             out.append(f"probe_height: {self.probe_height} m must lie in the riser, one half cell from its ends")
-        out += coupling_option_problems(self, self.ranks)
-        if self.particle_source not in ("none", "file", "series"):
-            out.append(f"particle_source: must be none, file or series, got {self.particle_source!r}")
-        if not out:
-            if self.delta_t > self.end_time:
-                out.append(f"delta_t: {self.delta_t} is longer than end_time {self.end_time}")
-            ratio = self.delta_t / self.dem_delta_t
-            if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-9 * ratio:
-                out.append(f"delta_t: {self.delta_t} s is not a whole multiple of dem_delta_t "
-                           f"{self.dem_delta_t} s")
-            if not 0 < self.eps_min < 1:
-                out.append(f"eps_min: must lie in (0, 1), got {self.eps_min}")
         return out
 
     def validate(self) -> None:
@@ -202,52 +93,61 @@ class GasCase:
     @property
     def steps(self) -> int:
         """Number of CFD steps to end_time."""
-        return int(round(self.end_time / self.delta_t))
+        return int(round(self.end_time / self.cfd_dt))
 
     def dictionary(self) -> str:
         """The body of ``system/caseParameters`` (OpenFOAM dictionary syntax)."""
-        entries = {
-            "width": self.width,
-            "height": self.height,
-            "thickness": self.thickness,
-            "nx": self.nx,
-            "ny": self.ny,
-            "inletVelocity": self.inlet_velocity,
-            "rhoGas": self.rho_gas,
-            "muGas": self.mu_gas,
-            "gravityY": -self.gravity,
-            "deltaT": self.delta_t,
-            "endTime": self.end_time,
-            "writeInterval": self.write_interval,
-            "pTolerance": self.p_tolerance,
-            "nCorrectors": self.n_correctors,
-            "demTimeStep": self.dem_delta_t,
-            "epsMin": self.eps_min,
-            "particleSource": self.particle_source,
-            "particleFile": f'"{self.particle_file}"',
-            "particleDirectory": f'"{self.particle_directory}"',
-            "cfdRanks": self.ranks,
-            "probeHeight": self.probe_height,
-            "probeBins": self.probe_bins,
-            "probeEvery": self.probe_every,
-            "maxCourant": self.max_courant,
-            "maxParticleCfl": self.max_particle_cfl,
-            "checkpointEvery": self.checkpoint_every,
-            "couplingWeights": self.coupling_weights,
-            "volumeRampSteps": self.volume_ramp_steps,
-            "dragCoupling": DRAG_COUPLINGS.get(self.drag_coupling, self.drag_coupling),
-            "continuityVolume": self.continuity_volume,
-            "pseudo2D": self.pseudo_2d,
-            "momentumCoupling": MOMENTUM_COUPLINGS.get(self.momentum_coupling, self.momentum_coupling),
-            "inletRampStart": float(self.inlet_ramp_start),
-            "inletRampTime": float(self.inlet_ramp_time),
-            "pSolver": self.pressure_solver_name,
-            "riser": self.riser,
-            "periodicY": "true" if self.riser == "periodic" else "false",
-        }
-        lines = [f"{key:<18}{value if isinstance(value, str) else repr(value)};"
-                 for key, value in entries.items()]
+        entries = {}
+        for f in fields(self):
+            if f.name in _STOOD_IN_FOR:
+                continue
+            value = getattr(self, f.name)
+            if isinstance(value, bool):
+                value = "true" if value else "false"
+            elif isinstance(value, str):
+                value = foam_name(value) if f.metadata["allowed"].choices else f'"{value}"'
+            entries[foam_name(f.name)] = value
+        for entry, (_, derive) in DERIVED_ENTRIES.items():
+            entries[entry] = derive(self)
+        lines = [f"{key:<22}{value if isinstance(value, str) else repr(value)};" for key, value in entries.items()]
         return "\n".join(lines) + "\n"
+
+
+#: Entries the template takes in a form other than a field's: the entry's
+#: name, the field it stands in for (None: beside the fields) and its value.
+DERIVED_ENTRIES = {
+    "gravityY": ("gravity", lambda gas: -gas.gravity),  # gravity acts in -y
+    "pSolver": ("pressure_solver", lambda gas: gas.pressure_solver_name),
+    "periodicY": (None, lambda gas: "true" if gas.riser == "periodic" else "false"),
+}
+_STOOD_IN_FOR = {name for name, _ in DERIVED_ENTRIES.values() if name}
+
+#: Gas-side inputs of a pseudo-2D riser run (physics.md 1 and 3.3), SI units:
+#: a field for each of TABLE_FIELDS (defaults, units and rules: the key
+#: table's) and for each of _OWN_FIELDS.
+GasCase = make_dataclass(
+    "GasCase",
+    [(f.name, f.type, field(default=f.default, metadata=f.metadata)) for f in fields(RunCase)
+     if f.name in TABLE_FIELDS] + _OWN_FIELDS,
+    bases=(_GasCaseBehaviour,), frozen=True)
+GasCase.__module__ = __name__
+
+
+def foam_name(text: str) -> str:
+    """The dictionary's spelling of a key or of a choice's word: the parts
+    between '_' or '-' joined, each after the first capitalised
+    (cfd_write_every: cfdWriteEvery; semi-implicit: semiImplicit)."""
+    first, *rest = text.replace("-", "_").split("_")
+    return first + "".join(part[:1].upper() + part[1:] for part in rest)
+
+
+def gas_case_of(case: RunCase) -> GasCase:
+    """The gas case of a coupled run: every key the table sends to the gas
+    with its value, and what a coupled run's gas takes beyond the keys."""
+    values = {name: getattr(case, name) for name in TABLE_FIELDS}
+    values.update(end_time=int(round(case.end_time / case.cfd_dt)) * case.cfd_dt,  # whole CFD steps
+                  checkpoint_exchanges=case.checkpoint_exchanges, p_tolerance=COUPLED_P_TOLERANCE)
+    return GasCase(**values)
 
 
 _HEADER = """\
@@ -295,6 +195,21 @@ def write_parameters(case_dir: Path, case: GasCase) -> Path:
     path = Path(case_dir) / "system" / "caseParameters"
     path.write_text(_HEADER + case.dictionary())
     return path
+
+
+def renew_dictionaries(case_dir: Path, case: GasCase) -> Path:
+    """The template's dictionaries (system/, constant/: not the mesh, not
+    the fields) copied anew into a case, and its parameters: a run resumed,
+    extended or branched reads the dictionaries of the toolkit that
+    continues it, so that one made before an entry was renamed still runs."""
+    case_dir = Path(case_dir)
+    for folder in ("system", "constant"):
+        for source in sorted((paths.TEMPLATE_OPENFOAM / folder).rglob("*")):
+            if source.is_file():
+                target = case_dir / source.relative_to(paths.TEMPLATE_OPENFOAM)
+                target.parent.mkdir(parents=True, exist_ok=True)
+                shutil.copyfile(source, target)
+    return write_parameters(case_dir, case)
 
 
 def run_tool(case_dir: Path, command: list[str], log_name: str) -> Path:

@@ -26,7 +26,7 @@ from . import checkpoints, run_outputs
 from ..inputs.case import CHECKPOINT_FIXED_KEYS, RunCase
 from ..base.errors import CaseError
 from .launch import execute
-from .resume import set_aside_after, start_gas_at, use_inputs
+from .resume import set_aside_after, use_inputs
 from .run_folder import RESUMES_FILE, clear_for_a_new_run, run_lock
 
 BRANCH_FILE = "branch.json"
@@ -109,14 +109,13 @@ def branch(run_dir: Path, time: float, out: Path, overrides: dict, *, force: boo
     _copy_up_to(parent_dir, child, parent, step, gas_time)
     with run_lock(child):
         shutil.rmtree(set_aside_after(child, parent, step, gas_time))  # the parent's, after the checkpoint
-        start_gas_at(child, manifest["cfd_time"])
         changed = {k: [getattr(parent, k), getattr(child_case, k)] for k in overrides
                    if getattr(parent, k) != getattr(child_case, k)}
         record = {"parent": str(parent_dir), "dem_step": step, "cfd_time": manifest["cfd_time"], "changed": changed}
         write_text(child / BRANCH_FILE, json.dumps(record, indent=1) + "\n", durable=True)
         write_text(child / RESUMES_FILE, json.dumps([{"dem_step": step, "cfd_time": manifest["cfd_time"],
                                                        "branched_from": str(parent_dir)}], indent=1) + "\n")
-        use_inputs(child, child_case)
+        use_inputs(child, child_case, manifest["cfd_time"])
         echo(f"branch {child} of {parent_dir} at t = {time:g} s (DEM step {step})"
              + (": " + ", ".join(f"{k} {a!r} -> {b!r}" for k, (a, b) in changed.items()) if changed else ""))
         return execute(child_case, child, resume_from=manifest, echo=echo, locked=True)

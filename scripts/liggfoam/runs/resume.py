@@ -29,7 +29,7 @@ from ..base.atomic_files import write_text
 from . import checkpoints, run_outputs, time_series
 from ..inputs.case import RunCase
 from ..base.errors import CaseError
-from ..inputs.foam_case import write_parameters
+from ..inputs.foam_case import gas_case_of, renew_dictionaries
 from .launch import execute, run
 from .run_folder import RESUMES_FILE, ensure_idle, resume_history, run_lock, run_state, set_aside, write_inputs
 
@@ -68,7 +68,8 @@ def resume(run_dir: Path, *, echo=print, exact: bool = False, end_time: float | 
             echo(f"checkpoint passed over: {why}")
         superseded = set_aside_after(run_dir, case, newest["dem_step"], float(newest["cfd_time"]))
         echo(f"outputs after the checkpoint moved to {superseded}")
-        start_gas_at(run_dir, newest["cfd_time"])
+        if extended is None:
+            gas_continues_at(run_dir, case, newest["cfd_time"])
         this = {"dem_step": newest["dem_step"], "cfd_time": newest["cfd_time"], "superseded": superseded.name,
                 "passed_over": passed_over}
         if extended is not None:
@@ -76,7 +77,7 @@ def resume(run_dir: Path, *, echo=print, exact: bool = False, end_time: float | 
                 echo(f"note: the checkpoint of DEM step {newest['dem_step']} is not one of a run to "
                      f"{end_time:g} s's periodic ones: the extended run will not be its bytes")
             this["end_time"] = {"from": case.end_time, "to": extended.end_time}
-            use_inputs(run_dir, extended)
+            use_inputs(run_dir, extended, newest["cfd_time"])
             case = extended
             echo(f"extended to t = {case.end_time:g} s")
         write_text(run_dir / RESUMES_FILE, json.dumps(resume_history(run_dir) + [this], indent=1) + "\n")
@@ -119,11 +120,19 @@ def extended_case(case: RunCase, end_time: float) -> RunCase:
     return longer
 
 
-def use_inputs(run_dir: Path, case: RunCase) -> None:
+def use_inputs(run_dir: Path, case: RunCase, gas_start: str) -> None:
     """The run's inputs from here on: inputs.json and the gas case's
-    parameters (the DEM input is written at the launch)."""
+    dictionaries, the gas starting at the time folder ``gas_start`` (the
+    DEM input is written at the launch)."""
     write_inputs(run_dir, case)
-    write_parameters(Path(run_dir) / "cfd", case.gas_case())
+    gas_continues_at(run_dir, case, gas_start)
+
+
+def gas_continues_at(run_dir: Path, case: RunCase, time_name: str) -> None:
+    """The gas case's dictionaries as the toolkit writes them today, with the
+    run's inputs, pcddFoam starting from the time folder ``time_name``."""
+    renew_dictionaries(Path(run_dir) / "cfd", gas_case_of(case))
+    start_gas_at(run_dir, time_name)
 
 
 def _periodic(case: RunCase) -> set[int]:

@@ -25,7 +25,7 @@ from . import disk_space
 from . import run_outputs
 from ..inputs.case import STATISTICS_KEYS, RunCase
 from ..base.errors import CaseError, DiskSpaceError
-from ..inputs.foam_case import decompose_case, mesh_case, write_case
+from ..inputs.foam_case import decompose_case, gas_case_of, mesh_case, write_case
 from ..base.mpi import require_launcher
 
 
@@ -46,7 +46,7 @@ def prepare_run(case: RunCase, run_dir: Path, *, force: bool = False) -> Path:
         (run_dir / "dem" / "dump").mkdir(parents=True)
         (run_dir / "dem" / "checkpoints").mkdir()
         write_inputs(run_dir, case)
-        write_case(run_dir / "cfd", case.gas_case())
+        write_case(run_dir / "cfd", gas_case_of(case))
         mesh_case(run_dir / "cfd")
         if case.cfd_ranks > 1:
             decompose_case(run_dir / "cfd")
