@@ -126,13 +126,17 @@ def test_keys_lists_every_case_key_with_its_unit_and_default():
     result = _call("keys")
     assert result.returncode == 0
     lines = result.stdout.splitlines()
-    assert lines[0].split() == ["key", "goes", "to", "unit", "default", "meaning"]
+    assert lines[0].split() == ["key", "goes", "to", "unit", "default", "takes", "meaning"]
     table = lines[1:lines.index("")]
     listed = {line.split()[0]: line.split()[1:4] for line in table}
     assert list(listed) == [f.name for f in fields(RunCase)]
     assert listed["width"] == ["dem+gas", "m", "0.0025"] and listed["hamaker"] == ["dem", "J", "1e-20"]
     assert listed["drag_law"] == ["dem", "-", "'study'"] and listed["dense_eps"] == ["post", "-", "0.85"]
     assert all(f.metadata["meaning"] and f.metadata["unit"] for f in fields(RunCase))
+    takes = lines[0].index("takes")  # the column of each key's values (the rule's phrase)
+    rows = {line.split()[0]: line for line in table}
+    assert rows["width"][takes:].startswith("a positive number ")
+    assert rows["coupling_weights"][takes:].startswith("one of cell, bilinear ")
     # then the drag family: every law, porosity, correction with its parameters, older name
     from liggfoam.models import drag
     family = result.stdout.split("drag choices", 1)[1]

@@ -109,7 +109,7 @@ class RunCase:
                                    "filter size of the filtered drag correction; < 0: the cell's (dx dy d_p)^(1/3)")
     drag_model: str = _key(DEM, "", "-", one_of(("", *drag.ALIASES)),
                            f"an older name of a whole drag choice ({', '.join(drag.ALIASES)}): sets "
-                                         "drag_law and drag_porosity, no correction; empty: those keys")
+                           "drag_law and drag_porosity, no correction; empty: those keys")
     smoothing_factor: float = _key(DEM, 2.5, "-", POSITIVE, "PCDD smoothing length h = factor x d_p")
     pcdd_lambda: float = _key(DEM, -1.0, "-", nonzero_for("calibrated on the initial packing"),
                               "lambda of the PCDD porosity; < 0: calibrated on the initial packing (a bed that does "
