@@ -32,10 +32,18 @@ class Timing:
 
 
 def dem_input(vdw: bool, drag: bool, steps: int, material: Material, *, n: int = N_CASE1,
-               height: float = L, ranks: int = 1) -> str:
+              height: float = L, ranks: int = 1, state=None) -> str:
     """LIGGGHTS input: n particles at random in a D x height riser (case 1's
-    solid fraction for n = 8230 N / 8230 and height = L n / 8230)."""
-    x, y = kernels.random_packing(n, D, height, material.diameter, seed=1)
+    solid fraction for n = 8230 N / 8230 and height = L n / 8230), or those
+    of ``state`` (x, y, v_x, v_y: a riser in full flow, full_flow.py)."""
+    if state is None:
+        x, y = kernels.random_packing(n, D, height, material.diameter, seed=1)
+        moving = ""
+    else:
+        x, y, vx, vy = state
+        # create_atoms numbers the particles 1, 2, ... in this order
+        moving = "".join(f"set             atom {k} vx {float(u)!r} vy {float(v)!r}\n"
+                         for k, (u, v) in enumerate(zip(vx, vy), start=1))
     if vdw:
         pair = ("pair_style      hybrid/overlay gran model hooke/stiffness tangential history "
                 f"vdw/hamaker {HAMAKER!r} h0 {kernels.H0!r}\npair_coeff      * * gran\n"
@@ -46,7 +54,7 @@ def dem_input(vdw: bool, drag: bool, steps: int, material: Material, *, n: int =
     pair_reach = material.diameter * (1.5 if vdw else 1.0)  # vdw/hamaker's default cut-off gap: d_p / 2
     return (header(D, height, material, ghost_reach=reach, pair_reach=pair_reach) + pair + walls(D, height, material)
             + "timestep        2.5e-7\n"
-            + create_particles(x, y, material)
+            + create_particles(x, y, material) + moving
             + ("fix             drag all pcdd/drag gas uniform 0.0 1.7 0.0 0.0\n" if drag else "")
             + "fix             gravity all gravity 9.81 vector 0.0 -1.0 0.0\n"
             + "fix             integrate all nve/sphere\n" + pseudo_2d()

@@ -36,12 +36,13 @@ import numpy as np
 from ..base import paths
 from ..coupling import protocol
 from ..inputs.case import RunCase, load_case
+from ..runs import run_outputs
 from ..runs.code_logs import parse_phases
 from ..inputs.foam_case import gas_case_of, mesh_case, run_gas_solver, write_case
 from ..runs.launch import run
 from ..inputs.liggghts_pieces import Material
 from ..base.mpi import run_mpi
-from . import dpmfoam_case
+from . import dpmfoam_case, full_flow
 from .dem_steps import L as L_CASE1, N_CASE1, dem_input, loop_time
 
 
@@ -52,14 +53,15 @@ def bench_case(dem_steps: int) -> RunCase:
                    dump_every=0, probe_every=0, cfd_write_every=10**9)
 
 
-def _stock_and_pcdd_dem(folder: Path, steps: int) -> dict[str, float]:
-    """(1) and (2): LIGGGHTS loop seconds."""
+def _stock_and_pcdd_dem(folder: Path, steps: int, state=None) -> dict[str, float]:
+    """(1) and (2): LIGGGHTS loop seconds, from the initial state or from
+    ``state`` (the full-flow particles' x, y, v_x, v_y)."""
     material = Material()
     out = {}
     for name, exe, vdw, drag in (("stock_liggghts", "/usr/bin/liggghts", False, False),
                                  ("liggghts_pcdd", str(paths.executable("liggghts-pcdd")), True, True)):
         script = folder / f"{name}.in"
-        script.write_text(dem_input(vdw, drag, steps, material))
+        script.write_text(dem_input(vdw, drag, steps, material, state=state))
         log = folder / f"{name}.log"
         if run_mpi(1, [exe, "-in", script.name, "-log", "none"], cwd=folder, log=log) != 0:
             raise RuntimeError(f"{name} failed:\n{log.read_text(errors='replace')[-1500:]}")
@@ -68,11 +70,12 @@ def _stock_and_pcdd_dem(folder: Path, steps: int) -> dict[str, float]:
     return out
 
 
-def _pcddfoam_alone(folder: Path, case: RunCase) -> float:
-    """(3): pcddFoam with the case's particles, its time loop (phases) in seconds."""
+def _pcddfoam_alone(folder: Path, case: RunCase, places=None) -> float:
+    """(3): pcddFoam with the case's initial particles (or those at
+    ``places``, x and y), its time loop (phases) in seconds."""
     gas = replace(gas_case_of(case), particle_source="file", cfd_write_every=10**9)
     case_dir = write_case(folder / "pcddfoam", gas, force=True)
-    x, y = case.initial_packing()
+    x, y = case.initial_packing() if places is None else places
     r = case.diameter / 2
     (case_dir / "constant" / "particles").write_text(
         "".join(f"{float(a)!r} {float(b)!r} {r!r} 0 0 0\n" for a, b in zip(x, y)))
@@ -145,20 +148,32 @@ def exchange_bytes(n_particles: int, nx: int, ny: int) -> dict[str, int]:
     return {"dem_to_cfd": len(protocol.encode(dem)), "cfd_to_dem": len(protocol.encode(cfd))}
 
 
-# The speed targets: (name, limit, at_most); met when the value is at most
-# the limit (at_most) or at least it. Ratios of loop times over the same
-# simulated time; the full-case time is projected from the overlapped run.
+# The speed targets: (state, name, limit, at_most); met when the value is at
+# most the limit (at_most) or at least it. Ratios of loop times over the
+# same simulated time from the same state. The full-flow ones are the
+# toolkit's own costs above the stock-LIGGGHTS floor of a riser as a run
+# spends most of its time in; the initial-state ones stay for comparison
+# with older results.
 TARGETS = (
-    ("liggghts_pcdd / stock_liggghts", 2.2, True),
-    ("pcddfoam / stock_liggghts", 0.5, True),
-    ("coupled / (liggghts_pcdd + pcddfoam)", 1.3, True),
-    ("coupled_overlapped / liggghts_pcdd", 1.1, True),
-    ("full case 1 overlapped, projected [min]", 20.0, True),
-    ("scaling exponent of liggghts-pcdd (2k-32k particles)", 1.05, True),
-    ("liggghts-pcdd speed-up on 2 ranks (8230 particles)", 1.8, False),
-    ("exchange share of the coupled wall time", 0.02, True),
-    ("coupled / dpmfoam", 1.0, True),
+    ("full_flow", "liggghts_pcdd / stock_liggghts", 1.5, True),
+    ("full_flow", "coupled_overlapped / liggghts_pcdd", 1.1, True),
+    ("full_flow", "coupled_overlapped / stock_liggghts", 1.6, True),
+    ("initial", "liggghts_pcdd / stock_liggghts", 2.2, True),
+    ("initial", "pcddfoam / stock_liggghts", 0.5, True),
+    ("initial", "coupled / (liggghts_pcdd + pcddfoam)", 1.3, True),
+    ("initial", "coupled_overlapped / liggghts_pcdd", 1.1, True),
+    ("initial", "scaling exponent of liggghts-pcdd (2k-32k particles)", 1.05, True),
+    ("initial", "liggghts-pcdd speed-up on 2 ranks (8230 particles)", 1.8, False),
+    ("initial", "exchange share of the coupled wall time", 0.02, True),
+    ("initial", "coupled / dpmfoam", 1.0, True),
 )
+#: The states the variants start from, and what each is.
+STATES = {"initial": "case 1's initial state: 8230 particles at random and at rest, the gas still",
+          "full_flow": "case 1's riser in full flow (bench/full_flow.py)"}
+#: The variants each state runs (DPMFoam: the initial state only).
+VARIANTS = ("stock_liggghts", "liggghts_pcdd", "pcddfoam", "coupled", "coupled_overlapped", "dpmfoam")
+CORES = {"stock_liggghts": 1, "liggghts_pcdd": 1, "pcddfoam": 1, "coupled": 2, "coupled_overlapped": 2,
+         "dpmfoam": 1}
 
 
 def dem_profile(timings: dict) -> dict[str, float]:
@@ -190,37 +205,34 @@ def exchange_seconds(timings: dict) -> float:
     return timings["dem_packing"] + max(timings["dem_waiting_for_cfd"] - cfd_work, 0.0)
 
 
-def run_suite(bench_dir: Path, *, dem_steps: int = 2000, repeats: int = 3, dpmfoam: bool = True,
-              scaling_steps: int = 800, echo=print) -> dict:
-    case = bench_case(dem_steps)
-    overlapped = replace(case, coupling_schedule="overlapped")
-    sim_ms = case.end_time * 1e3
-    runs: dict[str, list[float]] = {k: [] for k in ("stock_liggghts", "liggghts_pcdd", "pcddfoam", "coupled",
-                                                     "coupled_overlapped", "dpmfoam")}
-    summaries: dict[str, list[dict]] = {"coupled": [], "coupled_overlapped": []}
-    with tempfile.TemporaryDirectory(prefix="liggfoam-bench-") as tmp:
-        folder = Path(tmp)
-        for k in range(repeats):  # interleaved: a noisy spell of the machine hits every variant
-            started = time.monotonic()
-            for name, seconds in _stock_and_pcdd_dem(folder, dem_steps).items():
-                runs[name].append(seconds)
-            runs["pcddfoam"].append(_pcddfoam_alone(folder, case))
-            for name, variant in (("coupled", case), ("coupled_overlapped", overlapped)):
-                summary = _coupled(folder, variant)
-                summaries[name].append(summary["timings_s"])
-                runs[name].append(summary["timings_s"]["dem_loop"])
-            if dpmfoam:
-                runs["dpmfoam"].append(_dpmfoam(folder, case))
-            echo(f"repeat {k + 1}/{repeats}: {time.monotonic() - started:.0f} s")
-        scale = scaling(folder, steps=scaling_steps, echo=echo) if scaling_steps else None
+def _one_repeat(folder: Path, case: RunCase, state_dir: Path, places, dem_steps: int, dpmfoam: bool,
+                runs: dict, summaries: dict) -> None:
+    """Every variant once from each state, their loop times appended to ``runs``
+    (and the coupled runs' timings to ``summaries``), by state and variant."""
+    for state, dem_state in (("initial", None), ("full_flow", places)):
+        for name, seconds in _stock_and_pcdd_dem(folder, dem_steps, dem_state).items():
+            runs[state][name].append(seconds)
+    runs["initial"]["pcddfoam"].append(_pcddfoam_alone(folder, case))
+    runs["full_flow"]["pcddfoam"].append(_pcddfoam_alone(folder, case, places[:2]))
+    for name, schedule in (("coupled", "lockstep"), ("coupled_overlapped", "overlapped")):
+        summary = _coupled(folder, replace(case, coupling_schedule=schedule))
+        branched = full_flow.coupled_from_state(state_dir, folder / f"full_flow_{schedule}", dem_steps, schedule)
+        for state, done in (("initial", summary), ("full_flow", branched)):
+            summaries[state][name].append(done["timings_s"])
+            runs[state][name].append(done["timings_s"]["dem_loop"])
+    if dpmfoam:
+        runs["initial"]["dpmfoam"].append(_dpmfoam(folder, case))
+
+
+def state_results(runs: dict, summaries: dict, case: RunCase, dem_steps: int) -> dict:
+    """One state's variants (median loop time, per simulated ms, per core),
+    ratios, exchange, phases, DEM profile and the full case's projection."""
+    sim_ms = dem_steps * case.dem_dt * 1e3
     median = {k: statistics.median(v) for k, v in runs.items() if v}
     n = case.n_particles
-    cores = {"stock_liggghts": 1, "liggghts_pcdd": 1, "pcddfoam": 1, "coupled": 2, "coupled_overlapped": 2,
-             "dpmfoam": 1}
-    variants = {
-        name: {"seconds": s, "runs": runs[name], "wall_per_simulated_ms": s / sim_ms, "cores": cores[name],
-               "particle_steps_per_second_per_core": n * dem_steps / (s * cores[name])}
-        for name, s in median.items()}
+    variants = {name: {"seconds": t, "runs": runs[name], "wall_per_simulated_ms": t / sim_ms, "cores": CORES[name],
+                       "particle_steps_per_second_per_core": n * dem_steps / (t * CORES[name])}
+                for name, t in median.items()}
 
     def middle(name):  # the repeat with the median loop time
         ordered = sorted(summaries[name], key=lambda t: t["dem_loop"])
@@ -228,7 +240,10 @@ def run_suite(bench_dir: Path, *, dem_steps: int = 2000, repeats: int = 3, dpmfo
     lock, over = middle("coupled"), middle("coupled_overlapped")
     exchange = exchange_seconds(lock)
     ratios = {
+        "liggghts_pcdd / stock_liggghts": median["liggghts_pcdd"] / median["stock_liggghts"],
+        "pcddfoam / stock_liggghts": median["pcddfoam"] / median["stock_liggghts"],
         "coupled / stock_liggghts": median["coupled"] / median["stock_liggghts"],
+        "coupled_overlapped / stock_liggghts": median["coupled_overlapped"] / median["stock_liggghts"],
         "coupled / (liggghts_pcdd + pcddfoam)": median["coupled"] / (median["liggghts_pcdd"] + median["pcddfoam"]),
         "coupled_overlapped / liggghts_pcdd": median["coupled_overlapped"] / median["liggghts_pcdd"],
         "coupled_overlapped / coupled": median["coupled_overlapped"] / median["coupled"],
@@ -236,38 +251,68 @@ def run_suite(bench_dir: Path, *, dem_steps: int = 2000, repeats: int = 3, dpmfo
             "coupled_overlapped / dpmfoam": median["coupled_overlapped"] / median["dpmfoam"]}
            if "dpmfoam" in median else {}),
     }
-    values = {**ratios, "exchange share of the coupled wall time": exchange / lock["dem_loop"],
-              "liggghts_pcdd / stock_liggghts": median["liggghts_pcdd"] / median["stock_liggghts"],
-              "pcddfoam / stock_liggghts": median["pcddfoam"] / median["stock_liggghts"],
-              "full case 1 overlapped, projected [min]": median["coupled_overlapped"] / sim_ms * 625.0 / 60.0}
-    if scale:
-        values["scaling exponent of liggghts-pcdd (2k-32k particles)"] = scale["exponent_time_vs_particles"]
-        speedup = scale.get("speedup_2_ranks", {})
-        if str(n) in speedup:
-            values["liggghts-pcdd speed-up on 2 ranks (8230 particles)"] = speedup[str(n)]
-    results = {
-        "machine": {"cpus": os.cpu_count(), "date": time.strftime("%Y-%m-%d %H:%M:%S")},
-        "case": {"particles": n, "dem_steps": dem_steps, "cfd_steps": dem_steps // case.interval,
-                 "simulated_ms": sim_ms, "inlet_velocity": case.inlet_velocity, "repeats": repeats},
-        "variants": variants,
-        "ratios": ratios,
-        "targets": [{"name": name, "value": values[name], "limit": limit, "at_most": at_most,
-                     "met": values[name] <= limit if at_most else values[name] >= limit}
-                    for name, limit, at_most in TARGETS if name in values],
+    return {
+        "variants": variants, "ratios": ratios,
         "exchange": {"share_of_wall": exchange / lock["dem_loop"], "seconds": exchange,
                      "ms_per_exchange": 1e3 * exchange / (dem_steps // case.interval),
                      "bytes_per_exchange": exchange_bytes(n, case.nx, case.ny)},
-        "coupled_phases": lock["phases"],
-        "coupled_overlapped_phases": over["phases"],
+        "coupled_phases": lock["phases"], "coupled_overlapped_phases": over["phases"],
         "dem_profile": {"coupled": dem_profile(lock), "coupled_overlapped": dem_profile(over)},
+        "projection_full_case1_minutes": {name: median[name] / sim_ms * 625.0 / 60.0
+                                          for name in ("stock_liggghts", "liggghts_pcdd", "coupled",
+                                                       "coupled_overlapped")},
+    }
+
+
+def target_values(states: dict, scale: dict | None, n: int) -> dict:
+    """The value of each target there is, by (state, name)."""
+    values = {(state, name): v for state, results in states.items() for name, v in results["ratios"].items()}
+    for state, results in states.items():
+        values[(state, "exchange share of the coupled wall time")] = results["exchange"]["share_of_wall"]
+    if scale:
+        values[("initial", "scaling exponent of liggghts-pcdd (2k-32k particles)")] = scale["exponent_time_vs_particles"]
+        speedup = scale.get("speedup_2_ranks", {})
+        if str(n) in speedup:
+            values[("initial", "liggghts-pcdd speed-up on 2 ranks (8230 particles)")] = speedup[str(n)]
+    return values
+
+
+def run_suite(bench_dir: Path, *, dem_steps: int = 2000, repeats: int = 3, dpmfoam: bool = True,
+              scaling_steps: int = 800, state_time: float = full_flow.STATE_TIME, echo=print) -> dict:
+    case = bench_case(dem_steps)
+    bench_dir = Path(bench_dir)
+    state_dir = full_flow.make_state(bench_dir, state_time, echo=echo)
+    places = full_flow.particle_places(full_flow.state_particles(state_dir))
+    runs = {state: {k: [] for k in VARIANTS} for state in STATES}
+    summaries = {state: {"coupled": [], "coupled_overlapped": []} for state in STATES}
+    with tempfile.TemporaryDirectory(prefix="liggfoam-bench-") as tmp:
+        folder = Path(tmp)
+        for k in range(repeats):  # interleaved: a noisy spell of the machine hits every variant
+            started = time.monotonic()
+            _one_repeat(folder, case, state_dir, places, dem_steps, dpmfoam, runs, summaries)
+            echo(f"repeat {k + 1}/{repeats}: {time.monotonic() - started:.0f} s")
+        scale = scaling(folder, steps=scaling_steps, echo=echo) if scaling_steps else None
+    states = {state: state_results(runs[state], summaries[state], case, dem_steps) for state in STATES}
+    values = target_values(states, scale, case.n_particles)
+    state_case = run_outputs.load_inputs(state_dir)
+    results = {
+        "machine": {"cpus": os.cpu_count(), "date": time.strftime("%Y-%m-%d %H:%M:%S")},
+        "case": {"particles": case.n_particles, "dem_steps": dem_steps, "cfd_steps": dem_steps // case.interval,
+                 "simulated_ms": dem_steps * case.dem_dt * 1e3, "inlet_velocity": case.inlet_velocity,
+                 "repeats": repeats},
+        "states": {state: {"what": STATES[state], **results} for state, results in states.items()},
+        "full_flow_state": {"time_s": state_case.end_time, "particles": len(places[0]),
+                            "mean_vy_m_s": float(np.mean(places[3])),
+                            "made_in_s": run_outputs.load_summary(state_dir)["timings_s"]["wall"]},
+        "targets": [{"state": state, "name": name, "value": values[(state, name)], "limit": limit,
+                     "at_most": at_most,
+                     "met": values[(state, name)] <= limit if at_most else values[(state, name)] >= limit}
+                    for state, name, limit, at_most in TARGETS if (state, name) in values],
         "scaling": scale,
-        "projection_full_case1_hours": {name: median[name] / sim_ms * 625.0 / 3600.0
-                                        for name in ("coupled", "coupled_overlapped")},
-        "pcddfoam_alone": "replays the initial particles (a frozen bed) every CFD step",
+        "pcddfoam_alone": "replays the state's particles (a frozen bed) every CFD step",
         "dpmfoam_differences": list(dpmfoam_case.DIFFERENCES),
         "dpmfoam_parameters": asdict(dpmfoam_case.dpm_parameters(case)),
     }
-    bench_dir = Path(bench_dir)
     bench_dir.mkdir(parents=True, exist_ok=True)
     (bench_dir / "results.json").write_text(json.dumps(results, indent=1) + "\n")
     (bench_dir / "results.md").write_text(markdown(results))
@@ -275,38 +320,50 @@ def run_suite(bench_dir: Path, *, dem_steps: int = 2000, repeats: int = 3, dpmfo
 
 
 def markdown(results: dict) -> str:
-    case = results["case"]
-    lines = [f"# liggfoam benchmark, {results['machine']['date']}, {results['machine']['cpus']} cores",
-             "",
-             f"Case 1 initial state: {case['particles']} particles, {case['dem_steps']} DEM steps "
-             f"({case['cfd_steps']} CFD steps, {case['simulated_ms']:.3g} ms simulated), median of "
-             f"{case['repeats']} interleaved repeats.",
-             "",
-             "| variant | time loop [s] | wall per simulated ms [s] | particle-steps / s / core |",
-             "|---|---:|---:|---:|"]
-    for name, v in results["variants"].items():
-        lines.append(f"| {name} | {v['seconds']:.3f} | {v['wall_per_simulated_ms']:.3f} | "
-                     f"{v['particle_steps_per_second_per_core']:.3g} |")
-    lines += ["", "| ratio | value |", "|---|---:|"]
-    lines += [f"| {k} | {v:.3f} |" for k, v in results["ratios"].items()]
-    lines += ["", "| target | value | limit | met |", "|---|---:|---:|---|"]
-    lines += [f"| {t['name']} | {t['value']:.3f} | {'<=' if t.get('at_most', True) else '>='} {t['limit']:.3g} | "
-              f"{'yes' if t['met'] else 'NO'} |" for t in results["targets"]]
-    ex = results["exchange"]
-    hours = results["projection_full_case1_hours"]
-    lines += ["", f"Exchange (packing and transfer): {100 * ex['share_of_wall']:.1f} % of the lockstep wall time, "
-              f"{ex['ms_per_exchange']:.3f} ms per exchange; "
-              f"{ex['bytes_per_exchange']['dem_to_cfd']} + {ex['bytes_per_exchange']['cfd_to_dem']} bytes per exchange.",
-              f"Full case 1 (0.625 s) projected: {hours['coupled']:.2f} h lockstep, "
-              f"{hours['coupled_overlapped']:.2f} h overlapped.", "",
-              "Where the DEM loop of the coupled runs goes [s]:", "",
-              "| part | lockstep | overlapped |", "|---|---:|---:|"]
-    prof = results["dem_profile"]
-    lines += [f"| {k} | {v:.3f} | {prof['coupled_overlapped'].get(k, 0.0):.3f} |" for k, v in prof["coupled"].items()]
-    lines += ["", "pcddFoam's phases in the coupled runs [s]:", "", "| phase | lockstep | overlapped |",
-              "|---|---:|---:|"]
-    lines += [f"| {k} | {v:.3f} | {results['coupled_overlapped_phases']['cfd'].get(k, 0.0):.3f} |"
-              for k, v in results["coupled_phases"]["cfd"].items()]
+    case, states, ff = results["case"], results["states"], results["full_flow_state"]
+    init, full = states["initial"], states["full_flow"]
+    lines = [f"# liggfoam benchmark, {results['machine']['date']}, {results['machine']['cpus']} cores", "",
+             f"{case['dem_steps']} DEM steps ({case['cfd_steps']} CFD steps, {case['simulated_ms']:.3g} ms "
+             f"simulated) from each of two states of case 1 ({case['particles']} particles), median of "
+             f"{case['repeats']} interleaved repeats:", "",
+             f"- initial: {init['what']};",
+             f"- full flow: {full['what']}: case 1 run to t = {ff['time_s']:g} s (made in {ff['made_in_s']:.0f} s, "
+             f"once), {ff['particles']} particles at a mean v_y of {ff['mean_vy_m_s']:.3g} m/s.", "",
+             "| state | target | value | limit | met |", "|---|---|---:|---:|---|"]
+    lines += [f"| {t['state'].replace('_', ' ')} | {t['name']} | {t['value']:.3f} | "
+              f"{'<=' if t.get('at_most', True) else '>='} {t['limit']:.3g} | {'yes' if t['met'] else 'NO'} |"
+              for t in results["targets"]]
+    lines += ["", "| variant | time loop [s], initial | full flow | wall per simulated ms [s], initial | full flow "
+              "| particle-steps / s / core, initial | full flow |", "|---|---:|---:|---:|---:|---:|---:|"]
+    for name, v in init["variants"].items():
+        w = full["variants"].get(name)
+        cell = (lambda key, f: f"{w[key]:{f}}" if w else "-")
+        lines.append(f"| {name} | {v['seconds']:.3f} | {cell('seconds', '.3f')} | {v['wall_per_simulated_ms']:.3f} | "
+                     f"{cell('wall_per_simulated_ms', '.3f')} | {v['particle_steps_per_second_per_core']:.3g} | "
+                     f"{cell('particle_steps_per_second_per_core', '.3g')} |")
+    lines += ["", "| ratio | initial | full flow |", "|---|---:|---:|"]
+    lines += [f"| {k} | {v:.3f} | " + (f"{full['ratios'][k]:.3f}" if k in full["ratios"] else "-") + " |"
+              for k, v in init["ratios"].items()]
+    for label, st in (("initial", init), ("full flow", full)):
+        ex, minutes = st["exchange"], st["projection_full_case1_minutes"]
+        lines += ["", f"{label.capitalize()}: exchange (packing and transfer) {100 * ex['share_of_wall']:.1f} % of the "
+                  f"lockstep wall time, {ex['ms_per_exchange']:.3f} ms per exchange, "
+                  f"{ex['bytes_per_exchange']['dem_to_cfd']} + {ex['bytes_per_exchange']['cfd_to_dem']} bytes. "
+                  f"Full case 1 (0.625 s) projected from it: {minutes['coupled_overlapped']:.1f} min overlapped, "
+                  f"{minutes['coupled']:.1f} min lockstep; liggghts-pcdd alone {minutes['liggghts_pcdd']:.1f} min, "
+                  f"stock LIGGGHTS {minutes['stock_liggghts']:.1f} min."]
+    lines += ["", "Where the DEM loop of the coupled runs goes [s]:", "",
+              "| part | initial, lockstep | overlapped | full flow, lockstep | overlapped |", "|---|---:|---:|---:|---:|"]
+    lines += [f"| {k} | {v:.3f} | " + " | ".join(f"{st['dem_profile'][sched].get(k, 0.0):.3f}" for st, sched in
+                                                 ((init, "coupled_overlapped"), (full, "coupled"),
+                                                  (full, "coupled_overlapped"))) + " |"
+              for k, v in init["dem_profile"]["coupled"].items()]
+    lines += ["", "pcddFoam's phases in the coupled runs [s]:", "",
+              "| phase | initial, lockstep | overlapped | full flow, lockstep | overlapped |", "|---|---:|---:|---:|---:|"]
+    lines += [f"| {k} | {v:.3f} | " + " | ".join(f"{st[which]['cfd'].get(k, 0.0):.3f}" for st, which in
+                                                 ((init, "coupled_overlapped_phases"), (full, "coupled_phases"),
+                                                  (full, "coupled_overlapped_phases"))) + " |"
+              for k, v in init["coupled_phases"]["cfd"].items()]
     lines += ["", f"pcddFoam alone {results['pcddfoam_alone']}.", ""]
     scale = results.get("scaling")
     if scale:
@@ -314,7 +371,7 @@ def markdown(results: dict) -> str:
         lines += [f"| {r['particles']} | {r['ranks']} | {r['seconds']:.3f} | {r['seconds_per_particle_step']:.3g} |"
                   for r in scale["rows"]]
         lines += ["", f"liggghts-pcdd loop time ~ N^{scale['exponent_time_vs_particles']:.3f} "
-                  f"({scale['steps']} steps, taller riser at case 1's solid fraction).", ""]
-    lines += ["DPMFoam differs from the liggfoam case in:", ""]
+                  f"({scale['steps']} steps, taller riser at case 1's solid fraction, initial state).", ""]
+    lines += ["DPMFoam (initial state only) differs from the liggfoam case in:", ""]
     lines += [f"- {d}" for d in results["dpmfoam_differences"]]
     return "\n".join(lines) + "\n"
