@@ -88,3 +88,26 @@ def test_the_full_flow_input_starts_the_particles_of_the_state(tmp_path):
     np.testing.assert_array_equal(rows[:, 0], [1, 2, 3, 4])
     for column, want in zip(range(1, 5), (x, y, vx, vy)):
         np.testing.assert_allclose(rows[:, column], want, rtol=1e-5)  # the dump's six digits
+
+
+def test_a_branch_is_timed_by_its_own_leg(tmp_path):
+    """A branched run's DEM log holds its parent's legs before its own (and
+    its summary sums them); the bench times the branch by its own leg: the
+    loop time and fix timings after the log's last read_restart."""
+    from liggfoam.bench.full_flow import own_leg_timings
+
+    def leg(loop, drag):
+        return (f"read_restart    checkpoints/dem.80.restart\nfix pcdd/drag timing: neighbourhood 1.5 s (10 calls), "
+                f"drag {drag} s (80 calls)\nLoop time of {loop} on 1 procs for 80 steps with 10 atoms\n\n"
+                "Pair  time (%) = 0.25 (10)\n")
+    (tmp_path / "dem").mkdir()
+    (tmp_path / "cfd").mkdir()
+    (tmp_path / "dem" / "log.liggghts").write_text("LIGGGHTS (Version 3.8.0)\n"
+                                                   + leg(130.5, 20.0).replace("read_restart    checkpoints/dem.80"
+                                                                              ".restart\n", "") + leg(2.25, 0.75))
+    (tmp_path / "cfd" / "log.pcddFoam").write_text("pcddFoam timing: receive 0.5 s, gas solve 0.25 s (250 steps)\n")
+    timings = own_leg_timings(tmp_path, {"dem_loop": 132.75, "dem_packing": 0.1, "phases": {}})
+    assert timings["dem_loop"] == 2.25 and timings["dem_packing"] == 0.1
+    assert timings["phases"]["dem"] == {"pcdd/drag neighbourhood": 1.5, "pcdd/drag drag": 0.75,
+                                        "liggghts pair forces": 0.25}
+    assert timings["phases"]["cfd"] == {"receive": 0.5, "gas solve": 0.25}

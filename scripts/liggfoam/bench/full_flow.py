@@ -6,8 +6,8 @@ gas speed, more neighbour-list builds): the toolkit's full case 1 ran at
 about two thirds of the initial state's speed. The bench therefore makes a
 full-flow state itself: case 1 with default inputs (overlapped) run to
 STATE_TIME with a checkpoint at its end, kept in BENCH_DIR/full_flow_state
-and made again only when its inputs change (about 4 minutes on two cores;
-the folder holds about 20 MB, not committed). From it:
+and made again only when its inputs change (about 2 minutes on two cores;
+the folder holds about 40 MB, not committed). From it:
 
   - stock LIGGGHTS and liggghts-pcdd alone start from the state's particles
     (the last snapshot's places and velocities, written into the same
@@ -29,6 +29,7 @@ from ..base import paths
 from ..inputs.case import RunCase, load_case
 from ..runs import run_outputs
 from ..runs.branch import branch
+from ..runs.code_logs import parse_dem_log, parse_phases
 from ..runs.resume import run_if_needed
 
 #: The state's simulated time [s]: G_s's 10 ms windows of case 1's riser are
@@ -86,4 +87,15 @@ def coupled_from_state(state_dir: Path, out: Path, dem_steps: int, schedule: str
     summary = branch(state_dir, case.end_time, out, overrides, force=True, echo=lambda *a, **k: None)
     if summary["status"] != "complete":
         raise RuntimeError(f"coupled run from the full-flow state failed: {summary.get('messages')}")
-    return summary
+    return {**summary, "timings_s": own_leg_timings(Path(out), summary["timings_s"])}
+
+
+def own_leg_timings(run_dir: Path, timings: dict) -> dict:
+    """A branch's timings of its own leg: the DEM log holds the parent's legs
+    before it (a summary sums them all), so its loop time and phases are
+    read from after the log's last read_restart; the thermo columns
+    (waiting, packing) and pcddFoam's last timing line are the leg's own."""
+    text = (run_dir / "dem" / "log.liggghts").read_text(errors="replace")
+    leg = text[text.rindex("\nread_restart "):]
+    cfd_text = (run_dir / "cfd" / "log.pcddFoam").read_text(errors="replace")
+    return {**timings, "dem_loop": parse_dem_log(leg)["dem_loop_s"], "phases": parse_phases(leg, cfd_text)}

@@ -9,7 +9,7 @@ from ..models import kernels
 
 #: How a particle exchanges momentum with the gas cells (pcddFoam's
 #: couplingWeights family; the reference kernels' names).
-COUPLING_WEIGHTS = kernels.COUPLING_WEIGHTS
+COUPLING_WEIGHTS = tuple(kernels.COUPLING_WEIGHTS)
 #: Schemes coupling_weights took once and takes no more: a run made with one
 #: is refused (it cannot be resumed or branched) with why it went.
 RETIRED_COUPLING_WEIGHTS = {

@@ -322,29 +322,18 @@ def pcdd_porosity(x, y, d_p, h, lam, eps_min=EPS_MIN, width=None, mirror="none",
 
 # --- Particle-gas coupling weights (physics.md 3.3) ------------------------------
 
-COUPLING_WEIGHTS = ("cell", "bilinear")
-
-
-def coupling_weights(x, y, x_edges, y_edges, scheme="cell"):
-    """The cells a particle exchanges momentum with and their weights, shape
-    (n, 4) each: ``cell`` the cell holding the centre, weight 1 (the other
-    three weights 0); ``bilinear`` the four cell centres around the particle,
-    bilinear weights, constant beyond the outermost centres. The gas value
-    at a particle is sum_k w_k value[cell_k]; its reaction goes to the same
-    cells, w_k F / V_cell each. Cells are numbered i + nx j."""
-    if scheme not in COUPLING_WEIGHTS:
-        raise ValueError(f"unknown scheme {scheme!r}; known: {', '.join(COUPLING_WEIGHTS)}")
-    x = np.asarray(x, float).ravel()
-    y = np.asarray(y, float).ravel()
-    xe, ye = np.asarray(x_edges, float), np.asarray(y_edges, float)
+def _cell_weights(x, y, xe, ye, cells, weights):
+    """The cell holding the centre, weight 1."""
     nx, ny = xe.size - 1, ye.size - 1
-    cells = np.zeros((x.size, 4), int)
-    weights = np.zeros((x.size, 4))
-    if scheme == "cell":
-        i = np.clip(np.searchsorted(xe, x, side="right") - 1, 0, nx - 1)
-        j = np.clip(np.searchsorted(ye, y, side="right") - 1, 0, ny - 1)
-        cells[:, 0], weights[:, 0] = i + nx * j, 1.0
-        return cells, weights
+    i = np.clip(np.searchsorted(xe, x, side="right") - 1, 0, nx - 1)
+    j = np.clip(np.searchsorted(ye, y, side="right") - 1, 0, ny - 1)
+    cells[:, 0], weights[:, 0] = i + nx * j, 1.0
+
+
+def _bilinear_weights(x, y, xe, ye, cells, weights):
+    """The four cell centres around the particle, bilinear weights, constant
+    beyond the outermost centres."""
+    nx = xe.size - 1
     xc, yc = 0.5 * (xe[1:] + xe[:-1]), 0.5 * (ye[1:] + ye[:-1])
 
     def bracket(centres, v):
@@ -358,6 +347,25 @@ def coupling_weights(x, y, x_edges, y_edges, scheme="cell"):
     j0, j1, ty = bracket(yc, y)
     cells[:] = np.column_stack([i0 + nx * j0, i1 + nx * j0, i0 + nx * j1, i1 + nx * j1])
     weights[:] = np.column_stack([(1 - tx) * (1 - ty), tx * (1 - ty), (1 - tx) * ty, tx * ty])
+
+
+#: The coupling-weight schemes by name (pcddFoam's couplingWeights family,
+#: one class each): each fills the (n, 4) cells and weights of the particles.
+COUPLING_WEIGHTS = {"cell": _cell_weights, "bilinear": _bilinear_weights}
+
+
+def coupling_weights(x, y, x_edges, y_edges, scheme="cell"):
+    """The cells a particle exchanges momentum with and their weights, shape
+    (n, 4) each, by the scheme of COUPLING_WEIGHTS (unused places weight 0).
+    The gas value at a particle is sum_k w_k value[cell_k]; its reaction
+    goes to the same cells, w_k F / V_cell each. Cells are numbered i + nx j."""
+    if scheme not in COUPLING_WEIGHTS:
+        raise ValueError(f"unknown scheme {scheme!r}; known: {', '.join(COUPLING_WEIGHTS)}")
+    x = np.asarray(x, float).ravel()
+    y = np.asarray(y, float).ravel()
+    cells = np.zeros((x.size, 4), int)
+    weights = np.zeros((x.size, 4))
+    COUPLING_WEIGHTS[scheme](x, y, np.asarray(x_edges, float), np.asarray(y_edges, float), cells, weights)
     return cells, weights
 
 
