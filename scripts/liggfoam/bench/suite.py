@@ -319,6 +319,14 @@ def run_suite(bench_dir: Path, *, dem_steps: int = 2000, repeats: int = 3, dpmfo
     return results
 
 
+def _by_coupled_run(title: str, what: str, columns: list[dict]) -> list[str]:
+    """A table of seconds by part (the first column's), one column per
+    coupled run: initial lockstep and overlapped, full flow the same."""
+    lines = ["", title, "", f"| {what} | initial, lockstep | overlapped | full flow, lockstep | overlapped |",
+             "|---|---:|---:|---:|---:|"]
+    return lines + [f"| {k} | " + " | ".join(f"{c.get(k, 0.0):.3f}" for c in columns) + " |" for k in columns[0]]
+
+
 def markdown(results: dict) -> str:
     case, states, ff = results["case"], results["states"], results["full_flow_state"]
     init, full = states["initial"], states["full_flow"]
@@ -352,18 +360,11 @@ def markdown(results: dict) -> str:
                   f"Full case 1 (0.625 s) projected from it: {minutes['coupled_overlapped']:.1f} min overlapped, "
                   f"{minutes['coupled']:.1f} min lockstep; liggghts-pcdd alone {minutes['liggghts_pcdd']:.1f} min, "
                   f"stock LIGGGHTS {minutes['stock_liggghts']:.1f} min."]
-    lines += ["", "Where the DEM loop of the coupled runs goes [s]:", "",
-              "| part | initial, lockstep | overlapped | full flow, lockstep | overlapped |", "|---|---:|---:|---:|---:|"]
-    lines += [f"| {k} | {v:.3f} | " + " | ".join(f"{st['dem_profile'][sched].get(k, 0.0):.3f}" for st, sched in
-                                                 ((init, "coupled_overlapped"), (full, "coupled"),
-                                                  (full, "coupled_overlapped"))) + " |"
-              for k, v in init["dem_profile"]["coupled"].items()]
-    lines += ["", "pcddFoam's phases in the coupled runs [s]:", "",
-              "| phase | initial, lockstep | overlapped | full flow, lockstep | overlapped |", "|---|---:|---:|---:|---:|"]
-    lines += [f"| {k} | {v:.3f} | " + " | ".join(f"{st[which]['cfd'].get(k, 0.0):.3f}" for st, which in
-                                                 ((init, "coupled_overlapped_phases"), (full, "coupled_phases"),
-                                                  (full, "coupled_overlapped_phases"))) + " |"
-              for k, v in init["coupled_phases"]["cfd"].items()]
+    runs = ((init, "coupled"), (init, "coupled_overlapped"), (full, "coupled"), (full, "coupled_overlapped"))
+    lines += _by_coupled_run("Where the DEM loop of the coupled runs goes [s]:", "part",
+                             [st["dem_profile"][name] for st, name in runs])
+    lines += _by_coupled_run("pcddFoam's phases in the coupled runs [s]:", "phase",
+                             [st[f"{name}_phases"]["cfd"] for st, name in runs])
     lines += ["", f"pcddFoam alone {results['pcddfoam_alone']}.", ""]
     scale = results.get("scaling")
     if scale:
