@@ -7,12 +7,16 @@ choice: tests/test_drag_family.py."""
 from __future__ import annotations
 
 import json
+import os
+from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
+from liggfoam.base import paths
+from liggfoam.base.mpi import run_mpi
 from liggfoam.models import drag
 from liggfoam.models import kernels as k
 from liggfoam.inputs.liggghts_pieces import Material, create_particles, header, pseudo_2d
@@ -189,3 +193,29 @@ def test_gas_from_a_cell_file(tmp_path):
     cells = np.clip((x // dx).astype(int), 0, nx - 1) + nx * np.clip((y // dy).astype(int), 0, ny - 1)
     np.testing.assert_array_equal(got[:, 3], eps_cells[cells])
     np.testing.assert_allclose(got[:, 4], -12.5, rtol=1e-14)  # bilinear weights sum to 1
+
+
+@pytest.mark.skipif("avx2" not in Path("/proc/cpuinfo").read_text(), reason="the processor has no AVX2")
+def test_the_kernel_sums_four_pairs_at_a_time_give_the_same_bits(tmp_path):
+    """The PCDD sums take four pairs at a time where the processor has AVX2,
+    two (SSE2) or one elsewhere; the same operations in the same order and
+    fixed-point sums make them the same bits. Case 1's initial riser (8230
+    particles, about nine listed partners each), eps_i and the drag after
+    16 steps, written to 17 digits, both ways."""
+    from liggfoam.bench.dem_steps import dem_input
+    from liggfoam.inputs.liggghts_pieces import Material
+
+    script = dem_input(True, True, 16, Material()).replace(
+        "run             16", "dump            d all custom 16 eps.txt id f_drag[1] f_drag[2] f_drag[3]\n"
+                              'dump_modify     d format "%d %.17g %.17g %.17g"\nrun             16')
+    texts = {}
+    for path, env in (("avx2", {}), ("scalar", {"LIGGFOAM_SCALAR_SUMS": "1"})):
+        folder = tmp_path / path
+        folder.mkdir()
+        (folder / "in.liggghts").write_text(script)
+        code = run_mpi(1, [str(paths.executable("liggghts-pcdd")), "-in", "in.liggghts", "-log", "none"], cwd=folder,
+                       log=folder / "log", env={**os.environ, **env})
+        assert code == 0, (folder / "log").read_text()[-2000:]
+        texts[path] = (folder / "eps.txt").read_text()
+    assert texts["avx2"].count("\n") > 8230
+    assert texts["avx2"] == texts["scalar"]

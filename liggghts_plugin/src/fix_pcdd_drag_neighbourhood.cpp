@@ -21,6 +21,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <tuple>
 
 #include "atom.h"
@@ -34,6 +35,10 @@
 
 #ifdef __SSE2__
 #include <emmintrin.h>
+#endif
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#define LIGGFOAM_AVX2_PAIRS 1
 #endif
 
 using namespace LAMMPS_NS;
@@ -50,6 +55,64 @@ inline std::int64_t fixed(double value) { return static_cast<std::int64_t>(value
 // Every pair's distance by this one expression (not hypot, which rounds
 // differently): a pair gives the same term whichever path pairs it.
 inline double distance(double dx, double dy) { return std::sqrt(dx * dx + dy * dy); }
+
+#ifdef LIGGFOAM_AVX2_PAIRS
+// max(v, 0)^5, as the scalar kernel shape's positive_part and powers.
+__attribute__((target("avx2"))) inline __m256d positive_fifth_power(__m256d v, __m256d zero) {
+  v = _mm256_max_pd(v, zero);
+  const __m256d v2 = _mm256_mul_pd(v, v);
+  return _mm256_mul_pd(_mm256_mul_pd(v2, v2), v);
+}
+
+// Four pairs at a time where the processor has AVX2 (chosen at run time;
+// the build's baseline is SSE2): the operations of the two-at-a-time and
+// scalar loops in the same order (IEEE mul, add, sqrt, max; no fused
+// multiply-add), so the same bits, and the fixed-point sums do not depend
+// on the order of their terms. Returns the first pair left undone.
+__attribute__((target("avx2"))) int kernel_pairs_avx2(int k, int end, const int *partner, const double *px,
+                                                      const double *py, const double *prad, const double *fa,
+                                                      const double *penalty, double xa, double ya, double ra,
+                                                      double fa_a, double pen_a, double inv_h, double guard,
+                                                      std::int64_t &sum_a, std::int64_t *sum, double &excess_a) {
+  const __m256d vxa = _mm256_set1_pd(xa), vya = _mm256_set1_pd(ya), vinv_h = _mm256_set1_pd(inv_h);
+  const __m256d zero = _mm256_setzero_pd(), three = _mm256_set1_pd(3.0), two = _mm256_set1_pd(2.0),
+                one = _mm256_set1_pd(1.0), six = _mm256_set1_pd(6.0), fifteen = _mm256_set1_pd(15.0);
+  const __m256d vra = _mm256_set1_pd(ra), vguard = _mm256_set1_pd(guard), vpen_a = _mm256_set1_pd(pen_a);
+  __m256d vexcess = _mm256_set1_pd(excess_a);
+  for (; k + 3 < end; k += 4) {
+    // Four loads each rather than a gather instruction (microcoded and
+    // slower on several processors).
+    const int b0 = partner[k], b1 = partner[k + 1], b2 = partner[k + 2], b3 = partner[k + 3];
+    const __m256d dx = _mm256_sub_pd(vxa, _mm256_set_pd(px[b3], px[b2], px[b1], px[b0]));
+    const __m256d dy = _mm256_sub_pd(vya, _mm256_set_pd(py[b3], py[b2], py[b1], py[b0]));
+    const __m256d r = _mm256_sqrt_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)));
+    const __m256d q = _mm256_mul_pd(r, vinv_h);
+    const __m256d w = _mm256_add_pd(_mm256_sub_pd(positive_fifth_power(_mm256_sub_pd(three, q), zero),
+                                                  _mm256_mul_pd(six, positive_fifth_power(_mm256_sub_pd(two, q), zero))),
+                                    _mm256_mul_pd(fifteen, positive_fifth_power(_mm256_sub_pd(one, q), zero)));
+    alignas(32) double wk[4];
+    _mm256_store_pd(wk, w);
+    sum_a += fixed(wk[0] * fa[b0]) + fixed(wk[1] * fa[b1]) + fixed(wk[2] * fa[b2]) + fixed(wk[3] * fa[b3]);
+    sum[b0] += fixed(wk[0] * fa_a);
+    sum[b1] += fixed(wk[1] * fa_a);
+    sum[b2] += fixed(wk[2] * fa_a);
+    sum[b3] += fixed(wk[3] * fa_a);
+    const __m256d contact = _mm256_add_pd(vra, _mm256_set_pd(prad[b3], prad[b2], prad[b1], prad[b0]));
+    const __m256d e = _mm256_add_pd(
+        _mm256_add_pd(_mm256_sub_pd(_mm256_sub_pd(contact, r), _mm256_mul_pd(vguard, contact)), vpen_a),
+        _mm256_set_pd(penalty[b3], penalty[b2], penalty[b1], penalty[b0]));
+    vexcess = _mm256_max_pd(vexcess, e);
+  }
+  alignas(32) double ek[4];
+  _mm256_store_pd(ek, vexcess);
+  excess_a = std::max(std::max(ek[0], ek[1]), std::max(ek[2], ek[3]));
+  return k;
+}
+
+// LIGGFOAM_SCALAR_SUMS set: the SSE2 and scalar loops alone (a test compares
+// the two paths' bits).
+const bool HAS_AVX2 = __builtin_cpu_supports("avx2") && std::getenv("LIGGFOAM_SCALAR_SUMS") == nullptr;
+#endif
 
 }  // namespace
 
@@ -297,6 +360,11 @@ std::vector<double> FixPcddDrag::kernel_sums(Mirror mirror, double *virtual_coun
     double excess_a = -HUGE_VAL;
     int k = l.first[a];
     const int end = l.first[a + 1];
+#ifdef LIGGFOAM_AVX2_PAIRS
+    if (HAS_AVX2)
+      k = kernel_pairs_avx2(k, end, partner, px, py, prad, fa, penalty, xa, ya, ra, fa_a, pen_a, inv_h, guard, sum_a,
+                            sum, excess_a);
+#endif
 #ifdef __SSE2__
     // Two pairs at a time: the same operations in the same order as the
     // scalar loop below (IEEE mul, add, sqrt, max), so the same bits.
@@ -305,7 +373,7 @@ std::vector<double> FixPcddDrag::kernel_sums(Mirror mirror, double *virtual_coun
       const __m128d zero = _mm_setzero_pd(), three = _mm_set1_pd(3.0), two = _mm_set1_pd(2.0),
                     one = _mm_set1_pd(1.0), six = _mm_set1_pd(6.0), fifteen = _mm_set1_pd(15.0);
       const __m128d vra = _mm_set1_pd(ra), vguard = _mm_set1_pd(guard), vpen_a = _mm_set1_pd(pen_a);
-      __m128d vexcess = _mm_set1_pd(-HUGE_VAL);
+      __m128d vexcess = _mm_set1_pd(excess_a);
       auto p5 = [zero](__m128d v) {
         v = _mm_max_pd(v, zero);
         const __m128d v2 = _mm_mul_pd(v, v);
@@ -331,7 +399,7 @@ std::vector<double> FixPcddDrag::kernel_sums(Mirror mirror, double *virtual_coun
       }
       double ek[2];
       _mm_storeu_pd(ek, vexcess);
-      excess_a = std::max(ek[0], ek[1]);
+      excess_a = std::max(ek[0], ek[1]);  // with the AVX2 part's, if any
     }
 #endif
     for (; k < end; ++k) {
