@@ -8,6 +8,8 @@ from pathlib import Path
 import numpy as np
 
 _NUMBER = r"[-+0-9.eE]+"
+#: A "name = number" pair of a solver log line.
+_ASSIGNMENT = re.compile(rf"(\w[\w/]*)\s*=\s*({_NUMBER})")
 
 
 def _field_block(text: str, start: int) -> tuple[np.ndarray, int]:
@@ -90,19 +92,23 @@ def time_folders(case_dir: Path, *, decomposed: bool = False) -> list[tuple[floa
     return out
 
 
+def _record(line: str, key: str) -> dict[str, float]:
+    """The 'name = number' pairs of a 'key: ...' log line."""
+    return {k: float(v) for k, v in _ASSIGNMENT.findall(line[len(key) + 1:])}
+
+
 def step_log_records(lines, key: str) -> tuple[np.ndarray, list[dict[str, float]]]:
     """The 'key: a = 1 b = 2 ...' lines of a solver log (an iterable of its
     lines: a file or text.splitlines()), each with the time of its step (the
     'Time = t' line before it), in time order; a line before any step is
     left out, and where a continued run's log repeats a step the last line
     of that time wins."""
-    pattern = re.compile(rf"(\w[\w/]*)\s*=\s*({_NUMBER})")
     by_time, now = {}, None
     for line in lines:
         if line.startswith("Time = "):
             now = float(line.split()[2])
         elif now is not None and line.startswith(key + ":"):
-            by_time[now] = {k: float(v) for k, v in pattern.findall(line[len(key) + 1:])}
+            by_time[now] = _record(line, key)
     order = sorted(by_time)
     return np.array(order, float), [by_time[t] for t in order]
 
@@ -118,9 +124,4 @@ def read_step_log_records(log: Path, key: str) -> tuple[np.ndarray, list[dict[st
 
 def read_log_records(log: Path, key: str) -> list[dict[str, float]]:
     """Every 'key: a = 1 b = 2 ...' line of a solver log as a dict of floats."""
-    records = []
-    pattern = re.compile(rf"(\w[\w/]*)\s*=\s*({_NUMBER})")
-    for line in Path(log).read_text().splitlines():
-        if line.startswith(key + ":"):
-            records.append({k: float(v) for k, v in pattern.findall(line[len(key) + 1:])})
-    return records
+    return [_record(line, key) for line in Path(log).read_text().splitlines() if line.startswith(key + ":")]

@@ -10,7 +10,7 @@ from dataclasses import fields
 from typing import TYPE_CHECKING
 
 from ..models import contact
-from .gas_options import pressure_solver_problems
+from .gas_options import pressure_solver_problems, probe_problems, step_problems
 
 if TYPE_CHECKING:
     from .case import RunCase
@@ -50,10 +50,7 @@ def _option_problems(case: RunCase) -> list[str]:
 
 
 def _consistency_problems(case: RunCase) -> list[str]:
-    out = []
-    ratio = case.cfd_dt / case.dem_dt
-    if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-9 * ratio:
-        out.append(f"cfd_dt: {case.cfd_dt} s is not a whole multiple of dem_dt {case.dem_dt} s")
+    out = step_problems(case.cfd_dt, case.dem_dt)
     if round(case.end_time / case.cfd_dt) < 1:
         out.append(f"end_time: {case.end_time} s is shorter than one CFD step ({case.cfd_dt} s)")
     elif abs(case.end_time / case.cfd_dt - round(case.end_time / case.cfd_dt)) > 1e-6:
@@ -87,10 +84,7 @@ def _consistency_problems(case: RunCase) -> list[str]:
     if not case.packing_bottom < fill - case.diameter:
         out.append(f"packing_bottom: {case.packing_bottom!r} m is not at least a diameter below the packing's "
                    f"top ({fill} m)")
-    half_cell = case.height / case.ny / 2
-    if case.probe_every and not half_cell <= case.probe_height <= case.height - half_cell:
-        out.append(f"probe_height: {case.probe_height} m is not inside the riser (0, {case.height}) "
-                   "by half a cell")
+    out += probe_problems(case.probe_every, case.probe_height, case.height, case.ny)
     if case.feed_zone_height > 0 and case.feed_zone_height < case.diameter:
         out.append(f"feed_zone_height: {case.feed_zone_height} m is lower than a particle")
     if case.feed_zone_height > case.height:

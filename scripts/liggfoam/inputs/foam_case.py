@@ -77,13 +77,8 @@ class _GasCaseBehaviour:
         out += gas_options.pressure_solver_problems(self.pressure_solver, self.riser, self.cfd_ranks)
         if self.cfd_dt > self.end_time:
             out.append(f"cfd_dt: {self.cfd_dt} is longer than end_time {self.end_time}")
-        ratio = self.cfd_dt / self.dem_dt
-        if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-9 * ratio:
-            out.append(f"cfd_dt: {self.cfd_dt} s is not a whole multiple of dem_dt {self.dem_dt} s")
-        half = self.height / self.ny / 2
-        if self.probe_every and not half <= self.probe_height <= self.height - half:
-            out.append(f"probe_height: {self.probe_height} m must lie in the riser, one half cell from its ends")
-        return out
+        out += gas_options.step_problems(self.cfd_dt, self.dem_dt)
+        return out + gas_options.probe_problems(self.probe_every, self.probe_height, self.height, self.ny)
 
     def validate(self) -> None:
         issues = self.problems()
@@ -102,14 +97,12 @@ class _GasCaseBehaviour:
             if f.name in _STOOD_IN_FOR:
                 continue
             value = getattr(self, f.name)
-            if isinstance(value, bool):
-                value = "true" if value else "false"
-            elif isinstance(value, str):
+            if isinstance(value, str):
                 value = foam_name(value) if f.metadata["allowed"].choices else f'"{value}"'
             entries[foam_name(f.name)] = value
         for entry, (_, derive) in DERIVED_ENTRIES.items():
             entries[entry] = derive(self)
-        lines = [f"{key:<22}{value if isinstance(value, str) else repr(value)};" for key, value in entries.items()]
+        lines = [f"{key:<22}{_foam_value(value)};" for key, value in entries.items()]
         return "\n".join(lines) + "\n"
 
 
@@ -118,7 +111,7 @@ class _GasCaseBehaviour:
 DERIVED_ENTRIES = {
     "gravityY": ("gravity", lambda gas: -gas.gravity),  # gravity acts in -y
     "pSolver": ("pressure_solver", lambda gas: gas.pressure_solver_name),
-    "periodicY": (None, lambda gas: "true" if gas.riser == "periodic" else "false"),
+    "periodicY": (None, lambda gas: gas.riser == "periodic"),
 }
 _STOOD_IN_FOR = {name for name, _ in DERIVED_ENTRIES.values() if name}
 
@@ -131,6 +124,14 @@ GasCase = make_dataclass(
      if f.name in TABLE_FIELDS] + _OWN_FIELDS,
     bases=(_GasCaseBehaviour,), frozen=True)
 GasCase.__module__ = __name__
+
+
+def _foam_value(value) -> str:
+    """A dictionary value: a switch as true or false, a word (already spelt)
+    as it is, a number as Python's repr (every digit)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return value if isinstance(value, str) else repr(value)
 
 
 def foam_name(text: str) -> str:
@@ -190,8 +191,7 @@ def write_case(case_dir: Path, case: GasCase, *, force: bool = False) -> Path:
 
 
 def write_parameters(case_dir: Path, case: GasCase) -> Path:
-    """The case's system/caseParameters (every input the gas side reads):
-    also how a run extended or branched at a checkpoint gets its new ones."""
+    """The case's system/caseParameters (every input the gas side reads)."""
     path = Path(case_dir) / "system" / "caseParameters"
     path.write_text(_HEADER + case.dictionary())
     return path

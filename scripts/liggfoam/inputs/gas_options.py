@@ -52,6 +52,24 @@ def pressure_solver_problems(pressure_solver: str, riser: str, cfd_ranks) -> lis
     return []
 
 
+def step_problems(cfd_dt: float, dem_dt: float) -> list[str]:
+    """A CFD step that is not a whole number of DEM steps (one exchange
+    each), for a coupled run's inputs and the gas case alone."""
+    ratio = cfd_dt / dem_dt
+    if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-9 * ratio:
+        return [f"cfd_dt: {cfd_dt} s is not a whole multiple of dem_dt {dem_dt} s"]
+    return []
+
+
+def probe_problems(probe_every: int, probe_height: float, height: float, ny: int) -> list[str]:
+    """Porosity probes (when on) whose row is not inside the riser by half a
+    cell, for a coupled run's inputs and the gas case alone."""
+    half_cell = height / ny / 2
+    if probe_every and not half_cell <= probe_height <= height - half_cell:
+        return [f"probe_height: {probe_height} m is not inside the riser (0, {height}) by half a cell"]
+    return []
+
+
 def uses_direct_solver(pressure_solver: str, riser: str, cfd_ranks: int) -> bool:
     """Whether the pressure corrections go to the direct solver (auto: on
     one rank of an open riser)."""
