@@ -109,9 +109,15 @@ __attribute__((target("avx2"))) int kernel_pairs_avx2(int k, int end, const int 
   return k;
 }
 
-// LIGGFOAM_SCALAR_SUMS set: the SSE2 and scalar loops alone (a test compares
-// the two paths' bits).
-const bool HAS_AVX2 = __builtin_cpu_supports("avx2") && std::getenv("LIGGFOAM_SCALAR_SUMS") == nullptr;
+// Whether to take the AVX2 path: the processor has it and LIGGFOAM_SCALAR_SUMS
+// is not set (then the SSE2 and scalar loops alone: a test compares the two
+// paths' bits). Asked once, while the program's statics are made, which may
+// be before libgcc has probed the processor: hence __builtin_cpu_init.
+bool avx2_pairs_wanted() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2") && std::getenv("LIGGFOAM_SCALAR_SUMS") == nullptr;
+}
+const bool HAS_AVX2 = avx2_pairs_wanted();
 #endif
 
 }  // namespace
