@@ -42,13 +42,18 @@ target_include_directories(liggghts-pcdd SYSTEM PRIVATE ${LIGGGHTS_INCLUDE_DIR})
 target_include_directories(liggghts-pcdd PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../coupling/include)
 # -fno-math-errno: sqrt in the neighbourhood and drag loops is one
 # instruction, without a check and call for errno (nothing reads it).
-target_compile_options(liggghts-pcdd PRIVATE -Wall -Wextra -Wno-unused-parameter -fno-math-errno)
+# -ffp-contract=off: no fused multiply-adds, which the AVX-512 versions of
+# the batch loops could otherwise use, so that every version of a loop
+# rounds as the SSE2 baseline does (the same bits on every processor).
+set(LIGGFOAM_PLUGIN_FLAGS -Wall -Wextra -Wno-unused-parameter -fno-math-errno -ffp-contract=off)
+target_compile_options(liggghts-pcdd PRIVATE ${LIGGFOAM_PLUGIN_FLAGS})
 target_link_libraries(liggghts-pcdd PRIVATE ${LIGGGHTS_LIBRARY} MPI::MPI_CXX)
 set_target_properties(liggghts-pcdd PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${LIGGFOAM_BIN_DIR}")
 
 # Test harness: the drag family alone, checked against the reference kernels by pytest.
 add_executable(drag_law_check tests/drag_law_check.cpp ${DRAG_SOURCES})
 target_include_directories(drag_law_check PRIVATE src)
+target_compile_options(drag_law_check PRIVATE ${LIGGFOAM_PLUGIN_FLAGS})
 set_target_properties(drag_law_check PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/../build/tests")
 
 # Test harness: the C++ protocol code, checked against the Python one by pytest.

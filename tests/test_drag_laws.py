@@ -13,6 +13,7 @@ import pytest
 
 from liggfoam.base import paths
 from liggfoam.coupling.vectors import VECTORS_DIR
+from liggfoam.models import drag
 
 
 VECTORS = json.loads((VECTORS_DIR / "drag.json").read_text())
@@ -61,3 +62,39 @@ def test_reynolds_power_cache_matches_the_exact_law(model):
         dtype=float) for flag in ([], ["--cache"]))
     np.testing.assert_allclose(cached[:, :2], exact[:, :2], rtol=1e-12, atol=0)
     assert np.mean(cached[:, 1] != exact[:, 1]) > 0.25, "the series should serve many steps (its round-off differs)"
+
+
+@pytest.mark.parametrize("law", list(drag.LAWS))
+def test_batch_loop_gives_the_particle_loops_bits(law):
+    """fix pcdd/drag evaluates a step's particles as one batch through the
+    law's batch loop (DragLaw::forces: vectorised where the law has one);
+    37 particles over 120 steps, each with its own Re^p cache, slips that
+    drift by 0.01-0.3 % a step (the series serves), jump by 5-20 % now and
+    then (pow renews the cache), reverse, and one at rest: every force
+    equals the particle-by-particle path's to the last bit."""
+    rng = np.random.default_rng(11)
+    particles, steps = 37, 120
+    speed = rng.uniform(0.02, 3.0, particles)
+    angle = rng.uniform(0.0, 2.0 * np.pi, particles)
+    rows = []
+    for _ in range(steps):
+        speed = speed * (1.0 + rng.choice([-1.0, 1.0], particles) * rng.uniform(1e-4, 3e-3, particles))
+        jump = rng.random(particles) < 0.03
+        speed = np.where(jump, speed * rng.uniform(1.05, 1.2, particles), speed)
+        speed[0] = 0.0
+        angle = np.where(rng.random(particles) < 0.01, angle + np.pi, angle)
+        eps = 0.5 + 0.45 * np.abs(np.sin(angle))
+        rows += [f"{law} 5.4e-05 1.28 1.7e-05 {float(s * np.cos(a))!r} {float(s * np.sin(a))!r} 0.0 0.0 0.0 0.0 "
+                 f"{float(e)!r}\n" for s, a, e in zip(speed, angle, eps)]
+    text = "".join(rows)
+    exe = paths.ROOT / "build" / "tests" / "drag_law_check"
+    run = lambda *flags: subprocess.run([str(exe), *flags], input=text, capture_output=True, text=True,
+                                        check=True).stdout.splitlines()
+    one_by_one, batched, exact = run("--cache", "--particles", str(particles)), run("--batch", str(particles)), run()
+    assert len(batched) == len(one_by_one) == particles * steps
+    differing = [k for k, (a, b) in enumerate(zip(one_by_one, batched)) if a != b]
+    assert not differing, f"{len(differing)} forces differ, first at line {differing[0]}: " \
+                          f"{one_by_one[differing[0]]} vs {batched[differing[0]]}"
+    if law in ("study", "wen-yu", "wen-yu-total", "gidaspow"):  # the laws with a Re^p
+        served = np.mean([a != b for a, b in zip(one_by_one, exact)])
+        assert 0.2 < served < 0.95, f"both the cache's series and pow should serve ({served:.2f} by the series)"

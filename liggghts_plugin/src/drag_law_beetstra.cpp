@@ -32,6 +32,6 @@ void force(const double slip[3], const DragFactors &k, double d_p, const GasProp
 
 }  // namespace
 
-const DragLaw beetstra_drag_law{"beetstra", "eps, |u-v|", &prepare, &force};
+const DragLaw beetstra_drag_law{"beetstra", "eps, |u-v|", &prepare, &force, nullptr};
 
 }  // namespace liggfoam

@@ -32,6 +32,44 @@ double reynolds_power(double re, double *cache) {
   return value;
 }
 
+// A batch loop's versions for the processor at hand, chosen when the
+// program starts (the build's baseline is SSE2). Each is the same
+// operations lane by lane: the plugin is compiled without fused
+// multiply-adds (-ffp-contract=off), so every version gives the same bits.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define LIGGFOAM_BATCH_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define LIGGFOAM_BATCH_CLONES
+#endif
+
+// Re^P over a batch, as reynolds_power gives it particle by particle: first
+// the cached series for every particle (a loop that vectorises), which is
+// the value wherever its reference holds; then, where it does not and Re >
+// 0, pow and a renewed cache. re, x: room for n each; power: Re^P out.
+template <int Numerator, int Denominator>
+LIGGFOAM_BATCH_CLONES void reynolds_series(int n, const double *__restrict re, const double *__restrict inverse,
+                                           const double *__restrict reference, double *__restrict power) {
+  constexpr double p = static_cast<double>(Numerator) / Denominator;
+  constexpr double c1 = p, c2 = c1 * (p - 1.0) / 2.0, c3 = c2 * (p - 2.0) / 3.0, c4 = c3 * (p - 3.0) / 4.0;
+  for (int i = 0; i < n; ++i) {
+    const double x = re[i] * inverse[i] - 1.0;
+    power[i] = reference[i] * (1.0 + x * (c1 + x * (c2 + x * (c3 + x * c4))));
+  }
+}
+
+template <int Numerator, int Denominator>
+void reynolds_powers(int n, const double *re, double *const cache[RE_CACHE_SIZE], double *power) {
+  constexpr double p = static_cast<double>(Numerator) / Denominator;
+  double *inverse = cache[RE_INVERSE_REFERENCE], *reference = cache[RE_REFERENCE_POWER];
+  reynolds_series<Numerator, Denominator>(n, re, inverse, reference, power);
+  for (int i = 0; i < n; ++i) {
+    if (!(re[i] > 0.0) || std::fabs(re[i] * inverse[i] - 1.0) <= 5e-3) continue;
+    power[i] = std::pow(re[i], p);
+    inverse[i] = 1.0 / re[i];
+    reference[i] = power[i];
+  }
+}
+
 // C_d |u-v| of Schiller and Naumann at Re = eps rho |u-v| d_p / mu:
 // 24 mu / (eps rho d_p) (1 + 0.15 Re^0.687) below Re = 1000, 0.44 |u-v| above.
 inline double schiller_naumann_cd_speed(double speed, double eps, double d_p, const GasProperties &gas,

@@ -30,6 +30,6 @@ void force(const double slip[3], const DragFactors &k, double d_p, const GasProp
 
 }  // namespace
 
-const DragLaw di_felice_drag_law{"di-felice", "eps, |u-v|", &prepare, &force};
+const DragLaw di_felice_drag_law{"di-felice", "eps, |u-v|", &prepare, &force, nullptr};
 
 }  // namespace liggfoam

@@ -30,6 +30,6 @@ void force(const double slip[3], const DragFactors &k, double d_p, const GasProp
 
 }  // namespace
 
-const DragLaw gidaspow_drag_law{"gidaspow", "eps, |u-v|", &prepare, &force};
+const DragLaw gidaspow_drag_law{"gidaspow", "eps, |u-v|", &prepare, &force, nullptr};
 
 }  // namespace liggfoam

@@ -28,8 +28,44 @@ void force(const double slip[3], const DragFactors &k, double d_p, const GasProp
   for (int c = 0; c < 3; ++c) out[c] = scale * slip[c];
 }
 
+// force() over a batch: the speed and Re, Re^-0.313, then the scale and
+// the force, each pass a loop that vectorises.
+LIGGFOAM_BATCH_CLONES void speeds(int n, const double *__restrict sx, const double *__restrict sy,
+                                  const double *__restrict sz, const double *__restrict d_p, double density,
+                                  double viscosity, double *__restrict speed, double *__restrict re) {
+  for (int i = 0; i < n; ++i) {
+    speed[i] = std::sqrt(sx[i] * sx[i] + sy[i] * sy[i] + sz[i] * sz[i]);
+    re[i] = density * speed[i] * d_p[i] / viscosity;
+  }
+}
+
+LIGGFOAM_BATCH_CLONES void scaled(int n, const double *__restrict a, const double *__restrict b,
+                                  const double *__restrict d_p, const double *__restrict speed,
+                                  const double *__restrict re, const double *__restrict power, double density,
+                                  double viscosity, const double *__restrict sx, const double *__restrict sy,
+                                  const double *__restrict sz, double *__restrict fx, double *__restrict fy,
+                                  double *__restrict fz) {
+  for (int i = 0; i < n; ++i) {
+    const double d = d_p[i];
+    const double linear = M_PI / 8.0 * d * viscosity * a[i];
+    const double inertial = M_PI / 8.0 * d * d * density * speed[i] * b[i] * power[i];
+    const double scale = re[i] > 0.0 ? linear + inertial : linear;
+    fx[i] = scale * sx[i];
+    fy[i] = scale * sy[i];
+    fz[i] = scale * sz[i];
+  }
+}
+
+void force_batch(const DragBatch &batch, const GasProperties &gas) {
+  double *speed = batch.work[0], *re = batch.work[1], *power = batch.work[2];
+  speeds(batch.n, batch.slip[0], batch.slip[1], batch.slip[2], batch.d_p, gas.density, gas.viscosity, speed, re);
+  drag_detail::reynolds_powers<-313, 1000>(batch.n, re, batch.cache, power);
+  scaled(batch.n, batch.a, batch.b, batch.d_p, speed, re, power, gas.density, gas.viscosity, batch.slip[0],
+         batch.slip[1], batch.slip[2], batch.out[0], batch.out[1], batch.out[2]);
+}
+
 }  // namespace
 
-const DragLaw study_drag_law{"study", "eps, |u-v|", &prepare, &force};
+const DragLaw study_drag_law{"study", "eps, |u-v|", &prepare, &force, &force_batch};
 
 }  // namespace liggfoam

@@ -30,7 +30,7 @@ void force(const double slip[3], const DragFactors &k, double d_p, const GasProp
 
 }  // namespace
 
-const DragLaw wen_yu_drag_law{"wen-yu", "eps, |u-v|", &prepare_drag_alone, &force};
-const DragLaw wen_yu_total_drag_law{"wen-yu-total", "eps, |u-v|", &prepare_total_force, &force};
+const DragLaw wen_yu_drag_law{"wen-yu", "eps, |u-v|", &prepare_drag_alone, &force, nullptr};
+const DragLaw wen_yu_total_drag_law{"wen-yu-total", "eps, |u-v|", &prepare_total_force, &force, nullptr};
 
 }  // namespace liggfoam

@@ -37,6 +37,19 @@ enum ReynoldsPowerCache { RE_INVERSE_REFERENCE = 0,  // 1 / Re_ref; 0: none yet
                           RE_REFERENCE_POWER,        // Re_ref^p
                           RE_CACHE_SIZE };
 
+// Particles of one DEM step in structure-of-arrays form, for a law's batch
+// loop: the slip u - v by component, the porosity factors, d_p, the Re^p
+// cache's two values (read and renewed) and the force out. The arrays do
+// not overlap; `work` is room for a law's intermediate values (n each).
+struct DragBatch {
+  int n;
+  const double *slip[3];
+  const double *a, *b, *d_p;
+  double *cache[RE_CACHE_SIZE];
+  double *out[3];
+  double *work[3];
+};
+
 struct DragLaw {
   const char *name;
   const char *needs;  // what it depends on besides the gas and d_p: "eps, |u-v|"
@@ -46,6 +59,12 @@ struct DragLaw {
   // from it (and renews it); without one, from pow.
   void (*force)(const double slip[3], const DragFactors &factors, double d_p, const GasProperties &gas,
                 double *cache, double out[3]);
+  // The same for a batch, written so that it vectorises: per particle the
+  // operations of force(), in its order, so the same bits. nullptr: force()
+  // per particle.
+  void (*force_batch)(const DragBatch &batch, const GasProperties &gas);
+
+  void forces(const DragBatch &batch, const GasProperties &gas) const;
 
   void evaluate(const double slip[3], double eps, double d_p, const GasProperties &gas,
                 double out[3], double *cache = nullptr) const {

@@ -121,6 +121,9 @@ class FixPcddDrag : public LAMMPS_NS::Fix {
   bool gas_from_coupling_ = false;
   int drag_sum_steps_ = 0;
   double **per_atom_ = nullptr;
+  // The drag's batch of a step: the group's atoms, and the law's columns.
+  std::vector<int> batch_atoms_;
+  std::vector<double> batch_columns_;
   double total_drag_[3] = {0, 0, 0};
   bool total_current_ = false;
 
