@@ -116,6 +116,15 @@ def test_unknown_model_is_named(tmp_path):
     assert "unknown model 'ergun' (known: pcdd, pcdd-wenyu, wenyu-cell, gidaspow-cell;" in text
 
 
+def test_the_retired_skin_keyword_says_why(tmp_path):
+    """The kernel sums kept a pair list with a skin; they now bin the
+    particles at every update, and an input that still gives a skin is
+    told so rather than having it ignored."""
+    state = json.loads((VECTORS_DIR / "porosity.json").read_text())
+    text = run_liggghts(tmp_path, _porosity_input(state, "skin 4e-5", 1), expect_failure=True)
+    assert "'skin' is retired: the kernel sums bin the particles afresh at every update" in text
+
+
 def test_ghost_cutoff_too_short_is_refused(tmp_path):
     state = json.loads((VECTORS_DIR / "porosity.json").read_text())
     script = _porosity_input(state, "", 1)  # no 'communicate ... cutoff'
@@ -195,13 +204,18 @@ def test_gas_from_a_cell_file(tmp_path):
     np.testing.assert_allclose(got[:, 4], -12.5, rtol=1e-14)  # bilinear weights sum to 1
 
 
-@pytest.mark.skipif("avx2" not in Path("/proc/cpuinfo").read_text(), reason="the processor has no AVX2")
-def test_the_kernel_sums_four_pairs_at_a_time_give_the_same_bits(tmp_path):
-    """The PCDD sums take four pairs at a time where the processor has AVX2,
-    two (SSE2) or one elsewhere; the same operations in the same order and
-    fixed-point sums make them the same bits. Case 1's initial riser (8230
-    particles, about nine listed partners each), eps_i and the drag after
-    16 steps, written to 17 digits, both ways."""
+def _cpu_flags() -> set[str]:
+    lines = [l for l in Path("/proc/cpuinfo").read_text().splitlines() if l.startswith("flags")]
+    return set(lines[0].split(":", 1)[1].split()) if lines else set()
+
+
+@pytest.mark.skipif("avx2" not in _cpu_flags(), reason="the processor has no AVX2")
+def test_the_kernel_sums_eight_four_or_one_pair_at_a_time_give_the_same_bits(tmp_path):
+    """The PCDD sums take eight pairs at a time where the processor has
+    AVX-512, four with AVX2, one elsewhere; the same operations in the same
+    order and fixed-point sums make them the same bits. Case 1's initial
+    riser (8230 particles), eps_i and the drag after 16 steps, written to 17
+    digits, every way the processor has (LIGGFOAM_SUMS_PATH)."""
     from liggfoam.bench.dem_steps import dem_input
     from liggfoam.inputs.liggghts_pieces import Material
 
@@ -209,7 +223,9 @@ def test_the_kernel_sums_four_pairs_at_a_time_give_the_same_bits(tmp_path):
         "run             16", "dump            d all custom 16 eps.txt id f_drag[1] f_drag[2] f_drag[3]\n"
                               'dump_modify     d format "%d %.17g %.17g %.17g"\nrun             16')
     texts = {}
-    for path, env in (("avx2", {}), ("scalar", {"LIGGFOAM_SCALAR_SUMS": "1"})):
+    ways = ["avx512", "avx2", "scalar"] if {"avx512f", "avx512dq"} <= _cpu_flags() else ["avx2", "scalar"]
+    for path in ways:
+        env = {"LIGGFOAM_SUMS_PATH": path}
         folder = tmp_path / path
         folder.mkdir()
         (folder / "in.liggghts").write_text(script)
@@ -217,5 +233,6 @@ def test_the_kernel_sums_four_pairs_at_a_time_give_the_same_bits(tmp_path):
                        log=folder / "log", env={**os.environ, **env})
         assert code == 0, (folder / "log").read_text()[-2000:]
         texts[path] = (folder / "eps.txt").read_text()
-    assert texts["avx2"].count("\n") > 8230
-    assert texts["avx2"] == texts["scalar"]
+    assert texts["scalar"].count("\n") > 8230
+    for path in ways:
+        assert texts[path] == texts["scalar"], f"the {path} path's sums differ from one pair at a time"

@@ -198,22 +198,21 @@ def test_inserted_particles_get_the_porosity_of_their_neighbourhood(tmp_path):
 
 
 @pytest.mark.parametrize("ranks", [1, 2])
-def test_kept_neighbour_list_gives_the_porosity_of_a_fresh_sum(tmp_path, ranks):
-    # fix pcdd/drag keeps its pair list over updates while the particles move
-    # less than half its skin. Here the gas carries the bed up, the particles
-    # start with random velocities (neighbours part by ~1 um per step against
-    # a 40 um skin), and particles leave and are fed back between builds: at every full update
+def test_binned_sums_give_the_porosity_of_a_fresh_sum(tmp_path, ranks):
+    # fix pcdd/drag bins the particles afresh at every update. Here the gas
+    # carries the bed up, the particles start with random velocities, and
+    # particles leave and are fed back between updates: at every full update
     # eps_i of every particle must equal the reference PCDD porosity of the
-    # positions at that step (1e-12), whether its pairs came from a kept
-    # list, a new one, or the bins that pair particles fed since the build.
+    # positions at that step (1e-12), whichever bins the particles and
+    # their images fell into.
     # The feed acts at the end of a step, after the forces: an update's
     # particles are those dumped at the step before.
     steps = 4000
     script = _riser("mode refill", ranks).replace(
-        "gas uniform 0.0 1.5 0.0 0.0", "gas uniform 0.0 5.0 0.0 0.0 skin 4e-5").replace(
+        "gas uniform 0.0 1.5 0.0 0.0", "gas uniform 0.0 5.0 0.0 0.0").replace(
         f"run             {STEPS}\n",
         # Random in-plane velocities of about 0.5 m/s (LIGGGHTS takes only
-        # seeds from its list of primes): neighbours part by far more than the skin.
+        # seeds from its list of primes): neighbours change between updates.
         "variable        vx atom normal(0.0,0.5,15485863)\nvariable        vy atom normal(0.0,0.5,32452843)\n"
         "velocity        all set v_vx v_vy 0.0 units box\n"
         "dump            all_atoms all custom 1 atoms.dump id x y f_drag[1]\n"
@@ -221,7 +220,6 @@ def test_kept_neighbour_list_gives_the_porosity_of_a_fresh_sum(tmp_path, ranks):
         f"run             {steps}\n")
     text = run_liggghts(tmp_path, script, ranks=ranks)
     lam = float(text.split("fix pcdd/drag: lambda = ")[1].split()[0])
-    builds = int(text.split("neighbour list of the kernel sums built ")[1].split()[0])
     fed = float(thermo_rows(text)[-1][3])
     snapshots = {}
     for block in (tmp_path / "atoms.dump").read_text().split("ITEM: TIMESTEP")[1:]:
@@ -240,10 +238,7 @@ def test_kept_neighbour_list_gives_the_porosity_of_a_fresh_sum(tmp_path, ranks):
         compared += 1
     updates = steps // 8
     assert compared > updates // 2
-    assert fed >= 10, "particles should have been fed back between builds"
-    if ranks == 1:
-        # Rebuilt for the motion (more than a few times) but kept over most updates.
-        assert 5 <= builds <= updates // 2, f"{builds} builds over {updates} updates"
+    assert fed >= 10, "particles should have been fed back between updates"
 
 
 # --- A particle above the outlet waits for LIGGGHTS's re-neighbouring ---

@@ -111,9 +111,8 @@ void FixPcddDrag::parse_keywords(int narg, char **arg, GasSpec &gas) {
       }
       iarg += 2;
     } else if (key == "skin") {
-      need(iarg, 1, key);
-      list_.skin = positive(force->numeric(FLERR, arg[iarg + 1]), key);
-      iarg += 2;
+      error->all(FLERR, "fix pcdd/drag: 'skin' is retired: the kernel sums bin the particles afresh at every "
+                        "update and keep no pair list");
     } else if (key == "every") {
       need(iarg, 1, key);
       every_ = force->inumeric(FLERR, arg[iarg + 1]);
@@ -163,7 +162,7 @@ void FixPcddDrag::parse_keywords(int narg, char **arg, GasSpec &gas) {
       }
     } else {
       error->all(FLERR, (style + ": unknown keyword '" + key +
-                         "' (known: model, law, porosity, correction, rho_g, mu_g, h, lambda, eps_min, every, skin, "
+                         "' (known: model, law, porosity, correction, rho_g, mu_g, h, lambda, eps_min, every, "
                          "mirror, max_overlap, domain, gas)").c_str());
     }
   }
@@ -234,14 +233,6 @@ int FixPcddDrag::setmask() { return POST_FORCE | POST_RUN; }
 
 void FixPcddDrag::post_run() {
   liggfoam::report_timers(lmp, "pcdd/drag", {{"neighbourhood", &neighbourhood_timer_}, {"drag", &drag_timer_}});
-  if (comm->me == 0) {
-    char msg[160];
-    std::snprintf(msg, sizeof msg, "fix pcdd/drag: neighbour list of the kernel sums built %ld times (skin %g m)\n",
-                  list_.builds, list_.skin);
-    if (screen) std::fputs(msg, screen);
-    if (logfile) std::fputs(msg, logfile);
-  }
-  list_.builds = 0;
 }
 
 double FixPcddDrag::largest_radius() const {

@@ -127,8 +127,12 @@ class FixPcddDrag : public LAMMPS_NS::Fix {
   double total_drag_[3] = {0, 0, 0};
   bool total_current_ = false;
 
-  // The neighbourhood (fix_pcdd_drag_neighbourhood.cpp): a Verlet list of
-  // the pairs within the kernel's reach plus a skin, kept over updates.
+  // The neighbourhood (fix_pcdd_drag_neighbourhood.cpp): at every update
+  // the particles and their images are binned afresh in bins half the
+  // kernel's reach wide, and each is paired with the slots of three
+  // contiguous runs of bins (the rest of its row's next two bins, and five
+  // bins of each of the two rows above): no pair list to build or keep, and
+  // loops over contiguous memory.
   // Mirrored across a wall (left, right, bottom), or one period up or down
   // (a y-periodic box: the particles beyond the seam); 0: the particle.
   enum Image { IMAGE_LEFT = 1, IMAGE_RIGHT = 2, IMAGE_BOTTOM = 4, IMAGE_UP = 8, IMAGE_DOWN = 16 };
@@ -138,51 +142,26 @@ class FixPcddDrag : public LAMMPS_NS::Fix {
   // LIGGGHTS's periodic ghosts (the same particles) are left out.
   bool periodic_y_ = false;
   int member_source_count() const;  // local + ghost atoms, or local only when periodic
-  struct FreshMember {  // a particle (or image) inserted since the list's build
-    double x, y, radius, fixed_area;
-    int atom;  // -1 for an image
-  };
-  struct NeighbourList {
-    bool valid = false;
-    Mirror mirror = Mirror::none;
-    double skin = -1.0;                 // [m]; < 0: skin_fraction_ of the reach at the first update
-    LAMMPS_NS::bigint neighbour_builds = -1;  // LIGGGHTS's neighbor->ncalls at the build
-    long builds = 0;
-    // Bins of the build (reach + skin wide), also used to pair new members.
+  struct SweepBins {
     double lo[2] = {0, 0}, bin_size = 1.0;
     int nbx = 1, nby = 1;
-    std::vector<int> start;
-    int bin_of(double x, double y) const {
-      const int bx = std::clamp(static_cast<int>(std::floor((x - lo[0]) / bin_size)), 0, nbx - 1);
-      const int by = std::clamp(static_cast<int>(std::floor((y - lo[1]) / bin_size)), 0, nby - 1);
-      return bx + nbx * by;
-    }
-    // Per slot (members in bin order): the atom's tag, the image, the place at the build.
-    std::vector<int> tag, image;
-    std::vector<double> x0, y0;
-    std::vector<int> first, partner;    // each slot's partners (each pair once)
-    // Per update: the atom (-1: an image or removed), place, radius, solid
-    // area in fixed-point units, overlap-guard penalty, fixed-point sum.
+    std::vector<int> start;  // each bin's first slot, and the end
+    // The members (atoms and images) as found, then per slot (in bin
+    // order): the atom (-1: an image), place, radius, solid area in
+    // fixed-point units, overlap-guard penalty, fixed-point sum.
+    std::vector<int> member_atom, member_bin;
+    std::vector<double> member_x, member_y, member_penalty;
     std::vector<int> atom;
     std::vector<double> px, py, radius, fixed_area, penalty;
     std::vector<std::int64_t> sum;
-    std::vector<char> listed;
-    std::vector<FreshMember> fresh;
   };
-  NeighbourList list_;
-  // The list's skin / the reach 3h, unless 'skin' is given. Measured on a
-  // riser state of case 1 (particles at 1.5 m/s): 0.1 costs 20 % less than
-  // 0.25 (fewer pairs outweigh more builds); the sums do not depend on it.
-  double skin_fraction_ = 0.1;
+  SweepBins bins_;
+  void bin_members(Mirror mirror);  // every member in its bin, at the current places
 
   static double slab_solid_area(double radius);  // pi d^2 / 6, a particle's solid area per slab thickness
   // Lambda-free solid fraction per local atom; `virtual_count`, if given,
   // gets the global number of mirror images of the local atoms.
   std::vector<double> kernel_sums(Mirror mirror, double *virtual_count = nullptr);
-  void build_list(Mirror mirror);
-  bool refresh_list(Mirror mirror);  // the current places; false if the list must be rebuilt
-  int atom_of_tag(int tag) const;     // local or ghost index of a group atom; -1 if none
-  void image_position(int image, double x, double y, double &ix, double &iy) const;
   // Calls add(x, y, image) for every mirror image of a particle at (x, y)
   // within `reach` of a mirroring wall and, in a y-periodic box, for its
   // image one period away when within `reach` of the seam (and that
