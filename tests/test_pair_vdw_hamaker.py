@@ -182,3 +182,33 @@ def test_moving_bed_gets_every_pair_within_the_cut_off(tmp_path, liggghts_pcdd, 
     np.testing.assert_allclose(data[:, 4], fx, rtol=0, atol=1e-10 * scale)
     np.testing.assert_allclose(data[:, 5], fy, rtol=0, atol=1e-10 * scale)
     assert np.all(data[:, 6] == 0.0)
+
+
+def test_eight_pairs_at_a_time_give_the_bits_of_one_at_a_time(tmp_path, liggghts_pcdd):
+    """The style's pair forces go eight at a time where the processor has
+    AVX-512 (adding only the pairs within the cut-off: the others' forces
+    are zero), one at a time elsewhere (adding every listed pair): the
+    same bits. Case 1's riser with van der Waals and PCDD drag, every
+    particle's place, velocity and force after 200 steps (several of
+    LIGGGHTS's re-neighbourings), written to 17 digits, both ways; the
+    test is void on a processor without AVX-512 (both ways are then one)."""
+    import os
+    from liggfoam.base import paths
+    from liggfoam.bench.dem_steps import dem_input
+    from liggfoam.inputs.liggghts_pieces import Material
+
+    script = dem_input(True, True, 200, Material()).replace(
+        "run             200", "dump            d all custom 200 out.txt id x y vx vy fx fy\n"
+                               'dump_modify     d sort id format "%d %.17g %.17g %.17g %.17g %.17g %.17g"\n'
+                               "run             200")
+    texts = {}
+    for path, env in (("vector", {}), ("scalar", {"LIGGFOAM_SCALAR_PAIRS": "1"})):
+        folder = tmp_path / path
+        folder.mkdir()
+        (folder / "in.liggghts").write_text(script)
+        code = run_mpi(1, [str(paths.executable("liggghts-pcdd")), "-in", "in.liggghts", "-log", "none"], cwd=folder,
+                       log=folder / "log", env={**os.environ, **env})
+        assert code == 0, (folder / "log").read_text()[-2000:]
+        texts[path] = (folder / "out.txt").read_text()
+    assert texts["scalar"].count("\n") > 2 * 8230
+    assert texts["vector"] == texts["scalar"]
