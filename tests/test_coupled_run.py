@@ -22,7 +22,7 @@ from liggfoam.base import paths
 from liggfoam.runs import run_outputs, series_file
 from liggfoam.coupling import protocol as p
 from liggfoam.inputs.case import load_case
-from liggfoam.base.foam_io import read_log_records
+from liggfoam.base.foam_io import read_gas_steps, read_log_records
 from liggfoam.runs.launch import run
 from liggfoam.runs.run_folder import prepare_run
 from liggfoam.base.mpi import mpi_env, mpirun_command
@@ -90,18 +90,31 @@ def test_smoke_run_completes_and_conserves(smoke_run):
 
 
 def test_smoke_run_momentum_exchange(smoke_run):
+    """The gas's log holds a step's whole block on the first step and at
+    each gas write (every 250 of the 1000 steps: gas_log_every 0), its
+    table of gas steps a row for every step; the momentum each whole
+    step exchanged balances, and every step's gas volume."""
     out, _ = smoke_run
-    records = [line for line in (out / "cfd" / "log.pcddFoam").read_text().splitlines()
-               if line.startswith("momentumExchange:")]
-    assert len(records) == 1000
+    log = (out / "cfd" / "log.pcddFoam").read_text()
+    shown = [float(line.split()[2]) for line in log.splitlines() if line.startswith("Time = ")]
+    np.testing.assert_allclose(shown, np.array([1, 250, 500, 750, 1000]) * 2e-6, rtol=1e-9)
+    records = [line for line in log.splitlines() if line.startswith("momentumExchange:")]
+    assert len(records) == 5
     vec = re.compile(r"onParticles = \((\S+) (\S+) (\S+)\) onGas = \((\S+) (\S+) (\S+)\)")
     for line in records:
         fp = np.array(vec.search(line).groups()[:3], dtype=float)
         fg = np.array(vec.search(line).groups()[3:], dtype=float)
         assert np.abs(fp + fg).max() <= 1e-10 * np.abs(fp).max(), line
-    balance = read_log_records(out / "cfd" / "log.pcddFoam", "massBalance")
+    steps = read_gas_steps(out / "cfd")
+    np.testing.assert_allclose(steps["time"], np.arange(1, 1001) * 2e-6, rtol=1e-9)
     inflow = 3.0 * 1e-3 * 54e-6
-    assert max(abs(r["imbalance"]) for r in balance) < 1e-8 * inflow
+    assert np.abs(steps["imbalance"]).max() < 1e-8 * inflow
+    np.testing.assert_allclose(steps["inlet"], inflow, rtol=1e-9)
+    # the table's values are the log's, at the steps the log shows
+    logged = read_log_records(out / "cfd" / "log.pcddFoam", "massBalance")
+    at = np.searchsorted(steps["time"], np.array(shown) * (1 - 1e-12))
+    np.testing.assert_allclose(steps["pressure_drop"][at], [r["pressureDrop"] for r in logged], rtol=1e-11)
+    assert np.all(steps["courant_max"] > 0)
 
 
 def test_no_gas_the_bed_settles(tmp_path):
@@ -177,7 +190,7 @@ def test_python_peer_replaces_pcddfoam(tmp_path):
 
 
 def test_crosscheck_paf_against_pcddfoam(tmp_path):
-    case = load_case(SMOKE, {"end_time": 0.5e-3})
+    case = load_case(SMOKE, {"end_time": 0.5e-3, "gas_log_every": 1})  # every step's momentumExchange line
     dem_address, cfd_address = f"unix:{tmp_path}/d.sock", f"unix:{tmp_path}/c.sock"
     run_dir = prepare_run(case, tmp_path / "run")
     env = paths.openfoam_env(mpi_env())

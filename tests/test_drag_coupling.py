@@ -71,7 +71,8 @@ def _mean_drag(folder) -> np.ndarray:
 def test_where_both_are_stable_the_schemes_agree(tmp_path):
     drag = {}
     for scheme in ("semi-implicit", "explicit"):
-        summary = run(load_case(SMOKE, {"drag_coupling": scheme}), tmp_path / scheme, echo=_quiet)
+        # the log's momentumExchange line of every step (gas_log_every 1)
+        summary = run(load_case(SMOKE, {"drag_coupling": scheme, "gas_log_every": 1}), tmp_path / scheme, echo=_quiet)
         assert summary["status"] == "complete", summary.get("messages")
         drag[scheme] = _mean_drag(tmp_path / scheme)
     assert drag["explicit"][1] > 0
@@ -83,7 +84,7 @@ def stiff_runs(tmp_path_factory):
     folder = tmp_path_factory.mktemp("drag_coupling")
     out = {}
     for scheme in ("semi-implicit", "explicit"):
-        case = load_case(SMOKE, {**STIFF, "drag_coupling": scheme, "max_courant": 2.0})
+        case = load_case(SMOKE, {**STIFF, "drag_coupling": scheme, "max_courant": 2.0, "gas_log_every": 1})
         out[scheme] = (case, run(case, folder / scheme, echo=_quiet), folder / scheme)
     return out
 

@@ -338,7 +338,9 @@ def test_an_older_run_loads_with_its_choice(tmp_path):
     case = run_outputs.load_inputs(tmp_path)
     assert (case.drag_law, case.drag_porosity, case.drag_correction, case.drag_model) == (
         "wen-yu-total", "cell", "none", "")
-    # (and, made before the series file, its text outputs)
-    assert asdict(case) == asdict(RunCase(drag_law="wen-yu-total", drag_porosity="cell", seed=3, dump_format="text"))
+    # (and, made before the series file and the table of gas steps, its
+    # text outputs and the gas's whole log every step)
+    assert asdict(case) == asdict(RunCase(drag_law="wen-yu-total", drag_porosity="cell", seed=3, dump_format="text",
+                                          gas_log_every=1))
     clash = RunCase(drag_model="pcdd", drag_law="beetstra")
     assert any("drag_model: 'pcdd' is an older name" in p and "drag_law = 'beetstra'" in p for p in clash.problems())

@@ -24,7 +24,7 @@ import pytest
 
 from liggfoam.base import paths
 from liggfoam.inputs.case import load_case
-from liggfoam.base.foam_io import read_log_records
+from liggfoam.base.foam_io import read_gas_steps
 from liggfoam.runs.launch import run
 
 SMOKE = paths.CASES / "smoke"
@@ -44,16 +44,15 @@ def _quiet(*_args, **_kw):
 
 
 def _fluctuations(run_dir):
-    records = read_log_records(run_dir / "cfd" / "log.pcddFoam", "massBalance")
-    assert len(records) == 1000
-    inflow = np.array([r["inlet"] for r in records])
-    assert max(abs(r["imbalance"]) for r in records) < 1e-8 * inflow.min()
-    later = records[START_UP:]
-    ratio = np.array([r["outlet"] / r["inlet"] for r in later])
-    drop = np.array([r["pressureDrop"] for r in later])
+    steps = read_gas_steps(run_dir / "cfd")
+    assert len(steps["time"]) == 1000
+    inflow = steps["inlet"]
+    assert np.abs(steps["imbalance"]).max() < 1e-8 * inflow.min()
+    ratio = (steps["outlet"] / steps["inlet"])[START_UP:]
+    drop = steps["pressure_drop"][START_UP:]
     return {"flux ratio std": ratio.std(), "flux ratio step std": np.diff(ratio).std(),
             "pressure drop step std": np.diff(drop).std(),
-            "mapping source": np.abs([r["mappingSource"] / r["inlet"] for r in later]).max()}
+            "mapping source": np.abs(steps["mapping_source"] / steps["inlet"])[START_UP:].max()}
 
 
 @pytest.fixture(scope="module")

@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from liggfoam.inputs.foam_case import GasCase, mesh_case, run_gas_solver, write_case
-from liggfoam.base.foam_io import read_internal_field, read_log_records, read_patch_field, time_folders
+from liggfoam.base.foam_io import (read_gas_steps, read_internal_field, read_log_records, read_patch_field,
+                                   time_folders)
 
 
 def _run(tmp_path, case: GasCase):
@@ -27,11 +28,13 @@ def test_outlet_flux_equals_inlet_flux(tmp_path, pcdd_foam):
     case_dir, log = _run(tmp_path, case)
     inflow_bc = case.inlet_velocity * case.width * case.diameter
 
+    steps = read_gas_steps(case_dir)
+    assert len(steps["time"]) == case.steps, f"expected a row per step in gasSteps.csv, got {len(steps['time'])}"
+    np.testing.assert_allclose(steps["inlet"], inflow_bc, rtol=1e-12)
+    assert np.all(np.abs(steps["outlet"] - steps["inlet"]) <= 1e-8 * steps["inlet"])
+    # the log's whole blocks: the first step and each write (gas_log_every 0)
     balance = read_log_records(log, "massBalance")
-    assert len(balance) == case.steps, f"expected one massBalance line per step, got {len(balance)}"
-    for step, rec in enumerate(balance, start=1):
-        assert rec["inlet"] == pytest.approx(inflow_bc, rel=1e-12), f"step {step}"
-        assert abs(rec["outlet"] - rec["inlet"]) <= 1e-8 * rec["inlet"], f"step {step}: {rec}"
+    assert [r["outlet"] for r in balance] == pytest.approx(steps["outlet"][[0, 99, 199, 299]], rel=1e-15)
 
     # The same from the written face fluxes, independent of the solver's log.
     written = [f for _, f in time_folders(case_dir)[1:]]
@@ -41,6 +44,19 @@ def test_outlet_flux_equals_inlet_flux(tmp_path, pcdd_foam):
         outlet = read_patch_field(folder / "epsPhi", "outlet").sum()
         assert inlet == pytest.approx(inflow_bc, rel=1e-12)
         assert abs(outlet - inlet) <= 1e-8 * inlet, f"t = {folder.name}: in {inlet}, out {outlet}"
+
+
+def test_the_log_shows_a_step_every_gas_log_every_steps(tmp_path, pcdd_foam):
+    """gas_log_every 7: the log's whole blocks (time, residuals, balance)
+    on the first step and every 7th; the table still a row for every step."""
+    case = GasCase(inlet_velocity=1.7, cfd_dt=2e-6, end_time=30 * 2e-6, cfd_write_every=100, gas_log_every=7)
+    case_dir, log = _run(tmp_path, case)
+    text = log.read_text()
+    shown = [round(float(line.split()[2]) / case.cfd_dt) for line in text.splitlines() if line.startswith("Time = ")]
+    assert shown == [1, 7, 14, 21, 28]
+    assert text.count("Solving for Ux") == len(shown), "the solvers' lines of the shown steps only"
+    assert text.count("ExecutionTime = ") == len(shown) + 1, "and the run's execution time at its end"
+    np.testing.assert_allclose(read_gas_steps(case_dir)["time"], np.arange(1, 31) * case.cfd_dt, rtol=1e-12)
 
 
 def test_developed_profile_is_plane_poiseuille(tmp_path, pcdd_foam):

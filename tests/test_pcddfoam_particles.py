@@ -107,7 +107,7 @@ def test_gas_mass_conserved_with_moving_particles(tmp_path, pcdd_foam, continuit
     (to 1e-9 of the inlet flux), although the mapped 3D porosity alone would
     change it every step; mapped, it does change."""
     steps, dt = 40, 2e-6
-    case = GasCase(particle_source="series", cfd_dt=dt, end_time=steps * dt, cfd_write_every=20,
+    case = GasCase(particle_source="series", cfd_dt=dt, end_time=steps * dt, cfd_write_every=20, gas_log_every=1,
                    inlet_velocity=1.7, continuity_volume=continuity)
     case_dir = write_case(tmp_path / "case", case)
     x0, y0 = k.random_packing(200, case.width, 0.03, 54e-6, seed=2)

@@ -205,8 +205,8 @@ def test_the_drive_of_a_periodic_channel_is_plane_poiseuille(tmp_path, pcdd_foam
                    cfd_dt=2e-4, end_time=0.8, cfd_write_every=4000, dem_dt=2e-4)
     case_dir = write_case(tmp_path / "channel", case)
     mesh_case(case_dir)
-    log = run_gas_solver(case_dir)
-    drive = periodic.drive_series(log.read_text())
+    run_gas_solver(case_dir)
+    drive = periodic.drive_series(case_dir)
     assert drive["superficial"][-1] == pytest.approx(u0, rel=1e-9)
     weight = case.rho_gas * case.gravity
     discrete = _poiseuille_discrete(nx, width, u0, case.mu_gas)
@@ -245,7 +245,7 @@ def test_a_periodic_run_keeps_its_count_and_holds_u0(periodic_run):
     assert case.n_particles == LATTICE
     table = run_outputs.thermo_table((out / "dem" / "log.liggghts").read_text())
     np.testing.assert_array_equal(table["particles"], LATTICE)
-    drive = periodic.drive_series((out / "cfd" / "log.pcddFoam").read_text())
+    drive = periodic.drive_series(out / "cfd")
     settled = periodic.settling_steps(drive["superficial"], drive["target"])
     assert settled is not None and settled <= 5, settled
     after = drive["superficial"][settled:]
@@ -352,17 +352,33 @@ def test_a_cluster_across_the_seam_is_one():
     assert len(post.find_clusters(eps, 1e-4, 1e-4)) == 2
 
 
-def test_the_drive_series_and_its_settling():
-    lines = []
-    for n, sup in enumerate([1.0, 1.69, 1.7001, 1.6999, 1.7], start=1):
-        lines += [f"Time = {n * 2e-6:g}", "", "massBalance: ...",
+def test_the_drive_series_and_its_settling(tmp_path):
+    """From pcddFoam's table of gas steps and, for a run made before it,
+    from its log's per-step lines: the same series, a repeated step (a
+    continued run) the later row's."""
+    supers = [1.0, 1.69, 1.7001, 1.6999, 1.7]
+    header = "time,pressure_drop,inlet,outlet,imbalance,mapping_source,courant_max," + ",".join(periodic.DRIVE_COLUMNS)
+    table, lines = [header], []
+    for n, sup in enumerate(supers, start=1):
+        table.append(f"{n * 2e-6!r},5.0,1e-7,1e-7,0,0,0.1,{sup!r},1.7,1.6,1.7,{-1000.0 * n!r},-1e-07")
+        lines += [f"Time = {n * 2e-6:g}", "", "massBalance: inlet = 1e-07 outlet = 1e-07 dVgas/dt = 0 imbalance = 0 "
+                  "mappingSource = 0 sumLocalError = 0 [m3/s] pressureDrop = 5.0 [Pa]",
                   f"meanFlowDrive: superficial = {sup!r} cells = 1.7 predicted = 1.6 target = 1.7 [m/s] "
                   f"dpdy = {-1000.0 * n!r} [Pa/m] wallForceOnGas = -1e-07 [N]"]
-    # a continued run repeats the last step: the later line wins
-    lines += ["Time = 1e-05", "meanFlowDrive: superficial = 1.7 cells = 1.7 predicted = 1.7 target = 1.7 [m/s] "
+    # a continued run repeats the last step: the later row wins
+    table.append(f"{5 * 2e-6!r},5.0,1e-7,1e-7,0,0,0.1,1.7,1.7,1.7,1.7,-7.0,-1e-07")
+    lines += ["Time = 1e-05", "massBalance: inlet = 1e-07 outlet = 1e-07 dVgas/dt = 0 imbalance = 0 mappingSource = 0 "
+              "sumLocalError = 0 [m3/s] pressureDrop = 5.0 [Pa]",
+              "meanFlowDrive: superficial = 1.7 cells = 1.7 predicted = 1.7 target = 1.7 [m/s] "
               "dpdy = -7.0 [Pa/m] wallForceOnGas = -1e-07 [N]"]
-    drive = periodic.drive_series("\n".join(lines))
-    np.testing.assert_allclose(drive["time"], [2e-6, 4e-6, 6e-6, 8e-6, 1e-5])
-    assert drive["dpdy"][-1] == -7.0
-    assert periodic.settling_steps(drive["superficial"], drive["target"]) == 2
+    new, old = tmp_path / "new", tmp_path / "old"
+    (new / "postProcessing").mkdir(parents=True)
+    (new / "postProcessing" / "gasSteps.csv").write_text("\n".join(table) + "\n")
+    old.mkdir()
+    (old / "log.pcddFoam").write_text("\n".join(lines) + "\n")
+    for folder in (new, old):
+        drive = periodic.drive_series(folder)
+        np.testing.assert_allclose(drive["time"], [2e-6, 4e-6, 6e-6, 8e-6, 1e-5])
+        assert drive["dpdy"][-1] == -7.0
+        assert periodic.settling_steps(drive["superficial"], drive["target"]) == 2
     assert periodic.settling_steps([1.0, 1.0], [1.7, 1.7]) is None

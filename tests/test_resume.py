@@ -43,7 +43,13 @@ from liggfoam.base import paths
 
 SMOKE = paths.CASES / "smoke"
 CLI = [sys.executable, "-m", "liggfoam.cli"]
-SETTINGS = ["--set", "checkpoint_every=5e-4"]  # checkpoints at DEM steps 2000, 4000, 6000 (and the end, 8000)
+# Checkpoints at DEM steps 2000, 4000, 6000 (and the end, 8000). The gas
+# logs every step (its whole block: a step costs about what it did before
+# the log interval) so that a run outlasts the second or so in which
+# Open MPI's mpirun, told by the launcher's death, ends the codes: a kill
+# must land mid-run.
+SLOW_GAS = ["--set", "gas_log_every=1"]
+SETTINGS = ["--set", "checkpoint_every=5e-4", *SLOW_GAS]
 END_STEP = 8000
 
 
@@ -337,7 +343,7 @@ def test_an_overlapped_run_resumes_within_one_exchange_of_lag(tmp_path):
 PERIODIC_SETTINGS = ["--set", "height=2.5e-3", "--set", "ny=10", "--set", "probe_height=1.125e-3",
                      "--set", "end_time=2e-3", "--set", "checkpoint_every=5e-4", "--set", "dump_every=800",
                      "--set", "cfd_write_every=250", "--set", "thermo_every=400", "--set", "probe_every=0",
-                     "--set", "coupling_schedule=lockstep"]
+                     "--set", "coupling_schedule=lockstep", *SLOW_GAS]
 
 
 def test_a_periodic_run_resumes_exactly(tmp_path):

@@ -275,9 +275,15 @@ def test_the_statistics_definitions_are_keys_post_may_change(reported_run, tmp_p
     old = tmp_path / "old"
     old.mkdir()
     (old / "inputs.json").write_text(json.dumps({k: v for k, v in stored.items()
-                                                 if k not in ("average_from", "dense_eps")}))
+                                                 if k not in ("average_from", "dense_eps", "gas_log_every")}))
     (old / "summary.json").write_text(json.dumps({"status": "complete"}))
     assert run_state(run_outputs.load_inputs(out), old) == "complete"
+    # and so is one made with the gas's whole log every step (before the
+    # table of gas steps: gas_log_every 1), whose log alone differs
+    assert run_outputs.load_inputs(old).gas_log_every == 1
+    assert run_state(run_outputs.load_inputs(out), old) == "complete"
+    (old / "inputs.json").write_text(json.dumps({**stored, "hamaker": 2 * stored["hamaker"]}))
+    assert run_state(run_outputs.load_inputs(out), old) == "different"
 
 
 def test_two_conversions_at_once_leave_every_vtk_file_whole(text_run, tmp_path):

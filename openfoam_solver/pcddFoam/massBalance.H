@@ -25,6 +25,12 @@
       + drive.acceleration().y()*mesh.bounds().span().y()
     );
 
+    steps.set("pressure_drop", pressureDrop);
+    steps.set("inlet", inflow);
+    steps.set("outlet", outflow);
+    steps.set("imbalance", inflow - outflow - gasVolumeRate);
+    steps.set("mapping_source", mappingVolumeRate);
+
     Info<< "massBalance: inlet = " << inflow
         << " outlet = " << outflow
         << " dVgas/dt = " << gasVolumeRate

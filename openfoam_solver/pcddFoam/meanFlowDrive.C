@@ -1,4 +1,5 @@
 #include "meanFlowDrive.H"
+#include "stepLog.H"
 
 #include "wallFvPatch.H"
 
@@ -126,7 +127,8 @@ void Foam::meanFlowDrive::report
     const volScalarField& eps,
     const dimensionedScalar& nu,
     const dimensionedScalar& rho,
-    scalar t
+    scalar t,
+    stepLog& steps
 ) const
 {
     if (!active_) return;
@@ -142,7 +144,14 @@ void Foam::meanFlowDrive::report
     wallForce *= rho.value()*nu.value();
     const scalarField& V = mesh_.V();
     const scalar cells = gSum(eps.primitiveField()*U.primitiveField().component(vector::Y)*V)/gSum(V);
-    Info<< "meanFlowDrive: superficial = " << faceMean(epsPhi)
+    const scalar superficial = faceMean(epsPhi);
+    steps.set("superficial", superficial);
+    steps.set("cells", cells);
+    steps.set("predicted", predictedBefore_);
+    steps.set("target", target(t));
+    steps.set("dpdy", -rho.value()*acceleration_);
+    steps.set("wall_force_gas", wallForce);
+    Info<< "meanFlowDrive: superficial = " << superficial
         << " cells = " << cells
         << " predicted = " << predictedBefore_
         << " target = " << target(t)

@@ -46,6 +46,8 @@ Description
 namespace Foam
 {
 
+class stepLog;
+
 class meanFlowDrive
 {
     const fvMesh& mesh_;
@@ -94,10 +96,11 @@ public:
     //  rho G along y when driven
     tmp<volVectorField> pressureGradient(const volScalarField& p, const dimensionedScalar& rho) const;
 
-    //- One log line of the step: superficial velocities, the driving
-    //  pressure gradient, the walls' force on the gas
+    //- The step's state: superficial velocities, the driving pressure
+    //  gradient, the walls' force on the gas; a log line, and the step's
+    //  row of gasSteps.csv
     void report(const surfaceScalarField& epsPhi, const volVectorField& U, const volScalarField& eps,
-                const dimensionedScalar& nu, const dimensionedScalar& rho, scalar t) const;
+                const dimensionedScalar& nu, const dimensionedScalar& rho, scalar t, stepLog& steps) const;
 
     void write(const fileName& timePath) const;
     bool read(const fileName& timePath);

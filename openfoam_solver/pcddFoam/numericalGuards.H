@@ -37,6 +37,7 @@ auto stopOnProblem = [&](std::initializer_list<std::string> problems)
     // The fields as the guard found them, for inspection (the run is
     // continued from the newest checkpoint before the fault).
     writeState();
+    steps.speak();  // on a step the log is quiet about
     Info<< "pcddFoam: the fields at the fault are in " << runTime.timePath() << endl;
     if (link) link->abort(message);
     FatalErrorInFunction << message.c_str() << exit(FatalError);

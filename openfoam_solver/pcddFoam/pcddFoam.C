@@ -18,8 +18,11 @@ Description
     forces per unit volume. PIMPLE pressure-velocity coupling (the source
     study uses SIMPLER). Particles: constant/couplingProperties.
 
-    Each time step logs one "massBalance" line: inlet and outlet gas volume
-    flux, the rate of change of gas volume in the domain, and the imbalance.
+    Each time step adds a row to postProcessing/gasSteps.csv (stepLog.H):
+    the riser's pressure drop, the gas volume flows in and out and their
+    imbalance, the largest Courant number; the log gets a step's whole block
+    (with its "massBalance" and "momentumExchange" lines) every logEvery
+    steps of controlDict (0: at each write of the gas fields).
 
 \*---------------------------------------------------------------------------*/
 
@@ -32,6 +35,7 @@ Description
 #include "gasFieldGuard.H"
 #include "fluxReconstruction.H"
 #include "meanFlowDrive.H"
+#include "stepLog.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
@@ -50,6 +54,8 @@ int main(int argc, char *argv[])
 
     #include "createDemLink.H"
 
+    stepLog steps(runTime, drive.active());
+
     #include "numericalGuards.H"
 
     Info<< "\nStarting time loop\n" << endl;
@@ -67,7 +73,9 @@ int main(int argc, char *argv[])
         timer.start(particles);
         #include "firstExchange.H"
 
+        steps.beginStep();
         #include "CourantNo.H"
+        steps.set("courant_max", CoNum);
 
         ++runTime;
         // The Courant number of the step now taken (CourantNo.H's CoNum is
@@ -94,7 +102,7 @@ int main(int argc, char *argv[])
         }
 
         #include "massBalance.H"
-        drive.report(epsPhi, U, eps, nu, rhoGas, runTime.value());
+        drive.report(epsPhi, U, eps, nu, rhoGas, runTime.value(), steps);
 
         stopOnProblem
         ({
@@ -110,8 +118,11 @@ int main(int argc, char *argv[])
         timer.stop();
         timer.countStep();
         runTime.printExecutionTime(Info);
+        steps.endStep();
     }
     timer.stop();
+    // The run's execution time, whichever step the log last showed whole
+    runTime.printExecutionTime(Info);
 
     if (link)
     {

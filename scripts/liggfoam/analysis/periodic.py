@@ -37,22 +37,19 @@ from ..base import foam_io
 from ..models import drag, kernels
 from ..runs import run_outputs
 
-#: The columns of the drive's table, and the names pcddFoam's
-#: meanFlowDrive lines give them.
+#: The columns of the drive's state in pcddFoam's table of gas steps.
 DRIVE_COLUMNS = ("superficial", "cells", "predicted", "target", "dpdy", "wall_force_gas")
-_DRIVE_NAMES = ("superficial", "cells", "predicted", "target", "dpdy", "wallForceOnGas")
 
 
-def drive_series(log_text: str) -> dict[str, np.ndarray]:
-    """The meanFlowDrive lines of a pcddFoam log, each with the time of its
-    step (a continued run's log repeats some steps: the last line of a time
-    wins), in time order."""
-    # the drive's lines of a step only (not its set-up lines, which carry other names)
-    lines = (line for line in log_text.splitlines()
-             if line.startswith(("Time = ", "meanFlowDrive: superficial = ")))
-    times, records = foam_io.step_log_records(lines, "meanFlowDrive")
-    rows = np.array([[rec[name] for name in _DRIVE_NAMES] for rec in records], float).reshape(-1, len(DRIVE_COLUMNS))
-    return {"time": times, **{name: rows[:, i] for i, name in enumerate(DRIVE_COLUMNS)}}
+def drive_series(cfd_dir: Path) -> dict[str, np.ndarray]:
+    """The drive's state at every gas step of a run (its cfd folder; the
+    table's rows, foam_io.read_gas_steps), in time order; empty columns if
+    the run has no drive."""
+    steps = foam_io.read_gas_steps(cfd_dir)
+    empty = np.zeros(0)
+    if not all(name in steps for name in DRIVE_COLUMNS):
+        return {"time": empty, **{name: empty for name in DRIVE_COLUMNS}}
+    return {"time": steps["time"], **{name: steps[name] for name in DRIVE_COLUMNS}}
 
 
 def settling_steps(superficial, target, tolerance: float = 0.005) -> int | None:
@@ -120,8 +117,7 @@ def developed_flow(case, run_dir: Path, snapshots, fields, t_from: float,
         return t_from - 1e-12 <= t <= t_to + 1e-12
 
     run_dir = Path(run_dir)
-    log = run_dir / "cfd" / "log.pcddFoam"
-    drive = drive_series(log.read_text(errors="replace") if log.is_file() else "")
+    drive = drive_series(run_dir / "cfd")
     dem_log = run_dir / "dem" / "log.liggghts"
     thermo = run_outputs.thermo_table(dem_log.read_text(errors="replace")) if dem_log.is_file() else {}
     choice = case.drag_choice

@@ -602,11 +602,12 @@ def check_riser_momentum(run_dir: Path, window_from: float = 0.5) -> dict:
         "pressure_force_on_solid_volume": -means["gas_pressure_on_solid"],
     }
     gas_sum = sum(gas.values())
-    # The pressure drop of every gas step in the window (the log's), where
-    # the written times are a small sample of a quantity that swings with
-    # the solids' acceleration; the balance uses it when the log has it.
-    step_t, steps = foam_io.read_step_log_records(run_dir / "cfd" / "log.pcddFoam", "massBalance")
-    step_drop = np.array([rec.get("pressureDrop", math.nan) for rec in steps])
+    # The pressure drop of every gas step in the window (pcddFoam's table
+    # of them), where the written times are a small sample of a quantity
+    # that swings with the solids' acceleration; the balance uses it when
+    # the run has it.
+    gas_steps = foam_io.read_gas_steps(run_dir / "cfd")
+    step_t, step_drop = gas_steps["time"], gas_steps.get("pressure_drop", np.zeros(0))
     in_window = (step_t > t1 + 1e-12) & (step_t <= t2 + 1e-12)
     every_step = float(step_drop[in_window].mean()) if in_window.any() else math.nan
     drop = every_step if math.isfinite(every_step) else means["pressure_drop"]
@@ -698,9 +699,10 @@ def check_plug(run_dir: Path, moving_share: float = 0.01) -> dict:
     run_dir = Path(run_dir)
     case = run_outputs.load_inputs(run_dir)
     thermo = run_outputs.thermo_table((run_dir / "dem" / "log.liggghts").read_text(errors="replace"))
-    step, balance = foam_io.read_step_log_records(run_dir / "cfd" / "log.pcddFoam", "massBalance")
+    gas_steps = foam_io.read_gas_steps(run_dir / "cfd")
+    step = gas_steps["time"]
     # the part the particles make: less the gas column's weight
-    drop = np.array([rec["pressureDrop"] for rec in balance]) - case.rho_gas * case.gravity * case.height
+    drop = gas_steps.get("pressure_drop", np.zeros(0)) - case.rho_gas * case.gravity * case.height
     weight = buoyant_weight_per_area(case)
     moving = moving_share * stokes_terminal_velocity(case)
     t, onset = plug_onset(thermo["time"], thermo["mean_vy"], step, drop, case.inlet_ramp_start, moving)

@@ -125,3 +125,63 @@ def read_step_log_records(log: Path, key: str) -> tuple[np.ndarray, list[dict[st
 def read_log_records(log: Path, key: str) -> list[dict[str, float]]:
     """Every 'key: a = 1 b = 2 ...' line of a solver log as a dict of floats."""
     return [_record(line, key) for line in Path(log).read_text().splitlines() if line.startswith(key + ":")]
+
+
+#: pcddFoam's table of every gas step, in the case folder.
+GAS_STEPS = Path("postProcessing") / "gasSteps.csv"
+#: The per-step log lines a run made before the table has instead: for
+#: each record, the table's column and the line's name of it.
+_GAS_STEPS_IN_LOG = {
+    "massBalance": {"pressure_drop": "pressureDrop", "inlet": "inlet", "outlet": "outlet", "imbalance": "imbalance",
+                    "mapping_source": "mappingSource"},
+    "meanFlowDrive": {"superficial": "superficial", "cells": "cells", "predicted": "predicted", "target": "target",
+                      "dpdy": "dpdy", "wall_force_gas": "wallForceOnGas"},
+}
+
+
+def _gas_steps_from_log(log: Path, before: float = np.inf) -> dict[str, np.ndarray]:
+    """read_gas_steps' columns from a log's per-step lines (of the steps before ``before``)."""
+    columns: dict[str, np.ndarray] = {}
+    for record, names in _GAS_STEPS_IN_LOG.items():
+        times, rows = read_step_log_records(log, record)
+        keep = times < before
+        if not keep.any() or ("time" in columns and len(columns["time"]) != keep.sum()):
+            continue
+        columns["time"] = times[keep]
+        columns.update({column: np.array([row.get(name, np.nan) for row, k in zip(rows, keep) if k])
+                        for column, name in names.items()})
+    return columns
+
+
+def _first_logged_step(log: Path) -> float:
+    """The time of the first step a log shows (its head only); inf if none."""
+    if not log.is_file():
+        return np.inf
+    with open(log, errors="replace") as f:
+        head = f.read(1 << 20)
+    found = re.search(r"^Time = (\S+)$", head, re.MULTILINE)
+    return float(found.group(1)) if found else np.inf
+
+
+def read_gas_steps(cfd_dir: Path) -> dict[str, np.ndarray]:
+    """Every gas step of a run: pcddFoam's postProcessing/gasSteps.csv as
+    columns (time, pressure_drop, inlet, outlet, imbalance, mapping_source,
+    courant_max and, in a periodic riser, the drive's), in time order, the last row of a time
+    winning (a continued run repeats some steps; an empty cell is NaN). A
+    run made before the table: the same columns from its log's per-step
+    lines (no courant_max); one continued since: its log's for the steps
+    before the table's first. No steps: a time column of length 0."""
+    import pandas as pd
+
+    table, log = Path(cfd_dir) / GAS_STEPS, Path(cfd_dir) / "log.pcddFoam"
+    if not table.is_file():
+        return _gas_steps_from_log(log) or {"time": np.zeros(0)}
+    frame = pd.read_csv(table).drop_duplicates("time", keep="last").sort_values("time")
+    columns = {name: frame[name].to_numpy(dtype=float) for name in frame.columns}
+    first = columns["time"][0] if len(columns["time"]) else np.inf
+    if _first_logged_step(log) < first * (1 - 1e-9):
+        earlier = _gas_steps_from_log(log, before=first * (1 - 1e-9))
+        if earlier:
+            columns = {name: np.concatenate([earlier.get(name, np.full(len(earlier["time"]), np.nan)), values])
+                       for name, values in columns.items()}
+    return columns

@@ -174,6 +174,10 @@ class RunCase:
     dump_every: int = _key(DEM, 8000, "-", whole_or_zero("none"), "DEM steps between particle snapshots; 0: none")
     cfd_write_every: int = _key(GAS, 1000, "-", WHOLE_POSITIVE,
                                 "CFD steps between gas-field writes (and their VTK files)")
+    gas_log_every: int = _key(GAS, 0, "-", whole_or_zero("at each gas-field write"),
+                              "CFD steps between the gas solver's whole log blocks (residuals, Courant number, "
+                              "volume balance, momentum exchanged); every step's row goes to "
+                              "cfd/postProcessing/gasSteps.csv")
     dump_format: str = _key(LAUNCHER, "hdf5", "-", one_of(("hdf5", "text")),
                             "where particle snapshots and gas writes go: hdf5 (one file, series.h5 with series.xdmf "
                             "for ParaView, the text snapshots deleted once in it) or text (LIGGGHTS's text snapshots "
@@ -345,6 +349,10 @@ ALLOWED = {f.name: f.metadata["allowed"] for f in fields(RunCase)}
 WORD_CHOICES = {name: rule.choices for name, rule in ALLOWED.items() if rule.choices is not None}
 #: The keys that define post-processing statistics, not the run.
 STATISTICS_KEYS = tuple(f.name for f in fields(RunCase) if f.metadata["goes_to"] == POST)
+#: Keys that change how much a run logs, not what it computes or writes
+#: besides its logs: a complete run made with another value is still a run
+#: of these inputs.
+LOG_ONLY_KEYS = ("gas_log_every",)
 
 
 def load_case(path: Path, overrides: dict | None = None, *, overrides_from: str = "the overrides") -> RunCase:

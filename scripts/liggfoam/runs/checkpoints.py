@@ -17,7 +17,7 @@ import re
 from pathlib import Path
 
 from ..base.atomic_files import write_text
-from ..base.foam_io import time_folders
+from ..base.foam_io import GAS_STEPS, time_folders
 
 _RESTART = re.compile(r"dem\.(\d+)\.restart$")
 
@@ -65,10 +65,15 @@ def _tail(path: Path, size: int = 1 << 16) -> str:
 def _both_codes_went_past(run_dir: Path, case, step: int) -> bool:
     """Both codes' logs show they went on after the checkpoint of `step`:
     LIGGGHTS printed a later thermo row (it writes the restart file before
-    that step's output ends), pcddFoam began a later time step (it writes
-    the time folder before it waits for the next exchange)."""
+    that step's output ends), pcddFoam finished a later time step (it writes
+    the time folder before it waits for the next exchange; its table of gas
+    steps has a row for every step, its log a block for some)."""
     rows = re.findall(r"^\s*(\d+)\s+\S+\s+\d+\s", _tail(Path(run_dir) / "dem" / "log.liggghts"), re.MULTILINE)
-    times = re.findall(r"^Time = (\S+)$", _tail(Path(run_dir) / "cfd" / "log.pcddFoam"), re.MULTILINE)
+    table = Path(run_dir) / "cfd" / GAS_STEPS
+    if table.is_file():
+        times = re.findall(r"^([-+0-9.eE]+),", _tail(table), re.MULTILINE)
+    else:
+        times = re.findall(r"^Time = (\S+)$", _tail(Path(run_dir) / "cfd" / "log.pcddFoam"), re.MULTILINE)
     gas_time = gas_step(case, step) * case.cfd_dt
     try:
         return bool(rows and times) and int(rows[-1]) > step and float(times[-1]) > gas_time * (1 + 1e-9)

@@ -5,8 +5,10 @@ own runs (smoke case, 2026-12): a particle line of the LIGGGHTS text dump
 ~105 bytes and ~165 bytes of ParaView file; an OpenFOAM write ~570 bytes a
 cell (ASCII fields and boundaries) plus ~180 bytes of ParaView file (with
 dump_format "text"; the series file instead: 8 bytes a value); a row
-of porosity probes ~380 bytes; pcddFoam's log ~1.1 kB a CFD step (the
-solver lines), LIGGGHTS's ~160 bytes a thermo row. A run is refused before
+of porosity probes ~380 bytes; pcddFoam's log ~1.1 kB a CFD step it
+shows whole (the solver lines) and its table of gas steps ~160 bytes a
+step (~300 in a periodic riser, with the drive's columns), LIGGGHTS's log
+~160 bytes a thermo row. A run is refused before
 it starts when the free space is below 1.2 x the estimate plus the reserve,
 and stopped (both codes, cleanly, with a checkpoint) when the free space
 falls below the reserve while it goes: the reserve and a held file (freed
@@ -28,6 +30,7 @@ _CELL_WRITE, _CELL_VTK = 570, 180
 #: (the dump's 12 columns and z), 9 a cell (eps, eps2D, p, U, Fp)
 _PARTICLE_HDF5, _CELL_HDF5 = 13 * 8, 9 * 8
 _PROBE_ROW, _CFD_LOG_STEP, _THERMO_ROW = 380, 1100, 160
+_GAS_STEP_ROW, _DRIVE_COLUMNS = 160, 140
 _MESH_AND_INPUTS = 256 * 1024
 _RESTART_PARTICLE, _CHECKPOINT_CELL = 520, 260  # a checkpoint: LIGGGHTS restart file + full-precision time folder
 
@@ -54,7 +57,9 @@ def expected_output(case) -> dict[str, int]:
         "particle snapshots": dumps * particles * (_PARTICLE_LINE + _PARTICLE_VTK if text else _PARTICLE_HDF5),
         "gas fields": writes * case.nx * case.ny * (_CELL_WRITE + (_CELL_VTK if text else _CELL_HDF5)),
         "porosity probes": (cfd_steps // case.probe_every) * _PROBE_ROW if case.probe_every else 0,
-        "logs": cfd_steps * _CFD_LOG_STEP + (case.dem_steps // case.thermo_every + 1) * _THERMO_ROW,
+        "logs": (1 + cfd_steps // (case.gas_log_every or case.cfd_write_every)) * _CFD_LOG_STEP
+                + cfd_steps * (_GAS_STEP_ROW + (_DRIVE_COLUMNS if case.riser == "periodic" else 0))
+                + (case.dem_steps // case.thermo_every + 1) * _THERMO_ROW,
         "mesh and inputs": _MESH_AND_INPUTS,
         "checkpoints": (cfd_steps // case.checkpoint_exchanges + 1 if case.checkpoint_exchanges else 1)
                        * checkpoint_bytes(case),

@@ -194,14 +194,17 @@ def set_aside_after(run_dir: Path, case, step: int, gas_time: float) -> Path:
             _move(run_dir, manifest, into)
     dem, cfd = run_dir / "dem", run_dir / "cfd"
     probes = cfd / "postProcessing" / "porosityProbes.csv"
+    gas_steps = cfd / foam_io.GAS_STEPS
     for path in (dem / "log.liggghts", dem / "screen.txt", cfd / "log.pcddFoam", dem / "outlet_flux.csv",
-                 dem / "outlet_removed.csv", probes):
+                 dem / "outlet_removed.csv", probes, gas_steps):
         _copy(run_dir, path, into)
     _keep_rows(dem / "outlet_flux.csv", lambda row: float(row["window_end"]) <= t_dem + tol)
     _keep_rows(dem / "outlet_removed.csv", lambda row: int(row["step"]) <= step)
     # A gas step's probe row carries the time of its start: the checkpoint
     # holds the steps up to gas_time.
     _keep_lines(probes, lambda values: float(values[0]) < gas_time - 0.5 * case.cfd_dt)
+    # A gas step's row carries the time at its end.
+    _keep_lines(gas_steps, lambda values: not after_gas_time(float(values[0])))
     note = f"[liggfoam: the stopped run's log went on from here; its copy is in {into.name}]\n"
     _cut_log(dem / "log.liggghts", note, lambda words: len(words) > 1 and words[0].isdigit() and int(words[0]) > step
              and _is_number(words[1]))

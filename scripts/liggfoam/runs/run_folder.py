@@ -23,7 +23,7 @@ from pathlib import Path
 from ..base.atomic_files import write_text
 from . import disk_space
 from . import run_outputs
-from ..inputs.case import STATISTICS_KEYS, RunCase
+from ..inputs.case import LOG_ONLY_KEYS, STATISTICS_KEYS, RunCase
 from ..base.errors import CaseError, DiskSpaceError
 from ..inputs.foam_case import decompose_case, gas_case_of, mesh_case, write_case
 from ..base.mpi import require_launcher
@@ -109,8 +109,9 @@ def run_state(case: RunCase, run_dir: Path) -> str:
     except (OSError, ValueError, TypeError):
         return "different"
     wanted = json.loads(json.dumps(asdict(case)))
-    # the statistics' definitions are not the run's: post gives others
-    if any(inputs.get(k) != v for k, v in wanted.items() if k not in STATISTICS_KEYS):
+    # the statistics' definitions are not the run's (post gives others), nor
+    # is how much it logs
+    if any(inputs.get(k) != v for k, v in wanted.items() if k not in STATISTICS_KEYS + LOG_ONLY_KEYS):
         return "different"
     try:
         status = json.loads((run_dir / "summary.json").read_text()).get("status")

@@ -62,6 +62,7 @@ BEFORE_THE_INPUT = {
     "pressure_solver": "PCG",  # before the direct solver: PCG to the case's tolerance
     "outlet_wait": 0,          # before the outlet's wait: removed at the step after the crossing
     "dump_format": "text",     # before the series file: text snapshots and VTK files
+    "gas_log_every": 1,        # before the table of gas steps: the gas's whole log block every step
 }
 
 
