@@ -3,6 +3,7 @@ what it printed or dumped."""
 
 from __future__ import annotations
 
+import os
 import re
 from pathlib import Path
 
@@ -13,13 +14,14 @@ from liggfoam.base.mpi import run_mpi
 
 
 def run_liggghts(folder: Path, script: str, ranks: int = 1, name: str = "in", timeout: float = 300,
-                 expect_failure: bool = False) -> str:
-    """Write ``script`` to folder/name.liggghts, run it, return the screen output."""
+                 expect_failure: bool = False, env: dict[str, str] | None = None) -> str:
+    """Write ``script`` to folder/name.liggghts, run it (with ``env`` added
+    to the environment), return the screen output."""
     path = folder / f"{name}.liggghts"
     path.write_text(script)
     log = folder / f"{name}.log"
     code = run_mpi(ranks, [str(paths.executable("liggghts-pcdd")), "-in", path.name, "-log", "none"],
-                   cwd=folder, log=log, timeout=timeout)
+                   cwd=folder, log=log, timeout=timeout, env={**os.environ, **(env or {})})
     text = log.read_text(errors="replace")
     if expect_failure:
         assert code != 0, f"expected {path.name} to fail, it ran:\n{text[-1500:]}"
@@ -42,3 +44,16 @@ def printed(text: str, key: str) -> list[float]:
     lines = re.findall(rf"^{re.escape(key)} (.*)$", text, re.MULTILINE)
     assert lines, f"no line starting with {key!r} in the output"
     return [float(v) for v in lines[-1].split()]
+
+
+def outputs_by_environment(folder: Path, script: str, environments: dict[str, dict[str, str]],
+                           output: str) -> dict[str, str]:
+    """``script`` run once per named environment (added to this one), each
+    in a folder of its own: the text of the file ``output`` each run wrote,
+    by name (for comparing the code paths an environment variable picks)."""
+    texts = {}
+    for name, env in environments.items():
+        (folder / name).mkdir()
+        run_liggghts(folder / name, script, env=env)
+        texts[name] = (folder / name / output).read_text()
+    return texts

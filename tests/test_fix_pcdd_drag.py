@@ -7,7 +7,6 @@ choice: tests/test_drag_family.py."""
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
 import numpy as np
@@ -15,14 +14,12 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from liggfoam.base import paths
-from liggfoam.base.mpi import run_mpi
 from liggfoam.models import drag
 from liggfoam.models import kernels as k
 from liggfoam.inputs.liggghts_pieces import Material, create_particles, header, pseudo_2d
 from liggfoam.coupling.vectors import VECTORS_DIR
 
-from liggghts_runs import dump_per_atom, printed, run_liggghts
+from liggghts_runs import dump_per_atom, outputs_by_environment, printed, run_liggghts
 
 MAT = Material()
 
@@ -222,17 +219,8 @@ def test_the_kernel_sums_eight_four_or_one_pair_at_a_time_give_the_same_bits(tmp
     script = dem_input(True, True, 16, Material()).replace(
         "run             16", "dump            d all custom 16 eps.txt id f_drag[1] f_drag[2] f_drag[3]\n"
                               'dump_modify     d format "%d %.17g %.17g %.17g"\nrun             16')
-    texts = {}
     ways = ["avx512", "avx2", "scalar"] if {"avx512f", "avx512dq"} <= _cpu_flags() else ["avx2", "scalar"]
-    for path in ways:
-        env = {"LIGGFOAM_SUMS_PATH": path}
-        folder = tmp_path / path
-        folder.mkdir()
-        (folder / "in.liggghts").write_text(script)
-        code = run_mpi(1, [str(paths.executable("liggghts-pcdd")), "-in", "in.liggghts", "-log", "none"], cwd=folder,
-                       log=folder / "log", env={**os.environ, **env})
-        assert code == 0, (folder / "log").read_text()[-2000:]
-        texts[path] = (folder / "eps.txt").read_text()
+    texts = outputs_by_environment(tmp_path, script, {way: {"LIGGFOAM_SUMS_PATH": way} for way in ways}, "eps.txt")
     assert texts["scalar"].count("\n") > 8230
     for path in ways:
         assert texts[path] == texts["scalar"], f"the {path} path's sums differ from one pair at a time"

@@ -192,8 +192,7 @@ def test_eight_pairs_at_a_time_give_the_bits_of_one_at_a_time(tmp_path, liggghts
     particle's place, velocity and force after 200 steps (several of
     LIGGGHTS's re-neighbourings), written to 17 digits, both ways; the
     test is void on a processor without AVX-512 (both ways are then one)."""
-    import os
-    from liggfoam.base import paths
+    from liggghts_runs import outputs_by_environment
     from liggfoam.bench.dem_steps import dem_input
     from liggfoam.inputs.liggghts_pieces import Material
 
@@ -201,14 +200,7 @@ def test_eight_pairs_at_a_time_give_the_bits_of_one_at_a_time(tmp_path, liggghts
         "run             200", "dump            d all custom 200 out.txt id x y vx vy fx fy\n"
                                'dump_modify     d sort id format "%d %.17g %.17g %.17g %.17g %.17g %.17g"\n'
                                "run             200")
-    texts = {}
-    for path, env in (("vector", {}), ("scalar", {"LIGGFOAM_SCALAR_PAIRS": "1"})):
-        folder = tmp_path / path
-        folder.mkdir()
-        (folder / "in.liggghts").write_text(script)
-        code = run_mpi(1, [str(paths.executable("liggghts-pcdd")), "-in", "in.liggghts", "-log", "none"], cwd=folder,
-                       log=folder / "log", env={**os.environ, **env})
-        assert code == 0, (folder / "log").read_text()[-2000:]
-        texts[path] = (folder / "out.txt").read_text()
+    texts = outputs_by_environment(tmp_path, script, {"vector": {}, "scalar": {"LIGGFOAM_SCALAR_PAIRS": "1"}},
+                                   "out.txt")
     assert texts["scalar"].count("\n") > 2 * 8230
     assert texts["vector"] == texts["scalar"]

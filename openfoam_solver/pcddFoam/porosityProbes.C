@@ -1,5 +1,6 @@
 #include "porosityProbes.H"
 #include "couplingCloud.H"
+#include "postProcessingTable.H"
 
 #include <iomanip>
 #include <vector>
@@ -34,15 +35,8 @@ Foam::porosityProbes::porosityProbes
 
     if (Pstream::master())
     {
-        const fileName dir = runTime.path()/"postProcessing";
-        mkDir(dir);
-        const fileName path = dir/"porosityProbes.csv";
-        const bool fresh = !isFile(path);
-        out_.reset(new std::ofstream(path, std::ios::app));
-        if (!out_->good())
-        {
-            FatalErrorInFunction << "cannot open " << path << exit(FatalError);
-        }
+        bool fresh = false;
+        out_ = openPostProcessingTable(runTime, "porosityProbes.csv", fresh);
         if (fresh)
         {
             *out_ << "# eps_3D (exact PAF, unbounded) in " << bins << " bins across the riser, height "
@@ -55,7 +49,8 @@ Foam::porosityProbes::porosityProbes
             *out_ << '\n';
         }
         Info<< "porosityProbes: " << bins << " bins at height " << height
-            << " every " << every_ << " steps, to " << path << nl << endl;
+            << " every " << every_ << " steps, to " << runTime.path()/"postProcessing"/"porosityProbes.csv"
+            << nl << endl;
     }
 }
 

@@ -1,6 +1,6 @@
 #include "stepLog.H"
 
-#include "OSspecific.H"
+#include "postProcessingTable.H"
 
 #include <algorithm>
 #include <cmath>
@@ -35,15 +35,8 @@ Foam::stepLog::stepLog(const Time& runTime, bool periodic)
 
     if (Pstream::master())
     {
-        const fileName dir = runTime.path()/"postProcessing";
-        mkDir(dir);
-        const fileName path = dir/"gasSteps.csv";
-        const bool fresh = !isFile(path);
-        table_.reset(new std::ofstream(path, std::ios::app));
-        if (!table_->good())
-        {
-            FatalErrorInFunction << "cannot open " << path << exit(FatalError);
-        }
+        bool fresh = false;
+        table_ = openPostProcessingTable(runTime, "gasSteps.csv", fresh);
         table_->precision(17);  // each value read back as the double it was
         if (fresh)
         {
