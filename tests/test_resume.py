@@ -43,11 +43,11 @@ from liggfoam.base import paths
 
 SMOKE = paths.CASES / "smoke"
 CLI = [sys.executable, "-m", "liggfoam.cli"]
-# Checkpoints at DEM steps 2000, 4000, 6000 (and the end, 8000). The gas
-# logs every step (its whole block: a step costs about what it did before
-# the log interval) so that a run outlasts the second or so in which
-# Open MPI's mpirun, told by the launcher's death, ends the codes: a kill
-# must land mid-run.
+# Checkpoints at DEM steps 2000, 4000, 6000 (and the end, 8000). The codes
+# end a second or more after the launcher's death (Open MPI's mpirun ends
+# them); the gas logs every step here, which keeps its steps as slow as
+# before the log interval, so that a kill lands mid-run and not after the
+# smoke run's last step.
 SLOW_GAS = ["--set", "gas_log_every=1"]
 SETTINGS = ["--set", "checkpoint_every=5e-4", *SLOW_GAS]
 END_STEP = 8000
