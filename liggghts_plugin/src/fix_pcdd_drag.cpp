@@ -381,40 +381,46 @@ void FixPcddDrag::post_force(int vflag) {
   double **v = atom->v, **f = atom->f;
   const double *radius = atom->radius;
   const int *mask = atom->mask;
-  // The law sees the group as one batch in columns (drag_laws.h: a loop
-  // over them vectorises); its Re^p caches go back to the rows after.
+  // The law sees the group in batches of columns (drag_laws.h: a loop over
+  // them vectorises), a few hundred particles each so that the columns stay
+  // in the core's caches; its Re^p caches go back to the rows after.
   batch_atoms_.clear();
   for (int i = 0; i < atom->nlocal; ++i)
     if (mask[i] & groupbit) batch_atoms_.push_back(i);
-  const int n = static_cast<int>(batch_atoms_.size());
+  const int total = static_cast<int>(batch_atoms_.size());
   enum { SX, SY, SZ, A, B, D_P, CACHE, OUT = CACHE + RE_CACHE_SIZE, WORK = OUT + 3, N_BATCH = WORK + 3 };
-  batch_columns_.resize(static_cast<std::size_t>(N_BATCH) * std::max(n, 1));
+  constexpr int BATCH = 512;
+  batch_columns_.resize(static_cast<std::size_t>(N_BATCH) * BATCH);
   double *col[N_BATCH];
-  for (int c = 0; c < N_BATCH; ++c) col[c] = batch_columns_.data() + static_cast<std::size_t>(c) * n;
-  for (int m = 0; m < n; ++m) {
-    const int i = batch_atoms_[m];
-    const double *row = per_atom_[i];
-    for (int k = 0; k < 3; ++k) col[SX + k][m] = row[GAS_UX + k] - v[i][k];
-    col[A][m] = row[FACTOR_A];
-    col[B][m] = row[FACTOR_B];
-    col[D_P][m] = 2.0 * radius[i];
-    for (int c = 0; c < RE_CACHE_SIZE; ++c) col[CACHE + c][m] = row[RE_CACHE + c];
-  }
-  const DragBatch batch{n, {col[SX], col[SY], col[SZ]}, col[A], col[B], col[D_P], {col[CACHE], col[CACHE + 1]},
-                        {col[OUT], col[OUT + 1], col[OUT + 2]}, {col[WORK], col[WORK + 1], col[WORK + 2]}};
-  drag_.law->forces(batch, gas_);
-  for (int m = 0; m < n; ++m) {
-    const int i = batch_atoms_[m];
-    double *row = per_atom_[i];
-    for (int c = 0; c < RE_CACHE_SIZE; ++c) row[RE_CACHE + c] = col[CACHE + c][m];
-    // H = 1 (no correction) leaves every bit of the law's force as it is.
-    const double volume = 4.0 / 3.0 * M_PI * radius[i] * radius[i] * radius[i];
-    for (int k = 0; k < 3; ++k) {
-      const double drag = col[OUT + k][m] * row[FACTOR_H];
-      row[DRAG_X + k] = drag;
-      row[DRAG_SUM_X + k] = (restart ? 0.0 : row[DRAG_SUM_X + k]) + drag;
-      row[APPLIED_X + k] = drag - volume * row[GRADP_X + k];
-      f[i][k] += row[APPLIED_X + k];
+  for (int c = 0; c < N_BATCH; ++c) col[c] = batch_columns_.data() + static_cast<std::size_t>(c) * BATCH;
+  for (int first = 0; first < total; first += BATCH) {
+    const int n = std::min(BATCH, total - first);
+    const int *atoms = batch_atoms_.data() + first;
+    for (int m = 0; m < n; ++m) {
+      const int i = atoms[m];
+      const double *row = per_atom_[i];
+      for (int k = 0; k < 3; ++k) col[SX + k][m] = row[GAS_UX + k] - v[i][k];
+      col[A][m] = row[FACTOR_A];
+      col[B][m] = row[FACTOR_B];
+      col[D_P][m] = 2.0 * radius[i];
+      for (int c = 0; c < RE_CACHE_SIZE; ++c) col[CACHE + c][m] = row[RE_CACHE + c];
+    }
+    const DragBatch batch{n, {col[SX], col[SY], col[SZ]}, col[A], col[B], col[D_P], {col[CACHE], col[CACHE + 1]},
+                          {col[OUT], col[OUT + 1], col[OUT + 2]}, {col[WORK], col[WORK + 1], col[WORK + 2]}};
+    drag_.law->forces(batch, gas_);
+    for (int m = 0; m < n; ++m) {
+      const int i = atoms[m];
+      double *row = per_atom_[i];
+      for (int c = 0; c < RE_CACHE_SIZE; ++c) row[RE_CACHE + c] = col[CACHE + c][m];
+      // H = 1 (no correction) leaves every bit of the law's force as it is.
+      const double volume = 4.0 / 3.0 * M_PI * radius[i] * radius[i] * radius[i];
+      for (int k = 0; k < 3; ++k) {
+        const double drag = col[OUT + k][m] * row[FACTOR_H];
+        row[DRAG_X + k] = drag;
+        row[DRAG_SUM_X + k] = (restart ? 0.0 : row[DRAG_SUM_X + k]) + drag;
+        row[APPLIED_X + k] = drag - volume * row[GRADP_X + k];
+        f[i][k] += row[APPLIED_X + k];
+      }
     }
   }
   ++drag_sum_steps_;
