@@ -200,7 +200,7 @@ def test_eight_pairs_at_a_time_give_the_bits_of_one_at_a_time(tmp_path, liggghts
         "run             200", "dump            d all custom 200 out.txt id x y vx vy fx fy\n"
                                'dump_modify     d sort id format "%d %.17g %.17g %.17g %.17g %.17g %.17g"\n'
                                "run             200")
-    texts = outputs_by_environment(tmp_path, script, {"vector": {}, "scalar": {"LIGGFOAM_SCALAR_PAIRS": "1"}},
+    texts = outputs_by_environment(tmp_path, script, {"vector": {}, "scalar": {"LIGGFOAM_VDW_PATH": "scalar"}},
                                    "out.txt")
     assert texts["scalar"].count("\n") > 2 * 8230
     assert texts["vector"] == texts["scalar"]

@@ -156,7 +156,9 @@ class FixPcddDrag : public LAMMPS_NS::Fix {
     std::vector<std::int64_t> sum;
   };
   SweepBins bins_;
-  void bin_members(Mirror mirror);  // every member in its bin, at the current places
+  // Every member in its bin, at the current places; the number of the
+  // local atoms' mirror images (their virtual particles).
+  double bin_members(Mirror mirror);
 
   static double slab_solid_area(double radius);  // pi d^2 / 6, a particle's solid area per slab thickness
   // Lambda-free solid fraction per local atom; `virtual_count`, if given,

@@ -15,6 +15,7 @@
 // of the terms: the binning, a restart or the rank count cannot change a
 // result by a rounding.
 #include "fix_pcdd_drag.h"
+#include "cpu_path.h"
 #include "stop_run.h"
 
 #include <mpi.h>
@@ -22,8 +23,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
-#include <string>
 #include <tuple>
 #include <utility>
 
@@ -188,23 +187,9 @@ LIGGFOAM_AVX2 void pair_runs_avx2(const Slot &a, const std::pair<int, int> *runs
   }
 }
 
-// The widest path the processor has, or a narrower one that the
-// environment variable LIGGFOAM_SUMS_PATH names (scalar, avx2: a test
-// compares the paths' bits). Asked once, while the program's statics are
-// made, which may be before libgcc has probed the processor: hence
-// __builtin_cpu_init.
-enum class PairPath { scalar, avx2, avx512 };
-PairPath pair_path() {
-  __builtin_cpu_init();
-  PairPath widest = PairPath::scalar;
-  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq")) widest = PairPath::avx512;
-  else if (__builtin_cpu_supports("avx2")) widest = PairPath::avx2;
-  const char *asked = std::getenv("LIGGFOAM_SUMS_PATH");
-  const std::string name = asked ? asked : "";
-  const PairPath wanted = name == "scalar" ? PairPath::scalar : name == "avx2" ? PairPath::avx2 : widest;
-  return std::min(wanted, widest);
-}
-const PairPath PAIR_PATH = pair_path();
+// The path of the pair runs (LIGGFOAM_SUMS_PATH: scalar or avx2 takes a
+// narrower one; a test compares the paths' bits).
+const CpuPath PAIR_PATH = cpu_path("LIGGFOAM_SUMS_PATH");
 #endif
 
 }  // namespace
@@ -245,7 +230,7 @@ int FixPcddDrag::member_source_count() const {
   return periodic_y_ ? atom->nlocal : atom->nlocal + atom->nghost;
 }
 
-void FixPcddDrag::bin_members(Mirror mirror) {
+double FixPcddDrag::bin_members(Mirror mirror) {
   double **x = atom->x;
   const double *radius = atom->radius;
   const int *mask = atom->mask;
@@ -258,19 +243,21 @@ void FixPcddDrag::bin_members(Mirror mirror) {
   g.member_x.clear();
   g.member_y.clear();
   g.member_penalty.clear();
+  double local_images = 0.0;
   for (int i = 0; i < nall; ++i) {
     if (!(mask[i] & groupbit)) continue;
     g.member_atom.push_back(i);
     g.member_x.push_back(x[i][0]);
     g.member_y.push_back(x[i][1]);
     g.member_penalty.push_back(0.0);
-    for_each_image(mirror, x[i][0], x[i][1], reach, [&](double ix, double iy, int kind) {
+    const int images = for_each_image(mirror, x[i][0], x[i][1], reach, [&](double ix, double iy, int kind) {
       g.member_atom.push_back(-1 - i);  // an image of atom i
       g.member_x.push_back(ix);
       g.member_y.push_back(iy);
       // an image across the seam is a real particle: its overlaps count
       g.member_penalty.push_back(kind & MIRRORED ? IMAGE_PENALTY : 0.0);
     });
+    if (i < atom->nlocal) local_images += images;
   }
   const int members = static_cast<int>(g.member_atom.size());
   double hi[2] = {-1e300, -1e300};
@@ -313,21 +300,15 @@ void FixPcddDrag::bin_members(Mirror mirror) {
     g.fixed_area[s] = slab_solid_area(radius[i]) * fixed_per_area;
     g.penalty[s] = g.member_penalty[m];
   }
+  return local_images;
 }
 
 std::vector<double> FixPcddDrag::kernel_sums(Mirror mirror, double *virtual_count) {
   const int nlocal = atom->nlocal;
-  const double h = smoothing_length_, reach = 3.0 * h;
-  bin_members(mirror);
+  const double h = smoothing_length_;
+  const double images = bin_members(mirror);
   SweepBins &g = bins_;
-
-  if (virtual_count) {
-    double images = 0.0;
-    for (int i = 0; i < nlocal; ++i)
-      if (atom->mask[i] & groupbit)
-        images += for_each_image(mirror, atom->x[i][0], atom->x[i][1], reach, [](double, double, int) {});
-    MPI_Allreduce(&images, virtual_count, 1, MPI_DOUBLE, MPI_SUM, world);
-  }
+  if (virtual_count) MPI_Allreduce(&images, virtual_count, 1, MPI_DOUBLE, MPI_SUM, world);
 
   const int members = static_cast<int>(g.atom.size());
   g.sum.assign(members, 0);
@@ -345,7 +326,7 @@ std::vector<double> FixPcddDrag::kernel_sums(Mirror mirror, double *virtual_coun
   for (int by = 0; by < g.nby; ++by)
     for (int bx = 0; bx < g.nbx; ++bx) {
       const int b = bx + g.nbx * by;
-      const int row_end = g.start[g.nbx * by + std::min(bx + 2, g.nbx - 1) + 1];
+      const int row_end = row_run(bx, by).second;
       const std::pair<int, int> above[2] = {row_run(bx, by + 1), row_run(bx, by + 2)};
       for (int s = g.start[b]; s < g.start[b + 1]; ++s) {
         const Slot a{px[s], py[s], prad[s], fa[s], penalty[s]};
@@ -353,9 +334,9 @@ std::vector<double> FixPcddDrag::kernel_sums(Mirror mirror, double *virtual_coun
         double excess_a = -HUGE_VAL;
         const std::pair<int, int> runs[3] = {{s + 1, row_end}, above[0], above[1]};
 #ifdef LIGGFOAM_VECTOR_PAIRS
-        if (PAIR_PATH == PairPath::avx512)
+        if (PAIR_PATH == CpuPath::avx512)
           pair_runs_avx512(a, runs, 3, px, py, prad, fa, penalty, inv_h, guard, sum_a, sum, excess_a);
-        else if (PAIR_PATH == PairPath::avx2)
+        else if (PAIR_PATH == CpuPath::avx2)
           pair_runs_avx2(a, runs, 3, px, py, prad, fa, penalty, inv_h, guard, sum_a, sum, excess_a);
         else
 #endif

@@ -1,11 +1,11 @@
 #include "pair_vdw_hamaker.h"
+#include "cpu_path.h"
 
 #include <mpi.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
 #include <string>
 
@@ -238,15 +238,9 @@ __attribute__((target("avx512f"))) std::size_t vdw_pair_forces_avx512(
 }
 #pragma GCC diagnostic pop
 
-// Whether to take the AVX-512 path: the processor has it and
-// LIGGFOAM_SCALAR_PAIRS is not set (a test compares the paths' bits).
-// Asked once, while the program's statics are made, which may be before
-// libgcc has probed the processor: hence __builtin_cpu_init.
-bool avx512_pairs_wanted() {
-  __builtin_cpu_init();
-  return __builtin_cpu_supports("avx512f") && std::getenv("LIGGFOAM_SCALAR_PAIRS") == nullptr;
-}
-const bool HAS_AVX512 = avx512_pairs_wanted();
+// Whether to take the AVX-512 path (LIGGFOAM_VDW_PATH = scalar takes the
+// scalar one; a test compares the paths' bits).
+const bool HAS_AVX512 = cpu_path("LIGGFOAM_VDW_PATH") == CpuPath::avx512;
 #endif
 
 }  // namespace
