@@ -21,11 +21,11 @@ def test_every_step_is_read_with_its_time(tmp_path):
         lines += [f"Time = {k * 2e-6:g}", "", "DICPCG: Solving for p",
                   f"massBalance: inlet = 1e-07 outlet = 1e-07 imbalance = 0 [m3/s] pressureDrop = {100.0 + k} [Pa]"]
     log.write_text("\n".join(lines) + "\n")
-    times, records = read_step_log_records(log, "massBalance")
+    times, records = read_step_log_records(log, "massBalance")["massBalance"]
     drops = np.array([rec["pressureDrop"] for rec in records])
     np.testing.assert_allclose(times, 2e-6 * np.arange(1, 6), rtol=1e-12)
     np.testing.assert_array_equal(drops, 100.0 + np.arange(1, 6))
-    assert read_step_log_records(tmp_path / "none", "massBalance")[0].size == 0
+    assert read_step_log_records(tmp_path / "none", "massBalance")["massBalance"][0].size == 0
 
 
 def test_a_run_continued_after_the_table_came_in_reads_its_log_before_it(tmp_path):

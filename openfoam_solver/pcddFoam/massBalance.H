@@ -28,13 +28,14 @@
     steps.set("pressure_drop", pressureDrop);
     steps.set("inlet", inflow);
     steps.set("outlet", outflow);
-    steps.set("imbalance", inflow - outflow - gasVolumeRate);
+    const scalar imbalance = inflow - outflow - gasVolumeRate;
+    steps.set("imbalance", imbalance);
     steps.set("mapping_source", mappingVolumeRate);
 
     Info<< "massBalance: inlet = " << inflow
         << " outlet = " << outflow
         << " dVgas/dt = " << gasVolumeRate
-        << " imbalance = " << inflow - outflow - gasVolumeRate
+        << " imbalance = " << imbalance
         << " mappingSource = " << mappingVolumeRate
         << " sumLocalError = " << continuityError
         << " [m3/s] pressureDrop = " << pressureDrop << " [Pa]" << endl;

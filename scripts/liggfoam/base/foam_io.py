@@ -97,29 +97,32 @@ def _record(line: str, key: str) -> dict[str, float]:
     return {k: float(v) for k, v in _ASSIGNMENT.findall(line[len(key) + 1:])}
 
 
-def step_log_records(lines, key: str) -> tuple[np.ndarray, list[dict[str, float]]]:
+def step_log_records(lines, *keys: str) -> dict[str, tuple[np.ndarray, list[dict[str, float]]]]:
     """The 'key: a = 1 b = 2 ...' lines of a solver log (an iterable of its
     lines: a file or text.splitlines()), each with the time of its step (the
     'Time = t' line before it), in time order; a line before any step is
     left out, and where a continued run's log repeats a step the last line
-    of that time wins."""
-    by_time, now = {}, None
+    of that time wins. By key, in one pass over the lines: (times, records)."""
+    by_key, now = {key: {} for key in keys}, None
     for line in lines:
         if line.startswith("Time = "):
             now = float(line.split()[2])
-        elif now is not None and line.startswith(key + ":"):
-            by_time[now] = _record(line, key)
-    order = sorted(by_time)
-    return np.array(order, float), [by_time[t] for t in order]
+        elif now is not None:
+            for key in keys:
+                if line.startswith(key + ":"):
+                    by_key[key][now] = _record(line, key)
+                    break
+    return {key: (np.array(sorted(by_time), float), [by_time[t] for t in sorted(by_time)])
+            for key, by_time in by_key.items()}
 
 
-def read_step_log_records(log: Path, key: str) -> tuple[np.ndarray, list[dict[str, float]]]:
+def read_step_log_records(log: Path, *keys: str) -> dict[str, tuple[np.ndarray, list[dict[str, float]]]]:
     """step_log_records of a log file, read line by line (a coupled run's
-    log holds every step: hundreds of MB); none if there is no file."""
+    log held every step: hundreds of MB); none if there is no file."""
     if not Path(log).is_file():
-        return np.zeros(0), []
+        return {key: (np.zeros(0), []) for key in keys}
     with open(log, errors="replace") as f:
-        return step_log_records((line.rstrip("\n") for line in f), key)
+        return step_log_records((line.rstrip("\n") for line in f), *keys)
 
 
 def read_log_records(log: Path, key: str) -> list[dict[str, float]]:
@@ -142,14 +145,13 @@ _GAS_STEPS_IN_LOG = {
 def _gas_steps_from_log(log: Path, before: float = np.inf) -> dict[str, np.ndarray]:
     """read_gas_steps' columns from a log's per-step lines (of the steps before ``before``)."""
     columns: dict[str, np.ndarray] = {}
-    for record, names in _GAS_STEPS_IN_LOG.items():
-        times, rows = read_step_log_records(log, record)
+    for record, (times, rows) in read_step_log_records(log, *_GAS_STEPS_IN_LOG).items():
         keep = times < before
         if not keep.any() or ("time" in columns and len(columns["time"]) != keep.sum()):
             continue
         columns["time"] = times[keep]
         columns.update({column: np.array([row.get(name, np.nan) for row, k in zip(rows, keep) if k])
-                        for column, name in names.items()})
+                        for column, name in _GAS_STEPS_IN_LOG[record].items()})
     return columns
 
 
@@ -178,9 +180,9 @@ def read_gas_steps(cfd_dir: Path) -> dict[str, np.ndarray]:
         return _gas_steps_from_log(log) or {"time": np.zeros(0)}
     frame = pd.read_csv(table).drop_duplicates("time", keep="last").sort_values("time")
     columns = {name: frame[name].to_numpy(dtype=float) for name in frame.columns}
-    first = columns["time"][0] if len(columns["time"]) else np.inf
-    if _first_logged_step(log) < first * (1 - 1e-9):
-        earlier = _gas_steps_from_log(log, before=first * (1 - 1e-9))
+    first = (columns["time"][0] if len(columns["time"]) else np.inf) * (1 - 1e-9)
+    if _first_logged_step(log) < first:
+        earlier = _gas_steps_from_log(log, before=first)
         if earlier:
             columns = {name: np.concatenate([earlier.get(name, np.full(len(earlier["time"]), np.nan)), values])
                        for name, values in columns.items()}
