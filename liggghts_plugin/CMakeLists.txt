@@ -32,6 +32,7 @@ add_executable(liggghts-pcdd
   src/fix_wall_vdw.cpp
   src/fix_pcdd_drag.cpp
   src/fix_pcdd_drag_neighbourhood.cpp
+  src/fix_pcdd_drag_forces.cpp
   src/fix_riser_feed.cpp
   src/fix_couple_socket.cpp
   ${DRAG_SOURCES}

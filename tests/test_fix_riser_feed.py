@@ -13,13 +13,16 @@ import csv
 import numpy as np
 import pytest
 
+from liggfoam.models import drag
 from liggfoam.models import kernels as k
+from liggfoam.inputs.case import RunCase
 from liggfoam.inputs.liggghts_pieces import Material, create_particles, header, pseudo_2d, walls
 
 from conftest import thermo_rows
 from liggghts_runs import run_liggghts
 
 MAT = Material()
+GAS = RunCase()  # the gas's default properties
 D, L, N0, DT, STEPS, WINDOW = 1.0e-3, 3.0e-3, 120, 2.5e-7, 40000, 1.0e-3
 
 
@@ -198,34 +201,42 @@ def test_inserted_particles_get_the_porosity_of_their_neighbourhood(tmp_path):
 
 
 @pytest.mark.parametrize("ranks", [1, 2])
-def test_binned_sums_give_the_porosity_of_a_fresh_sum(tmp_path, ranks):
-    # fix pcdd/drag bins the particles afresh at every update. Here the gas
+def test_binned_sums_and_the_drag_while_particles_move_and_are_fed(tmp_path, ranks):
+    # fix pcdd/drag bins the particles afresh at every update, and keeps
+    # the drag's per-step inputs in columns between updates. Here the gas
     # carries the bed up, the particles start with random velocities, and
-    # particles leave and are fed back between updates: at every full update
-    # eps_i of every particle must equal the reference PCDD porosity of the
-    # positions at that step (1e-12), whichever bins the particles and
-    # their images fell into.
+    # particles leave and are fed back between updates, move between slots
+    # (on one rank LIGGGHTS sorts them every 20 steps) or between ranks:
+    # - at every full update eps_i of every particle must equal the
+    #   reference PCDD porosity of the positions at that step (1e-12),
+    #   whichever bins the particles and their images fell into;
+    # - at every step the drag of every particle must equal the reference
+    #   law at its eps_i and its slip of that step (1e-11: the Re^p series'
+    #   4e-13, and the half-step velocity taken back from the dumped one and
+    #   the force), whichever slot it holds.
     # The feed acts at the end of a step, after the forces: an update's
     # particles are those dumped at the step before.
-    steps = 4000
+    steps, u_gas = 4000, 5.0
+    columns = "id x y f_drag[1] vx vy fx fy f_drag[2] f_drag[3]"
     script = _riser("mode refill", ranks).replace(
-        "gas uniform 0.0 1.5 0.0 0.0", "gas uniform 0.0 5.0 0.0 0.0").replace(
+        "gas uniform 0.0 1.5 0.0 0.0",
+        f"rho_g {GAS.rho_gas!r} mu_g {GAS.mu_gas!r} gas uniform 0.0 {u_gas!r} 0.0 0.0").replace(
         f"run             {STEPS}\n",
+        ("atom_modify     sort 20 0.0\n" if ranks == 1 else "")
         # Random in-plane velocities of about 0.5 m/s (LIGGGHTS takes only
         # seeds from its list of primes): neighbours change between updates.
-        "variable        vx atom normal(0.0,0.5,15485863)\nvariable        vy atom normal(0.0,0.5,32452843)\n"
-        "velocity        all set v_vx v_vy 0.0 units box\n"
-        "dump            all_atoms all custom 1 atoms.dump id x y f_drag[1]\n"
-        'dump_modify     all_atoms format "%d %.17g %.17g %.17g"\n'  # (LIGGGHTS's sort id overruns once ids exceed the count)
-        f"run             {steps}\n")
+        + "variable        vx atom normal(0.0,0.5,15485863)\nvariable        vy atom normal(0.0,0.5,32452843)\n"
+        + "velocity        all set v_vx v_vy 0.0 units box\n"
+        f"dump            all_atoms all custom 1 atoms.dump {columns}\n"
+        + 'dump_modify     all_atoms format "%d' + " %.17g" * 9 + '"\n'  # (LIGGGHTS's sort id overruns once ids exceed the count)
+        + f"run             {steps}\n")
     text = run_liggghts(tmp_path, script, ranks=ranks)
     lam = float(text.split("fix pcdd/drag: lambda = ")[1].split()[0])
     fed = float(thermo_rows(text)[-1][3])
     snapshots = {}
     for block in (tmp_path / "atoms.dump").read_text().split("ITEM: TIMESTEP")[1:]:
         step = int(block.split()[0])
-        rows = np.array([l.split() for l in block.split("ITEM: ATOMS id x y f_drag[1]")[1].strip().splitlines()],
-                        dtype=float)
+        rows = np.array(block.split(f"ITEM: ATOMS {columns}")[1].split(), dtype=float).reshape(-1, 10)
         snapshots[step] = rows[np.argsort(rows[:, 0])]
     compared = 0
     for step in range(8, steps + 1, 8):
@@ -239,6 +250,19 @@ def test_binned_sums_give_the_porosity_of_a_fresh_sum(tmp_path, ranks):
     updates = steps // 8
     assert compared > updates // 2
     assert fed >= 10, "particles should have been fed back between updates"
+
+    # The drag: the velocity the forces saw is the half step's, v - dt/(2m) f.
+    half_step = 0.5 * DT / MAT.mass
+    checked = 0
+    for step in range(1, steps + 1):
+        rows = snapshots[step]
+        rows = rows[rows[:, 3] >= 0.0]  # fed at this step's end: no eps_i yet
+        v = rows[:, 4:6] - half_step * rows[:, 6:8]
+        want = drag.DragChoice().force(np.array([0.0, u_gas]), v, rows[:, 3], MAT.diameter,
+                                       GAS.rho_gas, GAS.mu_gas)
+        np.testing.assert_allclose(rows[:, 8:10], want, rtol=1e-11, atol=0, err_msg=f"step {step}")
+        checked += len(rows)
+    assert checked >= steps * N0
 
 
 # --- A particle above the outlet waits for LIGGGHTS's re-neighbouring ---

@@ -71,3 +71,53 @@ def test_h0_is_required_and_caps_the_force_at_its_value(tmp_path):
     assert "fix wall/vdw: give h0, the minimum separation" in text
     f = _wall_forces(tmp_path, x, y, f"{HAMAKER!r} walls xlo", h0=1.6e-9)
     assert f[0, 1] == pytest.approx(-float(k.vdw_force(1.6e-9, HAMAKER, MAT.diameter, wall=True)), rel=1e-10)
+
+
+def _snapshots(path) -> list[np.ndarray]:
+    """Every snapshot of a 'dump custom' file, rows sorted by atom id."""
+    out = []
+    for block in path.read_text().split("ITEM: TIMESTEP")[1:]:
+        body = block.split("ITEM: ATOMS", 1)[1].split("\n", 1)[1]
+        rows = np.array([line.split() for line in body.strip().splitlines()], dtype=float)
+        out.append(rows[np.argsort(rows[:, 0])])
+    return out
+
+
+def test_particles_moving_into_the_cut_off_between_neighbour_builds(tmp_path):
+    # The fix keeps the particles that can reach a wall's cut-off before
+    # LIGGGHTS next re-neighbours. Particles start 2.2 to 3 radii from the
+    # side walls (beyond the cut-off R plus the skin R) and move in, at 1.8
+    # to 2.7 m/s, to gaps of about R/2 at the end: at every step each feels
+    # the wall's force at its gap of that step (zero beyond the cut-off),
+    # also at the steps between builds. A list without the skin's margin
+    # misses them as they cross in.
+    steps, dt = 100, 2.5e-7
+    starts = np.array([2.2, 2.6, 3.0, 2.4, 2.8]) * R
+    speeds = (starts - 0.5 * R) / (steps * dt)
+    left = np.array([True, True, True, False, False])
+    x = np.where(left, R + starts, D - R - starts)
+    y = np.linspace(0.5e-3, 3.5e-3, x.size)
+    velocities = "".join(f"set             atom {n + 1} vx {float(-s if l else s)!r} vy 0.0\n"
+                         for n, (s, l) in enumerate(zip(speeds, left)))
+    script = (header(D, L, MAT)
+              + "pair_style      gran model hooke/stiffness tangential history\npair_coeff      * *\n"
+              + f"timestep        {dt!r}\n" + create_particles(x, y, MAT) + velocities
+              + f"fix             vdw all wall/vdw {HAMAKER!r} h0 {k.H0!r}\n"
+              + "fix             integrate all nve/sphere\n"
+              + "dump            d all custom 1 f.dump id x fx\n"
+              + 'dump_modify     d sort id format "%d %.17g %.17g"\n'
+              + f"run             {steps}\n")
+    text = run_liggghts(tmp_path, script)
+    snapshots = _snapshots(tmp_path / "f.dump")
+    assert len(snapshots) == steps + 1
+    builds = int(text.rsplit("Neighbor list builds =", 1)[1].split()[0])
+    assert 1 <= builds < steps // 4, builds  # steps between the builds, which the margin is for
+    inside = 0
+    for snap in snapshots:
+        gap = np.where(left, snap[:, 1] - R, D - R - snap[:, 1])
+        want = k.vdw_force(gap, HAMAKER, MAT.diameter, wall=True, cutoff=R) * np.where(left, -1.0, 1.0)
+        tol = 1e-10 + 4 * 2.2e-16 * D / np.maximum(gap, k.H0)
+        assert np.all(np.abs(snap[:, 2] - want) <= tol * np.abs(want)), (snap[:, 2], want)
+        inside += int(np.count_nonzero(want))
+    assert inside > steps  # the particles spent steps inside the cut-off
+    assert len(snapshots[-1]) == x.size  # none reached a wall

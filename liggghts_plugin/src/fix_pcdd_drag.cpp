@@ -213,6 +213,8 @@ void FixPcddDrag::unpack_restart(int nlocal, int nth) {
   if (stored != N_COLUMNS && stored != N_COLUMNS_BEFORE_CORRECTIONS)
     error->one(FLERR, "fix pcdd/drag: the restart file's per-particle record is not this version's");
   std::memcpy(per_atom_[nlocal], &extra[nlocal][m + 1], sizeof(double) * stored);
+  forget_step_columns();
+  if (per_atom_[nlocal][EPS] < 0.0) maybe_inserted_ = true;
   if (stored < N_COLUMNS) {
     per_atom_[nlocal][FACTOR_H] = 1.0;
     per_atom_[nlocal][FORCE_CELL_EPS] = per_atom_[nlocal][CELL_EPS];
@@ -285,6 +287,7 @@ void FixPcddDrag::init() {
 }
 
 void FixPcddDrag::setup(int vflag) {
+  forget_step_columns();  // the group or the atoms may have changed between runs
   if (continuing_) {
     // A continued run: the forces of its first step are those applied at
     // that step, not counted again in the drag sums.
@@ -362,6 +365,8 @@ void FixPcddDrag::update_neighbourhood(bool only_new) {
     row[FORCE_CELL_EPS] = row[CELL_EPS];
   }
   if (!only_new) last_update_ = update->ntimestep;
+  maybe_inserted_ = false;
+  forget_step_columns();
 }
 
 void FixPcddDrag::post_force(int vflag) {
@@ -369,59 +374,17 @@ void FixPcddDrag::post_force(int vflag) {
   // inserted since (so that results do not depend on the rank count).
   if (last_update_ < 0 || update->ntimestep - last_update_ >= every_) {
     update_neighbourhood(false);
-  } else {
+  } else if (maybe_inserted_) {
     bool inserted = false;
     for (int i = 0; i < atom->nlocal && !inserted; ++i)
       inserted = (atom->mask[i] & groupbit) && per_atom_[i][EPS] < 0.0;
     if (inserted) update_neighbourhood(true);
+    maybe_inserted_ = false;
   }
 
-  const liggfoam::CallbackTimer::Scope timed(drag_timer_, update->setupflag);
-  const bool restart = drag_sum_steps_ == 0;  // the first evaluation since reset_drag_sums()
-  double **v = atom->v, **f = atom->f;
-  const double *radius = atom->radius;
-  const int *mask = atom->mask;
-  // The law sees the group in batches of columns (drag_laws.h: a loop over
-  // them vectorises), a few hundred particles each so that the columns stay
-  // in the core's caches; its Re^p caches go back to the rows after.
-  batch_atoms_.clear();
-  for (int i = 0; i < atom->nlocal; ++i)
-    if (mask[i] & groupbit) batch_atoms_.push_back(i);
-  const int total = static_cast<int>(batch_atoms_.size());
-  enum { SX, SY, SZ, A, B, D_P, CACHE, OUT = CACHE + RE_CACHE_SIZE, WORK = OUT + 3, N_BATCH = WORK + 3 };
-  constexpr int BATCH = 512;
-  batch_columns_.resize(static_cast<std::size_t>(N_BATCH) * BATCH);
-  double *col[N_BATCH];
-  for (int c = 0; c < N_BATCH; ++c) col[c] = batch_columns_.data() + static_cast<std::size_t>(c) * BATCH;
-  for (int first = 0; first < total; first += BATCH) {
-    const int n = std::min(BATCH, total - first);
-    const int *atoms = batch_atoms_.data() + first;
-    for (int m = 0; m < n; ++m) {
-      const int i = atoms[m];
-      const double *row = per_atom_[i];
-      for (int k = 0; k < 3; ++k) col[SX + k][m] = row[GAS_UX + k] - v[i][k];
-      col[A][m] = row[FACTOR_A];
-      col[B][m] = row[FACTOR_B];
-      col[D_P][m] = 2.0 * radius[i];
-      for (int c = 0; c < RE_CACHE_SIZE; ++c) col[CACHE + c][m] = row[RE_CACHE + c];
-    }
-    const DragBatch batch{n, {col[SX], col[SY], col[SZ]}, col[A], col[B], col[D_P], {col[CACHE], col[CACHE + 1]},
-                          {col[OUT], col[OUT + 1], col[OUT + 2]}, {col[WORK], col[WORK + 1], col[WORK + 2]}};
-    drag_.law->forces(batch, gas_);
-    for (int m = 0; m < n; ++m) {
-      const int i = atoms[m];
-      double *row = per_atom_[i];
-      for (int c = 0; c < RE_CACHE_SIZE; ++c) row[RE_CACHE + c] = col[CACHE + c][m];
-      // H = 1 (no correction) leaves every bit of the law's force as it is.
-      const double volume = 4.0 / 3.0 * M_PI * radius[i] * radius[i] * radius[i];
-      for (int k = 0; k < 3; ++k) {
-        const double drag = col[OUT + k][m] * row[FACTOR_H];
-        row[DRAG_X + k] = drag;
-        row[DRAG_SUM_X + k] = (restart ? 0.0 : row[DRAG_SUM_X + k]) + drag;
-        row[APPLIED_X + k] = drag - volume * row[GRADP_X + k];
-        f[i][k] += row[APPLIED_X + k];
-      }
-    }
+  {
+    const liggfoam::CallbackTimer::Scope timed(drag_timer_, update->setupflag);
+    add_drag_forces();
   }
   ++drag_sum_steps_;
   total_current_ = false;
@@ -431,6 +394,7 @@ void FixPcddDrag::post_force(int vflag) {
 void FixPcddDrag::set_particle_gas(int i, const double velocity[3], const double pressure_gradient[3],
                                    double cell_eps) {
   gas_from_coupling_ = true;
+  forget_step_columns();
   double *row = per_atom_[i];
   for (int k = 0; k < 3; ++k) {
     row[GAS_UX + k] = velocity[k];
@@ -441,6 +405,7 @@ void FixPcddDrag::set_particle_gas(int i, const double velocity[3], const double
 
 void FixPcddDrag::mark_gas_updated() {
   gas_from_coupling_ = true;
+  forget_step_columns();
   last_update_ = -1;  // eps_i and the drag factors at the next force evaluation
 }
 
@@ -470,10 +435,13 @@ void FixPcddDrag::grow_arrays(int nmax) {
 }
 
 void FixPcddDrag::copy_arrays(int i, int j, int /*delflag*/) {
+  forget_step_columns();
   std::memcpy(per_atom_[j], per_atom_[i], sizeof(double) * N_COLUMNS);
 }
 
 void FixPcddDrag::set_arrays(int i) {
+  forget_step_columns();
+  maybe_inserted_ = true;
   // A new particle: no neighbourhood yet (eps < 0 asks for an update).
   for (int k = 0; k < N_COLUMNS; ++k) per_atom_[i][k] = 0.0;
   per_atom_[i][EPS] = -1.0;
@@ -488,7 +456,9 @@ int FixPcddDrag::pack_exchange(int i, double *buf) {
 }
 
 int FixPcddDrag::unpack_exchange(int nlocal, double *buf) {
+  forget_step_columns();
   std::memcpy(per_atom_[nlocal], buf, sizeof(double) * N_COLUMNS);
+  if (per_atom_[nlocal][EPS] < 0.0) maybe_inserted_ = true;  // inserted on its last rank, not yet updated
   return N_COLUMNS;
 }
 

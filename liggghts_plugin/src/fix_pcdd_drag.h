@@ -115,15 +115,35 @@ class FixPcddDrag : public LAMMPS_NS::Fix {
   // restart file and one continued in the same process take the same steps.
   bool continuing_ = false;
   double max_overlap_ = HUGE_VAL;  // contact overlap / mean diameter that stops the run (off by default)
+  // Whether an atom may have come without eps_i since the last update
+  // (set_arrays, or one arriving from a rank that inserted it): only then
+  // is the group searched for one at a step between updates.
+  bool maybe_inserted_ = true;
   LAMMPS_NS::bigint last_update_ = -1;  // step of the last whole-neighbourhood update; < 0: at the next force evaluation
 
   std::unique_ptr<GasField> field_;
   bool gas_from_coupling_ = false;
   int drag_sum_steps_ = 0;
   double **per_atom_ = nullptr;
-  // The drag's batch of a step: the group's atoms, and the law's columns.
-  std::vector<int> batch_atoms_;
-  std::vector<double> batch_columns_;
+  // The drag's step columns (fix_pcdd_drag_forces.cpp): over the group's
+  // atoms, what the forces of a step need besides the velocities, gathered
+  // from the rows at the first step after an update and kept until the
+  // next one or until atoms move between slots; with the Re^p cache and
+  // the drag sums, which the steps renew here and in the rows.
+  struct StepColumns {
+    enum Value { GAS_X, GAS_Y, GAS_Z, VOLUME_GRADP_X, VOLUME_GRADP_Y, VOLUME_GRADP_Z, A, B, H, D_P, CACHE,
+                 DRAG_SUM_X = CACHE + RE_CACHE_SIZE, DRAG_SUM_Y, DRAG_SUM_Z, N_VALUES };
+    bool current = false;  // false: gather afresh at the next step
+    int n = 0;
+    std::vector<int> atoms;
+    std::vector<double> values;  // N_VALUES columns of n
+    double *column(int value) { return values.data() + static_cast<std::size_t>(value) * n; }
+  };
+  StepColumns step_;
+  std::vector<double> block_scratch_;  // the law's slip, force and work for a block of the columns
+  void load_step_columns();
+  void forget_step_columns() { step_.current = false; }
+  void add_drag_forces();
   double total_drag_[3] = {0, 0, 0};
   bool total_current_ = false;
 

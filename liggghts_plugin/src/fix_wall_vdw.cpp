@@ -9,6 +9,7 @@
 #include "domain.h"
 #include "error.h"
 #include "force.h"
+#include "neighbor.h"
 #include "update.h"
 
 using namespace LAMMPS_NS;
@@ -64,14 +65,35 @@ void FixWallVdw::setup(int vflag) {
   post_force(vflag);
 }
 
-void FixWallVdw::post_force(int /*vflag*/) {
-  const liggfoam::CallbackTimer::Scope timed(force_timer_, update->setupflag);
-  double **x = atom->x, **f = atom->f;
+void FixWallVdw::find_near_walls() {
+  // Particles whose gap to a wall is below the cut-off plus the skin: until
+  // LIGGGHTS re-neighbours none moves half the skin, so no other particle
+  // can come within the cut-off, and the particles keep their slots.
+  double **x = atom->x;
   const double *radius = atom->radius;
   const int *mask = atom->mask;
-  std::fill(local_total_, local_total_ + 3, 0.0);
+  near_walls_.clear();
   for (int i = 0; i < atom->nlocal; ++i) {
     if (!(mask[i] & groupbit)) continue;
+    const double reach = (cut_gap_ > 0.0 ? cut_gap_ : radius[i]) + neighbor->skin;
+    for (const Wall &w : walls_) {
+      const double plane = w.side < 0 ? domain->boxlo[w.axis] : domain->boxhi[w.axis];
+      if (std::abs(x[i][w.axis] - plane) - radius[i] < reach) {
+        near_walls_.push_back(i);
+        break;
+      }
+    }
+  }
+  found_at_ = neighbor->ncalls;
+}
+
+void FixWallVdw::post_force(int /*vflag*/) {
+  const liggfoam::CallbackTimer::Scope timed(force_timer_, update->setupflag);
+  if (update->setupflag || neighbor->ncalls != found_at_) find_near_walls();
+  double **x = atom->x, **f = atom->f;
+  const double *radius = atom->radius;
+  std::fill(local_total_, local_total_ + 3, 0.0);
+  for (const int i : near_walls_) {
     const double cut = cut_gap_ > 0.0 ? cut_gap_ : radius[i];
     for (const Wall &w : walls_) {
       const double plane = w.side < 0 ? domain->boxlo[w.axis] : domain->boxhi[w.axis];

@@ -38,6 +38,12 @@ class FixWallVdw : public LAMMPS_NS::Fix {
   double total_[3] = {0, 0, 0};
   bool total_current_ = false;
   double local_total_[3] = {0, 0, 0};
+  // The group's particles that can come within the cut-off of a wall
+  // before LIGGGHTS next re-neighbours, in slot order, and the neighbour
+  // build they were found at.
+  std::vector<int> near_walls_;
+  LAMMPS_NS::bigint found_at_ = -1;
+  void find_near_walls();
 };
 
 }  // namespace liggfoam
