@@ -167,12 +167,14 @@ class FixPcddDrag : public LAMMPS_NS::Fix {
     int nbx = 1, nby = 1;
     std::vector<int> start;  // each bin's first slot, and the end
     // The members (atoms and images) as found, then per slot (in bin
-    // order): the atom (-1: an image), place, radius, solid area in
-    // fixed-point units, overlap-guard penalty, fixed-point sum.
+    // order): the atom (-1: an image), place, solid area in fixed-point
+    // units, the overlap guard's reach (-inf for a mirror image), the
+    // fixed-point sum.
     std::vector<int> member_atom, member_bin;
-    std::vector<double> member_x, member_y, member_penalty;
+    std::vector<unsigned char> member_guarded;  // 0: a mirror image
+    std::vector<double> member_x, member_y;
     std::vector<int> atom;
-    std::vector<double> px, py, radius, fixed_area, penalty;
+    std::vector<double> px, py, fixed_area, guard_reach;
     std::vector<std::int64_t> sum;
   };
   SweepBins bins_;

@@ -47,7 +47,6 @@ namespace liggfoam {
 namespace {
 
 constexpr double FIXED_UNIT = 288230376151711744.0;  // 2^58 per unit solid fraction
-constexpr double IMAGE_PENALTY = -1e300;             // keeps an image's pairs out of the overlap guard
 
 inline std::int64_t fixed(double value) { return static_cast<std::int64_t>(value + 0.5); }
 
@@ -55,26 +54,25 @@ inline std::int64_t fixed(double value) { return static_cast<std::int64_t>(value
 // differently): a pair gives the same term whichever path pairs it.
 inline double distance(double dx, double dy) { return std::sqrt(dx * dx + dy * dy); }
 
-// The pairs of a slot (at xa, ya, with its radius, fixed-point area and
-// penalty) with the slots [from, to): its own sum's terms into sum_a, the
-// partners' into their sums, the overlap guard's maximum into excess_a.
-// The guard is a maximum of (contact - r) - max_overlap * contact over
-// pairs of real particles: above 0 only if a pair overlaps too much.
+// The pairs of a slot (at xa, ya, with its fixed-point area and its guard
+// reach) with the slots [from, to): its own sum's terms into sum_a, the
+// partners' into their sums. The overlap guard: a pair of real particles
+// closer than the sum of their guard reaches ((1 - max_overlap) times the
+// radius, and a hair more) may overlap by more than max_overlap of their
+// mean diameter; `overlapping` then turns true, and the run's deepest
+// overlap is looked for exactly (an image's guard reach is -inf).
 struct Slot {
-  double x, y, radius, fixed_area, penalty;
+  double x, y, fixed_area, guard_reach;
 };
 
-void pair_run(const Slot &a, int from, int to, const double *px, const double *py, const double *prad,
-              const double *fa, const double *penalty, double inv_h, double guard, std::int64_t &sum_a,
-              std::int64_t *sum, double &excess_a) {
+void pair_run(const Slot &a, int from, int to, const double *px, const double *py, const double *fa,
+              const double *guard_reach, double inv_h, std::int64_t &sum_a, std::int64_t *sum, bool &overlapping) {
   for (int c = from; c < to; ++c) {
     const double r = distance(a.x - px[c], a.y - py[c]);
     const double w = morris_quintic_2d_shape(r * inv_h);
     sum_a += fixed(w * fa[c]);
     sum[c] += fixed(w * a.fixed_area);
-    const double contact = a.radius + prad[c];
-    const double e = (contact - r) - guard * contact + a.penalty + penalty[c];
-    excess_a = e > excess_a ? e : excess_a;
+    overlapping |= r < a.guard_reach + guard_reach[c];
   }
 }
 
@@ -97,19 +95,17 @@ LIGGFOAM_AVX512 inline __m512d positive_fifth_power(__m512d v, __m512d zero) {
 // same operations in the same order (IEEE mul, add, sqrt, max; no fused
 // multiply-add), the fixed-point terms truncated in the vector as the
 // scalar cast truncates, so the same bits.
-// A slot's runs in one call, so that its sums and maximum are reduced once.
+// A slot's runs in one call, so that its sums are reduced once.
 LIGGFOAM_AVX512 void pair_runs_avx512(const Slot &a, const std::pair<int, int> *runs, int n_runs, const double *px,
-                                      const double *py, const double *prad, const double *fa, const double *penalty,
-                                      double inv_h, double guard, std::int64_t &sum_a, std::int64_t *sum,
-                                      double &excess_a) {
+                                      const double *py, const double *fa, const double *guard_reach, double inv_h,
+                                      std::int64_t &sum_a, std::int64_t *sum, bool &overlapping) {
   const __m512d xa = _mm512_set1_pd(a.x), ya = _mm512_set1_pd(a.y), vinv_h = _mm512_set1_pd(inv_h);
   const __m512d zero = _mm512_setzero_pd(), three = _mm512_set1_pd(3.0), two = _mm512_set1_pd(2.0),
                 one = _mm512_set1_pd(1.0), six = _mm512_set1_pd(6.0), fifteen = _mm512_set1_pd(15.0),
                 half = _mm512_set1_pd(0.5);
-  const __m512d ra = _mm512_set1_pd(a.radius), vguard = _mm512_set1_pd(guard), pen_a = _mm512_set1_pd(a.penalty),
-                fa_a = _mm512_set1_pd(a.fixed_area);
-  __m512d excess = _mm512_set1_pd(excess_a);
+  const __m512d fa_a = _mm512_set1_pd(a.fixed_area), guard_a = _mm512_set1_pd(a.guard_reach);
   __m512i own = _mm512_setzero_si512();
+  __mmask8 close = 0;
   for (int k = 0; k < n_runs; ++k)
   for (int c = runs[k].first, to = runs[k].second; c < to; c += 8) {
     const __mmask8 lanes = to - c >= 8 ? static_cast<__mmask8>(0xff) : static_cast<__mmask8>((1u << (to - c)) - 1u);
@@ -124,14 +120,11 @@ LIGGFOAM_AVX512 void pair_runs_avx512(const Slot &a, const std::pair<int, int> *
     own = _mm512_add_epi64(own, _mm512_maskz_cvttpd_epi64(lanes, _mm512_add_pd(_mm512_mul_pd(w, fa_c), half)));
     const __m512i theirs = _mm512_maskz_cvttpd_epi64(lanes, _mm512_add_pd(_mm512_mul_pd(w, fa_a), half));
     _mm512_mask_storeu_epi64(sum + c, lanes, _mm512_add_epi64(_mm512_maskz_loadu_epi64(lanes, sum + c), theirs));
-    const __m512d contact = _mm512_add_pd(ra, _mm512_maskz_loadu_pd(lanes, prad + c));
-    const __m512d e = _mm512_add_pd(
-        _mm512_add_pd(_mm512_sub_pd(_mm512_sub_pd(contact, r), _mm512_mul_pd(vguard, contact)), pen_a),
-        _mm512_maskz_loadu_pd(lanes, penalty + c));
-    excess = _mm512_mask_max_pd(excess, lanes, excess, e);
+    close |= _mm512_mask_cmp_pd_mask(
+        lanes, r, _mm512_add_pd(guard_a, _mm512_maskz_loadu_pd(lanes, guard_reach + c)), _CMP_LT_OQ);
   }
   sum_a += _mm512_reduce_add_epi64(own);
-  excess_a = _mm512_reduce_max_pd(excess);
+  overlapping |= close != 0;
 }
 #pragma GCC diagnostic pop
 
@@ -148,14 +141,13 @@ LIGGFOAM_AVX2 inline __m256d positive_fifth_power(__m256d v, __m256d zero) {
 // terms are truncated one by one, as the scalar cast does); each run's
 // last few pairs go through pair_run.
 LIGGFOAM_AVX2 void pair_runs_avx2(const Slot &a, const std::pair<int, int> *runs, int n_runs, const double *px,
-                                  const double *py, const double *prad, const double *fa, const double *penalty,
-                                  double inv_h, double guard, std::int64_t &sum_a, std::int64_t *sum,
-                                  double &excess_a) {
+                                  const double *py, const double *fa, const double *guard_reach, double inv_h,
+                                  std::int64_t &sum_a, std::int64_t *sum, bool &overlapping) {
   const __m256d xa = _mm256_set1_pd(a.x), ya = _mm256_set1_pd(a.y), vinv_h = _mm256_set1_pd(inv_h);
   const __m256d zero = _mm256_setzero_pd(), three = _mm256_set1_pd(3.0), two = _mm256_set1_pd(2.0),
                 one = _mm256_set1_pd(1.0), six = _mm256_set1_pd(6.0), fifteen = _mm256_set1_pd(15.0);
-  const __m256d ra = _mm256_set1_pd(a.radius), vguard = _mm256_set1_pd(guard), pen_a = _mm256_set1_pd(a.penalty);
-  __m256d excess = _mm256_set1_pd(excess_a);
+  const __m256d guard_a = _mm256_set1_pd(a.guard_reach);
+  int close = 0;
   for (int k = 0; k < n_runs; ++k) {
     int c = runs[k].first;
     const int to = runs[k].second;
@@ -173,18 +165,12 @@ LIGGFOAM_AVX2 void pair_runs_avx2(const Slot &a, const std::pair<int, int> *runs
         sum_a += fixed(wk[l] * fa[c + l]);
         sum[c + l] += fixed(wk[l] * a.fixed_area);
       }
-      const __m256d contact = _mm256_add_pd(ra, _mm256_loadu_pd(prad + c));
-      const __m256d e = _mm256_add_pd(
-          _mm256_add_pd(_mm256_sub_pd(_mm256_sub_pd(contact, r), _mm256_mul_pd(vguard, contact)), pen_a),
-          _mm256_loadu_pd(penalty + c));
-      excess = _mm256_max_pd(excess, e);
+      close |= _mm256_movemask_pd(
+          _mm256_cmp_pd(r, _mm256_add_pd(guard_a, _mm256_loadu_pd(guard_reach + c)), _CMP_LT_OQ));
     }
-    alignas(32) double ek[4];
-    _mm256_store_pd(ek, excess);
-    excess_a = std::max(std::max(ek[0], ek[1]), std::max(ek[2], ek[3]));
-    pair_run(a, c, to, px, py, prad, fa, penalty, inv_h, guard, sum_a, sum, excess_a);
-    excess = _mm256_set1_pd(excess_a);
+    pair_run(a, c, to, px, py, fa, guard_reach, inv_h, sum_a, sum, overlapping);
   }
+  overlapping |= close != 0;
 }
 
 // The path of the pair runs (LIGGFOAM_SUMS_PATH: scalar or avx2 takes a
@@ -242,20 +228,20 @@ double FixPcddDrag::bin_members(Mirror mirror) {
   g.member_atom.clear();
   g.member_x.clear();
   g.member_y.clear();
-  g.member_penalty.clear();
+  g.member_guarded.clear();
   double local_images = 0.0;
   for (int i = 0; i < nall; ++i) {
     if (!(mask[i] & groupbit)) continue;
     g.member_atom.push_back(i);
     g.member_x.push_back(x[i][0]);
     g.member_y.push_back(x[i][1]);
-    g.member_penalty.push_back(0.0);
+    g.member_guarded.push_back(1);
     const int images = for_each_image(mirror, x[i][0], x[i][1], reach, [&](double ix, double iy, int kind) {
       g.member_atom.push_back(-1 - i);  // an image of atom i
       g.member_x.push_back(ix);
       g.member_y.push_back(iy);
       // an image across the seam is a real particle: its overlaps count
-      g.member_penalty.push_back(kind & MIRRORED ? IMAGE_PENALTY : 0.0);
+      g.member_guarded.push_back(kind & MIRRORED ? 0 : 1);
     });
     if (i < atom->nlocal) local_images += images;
   }
@@ -289,16 +275,18 @@ double FixPcddDrag::bin_members(Mirror mirror) {
   std::vector<int> fill(g.start.begin(), g.start.end() - 1);
   const double fixed_per_area = morris_quintic_2d_norm(smoothing_length_) * FIXED_UNIT;
   g.atom.resize(members);
-  for (auto *v : {&g.px, &g.py, &g.radius, &g.fixed_area, &g.penalty}) v->resize(members);
+  for (auto *v : {&g.px, &g.py, &g.fixed_area, &g.guard_reach}) v->resize(members);
+  // (1 - max_overlap) r, a hair more so that no pair beyond the limit is
+  // missed by a rounding; -inf without the guard (max_overlap off or >= 1).
+  const double guard_factor = max_overlap_ < 1.0 ? (1.0 - max_overlap_) * (1.0 + 1e-9) : -HUGE_VAL;
   for (int m = 0; m < members; ++m) {
     const int s = fill[g.member_bin[m]]++;
     const int i = g.member_atom[m] >= 0 ? g.member_atom[m] : -1 - g.member_atom[m];
     g.atom[s] = g.member_atom[m] >= 0 ? i : -1;
     g.px[s] = g.member_x[m];
     g.py[s] = g.member_y[m];
-    g.radius[s] = radius[i];
     g.fixed_area[s] = slab_solid_area(radius[i]) * fixed_per_area;
-    g.penalty[s] = g.member_penalty[m];
+    g.guard_reach[s] = g.member_guarded[m] ? guard_factor * radius[i] : -HUGE_VAL;
   }
   return local_images;
 }
@@ -312,11 +300,10 @@ std::vector<double> FixPcddDrag::kernel_sums(Mirror mirror, double *virtual_coun
 
   const int members = static_cast<int>(g.atom.size());
   g.sum.assign(members, 0);
-  const double inv_h = 1.0 / h, guard = max_overlap_;
-  const double *px = g.px.data(), *py = g.py.data(), *prad = g.radius.data(), *fa = g.fixed_area.data(),
-               *penalty = g.penalty.data();
+  const double inv_h = 1.0 / h;
+  const double *px = g.px.data(), *py = g.py.data(), *fa = g.fixed_area.data(), *guard = g.guard_reach.data();
   std::int64_t *sum = g.sum.data();
-  double excess = -HUGE_VAL;
+  bool overlapping = false;
   // The slots of bins bx - 2 .. bx + 2 of row by (clipped): one run.
   auto row_run = [&](int bx, int by) {
     if (by >= g.nby) return std::pair<int, int>(0, 0);
@@ -329,21 +316,19 @@ std::vector<double> FixPcddDrag::kernel_sums(Mirror mirror, double *virtual_coun
       const int row_end = row_run(bx, by).second;
       const std::pair<int, int> above[2] = {row_run(bx, by + 1), row_run(bx, by + 2)};
       for (int s = g.start[b]; s < g.start[b + 1]; ++s) {
-        const Slot a{px[s], py[s], prad[s], fa[s], penalty[s]};
+        const Slot a{px[s], py[s], fa[s], guard[s]};
         std::int64_t sum_a = 0;
-        double excess_a = -HUGE_VAL;
         const std::pair<int, int> runs[3] = {{s + 1, row_end}, above[0], above[1]};
 #ifdef LIGGFOAM_VECTOR_PAIRS
         if (PAIR_PATH == CpuPath::avx512)
-          pair_runs_avx512(a, runs, 3, px, py, prad, fa, penalty, inv_h, guard, sum_a, sum, excess_a);
+          pair_runs_avx512(a, runs, 3, px, py, fa, guard, inv_h, sum_a, sum, overlapping);
         else if (PAIR_PATH == CpuPath::avx2)
-          pair_runs_avx2(a, runs, 3, px, py, prad, fa, penalty, inv_h, guard, sum_a, sum, excess_a);
+          pair_runs_avx2(a, runs, 3, px, py, fa, guard, inv_h, sum_a, sum, overlapping);
         else
 #endif
           for (const auto &run : runs)
-            pair_run(a, run.first, run.second, px, py, prad, fa, penalty, inv_h, guard, sum_a, sum, excess_a);
+            pair_run(a, run.first, run.second, px, py, fa, guard, inv_h, sum_a, sum, overlapping);
         sum[s] += sum_a;
-        excess = std::max(excess, excess_a);
       }
     }
 
@@ -353,7 +338,7 @@ std::vector<double> FixPcddDrag::kernel_sums(Mirror mirror, double *virtual_coun
     const int i = g.atom[s];
     if (i >= 0 && i < nlocal) sums[i] = static_cast<double>(sum[s] + fixed(self * fa[s])) / FIXED_UNIT;
   }
-  if (excess > 0.0) stop_at_worst_overlap();
+  if (overlapping) stop_at_worst_overlap();
   return sums;
 }
 

@@ -18,6 +18,8 @@ from pathlib import Path
 
 from ..base import paths
 from ..models import kernels
+from ..inputs.case import RunCase
+from ..inputs.dem_input import drag_fix
 from ..inputs.liggghts_pieces import Material, create_particles, header, pseudo_2d, walls
 from ..base.mpi import run_mpi
 
@@ -55,7 +57,8 @@ def dem_input(vdw: bool, drag: bool, steps: int, material: Material, *, n: int =
     return (header(D, height, material, ghost_reach=reach, pair_reach=pair_reach) + pair + walls(D, height, material)
             + "timestep        2.5e-7\n"
             + create_particles(x, y, material) + moving
-            + ("fix             drag all pcdd/drag gas uniform 0.0 1.7 0.0 0.0\n" if drag else "")
+            # the drag of a run with the default keys, in a uniform gas
+            + (drag_fix(RunCase()) + " gas uniform 0.0 1.7 0.0 0.0\n" if drag else "")
             + "fix             gravity all gravity 9.81 vector 0.0 -1.0 0.0\n"
             + "fix             integrate all nve/sphere\n" + pseudo_2d()
             + f"thermo          {steps}\nrun             {steps}\n")

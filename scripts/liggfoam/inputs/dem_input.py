@@ -60,19 +60,24 @@ def _contacts(case: RunCase) -> str:
             + wall_vdw)
 
 
+def drag_fix(case: RunCase) -> str:
+    """The fix pcdd/drag line of the case's drag (no gas: the coupling gives it), without the newline."""
+    h = case.smoothing_factor * case.diameter
+    return (f"fix             drag all pcdd/drag {case.drag_choice.liggghts_words()} rho_g {case.rho_gas!r} "
+            f"mu_g {case.mu_gas!r} h {h!r} eps_min {case.eps_min!r} every {case.interval} "
+            f"mirror {case.mirror} max_overlap {case.max_overlap!r}"
+            + (f" lambda {case.pcdd_lambda!r}" if case.pcdd_lambda > 0 else ""))
+
+
 def _fixes(case: RunCase, address: str) -> str:
     """Drag, gravity, the outlet and feed (none in a periodic riser), the
     coupling, the integration, the slab."""
-    h = case.smoothing_factor * case.diameter
     zone = case.feed_zone_height if case.feed_zone_height > 0 else case.height
     feed = (f"mode rate {case.feed_rate} {case.interval} {case.feed_target}"
             if case.feed_mode == "rate" else "mode refill")
     # closed: the top is a wall below the removal plane, so nothing leaves
     outlet = f" outlet {2 * case.height!r}" if case.feed_mode == "closed" else ""
-    return (f"fix             drag all pcdd/drag {case.drag_choice.liggghts_words()} rho_g {case.rho_gas!r} "
-            f"mu_g {case.mu_gas!r} h {h!r} eps_min {case.eps_min!r} every {case.interval} "
-            f"mirror {case.mirror} max_overlap {case.max_overlap!r}"
-            + (f" lambda {case.pcdd_lambda!r}" if case.pcdd_lambda > 0 else "") + "\n"
+    return (drag_fix(case) + "\n"
             + f"fix             gravity all gravity {case.gravity!r} vector 0.0 -1.0 0.0\n"
             + (f"fix             feed all riser/feed{outlet} zone 0.0 {zone!r} {feed} seed {case.seed} "
                f"velocity 0.0 {float(case.feed_velocity)!r} "
