@@ -54,7 +54,13 @@ void FixPcddDrag::add_drag_forces() {
   if (!step_.current) load_step_columns();
   StepColumns &s = step_;
   const bool restart = drag_sum_steps_ == 0;  // the first evaluation since reset_drag_sums()
-  double **v = atom->v, **f = atom->f;
+  // LAMMPS's per-atom arrays and the fix's rows are contiguous: indexed from
+  // their first row, so that no row pointer is loaded per atom, and through
+  // restrict pointers, so that the compiler need not reload a column's
+  // address after every store.
+  const double *__restrict v = atom->v[0];
+  double *__restrict f = atom->f[0];
+  double *__restrict rows = per_atom_[0];
   // The law sees the columns in blocks (drag_laws.h: a loop over them
   // vectorises), a few hundred particles each so that the slip and the
   // law's intermediate values stay in the core's caches.
@@ -63,19 +69,28 @@ void FixPcddDrag::add_drag_forces() {
   block_scratch_.resize(static_cast<std::size_t>(N_SCRATCH) * BLOCK);
   double *scratch[N_SCRATCH];
   for (int k = 0; k < N_SCRATCH; ++k) scratch[k] = block_scratch_.data() + static_cast<std::size_t>(k) * BLOCK;
-  const double *gas[3] = {s.column(StepColumns::GAS_X), s.column(StepColumns::GAS_Y), s.column(StepColumns::GAS_Z)};
-  const double *h = s.column(StepColumns::H);
+  const double *__restrict gas_x = s.column(StepColumns::GAS_X), *__restrict gas_y = s.column(StepColumns::GAS_Y),
+                           *__restrict gas_z = s.column(StepColumns::GAS_Z);
+  const double *__restrict vg_x = s.column(StepColumns::VOLUME_GRADP_X),
+                           *__restrict vg_y = s.column(StepColumns::VOLUME_GRADP_Y),
+                           *__restrict vg_z = s.column(StepColumns::VOLUME_GRADP_Z);
+  const double *__restrict h = s.column(StepColumns::H);
+  double *__restrict sum_x = s.column(StepColumns::DRAG_SUM_X), *__restrict sum_y = s.column(StepColumns::DRAG_SUM_Y),
+                     *__restrict sum_z = s.column(StepColumns::DRAG_SUM_Z);
   for (int first = 0; first < s.n; first += BLOCK) {
     const int n = std::min(BLOCK, s.n - first);
-    const int *atoms = s.atoms.data() + first;
+    const int *__restrict atoms = s.atoms.data() + first;
+    double *__restrict slip_x = scratch[SX], *__restrict slip_y = scratch[SY], *__restrict slip_z = scratch[SZ];
     for (int m = 0; m < n; ++m) {
-      const double *vi = v[atoms[m]];
-      for (int k = 0; k < 3; ++k) scratch[SX + k][m] = gas[k][first + m] - vi[k];
+      const double *vi = v + 3 * static_cast<std::size_t>(atoms[m]);
+      slip_x[m] = gas_x[first + m] - vi[0];
+      slip_y[m] = gas_y[first + m] - vi[1];
+      slip_z[m] = gas_z[first + m] - vi[2];
     }
     double *cache[RE_CACHE_SIZE];
     for (int k = 0; k < RE_CACHE_SIZE; ++k) cache[k] = s.column(StepColumns::CACHE + k) + first;
     const DragBatch batch{n,
-                          {scratch[SX], scratch[SY], scratch[SZ]},
+                          {slip_x, slip_y, slip_z},
                           s.column(StepColumns::A) + first,
                           s.column(StepColumns::B) + first,
                           s.column(StepColumns::D_P) + first,
@@ -83,20 +98,29 @@ void FixPcddDrag::add_drag_forces() {
                           {scratch[OUT_X], scratch[OUT_X + 1], scratch[OUT_X + 2]},
                           {scratch[WORK], scratch[WORK + 1], scratch[WORK + 2]}};
     drag_.law->forces(batch, gas_);
+    const double *__restrict out_x = scratch[OUT_X], *__restrict out_y = scratch[OUT_X + 1],
+                             *__restrict out_z = scratch[OUT_X + 2];
+    const double *__restrict cache_0 = cache[0], *__restrict cache_1 = cache[1];
     for (int m = 0; m < n; ++m) {
-      const int i = atoms[m];
-      double *row = per_atom_[i];
-      for (int k = 0; k < RE_CACHE_SIZE; ++k) row[RE_CACHE + k] = cache[k][m];
+      const std::size_t i = static_cast<std::size_t>(atoms[m]);
+      const std::size_t c = first + m;
+      double *row = rows + N_COLUMNS * i;
+      double *fi = f + 3 * i;
+      row[RE_CACHE] = cache_0[m];
+      row[RE_CACHE + 1] = cache_1[m];
+      // H = 1 (no correction) leaves every bit of the law's force as it is.
+      const double drag[3] = {out_x[m] * h[c], out_y[m] * h[c], out_z[m] * h[c]};
+      const double sum[3] = {(restart ? 0.0 : sum_x[c]) + drag[0], (restart ? 0.0 : sum_y[c]) + drag[1],
+                             (restart ? 0.0 : sum_z[c]) + drag[2]};
+      const double applied[3] = {drag[0] - vg_x[c], drag[1] - vg_y[c], drag[2] - vg_z[c]};
+      sum_x[c] = sum[0];
+      sum_y[c] = sum[1];
+      sum_z[c] = sum[2];
       for (int k = 0; k < 3; ++k) {
-        // H = 1 (no correction) leaves every bit of the law's force as it is.
-        const double drag = scratch[OUT_X + k][m] * h[first + m];
-        double &sum = s.column(StepColumns::DRAG_SUM_X + k)[first + m];
-        sum = (restart ? 0.0 : sum) + drag;
-        const double applied = drag - s.column(StepColumns::VOLUME_GRADP_X + k)[first + m];
-        row[DRAG_X + k] = drag;
-        row[DRAG_SUM_X + k] = sum;
-        row[APPLIED_X + k] = applied;
-        f[i][k] += applied;
+        row[DRAG_X + k] = drag[k];
+        row[DRAG_SUM_X + k] = sum[k];
+        row[APPLIED_X + k] = applied[k];
+        fi[k] += applied[k];
       }
     }
   }
