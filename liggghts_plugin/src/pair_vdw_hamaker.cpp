@@ -155,29 +155,21 @@ inline double vdw_pair_scale(const double delta[3], double ri, double rj, double
   return -inside * coefficient * ri * rj / ((ri + rj) * s * s * (r > 0.0 ? r : 1.0));
 }
 
-// The force of listed pair k on its first atom (delta f_pair), added to
-// that atom and taken from the second (where the second is owned: an
-// owned-ghost pair is listed on both owners, without newton, and a ghost's
-// force is its owner's).
-inline void add_pair_force(double *f, int i, int j, const double on_first[3], const double on_second[3]) {
-  for (int d = 0; d < 3; ++d) {
-    f[3 * i + d] += on_first[d];
-    f[3 * j + d] -= on_second[d];
-  }
-}
-
-// Listed pairs [from, count), one by one: each pair's force, added at once.
+// Listed pairs [from, count): the force on the first atom, and on the
+// second (zero where the second is a ghost: an owned-ghost pair is listed
+// on both owners, without newton, and a ghost's force is its owner's).
 void vdw_pair_forces(std::size_t from, std::size_t count, std::size_t both_owned, const int *first,
                      const int *second, const double *x, const double *radius, double coefficient, double cut_gap,
-                     double h0, double *f) {
+                     double h0, double *const on_first[3], double *const on_second[3]) {
   for (std::size_t k = from; k < count; ++k) {
     const int i = first[k], j = second[k];
     const double delta[3] = {x[3 * i] - x[3 * j], x[3 * i + 1] - x[3 * j + 1], x[3 * i + 2] - x[3 * j + 2]};
     const double fpair = vdw_pair_scale(delta, radius[i], radius[j], coefficient, cut_gap, h0);
     const double own = k < both_owned ? 1.0 : 0.0;
-    const double on_first[3] = {delta[0] * fpair, delta[1] * fpair, delta[2] * fpair};
-    const double on_second[3] = {own * delta[0] * fpair, own * delta[1] * fpair, own * delta[2] * fpair};
-    add_pair_force(f, i, j, on_first, on_second);
+    for (int d = 0; d < 3; ++d) {
+      on_first[d][k] = delta[d] * fpair;
+      on_second[d][k] = own * delta[d] * fpair;
+    }
   }
 }
 
@@ -197,19 +189,18 @@ __attribute__((target("avx512f"))) inline __m512d gather(__m256i index, const do
 // Eight pairs at a time where the processor has AVX-512 (chosen at run
 // time; the build's baseline is SSE2): vdw_pair_scale's operations in its
 // order (IEEE mul, add, div, sqrt, max; no fused multiply-add), so the
-// same bits. Of each eight the pairs within the cut-off are then added, in
-// the list's order, so that every atom's sum takes its terms in the order
-// of the one-by-one loop; the others' forces are zero, and adding a zero
-// leaves a force as it was (LIGGGHTS's forces start at +0 and are sums,
-// never -0). Returns the first pair left undone.
+// same bits. The pairs within the cut-off of each eight go into `inside`
+// (a bit each): the others' forces are zero, and adding a zero leaves a
+// force as it was (LIGGGHTS's forces start at +0 and are sums, never -0).
+// Returns the first pair left undone.
 __attribute__((target("avx512f"))) std::size_t vdw_pair_forces_avx512(
     std::size_t count, std::size_t both_owned, const int *first, const int *second, const double *x,
-    const double *radius, double coefficient, double cut_gap, double h0, double *f) {
+    const double *radius, double coefficient, double cut_gap, double h0, double *const on_first[3],
+    double *const on_second[3], unsigned char *inside_bits) {
   const __m512d vcoefficient = _mm512_set1_pd(coefficient), vcut = _mm512_set1_pd(cut_gap), vh0 = _mm512_set1_pd(h0);
   const __m512d zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0), minus_one = _mm512_set1_pd(-1.0),
                 minus_zero = _mm512_set1_pd(-0.0);
   const __m256i three = _mm256_set1_epi32(3), lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-  alignas(64) double forces[6][8];  // on the first atom x y z, on the second x y z
   std::size_t k = 0;
   for (; k + 8 <= count; k += 8) {
     const __m256i vi = _mm256_loadu_si256(reinterpret_cast<const __m256i *>(first + k));
@@ -223,11 +214,10 @@ __attribute__((target("avx512f"))) std::size_t vdw_pair_forces_avx512(
         _mm512_add_pd(_mm512_mul_pd(delta[0], delta[0]), _mm512_mul_pd(delta[1], delta[1])),
         _mm512_mul_pd(delta[2], delta[2])));
     const __m512d gap = _mm512_sub_pd(_mm512_sub_pd(r, ri), rj);
-    const __mmask8 positive = _mm512_cmp_pd_mask(r, zero, _CMP_GT_OQ);
-    const __mmask8 inside = _mm512_cmp_pd_mask(gap, vcut, _CMP_LT_OQ) & positive;
-    if (inside == 0) continue;  // eight zeros: nothing to add
     // std::max(gap, h0): h0 unless h0 < gap
     const __m512d s = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(vh0, gap, _CMP_LT_OQ), vh0, gap);
+    const __mmask8 positive = _mm512_cmp_pd_mask(r, zero, _CMP_GT_OQ);
+    const __mmask8 inside = _mm512_cmp_pd_mask(gap, vcut, _CMP_LT_OQ) & positive;
     const __m512d minus_inside = _mm512_mask_blend_pd(inside, minus_zero, minus_one);
     const __m512d safe_r = _mm512_mask_blend_pd(positive, one, r);
     const __m512d numerator = _mm512_mul_pd(_mm512_mul_pd(_mm512_mul_pd(minus_inside, vcoefficient), ri), rj);
@@ -239,15 +229,10 @@ __attribute__((target("avx512f"))) std::size_t vdw_pair_forces_avx512(
                                                  _mm512_set1_epi64(static_cast<long long>(both_owned)), _MM_CMPINT_LT);
     const __m512d own = _mm512_mask_blend_pd(owned, zero, one);
     for (int d = 0; d < 3; ++d) {
-      _mm512_store_pd(forces[d], _mm512_mul_pd(delta[d], fpair));
-      _mm512_store_pd(forces[3 + d], _mm512_mul_pd(_mm512_mul_pd(own, delta[d]), fpair));
+      _mm512_storeu_pd(on_first[d] + k, _mm512_mul_pd(delta[d], fpair));
+      _mm512_storeu_pd(on_second[d] + k, _mm512_mul_pd(_mm512_mul_pd(own, delta[d]), fpair));
     }
-    for (unsigned bits = inside; bits != 0; bits &= bits - 1) {
-      const int lane = __builtin_ctz(bits);
-      const double on_first[3] = {forces[0][lane], forces[1][lane], forces[2][lane]};
-      const double on_second[3] = {forces[3][lane], forces[4][lane], forces[5][lane]};
-      add_pair_force(f, first[k + lane], second[k + lane], on_first, on_second);
-    }
+    inside_bits[k / 8] = inside;
   }
   return k;
 }
@@ -275,18 +260,39 @@ void PairVdwHamaker::compute(int eflag, int vflag) {
     pairs_built_at_ = neighbor->ncalls;
   }
 
-  // Each listed pair's force added to its atoms in the list's order, so
-  // that every atom's sum takes its terms in the same order (eight pairs at
-  // a time where the processor has AVX-512, only those within the cut-off
-  // added there; a pair beyond it gets zero).
+  // Two passes: each listed pair's force (eight at a time where the
+  // processor has AVX-512; a pair beyond the cut-off gets zero: whether it
+  // is inside is data a branch would mispredict), then the forces added to
+  // the atoms in the list's order, so that every atom's sum takes its terms
+  // in the same order: those of the pairs marked inside, eight marks a byte
+  // (a pair of the scalar loop is always marked).
   const std::size_t both_owned = pairs_.both_owned(), count = pairs_.size();
-  const int *first = pairs_.first(), *second = pairs_.second();
+  inside_bits_.assign(count / 8 + 1, 0xff);
+  pair_forces_.resize(6 * std::max<std::size_t>(count, 1));
+  double *on_first[3], *on_second[3];
+  for (int d = 0; d < 3; ++d) {
+    on_first[d] = pair_forces_.data() + d * count;
+    on_second[d] = pair_forces_.data() + (3 + d) * count;
+  }
   std::size_t done = 0;
 #ifdef LIGGFOAM_AVX512_PAIRS
   if (HAS_AVX512)
-    done = vdw_pair_forces_avx512(count, both_owned, first, second, x, radius, hamaker_ / 6.0, cut_gap_, h0_, f);
+    done = vdw_pair_forces_avx512(count, both_owned, pairs_.first(), pairs_.second(), x, radius, hamaker_ / 6.0,
+                                  cut_gap_, h0_, on_first, on_second, inside_bits_.data());
 #endif
-  vdw_pair_forces(done, count, both_owned, first, second, x, radius, hamaker_ / 6.0, cut_gap_, h0_, f);
+  vdw_pair_forces(done, count, both_owned, pairs_.first(), pairs_.second(), x, radius, hamaker_ / 6.0, cut_gap_, h0_,
+                  on_first, on_second);
+  const int *first = pairs_.first(), *second = pairs_.second();
+  for (std::size_t group = 0; 8 * group < count; ++group)
+    for (unsigned bits = inside_bits_[group]; bits != 0; bits &= bits - 1) {
+      const std::size_t k = 8 * group + static_cast<std::size_t>(__builtin_ctz(bits));
+      if (k >= count) break;
+      const int i = first[k], j = second[k];
+      for (int d = 0; d < 3; ++d) {
+        f[3 * i + d] += on_first[d][k];
+        f[3 * j + d] -= on_second[d][k];
+      }
+    }
   // Virial only (LIGGGHTS has no thermo keyword for the pair energy).
   if (evflag)
     for (std::size_t k = 0; k < count; ++k) {

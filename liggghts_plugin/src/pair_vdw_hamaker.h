@@ -43,6 +43,8 @@ class PairVdwHamaker : public LAMMPS_NS::Pair {
   bool cut_gap_given_ = false;
   double max_radius_ = 0.0;    // largest radius present or to be inserted
   NearPairList pairs_;
+  std::vector<double> pair_forces_;  // a step's pair forces on the first and on the second atom, by component
+  std::vector<unsigned char> inside_bits_;  // which of each eight pairs are within the cut-off
   LAMMPS_NS::bigint pairs_built_at_ = -1;  // LIGGGHTS's neighbor->ncalls at the list's build
 
   void allocate();
