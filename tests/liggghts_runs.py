@@ -30,13 +30,23 @@ def run_liggghts(folder: Path, script: str, ranks: int = 1, name: str = "in", ti
     return text
 
 
+def _snapshot(block: str) -> tuple[int, np.ndarray]:
+    """One snapshot of a 'dump custom' file (the text after its ITEM: TIMESTEP):
+    the step, and the rows as an array sorted by atom id."""
+    step = int(block.split()[0])
+    header, body = block.split("ITEM: ATOMS", 1)[1].split("\n", 1)
+    rows = np.array(body.split(), dtype=float).reshape(-1, len(header.split()))
+    return step, rows[np.argsort(rows[:, 0], kind="stable")]
+
+
+def dump_snapshots(path: Path) -> dict[int, np.ndarray]:
+    """Every snapshot of a 'dump custom' file: {step: rows sorted by atom id}, in file order."""
+    return dict(_snapshot(block) for block in path.read_text().split("ITEM: TIMESTEP")[1:])
+
+
 def dump_per_atom(ranks_folder: Path, dump_name: str) -> np.ndarray:
     """The last snapshot of a 'dump custom' file as an array, rows sorted by atom id."""
-    text = (ranks_folder / dump_name).read_text()
-    last = text.rsplit("ITEM: TIMESTEP", 1)[-1]
-    body = last.split("ITEM: ATOMS", 1)[1].split("\n", 1)[1]
-    rows = np.array([line.split() for line in body.strip().splitlines()], dtype=float)
-    return rows[np.argsort(rows[:, 0])]
+    return _snapshot((ranks_folder / dump_name).read_text().rsplit("ITEM: TIMESTEP", 1)[-1])[1]
 
 
 def printed(text: str, key: str) -> list[float]:

@@ -19,7 +19,7 @@ from liggfoam.inputs.case import RunCase
 from liggfoam.inputs.liggghts_pieces import Material, create_particles, header, pseudo_2d, walls
 
 from conftest import thermo_rows
-from liggghts_runs import run_liggghts
+from liggghts_runs import dump_per_atom, dump_snapshots, run_liggghts
 
 MAT = Material()
 GAS = RunCase()  # the gas's default properties
@@ -140,9 +140,7 @@ def test_fed_particles_take_the_lowest_free_places(tmp_path):
         "dump            all_atoms all custom 1 atoms.dump id x y\n"
         'dump_modify     all_atoms format "%d %.17g %.17g"\nrun             2\n')
     run_liggghts(tmp_path, script)
-    block = (tmp_path / "atoms.dump").read_text().split("ITEM: TIMESTEP")[-1]
-    rows = np.array([l.split() for l in block.split("ITEM: ATOMS id x y")[1].strip().splitlines()], dtype=float)
-    rows = rows[np.argsort(rows[:, 0])]
+    rows = dump_per_atom(tmp_path, "atoms.dump")
     fed = rows[rows[:, 0] > N0]
     assert len(fed) == 60
     r = MAT.diameter / 2
@@ -162,11 +160,9 @@ def test_fed_particles_start_with_the_feed_velocity(tmp_path):
         "dump            fed all custom 1 fed.dump id vy\nrun             48\n")
     run_liggghts(tmp_path, script)
     fed = {}
-    for block in (tmp_path / "fed.dump").read_text().split("ITEM: TIMESTEP")[1:]:
-        lines = block.split("ITEM: ATOMS id vy")[1].split("\n")
-        for line in filter(None, (l.strip() for l in lines)):
-            atom, vy = line.split()
-            if int(atom) > N0:
+    for rows in dump_snapshots(tmp_path / "fed.dump").values():
+        for atom, vy in rows:
+            if atom > N0:
                 fed.setdefault(int(atom), float(vy))  # first appearance
     assert len(fed) == 5
     for vy in fed.values():
@@ -184,10 +180,7 @@ def test_inserted_particles_get_the_porosity_of_their_neighbourhood(tmp_path):
     text = run_liggghts(tmp_path, script)
     lam = float(text.split("fix pcdd/drag: lambda = ")[1].split()[0])
     seen, checked = set(), 0
-    for block in (tmp_path / "atoms.dump").read_text().split("ITEM: TIMESTEP")[1:]:
-        step = int(block.split()[0])
-        rows = np.array([l.split() for l in block.split("ITEM: ATOMS id x y f_drag[1]")[1].strip().splitlines()],
-                        dtype=float)
+    for step, rows in dump_snapshots(tmp_path / "atoms.dump").items():
         ids = rows[:, 0].astype(int)
         reference = k.pcdd_porosity(rows[:, 1], rows[:, 2], MAT.diameter, 2.5 * MAT.diameter, lam,
                                     width=D, mirror="walls")
@@ -233,11 +226,7 @@ def test_binned_sums_and_the_drag_while_particles_move_and_are_fed(tmp_path, ran
     text = run_liggghts(tmp_path, script, ranks=ranks)
     lam = float(text.split("fix pcdd/drag: lambda = ")[1].split()[0])
     fed = float(thermo_rows(text)[-1][3])
-    snapshots = {}
-    for block in (tmp_path / "atoms.dump").read_text().split("ITEM: TIMESTEP")[1:]:
-        step = int(block.split()[0])
-        rows = np.array(block.split(f"ITEM: ATOMS {columns}")[1].split(), dtype=float).reshape(-1, 10)
-        snapshots[step] = rows[np.argsort(rows[:, 0])]
+    snapshots = dump_snapshots(tmp_path / "atoms.dump")
     compared = 0
     for step in range(8, steps + 1, 8):
         rows, before = snapshots[step], snapshots[step - 1]

@@ -12,7 +12,7 @@ import pytest
 from liggfoam.models import kernels as k
 from liggfoam.inputs.liggghts_pieces import Material, create_particles, header
 
-from liggghts_runs import dump_per_atom, run_liggghts
+from liggghts_runs import dump_per_atom, dump_snapshots, run_liggghts
 
 MAT = Material()
 R = MAT.diameter / 2
@@ -73,16 +73,6 @@ def test_h0_is_required_and_caps_the_force_at_its_value(tmp_path):
     assert f[0, 1] == pytest.approx(-float(k.vdw_force(1.6e-9, HAMAKER, MAT.diameter, wall=True)), rel=1e-10)
 
 
-def _snapshots(path) -> list[np.ndarray]:
-    """Every snapshot of a 'dump custom' file, rows sorted by atom id."""
-    out = []
-    for block in path.read_text().split("ITEM: TIMESTEP")[1:]:
-        body = block.split("ITEM: ATOMS", 1)[1].split("\n", 1)[1]
-        rows = np.array([line.split() for line in body.strip().splitlines()], dtype=float)
-        out.append(rows[np.argsort(rows[:, 0])])
-    return out
-
-
 def test_particles_moving_into_the_cut_off_between_neighbour_builds(tmp_path):
     # The fix keeps the particles that can reach a wall's cut-off before
     # LIGGGHTS next re-neighbours. Particles start 2.2 to 3 radii from the
@@ -108,7 +98,7 @@ def test_particles_moving_into_the_cut_off_between_neighbour_builds(tmp_path):
               + 'dump_modify     d sort id format "%d %.17g %.17g"\n'
               + f"run             {steps}\n")
     text = run_liggghts(tmp_path, script)
-    snapshots = _snapshots(tmp_path / "f.dump")
+    snapshots = list(dump_snapshots(tmp_path / "f.dump").values())
     assert len(snapshots) == steps + 1
     builds = int(text.rsplit("Neighbor list builds =", 1)[1].split()[0])
     assert 1 <= builds < steps // 4, builds  # steps between the builds, which the margin is for

@@ -26,7 +26,7 @@ from liggfoam.runs.launch import run
 from liggfoam.inputs.liggghts_pieces import Material, create_particles, header, pseudo_2d
 from liggfoam.base import paths
 
-from liggghts_runs import run_liggghts
+from liggghts_runs import dump_snapshots, run_liggghts
 
 MAT = Material()
 R = MAT.diameter / 2
@@ -125,12 +125,7 @@ def _periodic_porosity_input(x, y, extra="", steps=0, dump_every=1, gas_vy=0.0, 
 
 def _dumps(folder):
     """Every snapshot of eps.dump: {step: rows (id, y, vy, eps)}."""
-    out = {}
-    for block in (folder / "eps.dump").read_text().split("ITEM: TIMESTEP")[1:]:
-        lines = block.strip().splitlines()
-        body = block.split("ITEM: ATOMS", 1)[1].split("\n", 1)[1]
-        out[int(lines[0])] = np.array([line.split() for line in body.strip().splitlines()], float)
-    return out
+    return dump_snapshots(folder / "eps.dump")
 
 
 @pytest.fixture(scope="module")

@@ -65,6 +65,11 @@ void FixWallVdw::setup(int vflag) {
   post_force(vflag);
 }
 
+double FixWallVdw::gap(const Wall &w, const double *x, double radius) const {
+  const double plane = w.side < 0 ? domain->boxlo[w.axis] : domain->boxhi[w.axis];
+  return std::abs(x[w.axis] - plane) - radius;
+}
+
 void FixWallVdw::find_near_walls() {
   // Particles whose gap to a wall is below the cut-off plus the skin: until
   // LIGGGHTS re-neighbours none moves half the skin, so no other particle
@@ -76,13 +81,11 @@ void FixWallVdw::find_near_walls() {
   for (int i = 0; i < atom->nlocal; ++i) {
     if (!(mask[i] & groupbit)) continue;
     const double reach = (cut_gap_ > 0.0 ? cut_gap_ : radius[i]) + neighbor->skin;
-    for (const Wall &w : walls_) {
-      const double plane = w.side < 0 ? domain->boxlo[w.axis] : domain->boxhi[w.axis];
-      if (std::abs(x[i][w.axis] - plane) - radius[i] < reach) {
+    for (const Wall &w : walls_)
+      if (gap(w, x[i], radius[i]) < reach) {
         near_walls_.push_back(i);
         break;
       }
-    }
   }
   found_at_ = neighbor->ncalls;
 }
@@ -96,10 +99,9 @@ void FixWallVdw::post_force(int /*vflag*/) {
   for (const int i : near_walls_) {
     const double cut = cut_gap_ > 0.0 ? cut_gap_ : radius[i];
     for (const Wall &w : walls_) {
-      const double plane = w.side < 0 ? domain->boxlo[w.axis] : domain->boxhi[w.axis];
-      const double gap = std::abs(x[i][w.axis] - plane) - radius[i];
-      if (gap >= cut) continue;
-      const double s = std::max(gap, h0_);
+      const double g = gap(w, x[i], radius[i]);
+      if (g >= cut) continue;
+      const double s = std::max(g, h0_);
       const double magnitude = hamaker_ * radius[i] / (6.0 * s * s);
       const double pull = w.side * magnitude;  // towards the wall
       f[i][w.axis] += pull;

@@ -34,6 +34,7 @@ class FixWallVdw : public LAMMPS_NS::Fix {
   liggfoam::CallbackTimer force_timer_;
   struct Wall { int axis; int side; };  // side -1: lower face, +1: upper face
   std::vector<Wall> walls_;
+  double gap(const Wall &w, const double *x, double radius) const;  // surface to wall [m]
   double hamaker_ = 0.0, h0_ = -1.0, cut_gap_ = -1.0;  // h0 < 0: not given; cut_gap < 0: the particle radius
   double total_[3] = {0, 0, 0};
   bool total_current_ = false;
