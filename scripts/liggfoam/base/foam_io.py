@@ -112,8 +112,11 @@ def step_log_records(lines, *keys: str) -> dict[str, tuple[np.ndarray, list[dict
                 if line.startswith(key + ":"):
                     by_key[key][now] = _record(line, key)
                     break
-    return {key: (np.array(sorted(by_time), float), [by_time[t] for t in sorted(by_time)])
-            for key, by_time in by_key.items()}
+    records = {}
+    for key, by_time in by_key.items():
+        order = sorted(by_time)
+        records[key] = (np.array(order, float), [by_time[t] for t in order])
+    return records
 
 
 def read_step_log_records(log: Path, *keys: str) -> dict[str, tuple[np.ndarray, list[dict[str, float]]]]:
